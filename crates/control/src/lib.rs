@@ -1,0 +1,14 @@
+//! Controllers of twinlab.
+//!
+//! - [`riccati`]: continuous (CARE) and discrete (DARE) algebraic Riccati equations on
+//!   nalgebra `f64` matrices (no maintained crate solves them).
+//! - [`lqr`]: LQR designs built on them, and zero-order-hold discretisation.
+//! - [`pid`]: a PID with filtered derivative, anti-windup and output limits.
+
+pub mod lqr;
+pub mod pid;
+pub mod riccati;
+
+pub use lqr::{LqrDesign, LqrKind};
+pub use pid::{Pid, PidGains};
+pub use riccati::RiccatiError;

@@ -1,0 +1,127 @@
+//! LQR designs: continuous (CARE) or discrete at a controller period (DARE on the exact
+//! zero-order-hold discretisation).
+
+use crate::riccati::{care, dare, dlqr_gain, RiccatiError};
+use nalgebra::{Complex, DMatrix, DVector};
+use serde::Serialize;
+
+/// Which Riccati equation the design solved.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LqrKind {
+    /// `u = −Kx` in continuous time, `∫ xᵀQx + uᵀRu dt`.
+    Continuous,
+    /// `u_k = −K x_k` at period `dt`, `Σ x_kᵀQx_k + u_kᵀRu_k` on the ZOH model.
+    Discrete {
+        /// Controller period (s).
+        dt: f64,
+    },
+}
+
+/// A finished LQR design with everything a report needs.
+#[derive(Clone, Debug)]
+pub struct LqrDesign {
+    /// Continuous or discrete.
+    pub kind: LqrKind,
+    /// The gain `K` (inputs × states).
+    pub k: DMatrix<f64>,
+    /// The Riccati solution.
+    pub p: DMatrix<f64>,
+    /// Eigenvalues of the closed loop: of `A − BK` (continuous) or `Ad − BdK` (discrete).
+    pub closed_loop_eigenvalues: Vec<Complex<f64>>,
+}
+
+impl LqrDesign {
+    /// Continuous-time LQR.
+    pub fn continuous(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        r: &DMatrix<f64>,
+    ) -> Result<Self, RiccatiError> {
+        let p = care(a, b, q, r)?;
+        let rinv = r.clone().try_inverse().ok_or(RiccatiError::Singular("R"))?;
+        let k = rinv * b.transpose() * &p;
+        let closed_loop_eigenvalues = (a - b * &k).complex_eigenvalues().iter().copied().collect();
+        Ok(Self {
+            kind: LqrKind::Continuous,
+            k,
+            p,
+            closed_loop_eigenvalues,
+        })
+    }
+
+    /// Discrete-time LQR at period `dt` on the zero-order-hold discretisation of `(A, B)`.
+    pub fn discrete(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &DMatrix<f64>,
+        r: &DMatrix<f64>,
+        dt: f64,
+    ) -> Result<Self, RiccatiError> {
+        let (ad, bd) = zoh(a, b, dt);
+        let p = dare(&ad, &bd, q, r)?;
+        let k = dlqr_gain(&ad, &bd, r, &p)?;
+        let closed_loop_eigenvalues = (&ad - &bd * &k).complex_eigenvalues().iter().copied().collect();
+        Ok(Self {
+            kind: LqrKind::Discrete { dt },
+            k,
+            p,
+            closed_loop_eigenvalues,
+        })
+    }
+
+    /// The closed-loop eigenvalues as continuous-time poles: as they are for a continuous
+    /// design, `ln(z)/dt` for a discrete one.
+    pub fn continuous_poles(&self) -> Vec<Complex<f64>> {
+        match self.kind {
+            LqrKind::Continuous => self.closed_loop_eigenvalues.clone(),
+            LqrKind::Discrete { dt } => self.closed_loop_eigenvalues.iter().map(|z| z.ln() / dt).collect(),
+        }
+    }
+
+    /// `u = −K x`.
+    pub fn control(&self, x: &DVector<f64>) -> DVector<f64> {
+        -(&self.k * x)
+    }
+}
+
+/// Exact zero-order-hold discretisation: `exp([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]]`.
+pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+    let (n, m) = (a.nrows(), b.ncols());
+    let mut big = DMatrix::zeros(n + m, n + m);
+    big.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
+    big.view_mut((0, n), (n, m)).copy_from(&(b * dt));
+    let e = big.exp();
+    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn zoh_of_the_double_integrator_is_exact() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let (ad, bd) = zoh(&a, &b, 0.1);
+        let ad_exact = DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 1.0]);
+        let bd_exact = DMatrix::from_row_slice(2, 1, &[0.005, 0.1]);
+        assert!((ad - ad_exact).amax() < 1e-14);
+        assert!((bd - bd_exact).amax() < 1e-14);
+    }
+
+    #[test]
+    fn discrete_design_approaches_continuous_as_dt_shrinks() {
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 2.0, -0.1]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, 1.0]);
+        let q = DMatrix::identity(2, 2);
+        let r = DMatrix::from_element(1, 1, 0.5);
+        let kc = LqrDesign::continuous(&a, &b, &q, &r).unwrap().k;
+        // The discrete cost sums per sample; Q·dt, R·dt make it a Riemann sum of the
+        // continuous one, so K_d → K_c with an O(dt) difference.
+        let dt = 1e-3;
+        let kd = LqrDesign::discrete(&a, &b, &(&q * dt), &(&r * dt), dt).unwrap().k;
+        assert!((&kd - &kc).amax() / kc.amax() < 5e-3, "{kd} vs {kc}");
+    }
+}

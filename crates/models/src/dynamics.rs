@@ -1,0 +1,75 @@
+//! The interface every analytic model implements.
+use num_dual::DualNum;
+
+use nalgebra::DVector;
+
+
+/// Errors raised by the analytic models.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ModelError {
+    /// A state or input vector has the wrong length.
+    #[error("{what} has {got} entries, expected {expected}")]
+    Dimension {
+        /// Which vector (state, input, …).
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length the model needs.
+        expected: usize,
+    },
+    /// A physical parameter is out of its valid range.
+    #[error("parameter `{name}` = {value} is invalid: {expected}")]
+    Parameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must satisfy.
+        expected: &'static str,
+    },
+}
+
+/// A continuous-time model `ẋ = f(x, u)`.
+///
+/// `eval` is generic over the scalar so that dual numbers flow through it: one
+/// implementation gives values and exact derivatives.
+pub trait Dynamics {
+    /// Number of states.
+    fn state_dim(&self) -> usize;
+    /// Number of inputs.
+    fn input_dim(&self) -> usize;
+    /// Writes `f(x, u)` into `dx`. The slices have the lengths given by
+    /// [`Dynamics::state_dim`] and [`Dynamics::input_dim`].
+    fn eval<T: Scalar>(&self, x: &[T], u: &[T], dx: &mut [T]);
+
+    /// `f(x, u)` as a vector, with the dimensions checked.
+    fn derivative(&self, x: &DVector<f64>, u: &DVector<f64>) -> Result<DVector<f64>, ModelError> {
+        check_dims(self, x.len(), u.len())?;
+        let mut dx = DVector::zeros(self.state_dim());
+        self.eval(x.as_slice(), u.as_slice(), dx.as_mut_slice());
+        Ok(dx)
+    }
+}
+
+/// Checks that a state of length `nx` and an input of length `nu` fit `model`.
+pub fn check_dims<M: Dynamics + ?Sized>(model: &M, nx: usize, nu: usize) -> Result<(), ModelError> {
+    if nx != model.state_dim() {
+        return Err(ModelError::Dimension {
+            what: "state",
+            got: nx,
+            expected: model.state_dim(),
+        });
+    }
+    if nu != model.input_dim() {
+        return Err(ModelError::Dimension {
+            what: "input",
+            got: nu,
+            expected: model.input_dim(),
+        });
+    }
+    Ok(())
+}
+
+/// The scalar a model is written in: `f64`, or a dual number over `f64` for derivatives.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}

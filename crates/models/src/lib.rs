@@ -1,0 +1,16 @@
+//! Analytic models of the twinlab robots.
+//!
+//! Every model implements [`Dynamics`]: `ẋ = f(x, u)` written once, generically over the
+//! scalar type, so that the same code gives the numerical right-hand side, the exact
+//! Jacobians by forward-mode automatic differentiation ([`linearize`]) and the fixed-step
+//! RK4 integration ([`integrate`]).
+
+pub mod cartpole;
+pub mod dynamics;
+pub mod integrate;
+pub mod linear;
+pub mod linearize;
+
+pub use dynamics::{Dynamics, ModelError};
+pub use linear::LinearModel;
+pub use linearize::Linearization;

@@ -1,0 +1,88 @@
+//! Errors of the physics side.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong turning a URDF file into a running simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The file could not be read.
+    #[error("{path}: cannot read file: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The file is not well-formed XML.
+    #[error("{path}:{line}:{column}: malformed XML: {message}")]
+    Xml {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: u32,
+        /// 1-based column.
+        column: u32,
+        /// The parser's message.
+        message: String,
+    },
+    /// The XML is not a URDF document urdf-rs understands.
+    #[error("{path}: not a valid URDF document: {message}")]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A value in the URDF is out of its valid range.
+    #[error("{path}:{line}: {element} `{name}`: field `{field}` = {value}: expected {expected}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the element (0 when unknown).
+        line: u32,
+        /// `link` or `joint`.
+        element: &'static str,
+        /// The element's name attribute.
+        name: String,
+        /// The offending field, e.g. `inertial/mass/value`.
+        field: &'static str,
+        /// The value found.
+        value: String,
+        /// What is expected.
+        expected: String,
+    },
+    /// A link or joint the robot needs is not in the file.
+    #[error("{path}: missing {element} `{name}` ({why})")]
+    Missing {
+        /// The file.
+        path: PathBuf,
+        /// `link` or `joint`.
+        element: &'static str,
+        /// The name looked for.
+        name: String,
+        /// Who needs it.
+        why: String,
+    },
+    /// A joint has a type the robot cannot use there.
+    #[error("{path}:{line}: joint `{name}` is {found}, expected {expected}")]
+    JointType {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the joint element.
+        line: u32,
+        /// The joint.
+        name: String,
+        /// Its type in the file.
+        found: String,
+        /// The type(s) accepted.
+        expected: String,
+    },
+    /// The engine did not create what the URDF describes (an internal inconsistency).
+    #[error("{path}: engine setup failed: {message}")]
+    Engine {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}

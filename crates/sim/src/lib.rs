@@ -1,0 +1,17 @@
+//! The physics side of twinlab: a URDF file, validated, becomes a Rapier multibody world
+//! stepped at a fixed rate, with generalised forces on joint DOFs and joint-space state.
+//!
+//! - [`urdf`]: parse and validate a URDF file; errors name the file, line and field.
+//! - [`world`]: the Rapier world built from it ([`MultibodyWorld`]), joint access
+//!   ([`JointDof`]), stepping, cloning (for finite differences from a copy).
+
+pub mod error;
+pub mod urdf;
+pub mod world;
+
+pub use error::SimError;
+pub use urdf::UrdfModel;
+pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions};
+
+/// The urdf-rs crate as rapier3d-urdf links it (one urdf-rs in the tree).
+pub use rapier3d_urdf::urdf_rs;

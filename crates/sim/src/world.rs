@@ -1,0 +1,401 @@
+//! A Rapier multibody world built from a validated URDF.
+
+use crate::error::SimError;
+use crate::urdf::UrdfModel;
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+use rapier3d_urdf::urdf_rs::JointType;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// How the world is stepped and set up.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldOptions {
+    /// Physics step (s).
+    pub dt: f64,
+    /// Rapier solver substeps per step (`num_solver_iterations`); multibody integration
+    /// error is first order in `dt / substeps`.
+    pub substeps: usize,
+    /// Gravity in world coordinates (m/s²), z up.
+    pub gravity: [f64; 3],
+    /// Make the URDF's root link fixed to the world.
+    pub fixed_root: bool,
+    /// Let links of one robot collide with each other (adjacent links never do).
+    pub self_contacts: bool,
+}
+
+impl Default for WorldOptions {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            substeps: 4,
+            gravity: [0.0, 0.0, -9.81],
+            fixed_root: true,
+            self_contacts: false,
+        }
+    }
+}
+
+impl WorldOptions {
+    /// Checks the step and substeps.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 0.1) {
+            return Err(format!("dt = {} s: expected 0 < dt <= 0.1", self.dt));
+        }
+        if !(1..=64).contains(&self.substeps) {
+            return Err(format!("substeps = {}: expected 1..=64", self.substeps));
+        }
+        if self.gravity.iter().any(|g| !g.is_finite()) {
+            return Err(format!("gravity = {:?}: expected finite numbers", self.gravity));
+        }
+        Ok(())
+    }
+}
+
+/// Translational or rotational joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Prismatic: coordinate in metres, effort is a force (N).
+    Prismatic,
+    /// Revolute or continuous: coordinate in radians, effort is a torque (N·m).
+    Revolute,
+}
+
+/// One actuated or measured degree of freedom of the multibody, found by URDF joint name.
+#[derive(Clone, Debug)]
+pub struct JointDof {
+    /// The URDF joint's name.
+    pub name: String,
+    /// Prismatic or revolute.
+    pub kind: JointKind,
+    handle: MultibodyJointHandle,
+    coord: usize,
+    dof: usize,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+}
+
+/// The physics plant: Rapier's world plus the URDF's names.
+pub struct MultibodyWorld {
+    /// The Rapier world (all fields public in Rapier, for advanced use).
+    pub physics: PhysicsWorld,
+    urdf: Arc<UrdfModel>,
+    options: WorldOptions,
+    links: Vec<(String, RigidBodyHandle)>,
+    joints: HashMap<String, JointDof>,
+    efforts: Vec<(JointDof, f64)>,
+    time: f64,
+    steps: u64,
+}
+
+fn glam3(v: Vector3<f64>) -> Vector {
+    Vector::new(v.x as Real, v.y as Real, v.z as Real)
+}
+
+fn iso(p: &Pose) -> Isometry3<f64> {
+    let t = p.translation;
+    let r = p.rotation;
+    Isometry3::from_parts(
+        Translation3::new(t.x as f64, t.y as f64, t.z as f64),
+        UnitQuaternion::from_quaternion(Quaternion::new(r.w as f64, r.x as f64, r.y as f64, r.z as f64)),
+    )
+}
+
+impl MultibodyWorld {
+    /// Builds the world from a validated URDF: every joint becomes a multibody joint,
+    /// bodies never sleep, and every passive joint damping is set from `<dynamics damping>`
+    /// (0 when absent) instead of Rapier's default 0.1.
+    pub fn new(urdf: Arc<UrdfModel>, options: WorldOptions) -> Result<Self, SimError> {
+        options.validate().map_err(|message| SimError::Engine {
+            path: urdf.path.clone(),
+            message,
+        })?;
+        let loader = UrdfLoaderOptions {
+            make_roots_fixed: options.fixed_root,
+            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            enable_joint_collisions: false,
+            ..Default::default()
+        };
+        let mesh_dir = urdf.path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+        let robot = UrdfRobot::from_robot(&urdf.robot, loader, &mesh_dir);
+        let link_index: Vec<usize> = robot.links.iter().map(|l| l.urdf_link_index).collect();
+        let joint_index: Vec<usize> = robot.joints.iter().map(|j| j.urdf_joint_index).collect();
+
+        let mut physics = PhysicsWorld::default();
+        physics.gravity = glam3(Vector3::from(options.gravity));
+        physics.integration_parameters.dt = options.dt as Real;
+        physics.integration_parameters.num_solver_iterations = options.substeps;
+        let flags = if options.self_contacts {
+            UrdfMultibodyOptions::empty()
+        } else {
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS
+        };
+        let handles = robot.insert_using_multibody_joints(
+            &mut physics.bodies,
+            &mut physics.colliders,
+            &mut physics.multibody_joints,
+            flags,
+        );
+        let links: Vec<(String, RigidBodyHandle)> = handles
+            .links
+            .iter()
+            .zip(&link_index)
+            .map(|(h, &i)| (urdf.robot.links[i].name.clone(), h.body))
+            .collect();
+        let body_of = |name: &str| links.iter().find(|(n, _)| n == name).map(|(_, h)| *h);
+
+        let engine_err = |message: String| SimError::Engine {
+            path: urdf.path.clone(),
+            message,
+        };
+        // Zero every passive damping first (Rapier gives free angular DOFs 0.1).
+        for h in handles.joints.iter().filter_map(|j| j.joint) {
+            if let Some((mb, _)) = physics.multibody_joints.get_mut(h) {
+                mb.damping_mut().fill(0.0);
+            }
+        }
+        let mut joints = HashMap::new();
+        for (jh, &ji) in handles.joints.iter().zip(&joint_index) {
+            let uj = &urdf.robot.joints[ji];
+            let kind = match uj.joint_type {
+                JointType::Prismatic => JointKind::Prismatic,
+                JointType::Revolute | JointType::Continuous => JointKind::Revolute,
+                _ => continue,
+            };
+            let handle = jh
+                .joint
+                .ok_or_else(|| engine_err(format!("joint `{}` was not created as a multibody joint", uj.name)))?;
+            let (mb, link_id) = physics
+                .multibody_joints
+                .get_mut(handle)
+                .ok_or_else(|| engine_err(format!("joint `{}` has no multibody", uj.name)))?;
+            let link = mb.link(link_id).ok_or_else(|| engine_err(format!("joint `{}` has no link", uj.name)))?;
+            let locked = link.joint().data.locked_axes.bits();
+            let coord = (0..6)
+                .find(|i| locked & (1 << i) == 0)
+                .ok_or_else(|| engine_err(format!("joint `{}` has no free axis", uj.name)))?;
+            let dof = link.assembly_id();
+            let child = link.rigid_body_handle();
+            let damping = uj.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+            mb.damping_mut()[dof] = damping as Real;
+            let parent = body_of(&uj.parent.link)
+                .ok_or_else(|| engine_err(format!("parent link of `{}` not created", uj.name)))?;
+            joints.insert(
+                uj.name.clone(),
+                JointDof {
+                    name: uj.name.clone(),
+                    kind,
+                    handle,
+                    coord,
+                    dof,
+                    parent,
+                    child,
+                },
+            );
+        }
+        Ok(Self {
+            physics,
+            urdf,
+            options,
+            links,
+            joints,
+            efforts: Vec::new(),
+            time: 0.0,
+            steps: 0,
+        })
+    }
+
+    /// The URDF this world was built from.
+    pub fn urdf(&self) -> &Arc<UrdfModel> {
+        &self.urdf
+    }
+
+    /// The options it was built with.
+    pub fn options(&self) -> &WorldOptions {
+        &self.options
+    }
+
+    /// Simulated time (s).
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The moving joint called `name`.
+    pub fn joint(&self, name: &str) -> Result<JointDof, SimError> {
+        self.joints.get(name).cloned().ok_or_else(|| SimError::Missing {
+            path: self.urdf.path.clone(),
+            element: "joint",
+            name: name.to_string(),
+            why: "a moving (revolute, continuous or prismatic) joint of this name".into(),
+        })
+    }
+
+    /// Joint coordinate (m or rad).
+    pub fn position(&self, j: &JointDof) -> f64 {
+        self.physics
+            .multibody_joints
+            .get(j.handle)
+            .and_then(|(mb, id)| mb.link(id).map(|l| l.joint().coords()[j.coord] as f64))
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Joint rate (m/s or rad/s).
+    pub fn velocity(&self, j: &JointDof) -> f64 {
+        self.physics
+            .multibody_joints
+            .get(j.handle)
+            .map(|(mb, _)| mb.generalized_velocity()[j.dof] as f64)
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Generalised acceleration of the joint computed in the last step's last substep.
+    pub fn acceleration(&self, j: &JointDof) -> f64 {
+        self.physics
+            .multibody_joints
+            .get(j.handle)
+            .map(|(mb, _)| mb.generalized_acceleration()[j.dof] as f64)
+            .unwrap_or(f64::NAN)
+    }
+
+    /// Sets a joint's coordinate and rate, and moves the bodies accordingly.
+    pub fn set_joint_state(&mut self, j: &JointDof, q: f64, v: f64) {
+        let current = self.position(j);
+        let bodies = &mut self.physics.bodies;
+        if let Some((mb, _)) = self.physics.multibody_joints.get_mut(j.handle) {
+            let mut disp = vec![0.0 as Real; mb.ndofs()];
+            disp[j.dof] = (q - current) as Real;
+            mb.apply_displacements(&disp);
+            mb.generalized_velocity_mut()[j.dof] = v as Real;
+            mb.forward_kinematics(bodies, false);
+            mb.update_rigid_bodies(bodies, false);
+        }
+    }
+
+    /// Sets the generalised force (N or N·m) on a joint DOF, held until changed. It is
+    /// applied as equal and opposite wrenches on the child and parent links (at the same
+    /// point for prismatic joints), so no other DOF feels it.
+    pub fn set_effort(&mut self, j: &JointDof, effort: f64) {
+        if let Some(slot) = self.efforts.iter_mut().find(|(k, _)| k.name == j.name) {
+            slot.1 = effort;
+        } else {
+            self.efforts.push((j.clone(), effort));
+        }
+    }
+
+    /// World-frame unit axis of a joint.
+    fn joint_axis_world(&self, j: &JointDof) -> Vector {
+        let Some((mb, id)) = self.physics.multibody_joints.get(j.handle) else {
+            return Vector::ZERO;
+        };
+        let Some(link) = mb.link(id) else {
+            return Vector::ZERO;
+        };
+        let frame2 = link.joint().data.local_frame2;
+        let child = &self.physics.bodies[j.child];
+        let axis_local = Vector::ith(j.coord % 3, 1.0);
+        child.position().rotation * (frame2.rotation * axis_local)
+    }
+
+    fn apply_efforts(&mut self) {
+        for (_, h) in &self.links {
+            if let Some(b) = self.physics.bodies.get_mut(*h) {
+                b.reset_forces(false);
+                b.reset_torques(false);
+            }
+        }
+        for k in 0..self.efforts.len() {
+            let (j, e) = (self.efforts[k].0.clone(), self.efforts[k].1);
+            let axis = self.joint_axis_world(&j) * e as Real;
+            let point = self.physics.bodies[j.child].center_of_mass();
+            for (body, sign) in [(j.child, 1.0 as Real), (j.parent, -1.0 as Real)] {
+                if let Some(b) = self.physics.bodies.get_mut(body) {
+                    if !b.is_dynamic() {
+                        continue;
+                    }
+                    match j.kind {
+                        JointKind::Revolute => b.add_torque(axis * sign, false),
+                        JointKind::Prismatic => b.add_force_at_point(axis * sign, point, false),
+                    }
+                }
+            }
+        }
+    }
+
+    /// Advances one step of `dt`.
+    pub fn step(&mut self) {
+        self.apply_efforts();
+        self.physics.step();
+        self.steps += 1;
+        self.time = self.steps as f64 * self.options.dt;
+    }
+
+    /// World pose of a link's frame.
+    pub fn link_pose(&self, name: &str) -> Option<Isometry3<f64>> {
+        self.links
+            .iter()
+            .find(|(n, _)| n == name)
+            .and_then(|(_, h)| self.physics.bodies.get(*h))
+            .map(|b| iso(b.position()))
+    }
+
+    /// World poses of every link, by URDF name.
+    pub fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
+        self.links
+            .iter()
+            .filter_map(|(n, h)| self.physics.bodies.get(*h).map(|b| (n.clone(), iso(b.position()))))
+            .collect()
+    }
+
+    /// Total mechanical energy of the dynamic bodies: kinetic plus gravitational
+    /// potential (zero at z = 0), from the bodies' own velocities and masses.
+    pub fn mechanical_energy(&self) -> f64 {
+        let g = self.options.gravity;
+        self.physics
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| {
+                let m = b.mass() as f64;
+                let c = b.center_of_mass();
+                let potential = -m * (g[0] * c.x as f64 + g[1] * c.y as f64 + g[2] * c.z as f64);
+                b.kinetic_energy() as f64 + potential
+            })
+            .sum()
+    }
+
+    /// An independent copy of the world (state, efforts and time), for finite differences
+    /// or look-ahead. The pipeline's scratch buffers are not state and start empty.
+    pub fn duplicate(&self) -> Self {
+        let p = &self.physics;
+        Self {
+            physics: PhysicsWorld {
+                gravity: p.gravity,
+                integration_parameters: p.integration_parameters,
+                physics_pipeline: PhysicsPipeline::new(),
+                collision_pipeline: CollisionPipeline::new(),
+                islands: p.islands.clone(),
+                broad_phase: p.broad_phase.clone(),
+                narrow_phase: p.narrow_phase.clone(),
+                bodies: p.bodies.clone(),
+                colliders: p.colliders.clone(),
+                impulse_joints: p.impulse_joints.clone(),
+                multibody_joints: p.multibody_joints.clone(),
+                soft_bodies: p.soft_bodies.clone(),
+                ccd_solver: p.ccd_solver.clone(),
+            },
+            urdf: self.urdf.clone(),
+            options: self.options,
+            links: self.links.clone(),
+            joints: self.joints.clone(),
+            efforts: self.efforts.clone(),
+            time: self.time,
+            steps: self.steps,
+        }
+    }
+}
