@@ -5,10 +5,12 @@
 //! - [`lqr`]: LQR designs built on them, and zero-order-hold discretisation.
 //! - [`pid`]: a PID with filtered derivative, anti-windup and output limits.
 
+pub mod controller;
 pub mod lqr;
 pub mod pid;
 pub mod riccati;
 
+pub use controller::{Controller, StateFeedback};
 pub use lqr::{LqrDesign, LqrKind};
 pub use pid::{Pid, PidGains};
 pub use riccati::RiccatiError;

@@ -6,6 +6,7 @@
 //!   ([`JointDof`]), stepping, cloning (for finite differences from a copy).
 
 pub mod error;
+pub mod kinematics;
 pub mod urdf;
 pub mod world;
 

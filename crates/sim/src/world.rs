@@ -149,9 +149,11 @@ impl MultibodyWorld {
             path: urdf.path.clone(),
             message,
         };
-        // Zero every passive damping first (Rapier gives free angular DOFs 0.1).
+        // Settle each multibody's root type (fixed or free) so that DOF indices are final,
+        // then zero every passive damping (Rapier gives free angular DOFs 0.1).
         for h in handles.joints.iter().filter_map(|j| j.joint) {
             if let Some((mb, _)) = physics.multibody_joints.get_mut(h) {
+                mb.forward_kinematics(&physics.bodies, true);
                 mb.damping_mut().fill(0.0);
             }
         }

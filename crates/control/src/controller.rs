@@ -1,0 +1,48 @@
+//! The controller interface shared by every plant, and linear state feedback.
+
+use nalgebra::{DMatrix, DVector};
+
+/// A discrete-time controller: called once per control period with the measured state.
+pub trait Controller {
+    /// The input to apply from time `t` until the next call (before saturation).
+    fn control(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64>;
+    /// Called with the input actually applied after saturation (for anti-windup).
+    fn applied(&mut self, _u: &DVector<f64>) {}
+    /// A short name for reports.
+    fn name(&self) -> &str;
+}
+
+/// `u = u_ref − K (x − x_ref)`, e.g. an LQR gain.
+#[derive(Clone, Debug)]
+pub struct StateFeedback {
+    /// The gain (inputs × states).
+    pub k: DMatrix<f64>,
+    /// State set-point.
+    pub x_ref: DVector<f64>,
+    /// Feed-forward input at the set-point.
+    pub u_ref: DVector<f64>,
+    /// Name shown in reports.
+    pub label: String,
+}
+
+impl StateFeedback {
+    /// Regulation to the origin with gain `k`.
+    pub fn regulator(k: DMatrix<f64>, label: impl Into<String>) -> Self {
+        let (m, n) = k.shape();
+        Self {
+            k,
+            x_ref: DVector::zeros(n),
+            u_ref: DVector::zeros(m),
+            label: label.into(),
+        }
+    }
+}
+
+impl Controller for StateFeedback {
+    fn control(&mut self, _t: f64, x: &DVector<f64>) -> DVector<f64> {
+        &self.u_ref - &self.k * (x - &self.x_ref)
+    }
+    fn name(&self) -> &str {
+        &self.label
+    }
+}

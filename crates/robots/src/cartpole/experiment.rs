@@ -1,0 +1,444 @@
+//! One cart-pole experiment: design, run physics and models in lockstep, record, summarise.
+
+use super::controllers::CascadedPid;
+use super::params::params_from_urdf;
+use super::plants::{model_link_poses, PhysicsCartPole};
+use super::scenario::{CartPoleScenario, ControllerKind};
+use super::STATE_NAMES;
+use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
+use crate::scenario::ScenarioError;
+use crate::twin::{Member, ModelPlant, Saturation, Tick, Trajectory, Twin, TwinError};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
+use serde::Serialize;
+use std::sync::Arc;
+use twinlab_control::{Controller, LqrDesign, LqrKind, RiccatiError, StateFeedback};
+use twinlab_models::cartpole::{CartPole, CartPoleParams};
+use twinlab_models::{LinearModel, ModelError};
+use twinlab_record::{Recorder, RecordError, Rgba, VisualStyle};
+use twinlab_sim::{SimError, UrdfModel, WorldOptions};
+
+/// Everything that can stop a cart-pole experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum CartPoleError {
+    /// Bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Bad URDF or engine setup.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Bad model parameters.
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    /// The LQR design failed.
+    #[error("LQR design: {0}")]
+    Riccati(#[from] RiccatiError),
+    /// The run diverged.
+    #[error(transparent)]
+    Twin(#[from] TwinError),
+    /// The recording failed.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// A cart-pole experiment, designed and ready to run.
+pub struct Experiment {
+    /// The scenario.
+    pub scenario: CartPoleScenario,
+    /// The URDF both plants come from.
+    pub urdf: Arc<UrdfModel>,
+    /// Parameters the analytic model read from it.
+    pub params: CartPoleParams,
+    /// The nonlinear analytic model.
+    pub model: CartPole,
+    /// Its upright linearisation, as a model.
+    pub linear: LinearModel,
+    /// The LQR design (always computed; used when the controller is LQR).
+    pub lqr: LqrDesign,
+}
+
+/// Figures of merit of one plant's run.
+#[derive(Clone, Debug, Serialize)]
+pub struct PlantMetrics {
+    /// Largest |F| applied (N).
+    pub peak_force: f64,
+    /// Fraction of control ticks at the force limit.
+    pub saturated_fraction: f64,
+    /// Time after which |θ| ≤ 0.01 rad and |p| ≤ 0.01 m for the rest of the run (s);
+    /// `null` if never.
+    pub settling_time: Option<f64>,
+    /// Final state `[p, θ, ṗ, θ̇]`.
+    pub final_state: Vec<f64>,
+    /// Largest |θ| (rad).
+    pub peak_angle: f64,
+}
+
+/// The machine-readable summary written next to the recording.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Always `cartpole`.
+    pub robot: &'static str,
+    /// The scenario that made it.
+    pub scenario: CartPoleScenario,
+    /// Model parameters read from the URDF.
+    pub parameters: ParamsJson,
+    /// Upright linearisation `A` (rows).
+    pub a: Vec<Vec<f64>>,
+    /// Upright linearisation `B` (rows).
+    pub b: Vec<Vec<f64>>,
+    /// The controller that ran.
+    pub controller: ControllerKind,
+    /// LQR weights and gain (present when the controller is LQR).
+    pub lqr: Option<LqrJson>,
+    /// Metrics of the physics plant.
+    pub physics: PlantMetrics,
+    /// Metrics of the analytic nonlinear model under the same controller.
+    pub model: PlantMetrics,
+    /// RMS over the run of model − physics, per state component.
+    pub rms_model_vs_physics: Vec<f64>,
+    /// Largest |model − physics| over the run, per state component.
+    pub max_model_vs_physics: Vec<f64>,
+    /// Names of the state components.
+    pub state_names: Vec<&'static str>,
+}
+
+/// Parameters as JSON.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParamsJson {
+    /// Cart mass (kg).
+    pub cart_mass: f64,
+    /// Pole mass (kg).
+    pub pole_mass: f64,
+    /// Hinge to pole COM (m).
+    pub pivot_to_com: f64,
+    /// Pole inertia about its COM around the hinge axis (kg·m²).
+    pub pole_inertia: f64,
+    /// Gravity (m/s²).
+    pub gravity: f64,
+}
+
+/// An LQR design as JSON.
+#[derive(Clone, Debug, Serialize)]
+pub struct LqrJson {
+    /// Continuous or discrete (with period).
+    pub kind: LqrKind,
+    /// Q (rows).
+    pub q: Vec<Vec<f64>>,
+    /// R (rows).
+    pub r: Vec<Vec<f64>>,
+    /// K (rows), `u = −K x`.
+    pub k: Vec<Vec<f64>>,
+    /// Riccati solution P (rows).
+    pub p: Vec<Vec<f64>>,
+    /// Closed-loop eigenvalues `[re, im]` (z-plane for discrete designs).
+    pub closed_loop_eigenvalues: Vec<[f64; 2]>,
+    /// The same as continuous-time poles `[re, im]` (s-plane).
+    pub continuous_poles: Vec<[f64; 2]>,
+}
+
+/// The result of a run.
+pub struct RunResult {
+    /// The Rapier plant.
+    pub physics: Trajectory,
+    /// The analytic nonlinear model.
+    pub model: Trajectory,
+    /// The linear model, when asked for.
+    pub linear: Option<Trajectory>,
+    /// The summary.
+    pub summary: Summary,
+}
+
+/// Rows of a matrix, for JSON.
+pub fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+fn complex_pairs(v: &[nalgebra::Complex<f64>]) -> Vec<[f64; 2]> {
+    v.iter().map(|c| [c.re, c.im]).collect()
+}
+
+const PLOTS: [(&str, &str, usize); 4] = [
+    ("cart position (m)", "plots/cart_position", 0),
+    ("pole angle (rad)", "plots/pole_angle", 1),
+    ("cart velocity (m/s)", "plots/cart_velocity", 2),
+    ("pole rate (rad/s)", "plots/pole_rate", 3),
+];
+
+const PHYSICS_COLOR: Rgba = Rgba([0.2, 0.45, 0.9, 1.0]);
+const MODEL_COLOR: Rgba = Rgba([0.95, 0.5, 0.1, 1.0]);
+const LINEAR_COLOR: Rgba = Rgba([0.3, 0.7, 0.3, 1.0]);
+const GHOST: Rgba = Rgba([0.95, 0.5, 0.1, 0.35]);
+
+impl Experiment {
+    /// Validates the scenario, loads the URDF, reads the model's parameters from it and
+    /// designs the LQR on the upright linearisation.
+    pub fn new(scenario: CartPoleScenario) -> Result<Self, CartPoleError> {
+        scenario.validate()?;
+        let urdf = Arc::new(UrdfModel::load(&scenario.urdf)?);
+        let params = params_from_urdf(&urdf, scenario.gravity)?;
+        let model = CartPole::new(params)?;
+        let (x0, u0) = CartPole::upright();
+        let lin = model.linearize(&x0, &u0)?;
+        let linear = lin.into_model(&model, &x0, &u0)?;
+        let q = DMatrix::from_diagonal(&DVector::from_row_slice(&scenario.lqr.q));
+        let r = DMatrix::from_element(1, 1, scenario.lqr.r);
+        let lqr = if scenario.lqr.discrete {
+            LqrDesign::discrete(&linear.a, &linear.b, &q, &r, scenario.control_period)?
+        } else {
+            LqrDesign::continuous(&linear.a, &linear.b, &q, &r)?
+        };
+        Ok(Self {
+            scenario,
+            urdf,
+            params,
+            model,
+            linear,
+            lqr,
+        })
+    }
+
+    /// The initial state of the scenario.
+    pub fn initial_state(&self) -> DVector<f64> {
+        let i = &self.scenario.initial;
+        DVector::from_vec(vec![i.x, i.theta, i.x_dot, i.theta_dot])
+    }
+
+    /// A fresh instance of the scenario's controller.
+    pub fn controller(&self) -> Box<dyn Controller> {
+        match self.scenario.controller {
+            ControllerKind::Lqr => Box::new(StateFeedback::regulator(self.lqr.k.clone(), "LQR")),
+            ControllerKind::Pid => {
+                let (outer, inner) = self.scenario.pid.gains(self.scenario.force_limit);
+                Box::new(CascadedPid::new(outer, inner, self.scenario.control_period))
+            }
+        }
+    }
+
+    /// The physics options of the scenario.
+    pub fn world_options(&self) -> WorldOptions {
+        WorldOptions {
+            dt: self.scenario.dt,
+            substeps: self.scenario.substeps,
+            gravity: [0.0, 0.0, -self.scenario.gravity],
+            fixed_root: true,
+            self_contacts: false,
+        }
+    }
+
+    /// The Rapier plant in the scenario's initial state.
+    pub fn physics_plant(&self) -> Result<PhysicsCartPole, CartPoleError> {
+        Ok(PhysicsCartPole::new(self.urdf.clone(), self.world_options(), &self.initial_state())?)
+    }
+
+    fn model_member<M: twinlab_models::Dynamics + 'static>(&self, label: &str, model: M) -> Member {
+        let urdf = self.urdf.clone();
+        let root = Isometry3::from_parts(Translation3::new(0.0, self.scenario.ghost_offset, 0.0), Default::default());
+        Member {
+            label: label.to_string(),
+            plant: Box::new(ModelPlant::new(
+                model,
+                self.initial_state(),
+                self.scenario.dt,
+                Box::new(move |x| model_link_poses(&urdf, root, x)),
+            )),
+            controller: self.controller(),
+            trajectory: Trajectory::default(),
+        }
+    }
+
+    /// One member of the twin: `physics`, `model` (nonlinear) or `linear`.
+    pub fn member(&self, which: &str) -> Result<Member, CartPoleError> {
+        Ok(match which {
+            "physics" => Member {
+                label: "physics".into(),
+                plant: Box::new(self.physics_plant()?),
+                controller: self.controller(),
+                trajectory: Trajectory::default(),
+            },
+            "model" => self.model_member("model", self.model),
+            _ => self.model_member("linear", self.linear.clone()),
+        })
+    }
+
+    /// A twin of the given members, in order.
+    pub fn twin_of(&self, which: &[&str]) -> Result<Twin, CartPoleError> {
+        Ok(Twin {
+            members: which.iter().map(|w| self.member(w)).collect::<Result<_, _>>()?,
+            state_names: STATE_NAMES.iter().map(|s| s.to_string()).collect(),
+            // Far beyond anything a cart on a 10 m rail does: only a blow-up gets there.
+            divergence_bound: 1e4,
+        })
+    }
+
+    /// The twin: physics, nonlinear model and (optionally) the linear model.
+    pub fn twin(&self, with_linear: bool) -> Result<Twin, CartPoleError> {
+        if with_linear {
+            self.twin_of(&["physics", "model", "linear"])
+        } else {
+            self.twin_of(&["physics", "model"])
+        }
+    }
+
+    /// Runs a twin for the scenario's duration without recording.
+    pub fn run_twin(&self, twin: &mut Twin) -> Result<(), TwinError> {
+        let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
+        twin.run(
+            self.scenario.duration,
+            self.scenario.dt,
+            self.scenario.physics_steps_per_control(),
+            &saturation,
+            |_| Ok(()),
+        )
+    }
+
+    fn setup_recording(&self, rec: &Recorder, with_linear: bool) -> Result<(), RecordError> {
+        rec.log_robot_shapes("world/physics", &self.urdf, VisualStyle::Solid)?;
+        rec.log_robot_shapes("world/model", &self.urdf, VisualStyle::Ghost(GHOST))?;
+        let mut series = vec![("physics", PHYSICS_COLOR, 2.0), ("model", MODEL_COLOR, 1.5)];
+        if with_linear {
+            series.push(("linear", LINEAR_COLOR, 1.0));
+        }
+        for (_, base, _) in PLOTS.iter().chain(std::iter::once(&("force (N)", "plots/force", 0))) {
+            for (label, color, width) in &series {
+                rec.style_series(&format!("{base}/{label}"), label, *color, *width)?;
+            }
+        }
+        let mut plots: Vec<(&str, &str)> = PLOTS.iter().map(|(t, p, _)| (*t, *p)).collect();
+        plots.push(("force (N)", "plots/force"));
+        rec.send_blueprint(twinlab_record::standard_blueprint(&plots))
+    }
+
+    fn log_tick(&self, rec: &Recorder, tick: &Tick) -> Result<(), RecordError> {
+        rec.set_time(tick.time);
+        for m in tick.members {
+            let x = m.trajectory.x.last().expect("a sample was just pushed");
+            let u = m.trajectory.u.last().expect("a sample was just pushed");
+            for (_, base, i) in PLOTS {
+                rec.scalar(&format!("{base}/{}", m.label), x[i])?;
+            }
+            rec.scalar(&format!("plots/force/{}", m.label), u[0])?;
+            match m.label.as_str() {
+                "physics" => rec.log_link_poses("world/physics", &m.plant.link_poses())?,
+                "model" => rec.log_link_poses("world/model", &m.plant.link_poses())?,
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs the twin for the scenario's duration, recording if a recorder is given.
+    pub fn run(&self, recorder: Option<&Recorder>, with_linear: bool) -> Result<RunResult, CartPoleError> {
+        let mut twin = self.twin(with_linear)?;
+        if let Some(rec) = recorder {
+            self.setup_recording(rec, with_linear)?;
+        }
+        let every = self.scenario.control_ticks_per_record();
+        let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
+        twin.run(
+            self.scenario.duration,
+            self.scenario.dt,
+            self.scenario.physics_steps_per_control(),
+            &saturation,
+            |tick| match recorder {
+                Some(rec) if tick.step % every == 0 => self.log_tick(rec, tick).map_err(|e| e.to_string()),
+                _ => Ok(()),
+            },
+        )?;
+        let mut members = twin.members.into_iter();
+        let physics = members.next().map(|m| m.trajectory).unwrap_or_default();
+        let model = members.next().map(|m| m.trajectory).unwrap_or_default();
+        let linear = members.next().map(|m| m.trajectory);
+        let summary = self.summarise(&physics, &model);
+        if let Some(rec) = recorder {
+            rec.markdown("summary", &summary_markdown(&summary))?;
+        }
+        Ok(RunResult {
+            physics,
+            model,
+            linear,
+            summary,
+        })
+    }
+
+    fn metrics(&self, t: &Trajectory) -> PlantMetrics {
+        let force = t.input(0);
+        let limit = self.scenario.force_limit;
+        let saturated = force.iter().filter(|f| f.abs() >= limit * (1.0 - 1e-12)).count();
+        PlantMetrics {
+            peak_force: peak_abs(&force),
+            saturated_fraction: saturated as f64 / force.len().max(1) as f64,
+            settling_time: settling_time(&t.t, &[(&t.component(1), 0.01), (&t.component(0), 0.01)]),
+            final_state: t.x.last().map(|x| x.iter().copied().collect()).unwrap_or_default(),
+            peak_angle: peak_abs(&t.component(1)),
+        }
+    }
+
+    /// The summary of a finished run.
+    pub fn summarise(&self, physics: &Trajectory, model: &Trajectory) -> Summary {
+        let lqr = (self.scenario.controller == ControllerKind::Lqr).then(|| LqrJson {
+            kind: self.lqr.kind,
+            q: rows(&DMatrix::from_diagonal(&DVector::from_row_slice(&self.scenario.lqr.q))),
+            r: vec![vec![self.scenario.lqr.r]],
+            k: rows(&self.lqr.k),
+            p: rows(&self.lqr.p),
+            closed_loop_eigenvalues: complex_pairs(&self.lqr.closed_loop_eigenvalues),
+            continuous_poles: complex_pairs(&self.lqr.continuous_poles()),
+        });
+        let p = &self.params;
+        Summary {
+            robot: "cartpole",
+            scenario: self.scenario.clone(),
+            parameters: ParamsJson {
+                cart_mass: p.cart_mass,
+                pole_mass: p.pole_mass,
+                pivot_to_com: p.pivot_to_com,
+                pole_inertia: p.pole_inertia,
+                gravity: p.gravity,
+            },
+            a: rows(&self.linear.a),
+            b: rows(&self.linear.b),
+            controller: self.scenario.controller,
+            lqr,
+            physics: self.metrics(physics),
+            model: self.metrics(model),
+            rms_model_vs_physics: (0..4).map(|i| rms_difference(&model.component(i), &physics.component(i))).collect(),
+            max_model_vs_physics: (0..4).map(|i| max_abs_difference(&model.component(i), &physics.component(i))).collect(),
+            state_names: STATE_NAMES.to_vec(),
+        }
+    }
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map(|v| format!("{v:.3} s")).unwrap_or_else(|| "not settled".into())
+}
+
+/// The summary as Markdown (printed by the example and stored in the recording).
+pub fn summary_markdown(s: &Summary) -> String {
+    let mut out = String::new();
+    out.push_str(&format!(
+        "# cart-pole: {:?} from θ0 = {:.3} rad\n\nParameters (from {}): m_cart = {} kg, m_pole = {} kg, l = {} m, I_c = {:.4e} kg·m², g = {} m/s².\n\n",
+        s.controller,
+        s.scenario.initial.theta,
+        s.scenario.urdf.display(),
+        s.parameters.cart_mass,
+        s.parameters.pole_mass,
+        s.parameters.pivot_to_com,
+        s.parameters.pole_inertia,
+        s.parameters.gravity
+    ));
+    if let Some(l) = &s.lqr {
+        out.push_str(&format!("LQR ({:?}): K = {:?}\n\nclosed-loop poles (s-plane): ", l.kind, l.k[0].iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>()));
+        let poles: Vec<String> = l.continuous_poles.iter().map(|[re, im]| format!("{re:.3}{im:+.3}i")).collect();
+        out.push_str(&poles.join(", "));
+        out.push_str("\n\n");
+    }
+    out.push_str("| | physics | model |\n|---|---|---|\n");
+    out.push_str(&format!("| peak force (N) | {:.3} | {:.3} |\n", s.physics.peak_force, s.model.peak_force));
+    out.push_str(&format!("| time at force limit | {:.1}% | {:.1}% |\n", 100.0 * s.physics.saturated_fraction, 100.0 * s.model.saturated_fraction));
+    out.push_str(&format!("| settling time (|θ|, |p| ≤ 0.01) | {} | {} |\n", fmt_opt(s.physics.settling_time), fmt_opt(s.model.settling_time)));
+    out.push_str(&format!("| peak |θ| (rad) | {:.4} | {:.4} |\n", s.physics.peak_angle, s.model.peak_angle));
+    out.push_str("\nmodel − physics over the run:\n\n| state | RMS | max |\n|---|---|---|\n");
+    for (i, name) in s.state_names.iter().enumerate() {
+        out.push_str(&format!("| {name} | {:.3e} | {:.3e} |\n", s.rms_model_vs_physics[i], s.max_model_vs_physics[i]));
+    }
+    out
+}

@@ -1,0 +1,221 @@
+//! What a cart-pole run is made of: a TOML-loadable scenario.
+
+use crate::scenario::{check, ScenarioError};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use twinlab_control::PidGains;
+
+/// Which controller balances the pole.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ControllerKind {
+    /// LQR designed on the analytic model's upright linearisation.
+    Lqr,
+    /// Cascaded PID (cart position → pole angle reference → force).
+    Pid,
+}
+
+/// Initial state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InitialState {
+    /// Cart position (m).
+    pub x: f64,
+    /// Pole tilt from upright (rad), positive towards +x.
+    pub theta: f64,
+    /// Cart velocity (m/s).
+    pub x_dot: f64,
+    /// Pole rate (rad/s).
+    pub theta_dot: f64,
+}
+
+impl Default for InitialState {
+    fn default() -> Self {
+        Self {
+            x: 0.0,
+            theta: 0.2,
+            x_dot: 0.0,
+            theta_dot: 0.0,
+        }
+    }
+}
+
+/// LQR weights.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LqrSettings {
+    /// Diagonal of Q for `[p, θ, ṗ, θ̇]`.
+    pub q: [f64; 4],
+    /// R (force weight).
+    pub r: f64,
+    /// Design at the controller period with the DARE on the zero-order-hold model (true),
+    /// or in continuous time with the CARE (false).
+    pub discrete: bool,
+}
+
+impl Default for LqrSettings {
+    fn default() -> Self {
+        Self {
+            q: [10.0, 100.0, 1.0, 1.0],
+            r: 1.0,
+            discrete: true,
+        }
+    }
+}
+
+/// Cascaded PID gains.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PidSettings {
+    /// Outer (position) loop: rad of lean per m of position error.
+    pub outer_kp: f64,
+    /// Outer integral gain (rad per m·s).
+    pub outer_ki: f64,
+    /// Outer derivative gain (rad per m/s).
+    pub outer_kd: f64,
+    /// Largest lean the outer loop may ask for (rad).
+    pub max_lean: f64,
+    /// Inner (angle) loop: N per rad.
+    pub inner_kp: f64,
+    /// Inner integral gain (N per rad·s).
+    pub inner_ki: f64,
+    /// Inner derivative gain (N per rad/s).
+    pub inner_kd: f64,
+    /// Derivative filter bandwidth N of both loops (rad/s).
+    pub derivative_filter: f64,
+}
+
+impl Default for PidSettings {
+    fn default() -> Self {
+        Self {
+            outer_kp: 0.1,
+            outer_ki: 0.0,
+            outer_kd: 0.2,
+            max_lean: 0.25,
+            inner_kp: 40.0,
+            inner_ki: 0.0,
+            inner_kd: 6.0,
+            derivative_filter: 100.0,
+        }
+    }
+}
+
+impl PidSettings {
+    /// Outer and inner gains with limits (the inner limit is the force limit).
+    pub fn gains(&self, force_limit: f64) -> (PidGains, PidGains) {
+        (
+            PidGains {
+                kp: self.outer_kp,
+                ki: self.outer_ki,
+                kd: self.outer_kd,
+                n: self.derivative_filter,
+                out_min: -self.max_lean,
+                out_max: self.max_lean,
+            },
+            PidGains {
+                kp: self.inner_kp,
+                ki: self.inner_ki,
+                kd: self.inner_kd,
+                n: self.derivative_filter,
+                out_min: -force_limit,
+                out_max: force_limit,
+            },
+        )
+    }
+}
+
+/// Everything that defines a cart-pole run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CartPoleScenario {
+    /// The robot description (default: the built-in `assets/cartpole.urdf`).
+    pub urdf: PathBuf,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Physics step (s).
+    pub dt: f64,
+    /// Rapier solver substeps per physics step.
+    pub substeps: usize,
+    /// Controller period (s); a whole multiple of `dt`.
+    pub control_period: f64,
+    /// Force limit |F| ≤ force_limit (N), applied to every plant.
+    pub force_limit: f64,
+    /// Gravity (m/s²).
+    pub gravity: f64,
+    /// LQR or PID.
+    pub controller: ControllerKind,
+    /// Initial state.
+    pub initial: InitialState,
+    /// LQR weights.
+    pub lqr: LqrSettings,
+    /// PID gains.
+    pub pid: PidSettings,
+    /// Period of the recorded samples (s); a whole multiple of `control_period`.
+    pub record_period: f64,
+    /// Lateral (y) offset of the analytic model's ghost in the 3D view (m).
+    pub ghost_offset: f64,
+}
+
+impl Default for CartPoleScenario {
+    fn default() -> Self {
+        Self {
+            urdf: crate::asset("cartpole.urdf"),
+            duration: 10.0,
+            dt: 1e-3,
+            substeps: 4,
+            control_period: 0.01,
+            force_limit: 10.0,
+            gravity: 9.81,
+            controller: ControllerKind::Lqr,
+            initial: InitialState::default(),
+            lqr: LqrSettings::default(),
+            pid: PidSettings::default(),
+            record_period: 0.01,
+            ghost_offset: 0.6,
+        }
+    }
+}
+
+fn whole_multiple(a: f64, b: f64) -> bool {
+    let r = a / b;
+    r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
+}
+
+impl CartPoleScenario {
+    /// Physics steps per control tick.
+    pub fn physics_steps_per_control(&self) -> usize {
+        (self.control_period / self.dt).round() as usize
+    }
+
+    /// Control ticks per recorded sample.
+    pub fn control_ticks_per_record(&self) -> usize {
+        (self.record_period / self.control_period).round().max(1.0) as usize
+    }
+
+    /// Range checks of every key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let fin = |v: f64| v.is_finite();
+        check(fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0, "duration", self.duration, "0 < duration <= 86400 s")?;
+        check(fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01, "dt", self.dt, "0 < dt <= 0.01 s")?;
+        check((1..=64).contains(&self.substeps), "substeps", self.substeps, "an integer in 1..=64")?;
+        check(fin(self.control_period) && whole_multiple(self.control_period, self.dt), "control_period", self.control_period, "a whole multiple of dt")?;
+        check(fin(self.record_period) && whole_multiple(self.record_period, self.control_period), "record_period", self.record_period, "a whole multiple of control_period")?;
+        check(fin(self.force_limit) && self.force_limit > 0.0, "force_limit", self.force_limit, "a finite number > 0 N")?;
+        check(fin(self.gravity) && self.gravity > 0.0 && self.gravity < 100.0, "gravity", self.gravity, "0 < gravity < 100 m/s²")?;
+        let i = &self.initial;
+        check(fin(i.x) && i.x.abs() < 4.0, "initial.x", i.x, "|x| < 4 m (inside the rail)")?;
+        check(fin(i.theta) && i.theta.abs() < std::f64::consts::PI, "initial.theta", i.theta, "|theta| < pi rad")?;
+        check(fin(i.x_dot) && i.x_dot.abs() < 100.0, "initial.x_dot", i.x_dot, "|x_dot| < 100 m/s")?;
+        check(fin(i.theta_dot) && i.theta_dot.abs() < 100.0, "initial.theta_dot", i.theta_dot, "|theta_dot| < 100 rad/s")?;
+        for (k, q) in self.lqr.q.iter().enumerate() {
+            check(fin(*q) && *q >= 0.0, &format!("lqr.q[{k}]"), q, "a finite number >= 0")?;
+        }
+        check(fin(self.lqr.r) && self.lqr.r > 0.0, "lqr.r", self.lqr.r, "a finite number > 0")?;
+        let (outer, inner) = self.pid.gains(self.force_limit);
+        outer.validate().map_err(|e| ScenarioError::Range { key: "pid.outer_*".into(), value: format!("{outer:?}"), expected: e })?;
+        inner.validate().map_err(|e| ScenarioError::Range { key: "pid.inner_*".into(), value: format!("{inner:?}"), expected: e })?;
+        check(fin(self.pid.max_lean) && self.pid.max_lean > 0.0 && self.pid.max_lean < 1.5, "pid.max_lean", self.pid.max_lean, "0 < max_lean < 1.5 rad")?;
+        check(fin(self.ghost_offset), "ghost_offset", self.ghost_offset, "a finite number")?;
+        Ok(())
+    }
+}

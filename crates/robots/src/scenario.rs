@@ -1,0 +1,130 @@
+//! Scenario files (TOML) and `key=value` overrides, shared by every robot.
+//!
+//! A scenario is a serde struct with `deny_unknown_fields`. Overrides go through the TOML
+//! value tree, so an unknown key is rejected with the list of valid keys and a wrong type
+//! with the expected type, before the robot validates ranges.
+
+use serde::{de::DeserializeOwned, Serialize};
+use std::path::{Path, PathBuf};
+
+/// What is wrong with a scenario.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum ScenarioError {
+    /// The file could not be read.
+    #[error("{path}: cannot read scenario: {message}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        message: String,
+    },
+    /// The TOML could not be parsed or has a wrong type or unknown key.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// File name or `--set`.
+        source_name: String,
+        /// The parser's message (with line and column for files).
+        message: String,
+    },
+    /// `--set key=value` names a key that does not exist.
+    #[error("unknown scenario key `{key}`; valid keys: {valid}")]
+    UnknownKey {
+        /// The key.
+        key: String,
+        /// Every valid dotted key.
+        valid: String,
+    },
+    /// A value is out of its range.
+    #[error("scenario key `{key}` = {value}: expected {expected}")]
+    Range {
+        /// The dotted key.
+        key: String,
+        /// The value.
+        value: String,
+        /// The valid range.
+        expected: String,
+    },
+}
+
+/// Reads a scenario file; missing keys take their defaults.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    toml::from_str(&text).map_err(|e| ScenarioError::Parse {
+        source_name: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+fn keys(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+    if let toml::Value::Table(t) = v {
+        for (k, sub) in t {
+            let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            if matches!(sub, toml::Value::Table(_)) {
+                keys(&path, sub, out);
+            } else {
+                out.push(path);
+            }
+        }
+    }
+}
+
+/// Every dotted key of a scenario, for help texts and error messages.
+pub fn valid_keys<T: Serialize>(s: &T) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Ok(v) = toml::Value::try_from(s) {
+        keys("", &v, &mut out);
+    }
+    out
+}
+
+/// Applies `key=value` (value in TOML syntax; bare words are taken as strings).
+pub fn apply_override<T: Serialize + DeserializeOwned>(s: &T, assignment: &str) -> Result<T, ScenarioError> {
+    let parse_err = |message: String| ScenarioError::Parse {
+        source_name: format!("--set {assignment}"),
+        message,
+    };
+    let (key, raw) = assignment
+        .split_once('=')
+        .ok_or_else(|| parse_err("expected key=value".into()))?;
+    let key = key.trim();
+    let raw = raw.trim();
+    let valid = valid_keys(s);
+    if !valid.iter().any(|k| k == key) {
+        return Err(ScenarioError::UnknownKey {
+            key: key.to_string(),
+            valid: valid.join(", "),
+        });
+    }
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let mut tree = toml::Value::try_from(s).map_err(|e| parse_err(e.to_string()))?;
+    let mut node = &mut tree;
+    let parts: Vec<&str> = key.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        node = node
+            .get_mut(*p)
+            .ok_or_else(|| parse_err(format!("no table `{p}`")))?;
+    }
+    if let toml::Value::Table(t) = node {
+        t.insert(parts[parts.len() - 1].to_string(), value);
+    }
+    tree.try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))
+}
+
+/// A range check helper: `Ok` when `ok`, else a [`ScenarioError::Range`].
+pub fn check(ok: bool, key: &str, value: impl std::fmt::Display, expected: &str) -> Result<(), ScenarioError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ScenarioError::Range {
+            key: key.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        })
+    }
+}

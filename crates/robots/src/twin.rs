@@ -1,0 +1,220 @@
+//! The shared twin loop.
+
+use nalgebra::{DVector, Isometry3};
+use twinlab_control::Controller;
+use twinlab_models::{integrate::rk4_step, Dynamics};
+
+/// A simulated plant stepped at a fixed physics rate.
+pub trait Plant {
+    /// The state the controller sees.
+    fn state(&self) -> DVector<f64>;
+    /// Sets the input, held until the next call.
+    fn set_input(&mut self, u: &DVector<f64>);
+    /// Advances one physics step.
+    fn step(&mut self);
+    /// Simulated time (s).
+    fn time(&self) -> f64;
+    /// World poses of the robot's links (for drawing).
+    fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
+}
+
+/// An analytic model integrated with RK4 at the physics step, input held per step.
+pub struct ModelPlant<M: Dynamics> {
+    /// The model.
+    pub model: M,
+    x: DVector<f64>,
+    u: DVector<f64>,
+    dt: f64,
+    steps: u64,
+    poses: Box<dyn Fn(&DVector<f64>) -> Vec<(String, Isometry3<f64>)>>,
+}
+
+impl<M: Dynamics> ModelPlant<M> {
+    /// A model plant from `x0`; `poses` maps a state to link poses for drawing.
+    pub fn new(
+        model: M,
+        x0: DVector<f64>,
+        dt: f64,
+        poses: Box<dyn Fn(&DVector<f64>) -> Vec<(String, Isometry3<f64>)>>,
+    ) -> Self {
+        let u = DVector::zeros(model.input_dim());
+        Self {
+            model,
+            x: x0,
+            u,
+            dt,
+            steps: 0,
+            poses,
+        }
+    }
+}
+
+impl<M: Dynamics> Plant for ModelPlant<M> {
+    fn state(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+    fn set_input(&mut self, u: &DVector<f64>) {
+        self.u.copy_from(u);
+    }
+    fn step(&mut self) {
+        // Dimensions were fixed at construction; a mismatch cannot arise here.
+        if let Ok(next) = rk4_step(&self.model, &self.x, &self.u, self.dt) {
+            self.x = next;
+        }
+        self.steps += 1;
+    }
+    fn time(&self) -> f64 {
+        self.steps as f64 * self.dt
+    }
+    fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
+        (self.poses)(&self.x)
+    }
+}
+
+/// What a run produced for one plant, sampled at every control tick.
+#[derive(Clone, Debug, Default)]
+pub struct Trajectory {
+    /// Sample times (s).
+    pub t: Vec<f64>,
+    /// States at those times.
+    pub x: Vec<DVector<f64>>,
+    /// Inputs applied from those times on (after saturation).
+    pub u: Vec<DVector<f64>>,
+}
+
+impl Trajectory {
+    /// State component `i` over time.
+    pub fn component(&self, i: usize) -> Vec<f64> {
+        self.x.iter().map(|x| x[i]).collect()
+    }
+    /// Input component `i` over time.
+    pub fn input(&self, i: usize) -> Vec<f64> {
+        self.u.iter().map(|u| u[i]).collect()
+    }
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum TwinError {
+    /// A plant's state left the valid range.
+    #[error("{plant}: diverged at step {step} (t = {time:.4} s): {quantity} = {value}")]
+    Diverged {
+        /// Which plant.
+        plant: String,
+        /// Control tick.
+        step: usize,
+        /// Its time.
+        time: f64,
+        /// State component name.
+        quantity: String,
+        /// Its value.
+        value: f64,
+    },
+    /// An observer (e.g. the recorder) failed.
+    #[error("{0}")]
+    Observer(String),
+}
+
+/// One plant of a twin run with its own controller instance.
+pub struct Member {
+    /// Label in plots and reports (`physics`, `model`, `linear`).
+    pub label: String,
+    /// The plant.
+    pub plant: Box<dyn Plant>,
+    /// Its controller.
+    pub controller: Box<dyn Controller>,
+    /// What it did.
+    pub trajectory: Trajectory,
+}
+
+/// Symmetric saturation of each input: `|u_i| ≤ limit_i`.
+#[derive(Clone, Debug)]
+pub struct Saturation(pub DVector<f64>);
+
+impl Saturation {
+    /// Clamps `u` in place; returns whether any entry was clipped.
+    pub fn apply(&self, u: &mut DVector<f64>) -> bool {
+        let mut clipped = false;
+        for (v, lim) in u.iter_mut().zip(self.0.iter()) {
+            let c = v.clamp(-lim, *lim);
+            clipped |= c != *v;
+            *v = c;
+        }
+        clipped
+    }
+}
+
+/// Plants run in lockstep.
+pub struct Twin {
+    /// The plants.
+    pub members: Vec<Member>,
+    /// Names of the state components (for divergence messages).
+    pub state_names: Vec<String>,
+    /// A state component beyond this magnitude counts as divergence.
+    pub divergence_bound: f64,
+}
+
+/// What an observer sees at each control tick.
+pub struct Tick<'a> {
+    /// Control tick index.
+    pub step: usize,
+    /// Time (s).
+    pub time: f64,
+    /// The members, after their inputs for this tick were set.
+    pub members: &'a [Member],
+}
+
+impl Twin {
+    /// Runs every member for `duration` seconds: at each control tick (every
+    /// `physics_steps_per_control` physics steps) each controller reads its plant's state,
+    /// the input is saturated, applied, and the plants step. `observe` is called at every
+    /// tick (recording, live metrics); its error stops the run.
+    pub fn run(
+        &mut self,
+        duration: f64,
+        physics_dt: f64,
+        physics_steps_per_control: usize,
+        saturation: &Saturation,
+        mut observe: impl FnMut(&Tick) -> Result<(), String>,
+    ) -> Result<(), TwinError> {
+        let control_dt = physics_dt * physics_steps_per_control as f64;
+        let ticks = (duration / control_dt).round() as usize;
+        for step in 0..=ticks {
+            let time = step as f64 * control_dt;
+            for m in self.members.iter_mut() {
+                let x = m.plant.state();
+                if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite() || v.abs() > self.divergence_bound) {
+                    return Err(TwinError::Diverged {
+                        plant: m.label.clone(),
+                        step,
+                        time,
+                        quantity: self.state_names.get(i).cloned().unwrap_or_else(|| format!("x[{i}]")),
+                        value: *v,
+                    });
+                }
+                let mut u = m.controller.control(time, &x);
+                saturation.apply(&mut u);
+                m.controller.applied(&u);
+                m.plant.set_input(&u);
+                m.trajectory.t.push(time);
+                m.trajectory.x.push(x);
+                m.trajectory.u.push(u);
+            }
+            observe(&Tick {
+                step,
+                time,
+                members: &self.members,
+            })
+            .map_err(TwinError::Observer)?;
+            if step == ticks {
+                break;
+            }
+            for m in self.members.iter_mut() {
+                for _ in 0..physics_steps_per_control {
+                    m.plant.step();
+                }
+            }
+        }
+        Ok(())
+    }
+}
