@@ -149,6 +149,13 @@ impl MultibodyWorld {
             path: urdf.path.clone(),
             message,
         };
+        // Mass properties are otherwise only computed at the first step: do it now so that
+        // the initial state (COM shifts, energy) is right before anything steps.
+        for (_, h) in &links {
+            if let Some(b) = physics.bodies.get_mut(*h) {
+                b.recompute_mass_properties_from_colliders(&physics.colliders);
+            }
+        }
         // Settle each multibody's root type (fixed or free) so that DOF indices are final,
         // then zero every passive damping (Rapier gives free angular DOFs 0.1).
         for h in handles.joints.iter().filter_map(|j| j.joint) {
@@ -275,7 +282,7 @@ impl MultibodyWorld {
             mb.apply_displacements(&disp);
             mb.generalized_velocity_mut()[j.dof] = v as Real;
             mb.forward_kinematics(bodies, false);
-            mb.update_rigid_bodies(bodies, false);
+            mb.update_rigid_bodies(bodies, true);
         }
     }
 

@@ -90,11 +90,11 @@ impl Default for PidSettings {
         Self {
             outer_kp: 0.1,
             outer_ki: 0.0,
-            outer_kd: 0.2,
+            outer_kd: 0.1,
             max_lean: 0.25,
-            inner_kp: 40.0,
+            inner_kp: 20.0,
             inner_ki: 0.0,
-            inner_kd: 6.0,
+            inner_kd: 4.0,
             derivative_filter: 100.0,
         }
     }

@@ -1,0 +1,159 @@
+//! Validation 1–2 of the cart-pole: Rapier's multibody dynamics against the analytic
+//! equations of seed 000 §5.2 (corrected).
+
+use nalgebra::{DVector, Isometry3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use twinlab::models::cartpole::CartPole;
+use twinlab::models::integrate::rk4_step;
+use twinlab::models::Dynamics;
+use twinlab::robots::cartpole::{model_link_poses, CartPoleScenario, Experiment, PhysicsCartPole};
+use twinlab::robots::Plant;
+use twinlab::sim::WorldOptions;
+
+fn experiment() -> Experiment {
+    Experiment::new(CartPoleScenario::default()).expect("built-in cart-pole loads")
+}
+
+fn physics(exp: &Experiment, x0: &DVector<f64>, substeps: usize) -> PhysicsCartPole {
+    let options = WorldOptions {
+        substeps,
+        ..exp.world_options()
+    };
+    PhysicsCartPole::new(exp.urdf.clone(), options, x0).unwrap()
+}
+
+/// Exact (to RK4 at 1 µs) state after `dt` under constant force.
+fn model_after(model: &CartPole, x0: &DVector<f64>, f: f64, dt: f64) -> DVector<f64> {
+    let u = DVector::from_element(1, f);
+    let n = (dt / 1e-6).round() as usize;
+    let mut x = x0.clone();
+    for _ in 0..n {
+        x = rk4_step(model, &x, &u, dt / n as f64).unwrap();
+    }
+    x
+}
+
+#[test]
+fn engine_accelerations_match_the_analytic_equations_from_random_states() {
+    let exp = experiment();
+    let dt = exp.scenario.dt;
+    let mut rng = ChaCha8Rng::seed_from_u64(2026);
+    for trial in 0..8 {
+        let x0 = DVector::from_vec(vec![
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.2..1.2),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-2.0..2.0),
+        ]);
+        let f = rng.random_range(-10.0..10.0);
+        let mut p = physics(&exp, &x0, exp.scenario.substeps);
+        // The engine stores the state in f32: compare from the state it actually holds.
+        let x_start = p.state();
+        p.set_input(&DVector::from_element(1, f));
+        p.step();
+        let x_end = p.state();
+        let exact_end = model_after(&exp.model, &x_start, f, dt);
+        let a0 = exp.model.derivative(&x_start, &DVector::from_element(1, f)).unwrap();
+        let a1 = exp.model.derivative(&exact_end, &DVector::from_element(1, f)).unwrap();
+        for (k, name) in [(2, "cart"), (3, "pole")] {
+            // Mean acceleration over the step: engine vs exact.
+            let engine = (x_end[k] - x_start[k]) / dt;
+            let exact = (exact_end[k] - x_start[k]) / dt;
+            // Tolerance: a first-order substepped scheme's mean acceleration lies within
+            // the spread of the acceleration over the step, |a(dt) − a(0)|; f32 storage
+            // of the velocity adds ~1.2e-7·(1 + |v|) per value, i.e. 2.4e-4·(1 + |v|) in
+            // a difference over dt = 1 ms. Doubled for margin.
+            let spread = (a1[k] - a0[k]).abs();
+            let tol = 2.0 * (spread + 2.4e-4 * (1.0 + x_start[k].abs()));
+            let err = (engine - exact).abs();
+            println!("trial {trial} {name}: engine {engine:.6} exact {exact:.6} |err| {err:.2e} tol {tol:.2e}");
+            assert!(err <= tol, "trial {trial}, {name}: engine {engine} vs exact {exact} (err {err:e} > tol {tol:e})");
+            // And the error is small in absolute terms: the engine is not off by a factor.
+            assert!(err <= 1e-2 * (1.0 + exact.abs()), "trial {trial}, {name}: {err}");
+        }
+    }
+}
+
+#[test]
+fn engine_link_poses_match_the_urdf_kinematics_of_the_state() {
+    let exp = experiment();
+    let x0 = DVector::from_vec(vec![0.7, -0.9, 0.0, 0.0]);
+    let mut p = physics(&exp, &x0, 4);
+    for _ in 0..200 {
+        p.step();
+    }
+    let x = p.state();
+    let expected = model_link_poses(&exp.urdf, Isometry3::identity(), &x);
+    for (name, pose) in p.link_poses() {
+        let want = expected.iter().find(|(n, _)| *n == name).expect("link known to both").1;
+        let dt = (pose.translation.vector - want.translation.vector).norm();
+        let dr = pose.rotation.angle_to(&want.rotation);
+        // f32 engine state: positions to ~1e-6 m, angles to ~1e-6 rad.
+        assert!(dt < 1e-5 && dr < 1e-5, "{name}: Δpos {dt:e} m, Δrot {dr:e} rad");
+    }
+}
+
+/// Largest pole-angle error over `horizon` of a passive (F = 0) release from `theta0`,
+/// physics with `substeps` against RK4 at 0.1 ms.
+fn release_error(exp: &Experiment, theta0: f64, horizon: f64, substeps: usize) -> f64 {
+    let x0 = DVector::from_vec(vec![0.0, theta0, 0.0, 0.0]);
+    let mut p = physics(exp, &x0, substeps);
+    let mut x = x0.clone();
+    let u = DVector::zeros(1);
+    let steps = (horizon / exp.scenario.dt).round() as usize;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        p.step();
+        for _ in 0..10 {
+            x = rk4_step(&exp.model, &x, &u, exp.scenario.dt / 10.0).unwrap();
+        }
+        worst = worst.max((p.state()[1] - x[1]).abs());
+    }
+    worst
+}
+
+#[test]
+fn passive_release_agrees_with_rk4_and_converges_with_substeps() {
+    let exp = experiment();
+    let errs: Vec<f64> = [1, 2, 4, 8].iter().map(|&s| release_error(&exp, 0.3, 1.0, s)).collect();
+    println!("passive release from 0.3 rad, 1 s, dt = 1 ms: max |Δθ| for 1/2/4/8 substeps = {errs:?}");
+    // The engine's multibody integration is first order in h = dt/substeps: halving h
+    // halves the error. If the engine and the model disagreed in the dynamics (a wrong
+    // mass, inertia or sign), the error would not shrink with h. Ratios 1.5..2.5.
+    for w in errs.windows(2) {
+        let ratio = w[0] / w[1];
+        assert!((1.5..2.5).contains(&ratio), "error ratio {ratio} for halved h: {errs:?}");
+    }
+    // At the default 4 substeps: first-order constant measured ≈ 2 rad·s⁻¹ × h = 0.25 ms
+    // gives ≈ 5e-4 rad; bound at 2e-3 rad (0.11°), well under the 0.3 rad swing.
+    assert!(errs[2] < 2e-3, "default-settings error {}", errs[2]);
+}
+
+#[test]
+fn energy_drift_without_damping_is_bounded() {
+    let exp = experiment();
+    let x0 = DVector::from_vec(vec![0.0, 0.3, 0.0, 0.0]);
+    let mut p = physics(&exp, &x0, exp.scenario.substeps);
+    let e0 = p.world.mechanical_energy();
+    // Energy scale: the pole's potential-energy swing from upright to hanging, 2 m g l.
+    let scale = 2.0 * exp.params.pole_mass * exp.params.gravity * exp.params.pivot_to_com;
+    let mut worst: f64 = 0.0;
+    let steps = (10.0 / exp.scenario.dt) as usize;
+    for _ in 0..steps {
+        p.step();
+        worst = worst.max((p.world.mechanical_energy() - e0).abs());
+    }
+    let drift = p.world.mechanical_energy() - e0;
+    println!(
+        "energy over 10 s passive: E0 = {e0:.6} J, final drift {drift:.3e} J ({:.3}% of 2mgl), worst |ΔE| {worst:.3e} J ({:.3}%)",
+        100.0 * drift / scale,
+        100.0 * worst / scale
+    );
+    // Rapier's multibody step (semi-implicit, with an implicit Coriolis term) is not
+    // exactly energy-conserving; measured here: worst |ΔE| ≈ 0.13% of 2mgl, final drift
+    // ≈ 0.02% (dt = 1 ms, 4 substeps). The bound, 0.5% of 2mgl, is where the pendulum's
+    // swing amplitude would visibly shrink in a 10 s plot; Rapier's default joint damping
+    // (0.1) left on would lose over half of it.
+    assert!(worst < 0.005 * scale, "worst energy error {worst} J");
+}
