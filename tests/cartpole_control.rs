@@ -1,7 +1,7 @@
 //! Validation 3 of the cart-pole: the controllers designed on the analytic model balance
 //! the Rapier plant.
 
-use twinlab::robots::cartpole::{CartPoleScenario, ControllerKind, Experiment};
+use twinlab::robots::cartpole::{CartPoleScenario, ControllerKind, Experiment, PidSettings};
 
 fn run_physics(sc: CartPoleScenario) -> Vec<nalgebra::DVector<f64>> {
     let exp = Experiment::new(sc).unwrap();
@@ -28,25 +28,38 @@ fn lqr_brings_the_rapier_cartpole_back_from_0_2_rad_by_10_s() {
 fn without_control_the_rapier_pole_falls() {
     // The same plant with every gain at zero: guards the tests here against a plant
     // that is stable by itself (e.g. gravity with the wrong sign).
-    let mut sc = CartPoleScenario::default();
-    sc.duration = 2.0;
-    sc.controller = ControllerKind::Pid;
-    sc.pid.inner_kp = 0.0;
-    sc.pid.inner_kd = 0.0;
-    sc.pid.outer_kp = 0.0;
-    sc.pid.outer_kd = 0.0;
+    let sc = CartPoleScenario {
+        duration: 2.0,
+        controller: ControllerKind::Pid,
+        pid: PidSettings {
+            inner_kp: 0.0,
+            inner_kd: 0.0,
+            outer_kp: 0.0,
+            outer_kd: 0.0,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
     let x = run_physics(sc);
-    assert!(x.last().unwrap()[1].abs() > 1.0, "an uncontrolled pole must fall");
+    assert!(
+        x.last().unwrap()[1].abs() > 1.0,
+        "an uncontrolled pole must fall"
+    );
 }
 
 #[test]
 fn cascaded_pid_also_balances_the_rapier_cartpole() {
-    let mut sc = CartPoleScenario::default();
-    sc.controller = ControllerKind::Pid;
-    sc.duration = 15.0;
+    let sc = CartPoleScenario {
+        controller: ControllerKind::Pid,
+        duration: 15.0,
+        ..Default::default()
+    };
     let x = run_physics(sc);
     let last = x.last().unwrap();
-    println!("cascaded PID on physics, state at 15 s: {:?}", last.as_slice());
+    println!(
+        "cascaded PID on physics, state at 15 s: {:?}",
+        last.as_slice()
+    );
     // The PID cascade is slower and not optimal; it must still hold the pole upright and
     // bring the cart back: |θ| < 0.01 rad, |p| < 0.05 m.
     assert!(last[1].abs() < 1e-2 && last[0].abs() < 5e-2, "{last}");

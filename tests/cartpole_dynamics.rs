@@ -54,8 +54,14 @@ fn engine_accelerations_match_the_analytic_equations_from_random_states() {
         p.step();
         let x_end = p.state();
         let exact_end = model_after(&exp.model, &x_start, f, dt);
-        let a0 = exp.model.derivative(&x_start, &DVector::from_element(1, f)).unwrap();
-        let a1 = exp.model.derivative(&exact_end, &DVector::from_element(1, f)).unwrap();
+        let a0 = exp
+            .model
+            .derivative(&x_start, &DVector::from_element(1, f))
+            .unwrap();
+        let a1 = exp
+            .model
+            .derivative(&exact_end, &DVector::from_element(1, f))
+            .unwrap();
         for (k, name) in [(2, "cart"), (3, "pole")] {
             // Mean acceleration over the step: engine vs exact.
             let engine = (x_end[k] - x_start[k]) / dt;
@@ -70,7 +76,10 @@ fn engine_accelerations_match_the_analytic_equations_from_random_states() {
             println!("trial {trial} {name}: engine {engine:.6} exact {exact:.6} |err| {err:.2e} tol {tol:.2e}");
             assert!(err <= tol, "trial {trial}, {name}: engine {engine} vs exact {exact} (err {err:e} > tol {tol:e})");
             // And the error is small in absolute terms: the engine is not off by a factor.
-            assert!(err <= 1e-2 * (1.0 + exact.abs()), "trial {trial}, {name}: {err}");
+            assert!(
+                err <= 1e-2 * (1.0 + exact.abs()),
+                "trial {trial}, {name}: {err}"
+            );
         }
     }
 }
@@ -86,11 +95,18 @@ fn engine_link_poses_match_the_urdf_kinematics_of_the_state() {
     let x = p.state();
     let expected = model_link_poses(&exp.urdf, Isometry3::identity(), &x);
     for (name, pose) in p.link_poses() {
-        let want = expected.iter().find(|(n, _)| *n == name).expect("link known to both").1;
+        let want = expected
+            .iter()
+            .find(|(n, _)| *n == name)
+            .expect("link known to both")
+            .1;
         let dt = (pose.translation.vector - want.translation.vector).norm();
         let dr = pose.rotation.angle_to(&want.rotation);
         // f32 engine state: positions to ~1e-6 m, angles to ~1e-6 rad.
-        assert!(dt < 1e-5 && dr < 1e-5, "{name}: Δpos {dt:e} m, Δrot {dr:e} rad");
+        assert!(
+            dt < 1e-5 && dr < 1e-5,
+            "{name}: Δpos {dt:e} m, Δrot {dr:e} rad"
+        );
     }
 }
 
@@ -116,14 +132,22 @@ fn release_error(exp: &Experiment, theta0: f64, horizon: f64, substeps: usize) -
 #[test]
 fn passive_release_agrees_with_rk4_and_converges_with_substeps() {
     let exp = experiment();
-    let errs: Vec<f64> = [1, 2, 4, 8].iter().map(|&s| release_error(&exp, 0.3, 1.0, s)).collect();
-    println!("passive release from 0.3 rad, 1 s, dt = 1 ms: max |Δθ| for 1/2/4/8 substeps = {errs:?}");
+    let errs: Vec<f64> = [1, 2, 4, 8]
+        .iter()
+        .map(|&s| release_error(&exp, 0.3, 1.0, s))
+        .collect();
+    println!(
+        "passive release from 0.3 rad, 1 s, dt = 1 ms: max |Δθ| for 1/2/4/8 substeps = {errs:?}"
+    );
     // The engine's multibody integration is first order in h = dt/substeps: halving h
     // halves the error. If the engine and the model disagreed in the dynamics (a wrong
     // mass, inertia or sign), the error would not shrink with h. Ratios 1.5..2.5.
     for w in errs.windows(2) {
         let ratio = w[0] / w[1];
-        assert!((1.5..2.5).contains(&ratio), "error ratio {ratio} for halved h: {errs:?}");
+        assert!(
+            (1.5..2.5).contains(&ratio),
+            "error ratio {ratio} for halved h: {errs:?}"
+        );
     }
     // At the default 4 substeps: first-order constant measured ≈ 2 rad·s⁻¹ × h = 0.25 ms
     // gives ≈ 5e-4 rad; bound at 2e-3 rad (0.11°), well under the 0.3 rad swing.

@@ -8,10 +8,12 @@ use twinlab::robots::cartpole::{CartPoleScenario, Experiment};
 fn a_short_run_records_every_tick_and_reads_back() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("short.rrd");
-    let mut sc = CartPoleScenario::default();
-    sc.duration = 0.5;
-    sc.control_period = 0.01;
-    sc.record_period = 0.02;
+    let sc = CartPoleScenario {
+        duration: 0.5,
+        control_period: 0.01,
+        record_period: 0.02,
+        ..Default::default()
+    };
     let exp = Experiment::new(sc).unwrap();
     let rec = Recorder::create("twinlab_test", &path).unwrap();
     let result = exp.run(Some(&rec), true).unwrap();
@@ -20,22 +22,43 @@ fn a_short_run_records_every_tick_and_reads_back() {
     assert_eq!(result.physics.t.len(), 51);
     let expected_rows = 26;
     let contents = read_back(&path).unwrap();
-    assert!(contents.has_blueprint, "the blueprint is stored in the file");
+    assert!(
+        contents.has_blueprint,
+        "the blueprint is stored in the file"
+    );
     assert_eq!(contents.application_id.as_deref(), Some("twinlab_test"));
     for series in ["physics", "model", "linear"] {
-        for q in ["cart_position", "pole_angle", "cart_velocity", "pole_rate", "force"] {
+        for q in [
+            "cart_position",
+            "pole_angle",
+            "cart_velocity",
+            "pole_rate",
+            "force",
+        ] {
             let entity = format!("/plots/{q}/{series}");
             let rows = contents.rows.get(&entity).copied().unwrap_or(0);
             // One static style row (SeriesLines) plus one row per recorded sample.
-            assert_eq!(rows, expected_rows + 1, "{entity}: {rows} rows; all: {:?}", contents.rows.keys());
+            assert_eq!(
+                rows,
+                expected_rows + 1,
+                "{entity}: {rows} rows; all: {:?}",
+                contents.rows.keys()
+            );
         }
     }
     for link in ["cart", "pole"] {
         for root in ["physics", "model"] {
             let entity = format!("/world/{root}/{link}");
-            assert_eq!(contents.rows.get(&entity).copied(), Some(expected_rows), "{entity}");
+            assert_eq!(
+                contents.rows.get(&entity).copied(),
+                Some(expected_rows),
+                "{entity}"
+            );
             let visual = format!("/world/{root}/{link}/visual_0");
-            assert!(contents.rows.get(&visual).copied().unwrap_or(0) >= 1, "{visual} has its shape");
+            assert!(
+                contents.rows.get(&visual).copied().unwrap_or(0) >= 1,
+                "{visual} has its shape"
+            );
         }
     }
     assert_eq!(contents.rows.get("/summary").copied(), Some(1));
@@ -47,13 +70,18 @@ fn a_recording_cut_short_is_still_readable() {
     // `finish` (as a crash or an early error would) still leaves a decodable file.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("cut.rrd");
-    let mut sc = CartPoleScenario::default();
-    sc.duration = 0.2;
+    let sc = CartPoleScenario {
+        duration: 0.2,
+        ..Default::default()
+    };
     let exp = Experiment::new(sc).unwrap();
     {
         let rec = Recorder::create("twinlab_test", &path).unwrap();
         exp.run(Some(&rec), false).unwrap();
     }
     let contents = read_back(&path).unwrap();
-    assert_eq!(contents.rows.get("/plots/pole_angle/physics").copied(), Some(21 + 1));
+    assert_eq!(
+        contents.rows.get("/plots/pole_angle/physics").copied(),
+        Some(21 + 1)
+    );
 }

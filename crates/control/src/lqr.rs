@@ -62,7 +62,11 @@ impl LqrDesign {
         let (ad, bd) = zoh(a, b, dt);
         let p = dare(&ad, &bd, q, r)?;
         let k = dlqr_gain(&ad, &bd, r, &p)?;
-        let closed_loop_eigenvalues = (&ad - &bd * &k).complex_eigenvalues().iter().copied().collect();
+        let closed_loop_eigenvalues = (&ad - &bd * &k)
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
         Ok(Self {
             kind: LqrKind::Discrete { dt },
             k,
@@ -76,7 +80,11 @@ impl LqrDesign {
     pub fn continuous_poles(&self) -> Vec<Complex<f64>> {
         match self.kind {
             LqrKind::Continuous => self.closed_loop_eigenvalues.clone(),
-            LqrKind::Discrete { dt } => self.closed_loop_eigenvalues.iter().map(|z| z.ln() / dt).collect(),
+            LqrKind::Discrete { dt } => self
+                .closed_loop_eigenvalues
+                .iter()
+                .map(|z| z.ln() / dt)
+                .collect(),
         }
     }
 
@@ -93,7 +101,10 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatri
     big.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
     big.view_mut((0, n), (n, m)).copy_from(&(b * dt));
     let e = big.exp();
-    (e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned())
+    (
+        e.view((0, 0), (n, n)).into_owned(),
+        e.view((0, n), (n, m)).into_owned(),
+    )
 }
 
 #[cfg(test)]
@@ -121,7 +132,9 @@ mod tests {
         // The discrete cost sums per sample; Q·dt, R·dt make it a Riemann sum of the
         // continuous one, so K_d → K_c with an O(dt) difference.
         let dt = 1e-3;
-        let kd = LqrDesign::discrete(&a, &b, &(&q * dt), &(&r * dt), dt).unwrap().k;
+        let kd = LqrDesign::discrete(&a, &b, &(&q * dt), &(&r * dt), dt)
+            .unwrap()
+            .k;
         assert!((&kd - &kc).amax() / kc.amax() < 5e-3, "{kd} vs {kc}");
     }
 }

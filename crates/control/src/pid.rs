@@ -40,7 +40,10 @@ impl PidGains {
             }
         }
         if self.n.is_nan() || self.n <= 0.0 {
-            return Err(format!("PID derivative filter `n` = {} must be > 0", self.n));
+            return Err(format!(
+                "PID derivative filter `n` = {} must be > 0",
+                self.n
+            ));
         }
         if self.out_min.is_nan() || self.out_max.is_nan() || self.out_min >= self.out_max {
             return Err(format!(
@@ -114,7 +117,8 @@ impl Pid {
         let out = unsat.clamp(g.out_min, g.out_max);
         self.saturated = out != unsat;
         // Conditional integration: refuse integration that pushes further into the limit.
-        let pushes_out = (unsat > g.out_max && g.ki * e > 0.0) || (unsat < g.out_min && g.ki * e < 0.0);
+        let pushes_out =
+            (unsat > g.out_max && g.ki * e > 0.0) || (unsat < g.out_min && g.ki * e < 0.0);
         if !pushes_out {
             self.integral = candidate_integral;
         }
@@ -201,7 +205,10 @@ mod tests {
         let mut got = vec![pid.update(0.0)];
         got.extend(input.iter().map(|&e| pid.update(e)));
         for (k, (a, b)) in got.iter().zip(&expected).enumerate() {
-            assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()), "sample {k}: {a} vs {b}");
+            assert!(
+                (a - b).abs() < 1e-9 * (1.0 + b.abs()),
+                "sample {k}: {a} vs {b}"
+            );
         }
     }
 
@@ -223,7 +230,11 @@ mod tests {
         }
         assert!(with.saturated());
         // Without anti-windup the integrator would hold I·dt·Σe = 10·0.01·5·200 = 100.
-        assert!(with.integral() <= 1.0 + 1e-12, "integral wound up to {}", with.integral());
+        assert!(
+            with.integral() <= 1.0 + 1e-12,
+            "integral wound up to {}",
+            with.integral()
+        );
         // When the error reverses the output leaves the upper limit at once.
         let out = with.update(-0.5);
         assert!(out < 1.0, "output {out} stuck at the limit");

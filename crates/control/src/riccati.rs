@@ -80,7 +80,8 @@ fn check_shapes(
     shape("Q", q, n, n)?;
     shape("R", r, m, m)?;
     for (name, w) in [("Q", q), ("R", r)] {
-        if w.iter().any(|v| !v.is_finite()) || (w - w.transpose()).amax() > 1e-12 * (1.0 + w.amax()) {
+        if w.iter().any(|v| !v.is_finite()) || (w - w.transpose()).amax() > 1e-12 * (1.0 + w.amax())
+        {
             return Err(RiccatiError::Weight {
                 name,
                 expected: "finite and symmetric",
@@ -121,7 +122,10 @@ pub fn lyapunov(f: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f64>, Ricc
     // vec(FᵀX + XF) = (I ⊗ Fᵀ + Fᵀ ⊗ I) vec(X) for column-major vec.
     let big = eye.kronecker(&f.transpose()) + f.transpose().kronecker(&eye);
     let rhs = -DVector::from_column_slice(w.as_slice());
-    let sol = big.lu().solve(&rhs).ok_or(RiccatiError::Singular("Lyapunov solve"))?;
+    let sol = big
+        .lu()
+        .solve(&rhs)
+        .ok_or(RiccatiError::Singular("Lyapunov solve"))?;
     let x = DMatrix::from_column_slice(n, n, sol.as_slice());
     Ok((&x + x.transpose()) * 0.5)
 }
@@ -134,7 +138,10 @@ pub fn care_residual(
     r: &DMatrix<f64>,
     p: &DMatrix<f64>,
 ) -> DMatrix<f64> {
-    let rinv = r.clone().try_inverse().unwrap_or_else(|| DMatrix::zeros(r.nrows(), r.ncols()));
+    let rinv = r
+        .clone()
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::zeros(r.nrows(), r.ncols()));
     a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + q
 }
 
@@ -147,7 +154,10 @@ pub fn dare_residual(
     p: &DMatrix<f64>,
 ) -> DMatrix<f64> {
     let s = r + b.transpose() * p * b;
-    let sinv = s.clone().try_inverse().unwrap_or_else(|| DMatrix::zeros(s.nrows(), s.ncols()));
+    let sinv = s
+        .clone()
+        .try_inverse()
+        .unwrap_or_else(|| DMatrix::zeros(s.nrows(), s.ncols()));
     a.transpose() * p * a - p - a.transpose() * p * b * sinv * b.transpose() * p * a + q
 }
 
@@ -174,7 +184,10 @@ pub fn care(
     let mut iter = 0;
     while iter < max_iter {
         iter += 1;
-        let zinv = inverse(z.clone(), "Hamiltonian sign iteration (eigenvalue on the imaginary axis)")?;
+        let zinv = inverse(
+            z.clone(),
+            "Hamiltonian sign iteration (eigenvalue on the imaginary axis)",
+        )?;
         let det = z.determinant().abs();
         let c = if det.is_finite() && det > 0.0 {
             det.powf(-1.0 / (2.0 * n as f64))
@@ -198,11 +211,15 @@ pub fn care(
     // sign(H) [I; P] = −[I; P] ⇒ [W12; W22 + I] P = −[W11 + I; W21].
     let eye = DMatrix::<f64>::identity(n, n);
     let mut lhs = DMatrix::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
-    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + &eye));
+    lhs.view_mut((0, 0), (n, n))
+        .copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n))
+        .copy_from(&(z.view((n, n), (n, n)) + &eye));
     let mut rhs = DMatrix::zeros(2 * n, n);
-    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
-    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
+    rhs.view_mut((0, 0), (n, n))
+        .copy_from(&(-(z.view((0, 0), (n, n)) + &eye)));
+    rhs.view_mut((n, 0), (n, n))
+        .copy_from(&(-z.view((n, 0), (n, n))));
     let p = lhs
         .svd(true, true)
         .solve(&rhs, 1e-14)
@@ -309,8 +326,14 @@ mod tests {
     }
 
     fn assert_spd(p: &DMatrix<f64>) {
-        assert!((p - p.transpose()).amax() < 1e-12 * p.amax(), "P not symmetric");
-        assert!(p.clone().cholesky().is_some(), "P not positive definite: {p}");
+        assert!(
+            (p - p.transpose()).amax() < 1e-12 * p.amax(),
+            "P not symmetric"
+        );
+        assert!(
+            p.clone().cholesky().is_some(),
+            "P not positive definite: {p}"
+        );
     }
 
     #[test]
@@ -327,7 +350,10 @@ mod tests {
             let p22 = (r * (q2 + 2.0 * p12)).sqrt();
             let p11 = p12 * p22 / r;
             let expect = DMatrix::from_row_slice(2, 2, &[p11, p12, p12, p22]);
-            assert!((&p - &expect).amax() < 1e-9 * expect.amax(), "{p} vs {expect}");
+            assert!(
+                (&p - &expect).amax() < 1e-9 * expect.amax(),
+                "{p} vs {expect}"
+            );
             assert_spd(&p);
             assert!(care_residual(&a, &b, &q, &rm, &p).amax() < 1e-9 * p.amax());
         }
@@ -339,7 +365,9 @@ mod tests {
         let a = DMatrix::from_row_slice(
             4,
             4,
-            &[0., 0., 1., 0., 0., 0., 0., 1., 0., -0.72, 0., 0., 0., 15.8, 0., 0.],
+            &[
+                0., 0., 1., 0., 0., 0., 0., 1., 0., -0.72, 0., 0., 0., 15.8, 0., 0.,
+            ],
         );
         let b = DMatrix::from_row_slice(4, 1, &[0., 0., 0.98, -1.46]);
         let q = DMatrix::from_diagonal(&DVector::from_vec(vec![10., 100., 1., 1.]));
@@ -357,13 +385,22 @@ mod tests {
     #[test]
     fn dare_scalar_matches_closed_form() {
         // Scalar DARE: p = a²p − a²b²p²/(r + b²p) + q ⇔ b²p² + (r − a²r − q b²)p − q r = 0.
-        for &(a, b, q, r) in &[(1.2f64, 0.5f64, 1.0f64, 2.0f64), (0.5, 1.0, 3.0, 0.1), (2.0, 0.1, 0.5, 1.0)] {
+        for &(a, b, q, r) in &[
+            (1.2f64, 0.5f64, 1.0f64, 2.0f64),
+            (0.5, 1.0, 3.0, 0.1),
+            (2.0, 0.1, 0.5, 1.0),
+        ] {
             let (aa, bb) = (a * a, b * b);
             let lin = r - aa * r - q * bb;
             let p_exact = (-lin + (lin * lin + 4.0 * bb * q * r).sqrt()) / (2.0 * bb);
             let m = |v: f64| DMatrix::from_element(1, 1, v);
             let p = dare(&m(a), &m(b), &m(q), &m(r)).unwrap();
-            assert!((p[(0, 0)] - p_exact).abs() < 1e-10 * p_exact, "{} vs {}", p[(0, 0)], p_exact);
+            assert!(
+                (p[(0, 0)] - p_exact).abs() < 1e-10 * p_exact,
+                "{} vs {}",
+                p[(0, 0)],
+                p_exact
+            );
         }
     }
 
@@ -382,9 +419,22 @@ mod tests {
             assert!(l.norm() < 1.0);
         }
         // As dt → 0 the discrete gain tends to the continuous one (closed form above).
-        let kc: [f64; 2] = [(1.0f64 / 0.01).sqrt(), ((0.5f64 + 2.0 * 0.01f64.sqrt()) / 0.01).sqrt()];
-        assert!((k[(0, 0)] - kc[0]).abs() / kc[0] < 0.05, "{} vs {}", k[(0, 0)], kc[0]);
-        assert!((k[(0, 1)] - kc[1]).abs() / kc[1] < 0.05, "{} vs {}", k[(0, 1)], kc[1]);
+        let kc: [f64; 2] = [
+            (1.0f64 / 0.01).sqrt(),
+            ((0.5f64 + 2.0 * 0.01f64.sqrt()) / 0.01).sqrt(),
+        ];
+        assert!(
+            (k[(0, 0)] - kc[0]).abs() / kc[0] < 0.05,
+            "{} vs {}",
+            k[(0, 0)],
+            kc[0]
+        );
+        assert!(
+            (k[(0, 1)] - kc[1]).abs() / kc[1] < 0.05,
+            "{} vs {}",
+            k[(0, 1)],
+            kc[1]
+        );
     }
 
     #[test]
@@ -392,7 +442,10 @@ mod tests {
         let (a, b) = double_integrator();
         let q = DMatrix::identity(2, 2);
         let r_bad = DMatrix::from_element(1, 1, -1.0);
-        assert!(matches!(care(&a, &b, &q, &r_bad), Err(RiccatiError::Weight { name: "R", .. })));
+        assert!(matches!(
+            care(&a, &b, &q, &r_bad),
+            Err(RiccatiError::Weight { name: "R", .. })
+        ));
         let q_nan = DMatrix::from_element(2, 2, f64::NAN);
         assert!(care(&a, &b, &q_nan, &DMatrix::identity(1, 1)).is_err());
         // An unstable mode that B cannot reach.

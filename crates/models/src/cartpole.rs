@@ -6,10 +6,10 @@
 //! `q2 = π/2`; here `θ = π/2 − q2`. [`seed_accelerations`] is the seed's printed form in its
 //! own coordinates, kept as an independent check of [`CartPole`].
 
+use crate::dynamics::Scalar;
 use crate::dynamics::{Dynamics, ModelError};
 use crate::linearize::{jacobians, Linearization};
 use nalgebra::DVector;
-use crate::dynamics::Scalar;
 
 /// Physical parameters of the cart-pole.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,7 +25,6 @@ pub struct CartPoleParams {
     /// Gravitational acceleration (m/s²).
     pub gravity: f64,
 }
-
 
 impl CartPoleParams {
     /// Checks that every parameter is finite and physically meaningful.
@@ -92,7 +91,11 @@ impl CartPole {
     }
 
     /// Exact `A`, `B` at `(x, u)` by automatic differentiation.
-    pub fn linearize(&self, x: &DVector<f64>, u: &DVector<f64>) -> Result<Linearization, ModelError> {
+    pub fn linearize(
+        &self,
+        x: &DVector<f64>,
+        u: &DVector<f64>,
+    ) -> Result<Linearization, ModelError> {
         jacobians::<_, 5>(self, x, u)
     }
 
@@ -167,7 +170,8 @@ mod tests {
             let x = DVector::from_vec(vec![0.4, th, -0.2, thd]);
             let dx = m.derivative(&x, &DVector::from_vec(vec![f])).unwrap();
             // θ = π/2 − q2 ⇒ q̇2 = −θ̇, q̈2 = −θ̈.
-            let [q1dd, q2dd] = seed_accelerations(&p, std::f64::consts::FRAC_PI_2 - th, -thd, f, 0.0);
+            let [q1dd, q2dd] =
+                seed_accelerations(&p, std::f64::consts::FRAC_PI_2 - th, -thd, f, 0.0);
             assert!((dx[2] - q1dd).abs() < 1e-12, "{} vs {}", dx[2], q1dd);
             assert!((dx[3] + q2dd).abs() < 1e-12, "{} vs {}", dx[3], -q2dd);
         }

@@ -3,7 +3,6 @@ use num_dual::DualNum;
 
 use nalgebra::DVector;
 
-
 /// Errors raised by the analytic models.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum ModelError {

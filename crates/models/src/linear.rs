@@ -1,8 +1,8 @@
 //! A linear model `ẋ = A (x − x0) + B (u − u0)`, the linearisation of a nonlinear one.
 
 use crate::dynamics::Dynamics;
-use nalgebra::{DMatrix, DVector};
 use crate::dynamics::Scalar;
+use nalgebra::{DMatrix, DVector};
 
 /// The linearisation of a model around an operating point, usable as a model itself.
 #[derive(Clone, Debug)]

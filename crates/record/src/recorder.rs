@@ -78,12 +78,21 @@ impl Recorder {
     }
 
     /// Logs a robot's URDF shapes (static) under `root`.
-    pub fn log_robot_shapes(&self, root: &str, urdf: &UrdfModel, style: VisualStyle) -> Result<(), RecordError> {
+    pub fn log_robot_shapes(
+        &self,
+        root: &str,
+        urdf: &UrdfModel,
+        style: VisualStyle,
+    ) -> Result<(), RecordError> {
         shapes::log_urdf_visuals(&self.rec, root, urdf, style).map_err(|e| self.err(e))
     }
 
     /// Logs link poses (world frame) at the current time under `root/<link>`.
-    pub fn log_link_poses(&self, root: &str, poses: &[(String, Isometry3<f64>)]) -> Result<(), RecordError> {
+    pub fn log_link_poses(
+        &self,
+        root: &str,
+        poses: &[(String, Isometry3<f64>)],
+    ) -> Result<(), RecordError> {
         for (name, pose) in poses {
             self.rec
                 .log(format!("{root}/{name}"), &shapes::transform(pose))
@@ -93,7 +102,13 @@ impl Recorder {
     }
 
     /// Names and colours a scalar series (static, once per series).
-    pub fn style_series(&self, path: &str, name: &str, color: Rgba, width: f32) -> Result<(), RecordError> {
+    pub fn style_series(
+        &self,
+        path: &str,
+        name: &str,
+        color: Rgba,
+        width: f32,
+    ) -> Result<(), RecordError> {
         self.rec
             .log_static(
                 path,
@@ -120,7 +135,10 @@ impl Recorder {
     }
 
     /// Sends a blueprint that becomes the default layout of the recording.
-    pub fn send_blueprint(&self, blueprint: rerun::blueprint::Blueprint) -> Result<(), RecordError> {
+    pub fn send_blueprint(
+        &self,
+        blueprint: rerun::blueprint::Blueprint,
+    ) -> Result<(), RecordError> {
         blueprint
             .send(
                 &self.rec,
@@ -142,7 +160,9 @@ impl Recorder {
 /// A blueprint with a 3D view of `world` on the left and one time-series plot per
 /// `(title, entity-path prefix)` stacked on the right.
 pub fn standard_blueprint(plots: &[(&str, &str)]) -> rerun::blueprint::Blueprint {
-    use rerun::blueprint::{Blueprint, ContainerLike, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+    use rerun::blueprint::{
+        Blueprint, ContainerLike, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+    };
     let views: Vec<ContainerLike> = plots
         .iter()
         .map(|(title, origin)| TimeSeriesView::new(*title).with_origin(*origin).into())

@@ -30,7 +30,10 @@ pub enum VisualStyle {
 pub fn origin_to_isometry(origin: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = origin.xyz.0;
     let [r, p, yaw] = origin.rpy.0;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, p, yaw))
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, p, yaw),
+    )
 }
 
 /// A Rerun transform from an isometry.
@@ -91,9 +94,12 @@ pub fn log_urdf_visuals(
                 Geometry::Cylinder { radius, length } => {
                     rec.log_static(
                         path.as_str(),
-                        &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                            .with_colors([color])
-                            .with_fill_mode(rerun::FillMode::Solid),
+                        &rerun::Cylinders3D::from_lengths_and_radii(
+                            [*length as f32],
+                            [*radius as f32],
+                        )
+                        .with_colors([color])
+                        .with_fill_mode(rerun::FillMode::Solid),
                     )?;
                 }
                 Geometry::Capsule { radius, length } => {
@@ -101,8 +107,11 @@ pub fn log_urdf_visuals(
                     pose *= Translation3::new(0.0, 0.0, -length / 2.0);
                     rec.log_static(
                         path.as_str(),
-                        &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32])
-                            .with_colors([color]),
+                        &rerun::Capsules3D::from_lengths_and_radii(
+                            [*length as f32],
+                            [*radius as f32],
+                        )
+                        .with_colors([color]),
                     )?;
                 }
                 Geometry::Sphere { radius } => {

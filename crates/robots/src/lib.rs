@@ -13,6 +13,8 @@ pub use twin::{Plant, Trajectory, Twin, TwinError};
 
 /// Path of a built-in asset (`assets/<name>` of this repository).
 pub fn asset(name: &str) -> std::path::PathBuf {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets").join(name);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(name);
     p.canonicalize().unwrap_or(p)
 }

@@ -26,7 +26,10 @@ pub fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
 
 /// Largest absolute difference of two equally sampled signals.
 pub fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// Largest absolute value.

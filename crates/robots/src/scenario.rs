@@ -61,7 +61,11 @@ pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, ScenarioError> {
 fn keys(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
     if let toml::Value::Table(t) = v {
         for (k, sub) in t {
-            let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            let path = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
             if matches!(sub, toml::Value::Table(_)) {
                 keys(&path, sub, out);
             } else {
@@ -81,7 +85,10 @@ pub fn valid_keys<T: Serialize>(s: &T) -> Vec<String> {
 }
 
 /// Applies `key=value` (value in TOML syntax; bare words are taken as strings).
-pub fn apply_override<T: Serialize + DeserializeOwned>(s: &T, assignment: &str) -> Result<T, ScenarioError> {
+pub fn apply_override<T: Serialize + DeserializeOwned>(
+    s: &T,
+    assignment: &str,
+) -> Result<T, ScenarioError> {
     let parse_err = |message: String| ScenarioError::Parse {
         source_name: format!("--set {assignment}"),
         message,
@@ -113,11 +120,17 @@ pub fn apply_override<T: Serialize + DeserializeOwned>(s: &T, assignment: &str) 
     if let toml::Value::Table(t) = node {
         t.insert(parts[parts.len() - 1].to_string(), value);
     }
-    tree.try_into().map_err(|e: toml::de::Error| parse_err(e.to_string()))
+    tree.try_into()
+        .map_err(|e: toml::de::Error| parse_err(e.to_string()))
 }
 
 /// A range check helper: `Ok` when `ok`, else a [`ScenarioError::Range`].
-pub fn check(ok: bool, key: &str, value: impl std::fmt::Display, expected: &str) -> Result<(), ScenarioError> {
+pub fn check(
+    ok: bool,
+    key: &str,
+    value: impl std::fmt::Display,
+    expected: &str,
+) -> Result<(), ScenarioError> {
     if ok {
         Ok(())
     } else {

@@ -4,6 +4,12 @@ use nalgebra::{DVector, Isometry3};
 use twinlab_control::Controller;
 use twinlab_models::{integrate::rk4_step, Dynamics};
 
+/// World poses of a robot's links, by URDF link name.
+pub type LinkPoses = Vec<(String, Isometry3<f64>)>;
+
+/// Maps a model state to link poses (for drawing an analytic model's robot).
+pub type PoseFn = Box<dyn Fn(&DVector<f64>) -> LinkPoses>;
+
 /// A simulated plant stepped at a fixed physics rate.
 pub trait Plant {
     /// The state the controller sees.
@@ -26,17 +32,12 @@ pub struct ModelPlant<M: Dynamics> {
     u: DVector<f64>,
     dt: f64,
     steps: u64,
-    poses: Box<dyn Fn(&DVector<f64>) -> Vec<(String, Isometry3<f64>)>>,
+    poses: PoseFn,
 }
 
 impl<M: Dynamics> ModelPlant<M> {
     /// A model plant from `x0`; `poses` maps a state to link poses for drawing.
-    pub fn new(
-        model: M,
-        x0: DVector<f64>,
-        dt: f64,
-        poses: Box<dyn Fn(&DVector<f64>) -> Vec<(String, Isometry3<f64>)>>,
-    ) -> Self {
+    pub fn new(model: M, x0: DVector<f64>, dt: f64, poses: PoseFn) -> Self {
         let u = DVector::zeros(model.input_dim());
         Self {
             model,
@@ -183,12 +184,20 @@ impl Twin {
             let time = step as f64 * control_dt;
             for m in self.members.iter_mut() {
                 let x = m.plant.state();
-                if let Some((i, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite() || v.abs() > self.divergence_bound) {
+                if let Some((i, v)) = x
+                    .iter()
+                    .enumerate()
+                    .find(|(_, v)| !v.is_finite() || v.abs() > self.divergence_bound)
+                {
                     return Err(TwinError::Diverged {
                         plant: m.label.clone(),
                         step,
                         time,
-                        quantity: self.state_names.get(i).cloned().unwrap_or_else(|| format!("x[{i}]")),
+                        quantity: self
+                            .state_names
+                            .get(i)
+                            .cloned()
+                            .unwrap_or_else(|| format!("x[{i}]")),
                         value: *v,
                     });
                 }

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// The file could not be read.
-    #[error("{path}: cannot read file: {source}")]
+    #[error("{path}: cannot read file")]
     Io {
         /// The file.
         path: PathBuf,
@@ -34,23 +34,8 @@ pub enum SimError {
         message: String,
     },
     /// A value in the URDF is out of its valid range.
-    #[error("{path}:{line}: {element} `{name}`: field `{field}` = {value}: expected {expected}")]
-    Invalid {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line of the element (0 when unknown).
-        line: u32,
-        /// `link` or `joint`.
-        element: &'static str,
-        /// The element's name attribute.
-        name: String,
-        /// The offending field, e.g. `inertial/mass/value`.
-        field: &'static str,
-        /// The value found.
-        value: String,
-        /// What is expected.
-        expected: String,
-    },
+    #[error("{0}")]
+    Invalid(Box<InvalidValue>),
     /// A link or joint the robot needs is not in the file.
     #[error("{path}: missing {element} `{name}` ({why})")]
     Missing {
@@ -85,4 +70,39 @@ pub enum SimError {
         /// What failed.
         message: String,
     },
+}
+
+/// Where and how a URDF value is wrong.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InvalidValue {
+    /// The file.
+    pub path: PathBuf,
+    /// 1-based line of the element (0 when unknown).
+    pub line: u32,
+    /// `link` or `joint`.
+    pub element: &'static str,
+    /// The element's name attribute.
+    pub name: String,
+    /// The offending field, e.g. `inertial/mass/value`.
+    pub field: &'static str,
+    /// The value found.
+    pub value: String,
+    /// What is expected.
+    pub expected: String,
+}
+
+impl std::fmt::Display for InvalidValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}:{}: {} `{}`: field `{}` = {}: expected {}",
+            self.path.display(),
+            self.line,
+            self.element,
+            self.name,
+            self.field,
+            self.value,
+            self.expected
+        )
+    }
 }

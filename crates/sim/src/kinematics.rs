@@ -8,7 +8,10 @@ use rapier3d_urdf::urdf_rs::{self, JointType};
 fn origin(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, yaw] = p.rpy.0;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, yaw))
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, yaw),
+    )
 }
 
 /// World poses of every link reachable from the root, with the root at `root_pose` and
@@ -37,9 +40,10 @@ pub fn forward_kinematics(
                     Translation3::identity(),
                     UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), value),
                 ),
-                JointType::Prismatic => {
-                    Isometry3::from_parts(Translation3::from(axis.normalize() * value), UnitQuaternion::identity())
-                }
+                JointType::Prismatic => Isometry3::from_parts(
+                    Translation3::from(axis.normalize() * value),
+                    UnitQuaternion::identity(),
+                ),
                 _ => Isometry3::identity(),
             };
             out.push((j.child.link.clone(), pose * origin(&j.origin) * motion));

@@ -10,7 +10,7 @@ pub mod kinematics;
 pub mod urdf;
 pub mod world;
 
-pub use error::SimError;
+pub use error::{InvalidValue, SimError};
 pub use urdf::UrdfModel;
 pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions};
 

@@ -6,7 +6,7 @@
 //! document is read by urdf-rs, and then the values are validated one by one, each error
 //! naming the file, the element's line and the field.
 
-use crate::error::SimError;
+use crate::error::{InvalidValue, SimError};
 use rapier3d_urdf::urdf_rs::{self, JointType, Robot};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -37,7 +37,9 @@ impl UrdfModel {
         if size > MAX_URDF_BYTES {
             return Err(SimError::Urdf {
                 path,
-                message: format!("file is {size} bytes, larger than the {MAX_URDF_BYTES}-byte limit"),
+                message: format!(
+                    "file is {size} bytes, larger than the {MAX_URDF_BYTES}-byte limit"
+                ),
             });
         }
         let text = std::fs::read_to_string(&path).map_err(io)?;
@@ -68,15 +70,23 @@ impl UrdfModel {
                     "joint" => {
                         joint_lines.insert(name.to_string(), line);
                         if let Some(t) = node.attribute("type") {
-                            const KNOWN: [&str; 7] =
-                                ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
+                            const KNOWN: [&str; 7] = [
+                                "revolute",
+                                "continuous",
+                                "prismatic",
+                                "fixed",
+                                "floating",
+                                "planar",
+                                "spherical",
+                            ];
                             if !KNOWN.contains(&t) {
                                 return Err(SimError::JointType {
                                     path,
                                     line,
                                     name: name.to_string(),
                                     found: format!("of unknown type `{t}`"),
-                                    expected: "one of revolute, continuous, prismatic, fixed".into(),
+                                    expected: "one of revolute, continuous, prismatic, fixed"
+                                        .into(),
                                 });
                             }
                         }
@@ -174,7 +184,7 @@ impl UrdfModel {
         } else {
             self.joint_line(name)
         };
-        SimError::Invalid {
+        SimError::Invalid(Box::new(InvalidValue {
             path: self.path.clone(),
             line,
             element,
@@ -182,48 +192,92 @@ impl UrdfModel {
             field,
             value: value.to_string(),
             expected: expected.into(),
-        }
+        }))
     }
 
     fn validate(&self) -> Result<(), SimError> {
         let finite3 = |v: &urdf_rs::Vec3| v.0.iter().all(|c| c.is_finite());
         let mut children = std::collections::HashSet::new();
         for j in &self.robot.joints {
-            for (field, link) in [("parent/link", &j.parent.link), ("child/link", &j.child.link)] {
+            for (field, link) in [
+                ("parent/link", &j.parent.link),
+                ("child/link", &j.child.link),
+            ] {
                 if !self.robot.links.iter().any(|l| &l.name == link) {
-                    return Err(self.invalid("joint", &j.name, field, link, "the name of a <link> in this file"));
+                    return Err(self.invalid(
+                        "joint",
+                        &j.name,
+                        field,
+                        link,
+                        "the name of a <link> in this file",
+                    ));
                 }
             }
             if !children.insert(j.child.link.clone()) {
-                return Err(self.invalid("joint", &j.name, "child/link", &j.child.link, "a link that is the child of only one joint"));
+                return Err(self.invalid(
+                    "joint",
+                    &j.name,
+                    "child/link",
+                    &j.child.link,
+                    "a link that is the child of only one joint",
+                ));
             }
             if !finite3(&j.origin.xyz) || !finite3(&j.origin.rpy) {
-                return Err(self.invalid("joint", &j.name, "origin", format!("{:?} {:?}", j.origin.xyz.0, j.origin.rpy.0), "finite numbers"));
+                return Err(self.invalid(
+                    "joint",
+                    &j.name,
+                    "origin",
+                    format!("{:?} {:?}", j.origin.xyz.0, j.origin.rpy.0),
+                    "finite numbers",
+                ));
             }
             let axis = j.axis.xyz.0;
             let norm = axis.iter().map(|c| c * c).sum::<f64>().sqrt();
             let moving = !matches!(j.joint_type, JointType::Fixed);
             if moving && !(norm.is_finite() && norm > 1e-9) {
-                return Err(self.invalid("joint", &j.name, "axis/xyz", format!("{axis:?}"), "a finite, non-zero vector"));
+                return Err(self.invalid(
+                    "joint",
+                    &j.name,
+                    "axis/xyz",
+                    format!("{axis:?}"),
+                    "a finite, non-zero vector",
+                ));
             }
-            if matches!(j.joint_type, JointType::Floating | JointType::Planar | JointType::Spherical) {
+            if matches!(
+                j.joint_type,
+                JointType::Floating | JointType::Planar | JointType::Spherical
+            ) {
                 return Err(SimError::JointType {
                     path: self.path.clone(),
                     line: self.joint_line(&j.name),
                     name: j.name.clone(),
                     found: format!("{:?}", j.joint_type).to_lowercase(),
-                    expected: "revolute, continuous, prismatic or fixed (the others are not simulated)".into(),
+                    expected:
+                        "revolute, continuous, prismatic or fixed (the others are not simulated)"
+                            .into(),
                 });
             }
             if matches!(j.joint_type, JointType::Revolute | JointType::Prismatic) {
                 let (lo, hi) = (j.limit.lower, j.limit.upper);
                 if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
-                    return Err(self.invalid("joint", &j.name, "limit lower/upper", format!("[{lo}, {hi}]"), "finite numbers with lower <= upper"));
+                    return Err(self.invalid(
+                        "joint",
+                        &j.name,
+                        "limit lower/upper",
+                        format!("[{lo}, {hi}]"),
+                        "finite numbers with lower <= upper",
+                    ));
                 }
             }
             if let Some(d) = &j.dynamics {
                 if !(d.damping.is_finite() && d.damping >= 0.0) {
-                    return Err(self.invalid("joint", &j.name, "dynamics/damping", d.damping, "a finite number >= 0"));
+                    return Err(self.invalid(
+                        "joint",
+                        &j.name,
+                        "dynamics/damping",
+                        d.damping,
+                        "a finite number >= 0",
+                    ));
                 }
             }
         }
@@ -232,23 +286,53 @@ impl UrdfModel {
             let m = i.mass.value;
             let is_child = children.contains(&l.name);
             if !m.is_finite() || m < 0.0 {
-                return Err(self.invalid("link", &l.name, "inertial/mass/value", m, "a finite number >= 0"));
+                return Err(self.invalid(
+                    "link",
+                    &l.name,
+                    "inertial/mass/value",
+                    m,
+                    "a finite number >= 0",
+                ));
             }
             if is_child && m == 0.0 {
-                return Err(self.invalid("link", &l.name, "inertial/mass/value", m, "a moving link needs an <inertial> with mass > 0"));
+                return Err(self.invalid(
+                    "link",
+                    &l.name,
+                    "inertial/mass/value",
+                    m,
+                    "a moving link needs an <inertial> with mass > 0",
+                ));
             }
             if !finite3(&i.origin.xyz) || !finite3(&i.origin.rpy) {
-                return Err(self.invalid("link", &l.name, "inertial/origin", format!("{:?} {:?}", i.origin.xyz.0, i.origin.rpy.0), "finite numbers"));
+                return Err(self.invalid(
+                    "link",
+                    &l.name,
+                    "inertial/origin",
+                    format!("{:?} {:?}", i.origin.xyz.0, i.origin.rpy.0),
+                    "finite numbers",
+                ));
             }
             let t = &i.inertia;
             let entries = [t.ixx, t.ixy, t.ixz, t.iyy, t.iyz, t.izz];
             if entries.iter().any(|v| !v.is_finite()) {
-                return Err(self.invalid("link", &l.name, "inertial/inertia", format!("{entries:?}"), "finite numbers"));
+                return Err(self.invalid(
+                    "link",
+                    &l.name,
+                    "inertial/inertia",
+                    format!("{entries:?}"),
+                    "finite numbers",
+                ));
             }
             if m > 0.0 {
                 let mat = nalgebra_free_inertia(t);
                 if !is_positive_definite(&mat) {
-                    return Err(self.invalid("link", &l.name, "inertial/inertia", format!("{entries:?}"), "a positive-definite inertia tensor"));
+                    return Err(self.invalid(
+                        "link",
+                        &l.name,
+                        "inertial/inertia",
+                        format!("{entries:?}"),
+                        "a positive-definite inertia tensor",
+                    ));
                 }
                 // Triangle inequality of principal moments (physical realisability), checked
                 // on the diagonal of a diagonal tensor.
@@ -260,9 +344,20 @@ impl UrdfModel {
                     }
                 }
             }
-            for v in l.visual.iter().map(|v| (&v.geometry, &v.origin)).chain(l.collision.iter().map(|c| (&c.geometry, &c.origin))) {
+            for v in l
+                .visual
+                .iter()
+                .map(|v| (&v.geometry, &v.origin))
+                .chain(l.collision.iter().map(|c| (&c.geometry, &c.origin)))
+            {
                 if !finite3(&v.1.xyz) || !finite3(&v.1.rpy) || !geometry_is_valid(v.0) {
-                    return Err(self.invalid("link", &l.name, "visual|collision geometry", format!("{:?}", v.0), "finite, positive dimensions"));
+                    return Err(self.invalid(
+                        "link",
+                        &l.name,
+                        "visual|collision geometry",
+                        format!("{:?}", v.0),
+                        "finite, positive dimensions",
+                    ));
                 }
             }
         }
@@ -274,23 +369,29 @@ fn geometry_is_valid(g: &urdf_rs::Geometry) -> bool {
     let pos = |v: f64| v.is_finite() && v >= 0.0;
     match g {
         urdf_rs::Geometry::Box { size } => size.0.iter().all(|&v| pos(v)),
-        urdf_rs::Geometry::Cylinder { radius, length } | urdf_rs::Geometry::Capsule { radius, length } => {
-            pos(*radius) && pos(*length)
-        }
+        urdf_rs::Geometry::Cylinder { radius, length }
+        | urdf_rs::Geometry::Capsule { radius, length } => pos(*radius) && pos(*length),
         urdf_rs::Geometry::Sphere { radius } => pos(*radius),
-        urdf_rs::Geometry::Mesh { scale, .. } => scale.map(|s| s.0.iter().all(|v| v.is_finite())).unwrap_or(true),
+        urdf_rs::Geometry::Mesh { scale, .. } => scale
+            .map(|s| s.0.iter().all(|v| v.is_finite()))
+            .unwrap_or(true),
     }
 }
 
 fn nalgebra_free_inertia(t: &urdf_rs::Inertia) -> [[f64; 3]; 3] {
-    [[t.ixx, t.ixy, t.ixz], [t.ixy, t.iyy, t.iyz], [t.ixz, t.iyz, t.izz]]
+    [
+        [t.ixx, t.ixy, t.ixz],
+        [t.ixy, t.iyy, t.iyz],
+        [t.ixz, t.iyz, t.izz],
+    ]
 }
 
 /// Sylvester's criterion on a symmetric 3×3 matrix.
 fn is_positive_definite(m: &[[f64; 3]; 3]) -> bool {
     let d1 = m[0][0];
     let d2 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let d3 = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+    let d3 = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
     d1 > 0.0 && d2 > 0.0 && d3 > 0.0
 }
@@ -324,15 +425,24 @@ mod tests {
     #[test]
     fn errors_name_file_line_and_field() {
         let e = err(&GOOD.replace("mass value=\"1.0\"", "mass value=\"-2\""));
-        assert!(e.contains("test.urdf:4") && e.contains("arm") && e.contains("inertial/mass/value"), "{e}");
+        assert!(
+            e.contains("test.urdf:4") && e.contains("arm") && e.contains("inertial/mass/value"),
+            "{e}"
+        );
         let e = err(&GOOD.replace("ixx=\"0.1\"", "ixx=\"-0.1\""));
         assert!(e.contains("positive-definite"), "{e}");
         let e = err(&GOOD.replace("<child link=\"arm\"/>", "<child link=\"nope\"/>"));
-        assert!(e.contains("test.urdf:7") && e.contains("child/link") && e.contains("nope"), "{e}");
+        assert!(
+            e.contains("test.urdf:7") && e.contains("child/link") && e.contains("nope"),
+            "{e}"
+        );
         let e = err(&GOOD.replace("type=\"continuous\"", "type=\"wobbly\""));
         assert!(e.contains("unknown type `wobbly`"), "{e}");
         let e = err(&GOOD.replace("</robot>", ""));
-        assert!(e.contains("malformed XML") && e.contains("test.urdf:"), "{e}");
+        assert!(
+            e.contains("malformed XML") && e.contains("test.urdf:"),
+            "{e}"
+        );
         let e = err(&GOOD.replace("<inertial><mass value=\"1.0\"/><inertia ixx=\"0.1\" ixy=\"0\" ixz=\"0\" iyy=\"0.1\" iyz=\"0\" izz=\"0.1\"/></inertial>", ""));
         assert!(e.contains("mass > 0"), "{e}");
         let e = err(&GOOD.replace("axis xyz=\"0 1 0\"", "axis xyz=\"0 0 0\""));

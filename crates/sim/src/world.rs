@@ -47,7 +47,10 @@ impl WorldOptions {
             return Err(format!("substeps = {}: expected 1..=64", self.substeps));
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
-            return Err(format!("gravity = {:?}: expected finite numbers", self.gravity));
+            return Err(format!(
+                "gravity = {:?}: expected finite numbers",
+                self.gravity
+            ));
         }
         Ok(())
     }
@@ -98,7 +101,9 @@ fn iso(p: &Pose) -> Isometry3<f64> {
     let r = p.rotation;
     Isometry3::from_parts(
         Translation3::new(t.x as f64, t.y as f64, t.z as f64),
-        UnitQuaternion::from_quaternion(Quaternion::new(r.w as f64, r.x as f64, r.y as f64, r.z as f64)),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
+        )),
     )
 }
 
@@ -117,13 +122,19 @@ impl MultibodyWorld {
             enable_joint_collisions: false,
             ..Default::default()
         };
-        let mesh_dir = urdf.path.parent().map(|p| p.to_path_buf()).unwrap_or_default();
+        let mesh_dir = urdf
+            .path
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default();
         let robot = UrdfRobot::from_robot(&urdf.robot, loader, &mesh_dir);
         let link_index: Vec<usize> = robot.links.iter().map(|l| l.urdf_link_index).collect();
         let joint_index: Vec<usize> = robot.joints.iter().map(|j| j.urdf_joint_index).collect();
 
-        let mut physics = PhysicsWorld::default();
-        physics.gravity = glam3(Vector3::from(options.gravity));
+        let mut physics = PhysicsWorld {
+            gravity: glam3(Vector3::from(options.gravity)),
+            ..Default::default()
+        };
         physics.integration_parameters.dt = options.dt as Real;
         physics.integration_parameters.num_solver_iterations = options.substeps;
         let flags = if options.self_contacts {
@@ -172,14 +183,19 @@ impl MultibodyWorld {
                 JointType::Revolute | JointType::Continuous => JointKind::Revolute,
                 _ => continue,
             };
-            let handle = jh
-                .joint
-                .ok_or_else(|| engine_err(format!("joint `{}` was not created as a multibody joint", uj.name)))?;
+            let handle = jh.joint.ok_or_else(|| {
+                engine_err(format!(
+                    "joint `{}` was not created as a multibody joint",
+                    uj.name
+                ))
+            })?;
             let (mb, link_id) = physics
                 .multibody_joints
                 .get_mut(handle)
                 .ok_or_else(|| engine_err(format!("joint `{}` has no multibody", uj.name)))?;
-            let link = mb.link(link_id).ok_or_else(|| engine_err(format!("joint `{}` has no link", uj.name)))?;
+            let link = mb
+                .link(link_id)
+                .ok_or_else(|| engine_err(format!("joint `{}` has no link", uj.name)))?;
             let locked = link.joint().data.locked_axes.bits();
             let coord = (0..6)
                 .find(|i| locked & (1 << i) == 0)
@@ -237,12 +253,15 @@ impl MultibodyWorld {
 
     /// The moving joint called `name`.
     pub fn joint(&self, name: &str) -> Result<JointDof, SimError> {
-        self.joints.get(name).cloned().ok_or_else(|| SimError::Missing {
-            path: self.urdf.path.clone(),
-            element: "joint",
-            name: name.to_string(),
-            why: "a moving (revolute, continuous or prismatic) joint of this name".into(),
-        })
+        self.joints
+            .get(name)
+            .cloned()
+            .ok_or_else(|| SimError::Missing {
+                path: self.urdf.path.clone(),
+                element: "joint",
+                name: name.to_string(),
+                why: "a moving (revolute, continuous or prismatic) joint of this name".into(),
+            })
     }
 
     /// Joint coordinate (m or rad).
@@ -277,7 +296,7 @@ impl MultibodyWorld {
         let current = self.position(j);
         let bodies = &mut self.physics.bodies;
         if let Some((mb, _)) = self.physics.multibody_joints.get_mut(j.handle) {
-            let mut disp = vec![0.0 as Real; mb.ndofs()];
+            let mut disp = vec![0.0; mb.ndofs()];
             disp[j.dof] = (q - current) as Real;
             mb.apply_displacements(&disp);
             mb.generalized_velocity_mut()[j.dof] = v as Real;
@@ -322,7 +341,7 @@ impl MultibodyWorld {
             let (j, e) = (self.efforts[k].0.clone(), self.efforts[k].1);
             let axis = self.joint_axis_world(&j) * e as Real;
             let point = self.physics.bodies[j.child].center_of_mass();
-            for (body, sign) in [(j.child, 1.0 as Real), (j.parent, -1.0 as Real)] {
+            for (body, sign) in [(j.child, 1.0), (j.parent, -1.0)] {
                 if let Some(b) = self.physics.bodies.get_mut(body) {
                     if !b.is_dynamic() {
                         continue;
@@ -357,7 +376,12 @@ impl MultibodyWorld {
     pub fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         self.links
             .iter()
-            .filter_map(|(n, h)| self.physics.bodies.get(*h).map(|b| (n.clone(), iso(b.position()))))
+            .filter_map(|(n, h)| {
+                self.physics
+                    .bodies
+                    .get(*h)
+                    .map(|b| (n.clone(), iso(b.position())))
+            })
             .collect()
     }
 

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use twinlab_control::{Controller, LqrDesign, LqrKind, RiccatiError, StateFeedback};
 use twinlab_models::cartpole::{CartPole, CartPoleParams};
 use twinlab_models::{LinearModel, ModelError};
-use twinlab_record::{Recorder, RecordError, Rgba, VisualStyle};
+use twinlab_record::{RecordError, Recorder, Rgba, VisualStyle};
 use twinlab_sim::{SimError, UrdfModel, WorldOptions};
 
 /// Everything that can stop a cart-pole experiment.
@@ -226,12 +226,19 @@ impl Experiment {
 
     /// The Rapier plant in the scenario's initial state.
     pub fn physics_plant(&self) -> Result<PhysicsCartPole, CartPoleError> {
-        Ok(PhysicsCartPole::new(self.urdf.clone(), self.world_options(), &self.initial_state())?)
+        Ok(PhysicsCartPole::new(
+            self.urdf.clone(),
+            self.world_options(),
+            &self.initial_state(),
+        )?)
     }
 
     fn model_member<M: twinlab_models::Dynamics + 'static>(&self, label: &str, model: M) -> Member {
         let urdf = self.urdf.clone();
-        let root = Isometry3::from_parts(Translation3::new(0.0, self.scenario.ghost_offset, 0.0), Default::default());
+        let root = Isometry3::from_parts(
+            Translation3::new(0.0, self.scenario.ghost_offset, 0.0),
+            Default::default(),
+        );
         Member {
             label: label.to_string(),
             plant: Box::new(ModelPlant::new(
@@ -262,7 +269,10 @@ impl Experiment {
     /// A twin of the given members, in order.
     pub fn twin_of(&self, which: &[&str]) -> Result<Twin, CartPoleError> {
         Ok(Twin {
-            members: which.iter().map(|w| self.member(w)).collect::<Result<_, _>>()?,
+            members: which
+                .iter()
+                .map(|w| self.member(w))
+                .collect::<Result<_, _>>()?,
             state_names: STATE_NAMES.iter().map(|s| s.to_string()).collect(),
             // Far beyond anything a cart on a 10 m rail does: only a blow-up gets there.
             divergence_bound: 1e4,
@@ -297,7 +307,10 @@ impl Experiment {
         if with_linear {
             series.push(("linear", LINEAR_COLOR, 1.0));
         }
-        for (_, base, _) in PLOTS.iter().chain(std::iter::once(&("force (N)", "plots/force", 0))) {
+        for (_, base, _) in PLOTS
+            .iter()
+            .chain(std::iter::once(&("force (N)", "plots/force", 0)))
+        {
             for (label, color, width) in &series {
                 rec.style_series(&format!("{base}/{label}"), label, *color, *width)?;
             }
@@ -326,7 +339,11 @@ impl Experiment {
     }
 
     /// Runs the twin for the scenario's duration, recording if a recorder is given.
-    pub fn run(&self, recorder: Option<&Recorder>, with_linear: bool) -> Result<RunResult, CartPoleError> {
+    pub fn run(
+        &self,
+        recorder: Option<&Recorder>,
+        with_linear: bool,
+    ) -> Result<RunResult, CartPoleError> {
         let mut twin = self.twin(with_linear)?;
         if let Some(rec) = recorder {
             self.setup_recording(rec, with_linear)?;
@@ -339,7 +356,9 @@ impl Experiment {
             self.scenario.physics_steps_per_control(),
             &saturation,
             |tick| match recorder {
-                Some(rec) if tick.step % every == 0 => self.log_tick(rec, tick).map_err(|e| e.to_string()),
+                Some(rec) if tick.step % every == 0 => {
+                    self.log_tick(rec, tick).map_err(|e| e.to_string())
+                }
                 _ => Ok(()),
             },
         )?;
@@ -362,12 +381,19 @@ impl Experiment {
     fn metrics(&self, t: &Trajectory) -> PlantMetrics {
         let force = t.input(0);
         let limit = self.scenario.force_limit;
-        let saturated = force.iter().filter(|f| f.abs() >= limit * (1.0 - 1e-12)).count();
+        let saturated = force
+            .iter()
+            .filter(|f| f.abs() >= limit * (1.0 - 1e-12))
+            .count();
         PlantMetrics {
             peak_force: peak_abs(&force),
             saturated_fraction: saturated as f64 / force.len().max(1) as f64,
             settling_time: settling_time(&t.t, &[(&t.component(1), 0.01), (&t.component(0), 0.01)]),
-            final_state: t.x.last().map(|x| x.iter().copied().collect()).unwrap_or_default(),
+            final_state: t
+                .x
+                .last()
+                .map(|x| x.iter().copied().collect())
+                .unwrap_or_default(),
             peak_angle: peak_abs(&t.component(1)),
         }
     }
@@ -376,7 +402,9 @@ impl Experiment {
     pub fn summarise(&self, physics: &Trajectory, model: &Trajectory) -> Summary {
         let lqr = (self.scenario.controller == ControllerKind::Lqr).then(|| LqrJson {
             kind: self.lqr.kind,
-            q: rows(&DMatrix::from_diagonal(&DVector::from_row_slice(&self.scenario.lqr.q))),
+            q: rows(&DMatrix::from_diagonal(&DVector::from_row_slice(
+                &self.scenario.lqr.q,
+            ))),
             r: vec![vec![self.scenario.lqr.r]],
             k: rows(&self.lqr.k),
             p: rows(&self.lqr.p),
@@ -400,23 +428,31 @@ impl Experiment {
             lqr,
             physics: self.metrics(physics),
             model: self.metrics(model),
-            rms_model_vs_physics: (0..4).map(|i| rms_difference(&model.component(i), &physics.component(i))).collect(),
-            max_model_vs_physics: (0..4).map(|i| max_abs_difference(&model.component(i), &physics.component(i))).collect(),
+            rms_model_vs_physics: (0..4)
+                .map(|i| rms_difference(&model.component(i), &physics.component(i)))
+                .collect(),
+            max_model_vs_physics: (0..4)
+                .map(|i| max_abs_difference(&model.component(i), &physics.component(i)))
+                .collect(),
             state_names: STATE_NAMES.to_vec(),
         }
     }
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
-    v.map(|v| format!("{v:.3} s")).unwrap_or_else(|| "not settled".into())
+    v.map(|v| format!("{v:.3} s"))
+        .unwrap_or_else(|| "not settled".into())
 }
 
 /// The summary as Markdown (printed by the example and stored in the recording).
 pub fn summary_markdown(s: &Summary) -> String {
     let mut out = String::new();
     out.push_str(&format!(
-        "# cart-pole: {:?} from θ0 = {:.3} rad\n\nParameters (from {}): m_cart = {} kg, m_pole = {} kg, l = {} m, I_c = {:.4e} kg·m², g = {} m/s².\n\n",
-        s.controller,
+        "# cart-pole: {} from θ0 = {:.3} rad\n\nParameters (from {}): m_cart = {} kg, m_pole = {} kg, l = {} m, I_c = {:.4e} kg·m², g = {} m/s².\n\n",
+        match s.controller {
+            ControllerKind::Lqr => "LQR",
+            ControllerKind::Pid => "cascaded PID",
+        },
         s.scenario.initial.theta,
         s.scenario.urdf.display(),
         s.parameters.cart_mass,
@@ -426,19 +462,48 @@ pub fn summary_markdown(s: &Summary) -> String {
         s.parameters.gravity
     ));
     if let Some(l) = &s.lqr {
-        out.push_str(&format!("LQR ({:?}): K = {:?}\n\nclosed-loop poles (s-plane): ", l.kind, l.k[0].iter().map(|v| format!("{v:.3}")).collect::<Vec<_>>()));
-        let poles: Vec<String> = l.continuous_poles.iter().map(|[re, im]| format!("{re:.3}{im:+.3}i")).collect();
+        let k: Vec<String> = l.k[0].iter().map(|v| format!("{v:.3}")).collect();
+        let kind = match l.kind {
+            LqrKind::Continuous => "continuous, CARE".to_string(),
+            LqrKind::Discrete { dt } => format!("discrete at {dt} s, DARE on the ZOH model"),
+        };
+        out.push_str(&format!(
+            "LQR ({kind}): u = −K x, K = [{}]\n\nclosed-loop poles (s-plane): ",
+            k.join(", ")
+        ));
+        let poles: Vec<String> = l
+            .continuous_poles
+            .iter()
+            .map(|[re, im]| format!("{re:.3}{im:+.3}i"))
+            .collect();
         out.push_str(&poles.join(", "));
         out.push_str("\n\n");
     }
     out.push_str("| | physics | model |\n|---|---|---|\n");
-    out.push_str(&format!("| peak force (N) | {:.3} | {:.3} |\n", s.physics.peak_force, s.model.peak_force));
-    out.push_str(&format!("| time at force limit | {:.1}% | {:.1}% |\n", 100.0 * s.physics.saturated_fraction, 100.0 * s.model.saturated_fraction));
-    out.push_str(&format!("| settling time (|θ|, |p| ≤ 0.01) | {} | {} |\n", fmt_opt(s.physics.settling_time), fmt_opt(s.model.settling_time)));
-    out.push_str(&format!("| peak |θ| (rad) | {:.4} | {:.4} |\n", s.physics.peak_angle, s.model.peak_angle));
+    out.push_str(&format!(
+        "| peak force (N) | {:.3} | {:.3} |\n",
+        s.physics.peak_force, s.model.peak_force
+    ));
+    out.push_str(&format!(
+        "| time at force limit | {:.1}% | {:.1}% |\n",
+        100.0 * s.physics.saturated_fraction,
+        100.0 * s.model.saturated_fraction
+    ));
+    out.push_str(&format!(
+        "| settling time (θ, p within ±0.01) | {} | {} |\n",
+        fmt_opt(s.physics.settling_time),
+        fmt_opt(s.model.settling_time)
+    ));
+    out.push_str(&format!(
+        "| peak tilt (rad) | {:.4} | {:.4} |\n",
+        s.physics.peak_angle, s.model.peak_angle
+    ));
     out.push_str("\nmodel − physics over the run:\n\n| state | RMS | max |\n|---|---|---|\n");
     for (i, name) in s.state_names.iter().enumerate() {
-        out.push_str(&format!("| {name} | {:.3e} | {:.3e} |\n", s.rms_model_vs_physics[i], s.max_model_vs_physics[i]));
+        out.push_str(&format!(
+            "| {name} | {:.3e} | {:.3e} |\n",
+            s.rms_model_vs_physics[i], s.max_model_vs_physics[i]
+        ));
     }
     out
 }

@@ -12,11 +12,16 @@ mod scenario;
 mod sweep;
 
 pub use controllers::CascadedPid;
-pub use experiment::{summary_markdown, CartPoleError, Experiment, PlantMetrics, RunResult, Summary};
+pub use experiment::{
+    summary_markdown, CartPoleError, Experiment, PlantMetrics, RunResult, Summary,
+};
 pub use params::{params_from_urdf, CART_JOINT, CART_LINK, POLE_JOINT, POLE_LINK};
 pub use plants::{model_link_poses, PhysicsCartPole};
 pub use scenario::{CartPoleScenario, ControllerKind, InitialState, LqrSettings, PidSettings};
-pub use sweep::{first_angle_exceeding, linearisation_sweep, physics_recovers, recoverable_angle, sweep_table, SweepRow, SweepSettings};
+pub use sweep::{
+    first_angle_exceeding, linearisation_sweep, physics_recovers, recoverable_angle, sweep_table,
+    SweepRow, SweepSettings,
+};
 
 /// Names of the state components, in order.
 pub const STATE_NAMES: [&str; 4] = ["cart_position", "pole_angle", "cart_velocity", "pole_rate"];

@@ -17,7 +17,11 @@ pub struct PhysicsCartPole {
 
 impl PhysicsCartPole {
     /// Loads the world and puts it in state `x0 = [p, θ, ṗ, θ̇]`.
-    pub fn new(urdf: Arc<UrdfModel>, options: WorldOptions, x0: &DVector<f64>) -> Result<Self, SimError> {
+    pub fn new(
+        urdf: Arc<UrdfModel>,
+        options: WorldOptions,
+        x0: &DVector<f64>,
+    ) -> Result<Self, SimError> {
         let world = MultibodyWorld::new(urdf, options)?;
         let cart = world.joint(CART_JOINT)?;
         let pole = world.joint(POLE_JOINT)?;
@@ -34,7 +38,10 @@ impl PhysicsCartPole {
 
     /// Generalised accelerations `[p̈, θ̈]` of the last substep.
     pub fn accelerations(&self) -> [f64; 2] {
-        [self.world.acceleration(&self.cart), self.world.acceleration(&self.pole)]
+        [
+            self.world.acceleration(&self.cart),
+            self.world.acceleration(&self.pole),
+        ]
     }
 }
 
@@ -64,7 +71,11 @@ impl Plant for PhysicsCartPole {
 
 /// Link poses of the cart-pole in state `x`, by the URDF's kinematics, with the rail at
 /// `root`: draws the analytic model's robot.
-pub fn model_link_poses(urdf: &UrdfModel, root: Isometry3<f64>, x: &DVector<f64>) -> Vec<(String, Isometry3<f64>)> {
+pub fn model_link_poses(
+    urdf: &UrdfModel,
+    root: Isometry3<f64>,
+    x: &DVector<f64>,
+) -> Vec<(String, Isometry3<f64>)> {
     forward_kinematics(urdf, root, |name| match name {
         CART_JOINT => Some(x[0]),
         POLE_JOINT => Some(x[1]),

@@ -195,27 +195,110 @@ impl CartPoleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check(fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0, "duration", self.duration, "0 < duration <= 86400 s")?;
-        check(fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01, "dt", self.dt, "0 < dt <= 0.01 s")?;
-        check((1..=64).contains(&self.substeps), "substeps", self.substeps, "an integer in 1..=64")?;
-        check(fin(self.control_period) && whole_multiple(self.control_period, self.dt), "control_period", self.control_period, "a whole multiple of dt")?;
-        check(fin(self.record_period) && whole_multiple(self.record_period, self.control_period), "record_period", self.record_period, "a whole multiple of control_period")?;
-        check(fin(self.force_limit) && self.force_limit > 0.0, "force_limit", self.force_limit, "a finite number > 0 N")?;
-        check(fin(self.gravity) && self.gravity > 0.0 && self.gravity < 100.0, "gravity", self.gravity, "0 < gravity < 100 m/s²")?;
+        check(
+            fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0,
+            "duration",
+            self.duration,
+            "0 < duration <= 86400 s",
+        )?;
+        check(
+            fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01,
+            "dt",
+            self.dt,
+            "0 < dt <= 0.01 s",
+        )?;
+        check(
+            (1..=64).contains(&self.substeps),
+            "substeps",
+            self.substeps,
+            "an integer in 1..=64",
+        )?;
+        check(
+            fin(self.control_period) && whole_multiple(self.control_period, self.dt),
+            "control_period",
+            self.control_period,
+            "a whole multiple of dt",
+        )?;
+        check(
+            fin(self.record_period) && whole_multiple(self.record_period, self.control_period),
+            "record_period",
+            self.record_period,
+            "a whole multiple of control_period",
+        )?;
+        check(
+            fin(self.force_limit) && self.force_limit > 0.0,
+            "force_limit",
+            self.force_limit,
+            "a finite number > 0 N",
+        )?;
+        check(
+            fin(self.gravity) && self.gravity > 0.0 && self.gravity < 100.0,
+            "gravity",
+            self.gravity,
+            "0 < gravity < 100 m/s²",
+        )?;
         let i = &self.initial;
-        check(fin(i.x) && i.x.abs() < 4.0, "initial.x", i.x, "|x| < 4 m (inside the rail)")?;
-        check(fin(i.theta) && i.theta.abs() < std::f64::consts::PI, "initial.theta", i.theta, "|theta| < pi rad")?;
-        check(fin(i.x_dot) && i.x_dot.abs() < 100.0, "initial.x_dot", i.x_dot, "|x_dot| < 100 m/s")?;
-        check(fin(i.theta_dot) && i.theta_dot.abs() < 100.0, "initial.theta_dot", i.theta_dot, "|theta_dot| < 100 rad/s")?;
+        check(
+            fin(i.x) && i.x.abs() < 4.0,
+            "initial.x",
+            i.x,
+            "|x| < 4 m (inside the rail)",
+        )?;
+        check(
+            fin(i.theta) && i.theta.abs() < std::f64::consts::PI,
+            "initial.theta",
+            i.theta,
+            "|theta| < pi rad",
+        )?;
+        check(
+            fin(i.x_dot) && i.x_dot.abs() < 100.0,
+            "initial.x_dot",
+            i.x_dot,
+            "|x_dot| < 100 m/s",
+        )?;
+        check(
+            fin(i.theta_dot) && i.theta_dot.abs() < 100.0,
+            "initial.theta_dot",
+            i.theta_dot,
+            "|theta_dot| < 100 rad/s",
+        )?;
         for (k, q) in self.lqr.q.iter().enumerate() {
-            check(fin(*q) && *q >= 0.0, &format!("lqr.q[{k}]"), q, "a finite number >= 0")?;
+            check(
+                fin(*q) && *q >= 0.0,
+                &format!("lqr.q[{k}]"),
+                q,
+                "a finite number >= 0",
+            )?;
         }
-        check(fin(self.lqr.r) && self.lqr.r > 0.0, "lqr.r", self.lqr.r, "a finite number > 0")?;
+        check(
+            fin(self.lqr.r) && self.lqr.r > 0.0,
+            "lqr.r",
+            self.lqr.r,
+            "a finite number > 0",
+        )?;
         let (outer, inner) = self.pid.gains(self.force_limit);
-        outer.validate().map_err(|e| ScenarioError::Range { key: "pid.outer_*".into(), value: format!("{outer:?}"), expected: e })?;
-        inner.validate().map_err(|e| ScenarioError::Range { key: "pid.inner_*".into(), value: format!("{inner:?}"), expected: e })?;
-        check(fin(self.pid.max_lean) && self.pid.max_lean > 0.0 && self.pid.max_lean < 1.5, "pid.max_lean", self.pid.max_lean, "0 < max_lean < 1.5 rad")?;
-        check(fin(self.ghost_offset), "ghost_offset", self.ghost_offset, "a finite number")?;
+        outer.validate().map_err(|e| ScenarioError::Range {
+            key: "pid.outer_*".into(),
+            value: format!("{outer:?}"),
+            expected: e,
+        })?;
+        inner.validate().map_err(|e| ScenarioError::Range {
+            key: "pid.inner_*".into(),
+            value: format!("{inner:?}"),
+            expected: e,
+        })?;
+        check(
+            fin(self.pid.max_lean) && self.pid.max_lean > 0.0 && self.pid.max_lean < 1.5,
+            "pid.max_lean",
+            self.pid.max_lean,
+            "0 < max_lean < 1.5 rad",
+        )?;
+        check(
+            fin(self.ghost_offset),
+            "ghost_offset",
+            self.ghost_offset,
+            "a finite number",
+        )?;
         Ok(())
     }
 }

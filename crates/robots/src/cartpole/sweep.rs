@@ -80,7 +80,13 @@ fn scenario_at(base: &CartPoleScenario, angle_deg: f64, s: &SweepSettings) -> Ca
     sc
 }
 
-fn relative_error(model: &Trajectory, diverged: bool, physics: &Trajectory, n: usize, theta0: f64) -> f64 {
+fn relative_error(
+    model: &Trajectory,
+    diverged: bool,
+    physics: &Trajectory,
+    n: usize,
+    theta0: f64,
+) -> f64 {
     if diverged && model.t.len() < n {
         return f64::INFINITY;
     }
@@ -89,7 +95,11 @@ fn relative_error(model: &Trajectory, diverged: bool, physics: &Trajectory, n: u
 }
 
 /// Runs the three plants from each initial angle.
-pub fn linearisation_sweep(base: &CartPoleScenario, angles_deg: &[f64], s: &SweepSettings) -> Result<Vec<SweepRow>, CartPoleError> {
+pub fn linearisation_sweep(
+    base: &CartPoleScenario,
+    angles_deg: &[f64],
+    s: &SweepSettings,
+) -> Result<Vec<SweepRow>, CartPoleError> {
     angles_deg
         .iter()
         .map(|&angle| {
@@ -112,7 +122,11 @@ pub fn linearisation_sweep(base: &CartPoleScenario, angles_deg: &[f64], s: &Swee
 }
 
 /// Whether the LQR brings the physics back from `angle_deg`.
-pub fn physics_recovers(base: &CartPoleScenario, angle_deg: f64, s: &SweepSettings) -> Result<bool, CartPoleError> {
+pub fn physics_recovers(
+    base: &CartPoleScenario,
+    angle_deg: f64,
+    s: &SweepSettings,
+) -> Result<bool, CartPoleError> {
     let exp = Experiment::new(scenario_at(base, angle_deg, s))?;
     let (t, d) = run_one(&exp, "physics")?;
     Ok(recovered(&t, d, s))
@@ -175,5 +189,7 @@ pub fn sweep_table(rows: &[SweepRow]) -> String {
 
 /// The first angle of the sweep whose linear-model error exceeds `threshold` (a fraction).
 pub fn first_angle_exceeding(rows: &[SweepRow], threshold: f64) -> Option<f64> {
-    rows.iter().find(|r| r.linear_error > threshold).map(|r| r.angle_deg)
+    rows.iter()
+        .find(|r| r.linear_error > threshold)
+        .map(|r| r.angle_deg)
 }
