@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use twinlab::models::cartpole::CartPole;
 use twinlab::models::integrate::rk4_step;
 use twinlab::models::Dynamics;
-use twinlab::robots::cartpole::{model_link_poses, CartPoleScenario, Experiment, PhysicsCartPole};
+use twinlab::robots::cartpole::{model_link_poses, physics_cartpole, CartPoleScenario, Experiment, PhysicsCartPole};
 use twinlab::robots::Plant;
 use twinlab::sim::WorldOptions;
 
@@ -20,7 +20,7 @@ fn physics(exp: &Experiment, x0: &DVector<f64>, substeps: usize) -> PhysicsCartP
         substeps,
         ..exp.world_options()
     };
-    PhysicsCartPole::new(exp.urdf.clone(), options, x0).unwrap()
+    physics_cartpole(exp.urdf.clone(), options, x0).unwrap()
 }
 
 /// Exact (to RK4 at 1 µs) state after `dt` under constant force.

@@ -46,3 +46,16 @@ impl Controller for StateFeedback {
         &self.label
     }
 }
+
+/// A constant input, e.g. the constant force of seed 000 eq. 5.3.
+#[derive(Clone, Debug)]
+pub struct ConstantInput(pub DVector<f64>);
+
+impl Controller for ConstantInput {
+    fn control(&mut self, _t: f64, _x: &DVector<f64>) -> DVector<f64> {
+        self.0.clone()
+    }
+    fn name(&self) -> &str {
+        "constant input"
+    }
+}

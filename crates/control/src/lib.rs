@@ -10,7 +10,7 @@ pub mod lqr;
 pub mod pid;
 pub mod riccati;
 
-pub use controller::{Controller, StateFeedback};
+pub use controller::{ConstantInput, Controller, StateFeedback};
 pub use lqr::{LqrDesign, LqrKind};
 pub use pid::{Pid, PidGains};
 pub use riccati::RiccatiError;

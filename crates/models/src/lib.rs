@@ -10,6 +10,7 @@ pub mod dynamics;
 pub mod integrate;
 pub mod linear;
 pub mod linearize;
+pub mod particle;
 
 pub use dynamics::{Dynamics, ModelError};
 pub use linear::LinearModel;

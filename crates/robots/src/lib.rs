@@ -5,11 +5,14 @@
 //! by its own instance of the same controller, with the same input saturation.
 
 pub mod cartpole;
+pub mod joint_plant;
 pub mod metrics;
+pub mod particle;
+pub mod recording;
 pub mod scenario;
 pub mod twin;
 
-pub use twin::{Plant, Trajectory, Twin, TwinError};
+pub use twin::{Plant, Trajectory, Twin, TwinError, TwinTimings};
 
 /// Path of a built-in asset (`assets/<name>` of this repository).
 pub fn asset(name: &str) -> std::path::PathBuf {

@@ -145,6 +145,21 @@ impl Saturation {
     }
 }
 
+/// Wall-clock time spent in each part of a run (s), for benchmarks.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TwinTimings {
+    /// Stepping the member labelled `physics`.
+    pub physics: f64,
+    /// Stepping every other member (analytic models).
+    pub models: f64,
+    /// Controllers, saturation and state reads.
+    pub controller: f64,
+    /// The observer (recording).
+    pub observer: f64,
+    /// Physics steps taken by the `physics` member.
+    pub physics_steps: u64,
+}
+
 /// Plants run in lockstep.
 pub struct Twin {
     /// The plants.
@@ -177,11 +192,14 @@ impl Twin {
         physics_steps_per_control: usize,
         saturation: &Saturation,
         mut observe: impl FnMut(&Tick) -> Result<(), String>,
-    ) -> Result<(), TwinError> {
+    ) -> Result<TwinTimings, TwinError> {
+        use std::time::Instant;
+        let mut timings = TwinTimings::default();
         let control_dt = physics_dt * physics_steps_per_control as f64;
         let ticks = (duration / control_dt).round() as usize;
         for step in 0..=ticks {
             let time = step as f64 * control_dt;
+            let started = Instant::now();
             for m in self.members.iter_mut() {
                 let x = m.plant.state();
                 if let Some((i, v)) = x
@@ -209,21 +227,32 @@ impl Twin {
                 m.trajectory.x.push(x);
                 m.trajectory.u.push(u);
             }
+            let controlled = Instant::now();
+            timings.controller += (controlled - started).as_secs_f64();
             observe(&Tick {
                 step,
                 time,
                 members: &self.members,
             })
             .map_err(TwinError::Observer)?;
+            timings.observer += controlled.elapsed().as_secs_f64();
             if step == ticks {
                 break;
             }
             for m in self.members.iter_mut() {
+                let t0 = Instant::now();
                 for _ in 0..physics_steps_per_control {
                     m.plant.step();
                 }
+                let spent = t0.elapsed().as_secs_f64();
+                if m.label == "physics" {
+                    timings.physics += spent;
+                    timings.physics_steps += physics_steps_per_control as u64;
+                } else {
+                    timings.models += spent;
+                }
             }
         }
-        Ok(())
+        Ok(timings)
     }
 }

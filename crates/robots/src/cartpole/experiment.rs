@@ -2,19 +2,20 @@
 
 use super::controllers::CascadedPid;
 use super::params::params_from_urdf;
-use super::plants::{model_link_poses, PhysicsCartPole};
+use super::plants::{model_link_poses, physics_cartpole, PhysicsCartPole};
 use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
 use crate::scenario::ScenarioError;
-use crate::twin::{Member, ModelPlant, Saturation, Tick, Trajectory, Twin, TwinError};
+use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::Serialize;
 use std::sync::Arc;
 use twinlab_control::{Controller, LqrDesign, LqrKind, RiccatiError, StateFeedback};
 use twinlab_models::cartpole::{CartPole, CartPoleParams};
 use twinlab_models::{LinearModel, ModelError};
-use twinlab_record::{RecordError, Recorder, Rgba, VisualStyle};
+use crate::recording::{PlotSpec, Quantity, TwinRecording};
+use twinlab_record::{RecordError, Recorder};
 use twinlab_sim::{SimError, UrdfModel, WorldOptions};
 
 /// Everything that can stop a cart-pole experiment.
@@ -156,17 +157,14 @@ fn complex_pairs(v: &[nalgebra::Complex<f64>]) -> Vec<[f64; 2]> {
     v.iter().map(|c| [c.re, c.im]).collect()
 }
 
-const PLOTS: [(&str, &str, usize); 4] = [
-    ("cart position (m)", "plots/cart_position", 0),
-    ("pole angle (rad)", "plots/pole_angle", 1),
-    ("cart velocity (m/s)", "plots/cart_velocity", 2),
-    ("pole rate (rad/s)", "plots/pole_rate", 3),
+/// The cart-pole's plots.
+pub const PLOTS: [PlotSpec; 5] = [
+    PlotSpec { title: "cart position (m)", path: "plots/cart_position", quantity: Quantity::State(0) },
+    PlotSpec { title: "pole angle (rad)", path: "plots/pole_angle", quantity: Quantity::State(1) },
+    PlotSpec { title: "cart velocity (m/s)", path: "plots/cart_velocity", quantity: Quantity::State(2) },
+    PlotSpec { title: "pole rate (rad/s)", path: "plots/pole_rate", quantity: Quantity::State(3) },
+    PlotSpec { title: "force (N)", path: "plots/force", quantity: Quantity::Input(0) },
 ];
-
-const PHYSICS_COLOR: Rgba = Rgba([0.2, 0.45, 0.9, 1.0]);
-const MODEL_COLOR: Rgba = Rgba([0.95, 0.5, 0.1, 1.0]);
-const LINEAR_COLOR: Rgba = Rgba([0.3, 0.7, 0.3, 1.0]);
-const GHOST: Rgba = Rgba([0.95, 0.5, 0.1, 0.35]);
 
 impl Experiment {
     /// Validates the scenario, loads the URDF, reads the model's parameters from it and
@@ -226,7 +224,7 @@ impl Experiment {
 
     /// The Rapier plant in the scenario's initial state.
     pub fn physics_plant(&self) -> Result<PhysicsCartPole, CartPoleError> {
-        Ok(PhysicsCartPole::new(
+        Ok(physics_cartpole(
             self.urdf.clone(),
             self.world_options(),
             &self.initial_state(),
@@ -289,7 +287,7 @@ impl Experiment {
     }
 
     /// Runs a twin for the scenario's duration without recording.
-    pub fn run_twin(&self, twin: &mut Twin) -> Result<(), TwinError> {
+    pub fn run_twin(&self, twin: &mut Twin) -> Result<TwinTimings, TwinError> {
         let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
         twin.run(
             self.scenario.duration,
@@ -300,44 +298,6 @@ impl Experiment {
         )
     }
 
-    fn setup_recording(&self, rec: &Recorder, with_linear: bool) -> Result<(), RecordError> {
-        rec.log_robot_shapes("world/physics", &self.urdf, VisualStyle::Solid)?;
-        rec.log_robot_shapes("world/model", &self.urdf, VisualStyle::Ghost(GHOST))?;
-        let mut series = vec![("physics", PHYSICS_COLOR, 2.0), ("model", MODEL_COLOR, 1.5)];
-        if with_linear {
-            series.push(("linear", LINEAR_COLOR, 1.0));
-        }
-        for (_, base, _) in PLOTS
-            .iter()
-            .chain(std::iter::once(&("force (N)", "plots/force", 0)))
-        {
-            for (label, color, width) in &series {
-                rec.style_series(&format!("{base}/{label}"), label, *color, *width)?;
-            }
-        }
-        let mut plots: Vec<(&str, &str)> = PLOTS.iter().map(|(t, p, _)| (*t, *p)).collect();
-        plots.push(("force (N)", "plots/force"));
-        rec.send_blueprint(twinlab_record::standard_blueprint(&plots))
-    }
-
-    fn log_tick(&self, rec: &Recorder, tick: &Tick) -> Result<(), RecordError> {
-        rec.set_time(tick.time);
-        for m in tick.members {
-            let x = m.trajectory.x.last().expect("a sample was just pushed");
-            let u = m.trajectory.u.last().expect("a sample was just pushed");
-            for (_, base, i) in PLOTS {
-                rec.scalar(&format!("{base}/{}", m.label), x[i])?;
-            }
-            rec.scalar(&format!("plots/force/{}", m.label), u[0])?;
-            match m.label.as_str() {
-                "physics" => rec.log_link_poses("world/physics", &m.plant.link_poses())?,
-                "model" => rec.log_link_poses("world/model", &m.plant.link_poses())?,
-                _ => {}
-            }
-        }
-        Ok(())
-    }
-
     /// Runs the twin for the scenario's duration, recording if a recorder is given.
     pub fn run(
         &self,
@@ -345,8 +305,13 @@ impl Experiment {
         with_linear: bool,
     ) -> Result<RunResult, CartPoleError> {
         let mut twin = self.twin(with_linear)?;
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: twin.members.iter().map(|m| m.label.clone()).collect(),
+        };
         if let Some(rec) = recorder {
-            self.setup_recording(rec, with_linear)?;
+            layout.setup(rec)?;
         }
         let every = self.scenario.control_ticks_per_record();
         let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
@@ -357,7 +322,7 @@ impl Experiment {
             &saturation,
             |tick| match recorder {
                 Some(rec) if tick.step % every == 0 => {
-                    self.log_tick(rec, tick).map_err(|e| e.to_string())
+                    layout.log_tick(rec, tick).map_err(|e| e.to_string())
                 }
                 _ => Ok(()),
             },

@@ -16,7 +16,7 @@ pub use experiment::{
     summary_markdown, CartPoleError, Experiment, PlantMetrics, RunResult, Summary,
 };
 pub use params::{params_from_urdf, CART_JOINT, CART_LINK, POLE_JOINT, POLE_LINK};
-pub use plants::{model_link_poses, PhysicsCartPole};
+pub use plants::{model_link_poses, physics_cartpole, PhysicsCartPole};
 pub use scenario::{CartPoleScenario, ControllerKind, InitialState, LqrSettings, PidSettings};
 pub use sweep::{
     first_angle_exceeding, linearisation_sweep, physics_recovers, recoverable_angle, sweep_table,

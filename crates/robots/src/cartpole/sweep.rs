@@ -54,7 +54,7 @@ pub struct SweepRow {
 fn run_one(exp: &Experiment, which: &str) -> Result<(Trajectory, bool), CartPoleError> {
     let mut twin = exp.twin_of(&[which])?;
     let diverged = match exp.run_twin(&mut twin) {
-        Ok(()) => false,
+        Ok(_) => false,
         Err(TwinError::Diverged { .. }) => true,
         Err(e) => return Err(e.into()),
     };

@@ -1,0 +1,264 @@
+//! The particle twin (seed 000 §5.1): a mass on a frictionless prismatic joint in Rapier
+//! against the double integrator and its closed forms, under a constant force (5.3–5.4)
+//! or the PD move from 0 to 1 (5.5).
+
+use crate::joint_plant::JointSpacePlant;
+use crate::metrics::max_abs_difference;
+use crate::recording::{PlotSpec, Quantity, TwinRecording};
+use crate::scenario::{check, ScenarioError};
+use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError};
+use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
+use twinlab_control::{ConstantInput, Controller, StateFeedback};
+use twinlab_models::particle::Particle;
+use twinlab_models::ModelError;
+use twinlab_record::{RecordError, Recorder};
+use twinlab_sim::kinematics::forward_kinematics;
+use twinlab_sim::{SimError, UrdfModel, WorldOptions};
+
+/// The prismatic joint.
+pub const SLIDER: &str = "slider";
+/// The moving link.
+pub const MASS_LINK: &str = "particle";
+
+/// Constant force or PD move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParticleMode {
+    /// `u = force` (eq. 5.3–5.4).
+    ConstantForce,
+    /// `u = −kP (p − target) − kD v` (eq. 5.5).
+    Pd,
+}
+
+/// Everything that defines a particle run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ParticleScenario {
+    /// The robot description (default: built-in `assets/particle.urdf`).
+    pub urdf: PathBuf,
+    /// Simulated duration (s).
+    pub duration: f64,
+    /// Physics step (s).
+    pub dt: f64,
+    /// Rapier substeps per step.
+    pub substeps: usize,
+    /// Controller period (s), a whole multiple of `dt`.
+    pub control_period: f64,
+    /// Which input law.
+    pub mode: ParticleMode,
+    /// The constant force (N) in `constant_force` mode.
+    pub force: f64,
+    /// PD proportional gain kP (N/m).
+    pub kp: f64,
+    /// PD derivative gain kD (N·s/m).
+    pub kd: f64,
+    /// PD target position (m).
+    pub target: f64,
+    /// Initial position (m).
+    pub p0: f64,
+    /// Initial velocity (m/s).
+    pub v0: f64,
+    /// Force limit (N).
+    pub force_limit: f64,
+    /// Recorded sample period (s).
+    pub record_period: f64,
+    /// y offset of the model's ghost (m).
+    pub ghost_offset: f64,
+}
+
+impl Default for ParticleScenario {
+    fn default() -> Self {
+        Self {
+            urdf: crate::asset("particle.urdf"),
+            duration: 5.0,
+            dt: 1e-3,
+            substeps: 4,
+            control_period: 1e-3,
+            mode: ParticleMode::Pd,
+            force: 1.0,
+            kp: 10.0,
+            kd: 5.0,
+            target: 1.0,
+            p0: 0.0,
+            v0: 0.0,
+            force_limit: 1000.0,
+            record_period: 0.01,
+            ghost_offset: 0.4,
+        }
+    }
+}
+
+impl ParticleScenario {
+    /// Range checks of every key.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let fin = |v: f64| v.is_finite();
+        check(fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0, "duration", self.duration, "0 < duration <= 86400 s")?;
+        check(fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01, "dt", self.dt, "0 < dt <= 0.01 s")?;
+        check((1..=64).contains(&self.substeps), "substeps", self.substeps, "an integer in 1..=64")?;
+        let ratio = self.control_period / self.dt;
+        check(fin(ratio) && ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6, "control_period", self.control_period, "a whole multiple of dt")?;
+        let rr = self.record_period / self.control_period;
+        check(fin(rr) && rr >= 1.0 - 1e-9 && (rr - rr.round()).abs() < 1e-6, "record_period", self.record_period, "a whole multiple of control_period")?;
+        for (k, v) in [("force", self.force), ("target", self.target), ("p0", self.p0), ("v0", self.v0)] {
+            check(fin(v) && v.abs() <= 15.0, k, v, "a finite number with |value| <= 15 (inside the 20 m joint limits)")?;
+        }
+        check(fin(self.kp) && self.kp >= 0.0, "kp", self.kp, "a finite number >= 0")?;
+        check(fin(self.kd) && self.kd >= 0.0, "kd", self.kd, "a finite number >= 0")?;
+        check(fin(self.force_limit) && self.force_limit > 0.0, "force_limit", self.force_limit, "a finite number > 0")?;
+        check(fin(self.ghost_offset), "ghost_offset", self.ghost_offset, "a finite number")
+    }
+}
+
+/// Everything that can stop a particle experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum ParticleError {
+    /// Bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Bad URDF.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Bad parameters.
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+    /// Divergence.
+    #[error(transparent)]
+    Twin(#[from] TwinError),
+    /// Recording.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// The particle's plots.
+pub const PLOTS: [PlotSpec; 3] = [
+    PlotSpec { title: "position (m)", path: "plots/position", quantity: Quantity::State(0) },
+    PlotSpec { title: "velocity (m/s)", path: "plots/velocity", quantity: Quantity::State(1) },
+    PlotSpec { title: "force (N)", path: "plots/force", quantity: Quantity::Input(0) },
+];
+
+/// A particle experiment.
+pub struct ParticleExperiment {
+    /// The scenario.
+    pub scenario: ParticleScenario,
+    /// The URDF.
+    pub urdf: Arc<UrdfModel>,
+    /// The model (mass read from the URDF).
+    pub model: Particle,
+}
+
+/// What a particle run produced.
+pub struct ParticleRun {
+    /// Rapier plant.
+    pub physics: Trajectory,
+    /// RK4 model under the same discrete controller.
+    pub model: Trajectory,
+    /// The closed form (continuous controller) at the same times: `[p, v]`.
+    pub closed_form: Vec<[f64; 2]>,
+    /// Largest |p_physics − p_closed_form| (m).
+    pub max_position_error: f64,
+    /// Largest |p_physics − p_model| (m).
+    pub max_model_error: f64,
+}
+
+impl ParticleExperiment {
+    /// Validates, loads the URDF and reads the mass from it.
+    pub fn new(scenario: ParticleScenario) -> Result<Self, ParticleError> {
+        scenario.validate()?;
+        let urdf = Arc::new(UrdfModel::load(&scenario.urdf)?);
+        urdf.joint_of_type(SLIDER, &[twinlab_sim::urdf_rs::JointType::Prismatic], "the particle needs it")?;
+        let mass = urdf.link(MASS_LINK, "the particle needs it")?.inertial.mass.value;
+        let model = Particle::new(mass)?;
+        Ok(Self { scenario, urdf, model })
+    }
+
+    fn controller(&self) -> Box<dyn Controller> {
+        let s = &self.scenario;
+        match s.mode {
+            ParticleMode::ConstantForce => Box::new(ConstantInput(DVector::from_element(1, s.force))),
+            ParticleMode::Pd => Box::new(StateFeedback {
+                k: DMatrix::from_row_slice(1, 2, &[s.kp, s.kd]),
+                x_ref: DVector::from_vec(vec![s.target, 0.0]),
+                u_ref: DVector::zeros(1),
+                label: "PD".into(),
+            }),
+        }
+    }
+
+    fn x0(&self) -> DVector<f64> {
+        DVector::from_vec(vec![self.scenario.p0, self.scenario.v0])
+    }
+
+    /// The twin: physics and the RK4 model.
+    pub fn twin(&self) -> Result<Twin, ParticleError> {
+        let s = &self.scenario;
+        let options = WorldOptions {
+            dt: s.dt,
+            substeps: s.substeps,
+            ..Default::default()
+        };
+        let physics = JointSpacePlant::new(self.urdf.clone(), options, &[SLIDER], &[SLIDER], &self.x0())?;
+        let urdf = self.urdf.clone();
+        let root = Isometry3::from_parts(Translation3::new(0.0, s.ghost_offset, 0.0), Default::default());
+        let model = ModelPlant::new(
+            self.model,
+            self.x0(),
+            s.dt,
+            Box::new(move |x| forward_kinematics(&urdf, root, |n| (n == SLIDER).then_some(x[0]))),
+        );
+        Ok(Twin {
+            members: vec![
+                Member { label: "physics".into(), plant: Box::new(physics), controller: self.controller(), trajectory: Trajectory::default() },
+                Member { label: "model".into(), plant: Box::new(model), controller: self.controller(), trajectory: Trajectory::default() },
+            ],
+            state_names: vec!["position".into(), "velocity".into()],
+            divergence_bound: 1e4,
+        })
+    }
+
+    /// The closed form at time `t`.
+    pub fn closed_form(&self, t: f64) -> [f64; 2] {
+        let s = &self.scenario;
+        match s.mode {
+            ParticleMode::ConstantForce => self.model.constant_force(s.p0, s.v0, s.force.clamp(-s.force_limit, s.force_limit), t),
+            ParticleMode::Pd => self.model.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t),
+        }
+    }
+
+    /// Runs, recording if asked; the closed form is logged as a third series.
+    pub fn run(&self, recorder: Option<&Recorder>) -> Result<ParticleRun, ParticleError> {
+        let s = &self.scenario;
+        let mut twin = self.twin()?;
+        let layout = TwinRecording { plots: &PLOTS, urdf: &self.urdf, labels: vec!["physics".into(), "model".into(), "closed_form".into()] };
+        if let Some(rec) = recorder {
+            layout.setup(rec)?;
+        }
+        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
+        let steps = (s.control_period / s.dt).round() as usize;
+        twin.run(s.duration, s.dt, steps, &Saturation(DVector::from_element(1, s.force_limit)), |tick| {
+            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+                return Ok(());
+            };
+            let [p, v] = self.closed_form(tick.time);
+            layout
+                .log_tick(rec, tick)
+                .and_then(|_| rec.scalar("plots/position/closed_form", p))
+                .and_then(|_| rec.scalar("plots/velocity/closed_form", v))
+                .map_err(|e| e.to_string())
+        })?;
+        let mut it = twin.members.into_iter().map(|m| m.trajectory);
+        let physics = it.next().unwrap_or_default();
+        let model = it.next().unwrap_or_default();
+        let closed_form: Vec<[f64; 2]> = physics.t.iter().map(|&t| self.closed_form(t)).collect();
+        let cf_p: Vec<f64> = closed_form.iter().map(|c| c[0]).collect();
+        Ok(ParticleRun {
+            max_position_error: max_abs_difference(&physics.component(0), &cf_p),
+            max_model_error: max_abs_difference(&physics.component(0), &model.component(0)),
+            physics,
+            model,
+            closed_form,
+        })
+    }
+}

@@ -1,0 +1,90 @@
+//! Recording a twin run: the same layout for every robot — the physics robot and the
+//! analytic model's ghost in 3D, one plot per state component and input with one series
+//! per plant, a blueprint, and the summary as a document.
+
+use crate::twin::Tick;
+use twinlab_record::{standard_blueprint, RecordError, Recorder, Rgba, VisualStyle};
+use twinlab_sim::UrdfModel;
+
+/// What one plot shows.
+#[derive(Clone, Copy, Debug)]
+pub enum Quantity {
+    /// State component `i`.
+    State(usize),
+    /// Input component `i`.
+    Input(usize),
+}
+
+/// One plot: title (with unit), entity path, and the quantity.
+#[derive(Clone, Copy, Debug)]
+pub struct PlotSpec {
+    /// Title shown above the plot, e.g. `pole angle (rad)`.
+    pub title: &'static str,
+    /// Entity path prefix, e.g. `plots/pole_angle`; each plant logs `<path>/<label>`.
+    pub path: &'static str,
+    /// What is plotted.
+    pub quantity: Quantity,
+}
+
+/// Colour of a plant's series and whether it is drawn in 3D.
+fn style(label: &str) -> (Rgba, f32) {
+    match label {
+        "physics" => (Rgba([0.2, 0.45, 0.9, 1.0]), 2.0),
+        "model" => (Rgba([0.95, 0.5, 0.1, 1.0]), 1.5),
+        "linear" => (Rgba([0.3, 0.7, 0.3, 1.0]), 1.0),
+        _ => (Rgba([0.6, 0.3, 0.7, 1.0]), 1.0),
+    }
+}
+
+/// The analytic model's ghost colour.
+pub const GHOST: Rgba = Rgba([0.95, 0.5, 0.1, 0.35]);
+
+/// A robot's recording layout.
+pub struct TwinRecording<'a> {
+    /// The plots.
+    pub plots: &'a [PlotSpec],
+    /// The robot's URDF (shapes for both the physics robot and the ghost).
+    pub urdf: &'a UrdfModel,
+    /// Labels of the twin's members, in order.
+    pub labels: Vec<String>,
+}
+
+impl TwinRecording<'_> {
+    /// Logs shapes, series styles and the blueprint.
+    pub fn setup(&self, rec: &Recorder) -> Result<(), RecordError> {
+        rec.log_robot_shapes("world/physics", self.urdf, VisualStyle::Solid)?;
+        if self.labels.iter().any(|l| l == "model") {
+            rec.log_robot_shapes("world/model", self.urdf, VisualStyle::Ghost(GHOST))?;
+        }
+        for p in self.plots {
+            for label in &self.labels {
+                let (color, width) = style(label);
+                rec.style_series(&format!("{}/{label}", p.path), label, color, width)?;
+            }
+        }
+        let plots: Vec<(&str, &str)> = self.plots.iter().map(|p| (p.title, p.path)).collect();
+        rec.send_blueprint(standard_blueprint(&plots))
+    }
+
+    /// Logs one tick: every plot's sample for every member, and the link poses of the
+    /// physics robot and the model's ghost.
+    pub fn log_tick(&self, rec: &Recorder, tick: &Tick) -> Result<(), RecordError> {
+        rec.set_time(tick.time);
+        for m in tick.members {
+            let (Some(x), Some(u)) = (m.trajectory.x.last(), m.trajectory.u.last()) else {
+                continue;
+            };
+            for p in self.plots {
+                let v = match p.quantity {
+                    Quantity::State(i) => x[i],
+                    Quantity::Input(i) => u[i],
+                };
+                rec.scalar(&format!("{}/{}", p.path, m.label), v)?;
+            }
+            if m.label == "physics" || m.label == "model" {
+                rec.log_link_poses(&format!("world/{}", m.label), &m.plant.link_poses())?;
+            }
+        }
+        Ok(())
+    }
+}
