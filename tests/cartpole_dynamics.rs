@@ -7,7 +7,9 @@ use rand_chacha::ChaCha8Rng;
 use twinlab::models::cartpole::CartPole;
 use twinlab::models::integrate::rk4_step;
 use twinlab::models::Dynamics;
-use twinlab::robots::cartpole::{model_link_poses, physics_cartpole, CartPoleScenario, Experiment, PhysicsCartPole};
+use twinlab::robots::cartpole::{
+    model_link_poses, physics_cartpole, CartPoleScenario, Experiment, PhysicsCartPole,
+};
 use twinlab::robots::Plant;
 use twinlab::sim::WorldOptions;
 
@@ -180,4 +182,27 @@ fn energy_drift_without_damping_is_bounded() {
     // swing amplitude would visibly shrink in a 10 s plot; Rapier's default joint damping
     // (0.1) left on would lose over half of it.
     assert!(worst < 0.005 * scale, "worst energy error {worst} J");
+}
+
+#[test]
+fn physics_linearisation_matches_the_analytic_upright_jacobians() {
+    use twinlab::robots::linearize::physics_jacobians;
+    let exp = experiment();
+    let (x0, u0) = CartPole::upright();
+    let p = physics(&exp, &x0, exp.scenario.substeps);
+    let engine = physics_jacobians(&p, &x0, &u0, 1e-2, 1e-1);
+    let analytic = exp.model.linearize(&x0, &u0).unwrap();
+    println!(
+        "physics A:\n{}analytic A:\n{}physics B:\n{}analytic B:\n{}",
+        engine.a, analytic.a, engine.b, analytic.b
+    );
+    // One-step derivatives are first order in dt: an entry picks up ~dt·(A·A)_ij from the
+    // motion during the step (dt·|A|max ≈ 1e-3 · 15.8 ≈ 0.1% of the largest entry), the
+    // central difference adds O(ε²) ≈ 1e-4 relative curvature, f32 states ~1e-5; 0.5% of
+    // the largest entry bounds the sum with margin.
+    let da = (&engine.a - &analytic.a).amax();
+    let db = (&engine.b - &analytic.b).amax();
+    println!("max |A_physics − A_analytic| = {da:.3e}, max |B_physics − B_analytic| = {db:.3e}");
+    assert!(da < 5e-3 * analytic.a.amax(), "A differs by {da}");
+    assert!(db < 5e-3 * analytic.b.amax(), "B differs by {db}");
 }

@@ -93,7 +93,9 @@ mod tests {
             let dt = 1e-3;
             for k in 1..=3000 {
                 // The continuous closed loop, input re-evaluated at every RK4 stage.
-                let f = |x: &DVector<f64>| DVector::from_vec(vec![x[1], (-kp * (x[0] - 1.0) - kd * x[1]) / 2.0]);
+                let f = |x: &DVector<f64>| {
+                    DVector::from_vec(vec![x[1], (-kp * (x[0] - 1.0) - kd * x[1]) / 2.0])
+                };
                 let k1 = f(&x);
                 let k2 = f(&(&x + &k1 * (dt / 2.0)));
                 let k3 = f(&(&x + &k2 * (dt / 2.0)));
@@ -101,7 +103,11 @@ mod tests {
                 x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
                 if k % 500 == 0 {
                     let [p, v] = m.pd_response(kp, kd, 1.0, 0.0, 0.3, k as f64 * dt);
-                    assert!((p - x[0]).abs() < 1e-10 && (v - x[1]).abs() < 1e-10, "kd {kd}: {p} vs {}", x[0]);
+                    assert!(
+                        (p - x[0]).abs() < 1e-10 && (v - x[1]).abs() < 1e-10,
+                        "kd {kd}: {p} vs {}",
+                        x[0]
+                    );
                 }
             }
         }

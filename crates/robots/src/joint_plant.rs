@@ -28,9 +28,19 @@ impl JointSpacePlant {
         x0: &DVector<f64>,
     ) -> Result<Self, SimError> {
         let world = MultibodyWorld::new(urdf, options)?;
-        let joints = joints.iter().map(|j| world.joint(j)).collect::<Result<Vec<_>, _>>()?;
-        let actuated = actuated.iter().map(|j| world.joint(j)).collect::<Result<Vec<_>, _>>()?;
-        let mut plant = Self { world, joints, actuated };
+        let joints = joints
+            .iter()
+            .map(|j| world.joint(j))
+            .collect::<Result<Vec<_>, _>>()?;
+        let actuated = actuated
+            .iter()
+            .map(|j| world.joint(j))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut plant = Self {
+            world,
+            joints,
+            actuated,
+        };
         plant.set_state(x0);
         Ok(plant)
     }
@@ -45,7 +55,10 @@ impl JointSpacePlant {
 
     /// Generalised accelerations of the measured joints in the last substep.
     pub fn accelerations(&self) -> Vec<f64> {
-        self.joints.iter().map(|j| self.world.acceleration(j)).collect()
+        self.joints
+            .iter()
+            .map(|j| self.world.acceleration(j))
+            .collect()
     }
 
     /// An independent copy (state, inputs, time), e.g. for finite differences.

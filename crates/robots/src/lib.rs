@@ -6,6 +6,8 @@
 
 pub mod cartpole;
 pub mod joint_plant;
+pub mod lab;
+pub mod linearize;
 pub mod metrics;
 pub mod particle;
 pub mod recording;

@@ -89,6 +89,23 @@ pub fn apply_override<T: Serialize + DeserializeOwned>(
     s: &T,
     assignment: &str,
 ) -> Result<T, ScenarioError> {
+    let tree = toml::Value::try_from(s).map_err(|e| ScenarioError::Parse {
+        source_name: format!("--set {assignment}"),
+        message: e.to_string(),
+    })?;
+    let tree = apply_override_value(&tree, assignment)?;
+    tree.try_into()
+        .map_err(|e: toml::de::Error| ScenarioError::Parse {
+            source_name: format!("--set {assignment}"),
+            message: e.to_string(),
+        })
+}
+
+/// [`apply_override`] on an untyped scenario: the key must already exist in `tree`.
+pub fn apply_override_value(
+    tree: &toml::Value,
+    assignment: &str,
+) -> Result<toml::Value, ScenarioError> {
     let parse_err = |message: String| ScenarioError::Parse {
         source_name: format!("--set {assignment}"),
         message,
@@ -96,9 +113,9 @@ pub fn apply_override<T: Serialize + DeserializeOwned>(
     let (key, raw) = assignment
         .split_once('=')
         .ok_or_else(|| parse_err("expected key=value".into()))?;
-    let key = key.trim();
-    let raw = raw.trim();
-    let valid = valid_keys(s);
+    let (key, raw) = (key.trim(), raw.trim());
+    let mut valid = Vec::new();
+    keys("", tree, &mut valid);
     if !valid.iter().any(|k| k == key) {
         return Err(ScenarioError::UnknownKey {
             key: key.to_string(),
@@ -109,7 +126,7 @@ pub fn apply_override<T: Serialize + DeserializeOwned>(
         .ok()
         .and_then(|mut t| t.remove("v"))
         .unwrap_or_else(|| toml::Value::String(raw.to_string()));
-    let mut tree = toml::Value::try_from(s).map_err(|e| parse_err(e.to_string()))?;
+    let mut tree = tree.clone();
     let mut node = &mut tree;
     let parts: Vec<&str> = key.split('.').collect();
     for p in &parts[..parts.len() - 1] {
@@ -120,8 +137,23 @@ pub fn apply_override<T: Serialize + DeserializeOwned>(
     if let toml::Value::Table(t) = node {
         t.insert(parts[parts.len() - 1].to_string(), value);
     }
-    tree.try_into()
-        .map_err(|e: toml::de::Error| parse_err(e.to_string()))
+    Ok(tree)
+}
+
+/// Parses scenario text as the typed scenario `T` (errors carry line and column), then
+/// returns it untyped.
+pub fn parse_value<T: Serialize + DeserializeOwned>(
+    text: &str,
+    source_name: &str,
+) -> Result<toml::Value, ScenarioError> {
+    let typed: T = toml::from_str(text).map_err(|e| ScenarioError::Parse {
+        source_name: source_name.to_string(),
+        message: e.to_string(),
+    })?;
+    toml::Value::try_from(&typed).map_err(|e| ScenarioError::Parse {
+        source_name: source_name.to_string(),
+        message: e.to_string(),
+    })
 }
 
 /// A range check helper: `Ok` when `ok`, else a [`ScenarioError::Range`].

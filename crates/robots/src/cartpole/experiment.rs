@@ -6,6 +6,7 @@ use super::plants::{model_link_poses, physics_cartpole, PhysicsCartPole};
 use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
+use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::ScenarioError;
 use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
@@ -14,7 +15,6 @@ use std::sync::Arc;
 use twinlab_control::{Controller, LqrDesign, LqrKind, RiccatiError, StateFeedback};
 use twinlab_models::cartpole::{CartPole, CartPoleParams};
 use twinlab_models::{LinearModel, ModelError};
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use twinlab_record::{RecordError, Recorder};
 use twinlab_sim::{SimError, UrdfModel, WorldOptions};
 
@@ -159,11 +159,31 @@ fn complex_pairs(v: &[nalgebra::Complex<f64>]) -> Vec<[f64; 2]> {
 
 /// The cart-pole's plots.
 pub const PLOTS: [PlotSpec; 5] = [
-    PlotSpec { title: "cart position (m)", path: "plots/cart_position", quantity: Quantity::State(0) },
-    PlotSpec { title: "pole angle (rad)", path: "plots/pole_angle", quantity: Quantity::State(1) },
-    PlotSpec { title: "cart velocity (m/s)", path: "plots/cart_velocity", quantity: Quantity::State(2) },
-    PlotSpec { title: "pole rate (rad/s)", path: "plots/pole_rate", quantity: Quantity::State(3) },
-    PlotSpec { title: "force (N)", path: "plots/force", quantity: Quantity::Input(0) },
+    PlotSpec {
+        title: "cart position (m)",
+        path: "plots/cart_position",
+        quantity: Quantity::State(0),
+    },
+    PlotSpec {
+        title: "pole angle (rad)",
+        path: "plots/pole_angle",
+        quantity: Quantity::State(1),
+    },
+    PlotSpec {
+        title: "cart velocity (m/s)",
+        path: "plots/cart_velocity",
+        quantity: Quantity::State(2),
+    },
+    PlotSpec {
+        title: "pole rate (rad/s)",
+        path: "plots/pole_rate",
+        quantity: Quantity::State(3),
+    },
+    PlotSpec {
+        title: "force (N)",
+        path: "plots/force",
+        quantity: Quantity::Input(0),
+    },
 ];
 
 impl Experiment {

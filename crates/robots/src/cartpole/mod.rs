@@ -6,6 +6,7 @@
 
 mod controllers;
 mod experiment;
+pub mod lab;
 mod params;
 mod plants;
 mod scenario;

@@ -12,7 +12,11 @@ use twinlab_sim::{SimError, UrdfModel, WorldOptions};
 pub type PhysicsCartPole = JointSpacePlant;
 
 /// Loads the cart-pole world and puts it in state `x0 = [p, θ, ṗ, θ̇]`.
-pub fn physics_cartpole(urdf: Arc<UrdfModel>, options: WorldOptions, x0: &DVector<f64>) -> Result<PhysicsCartPole, SimError> {
+pub fn physics_cartpole(
+    urdf: Arc<UrdfModel>,
+    options: WorldOptions,
+    x0: &DVector<f64>,
+) -> Result<PhysicsCartPole, SimError> {
     JointSpacePlant::new(urdf, options, &[CART_JOINT, POLE_JOINT], &[CART_JOINT], x0)
 }
 

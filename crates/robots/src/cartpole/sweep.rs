@@ -94,7 +94,29 @@ fn relative_error(
     max_abs_difference(&model.component(1)[..n], &physics.component(1)[..n]) / theta0.abs()
 }
 
-/// Runs the three plants from each initial angle.
+/// Runs the three plants from the scenario's initial state, each for `recovery_time`
+/// under the scenario's controller, and compares them over `horizon`. The relative error
+/// divides by |θ0| (by 1e-9 rad when θ0 = 0).
+pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, CartPoleError> {
+    let mut sc = sc.clone();
+    sc.duration = s.recovery_time;
+    let exp = Experiment::new(sc)?;
+    let (phys, phys_div) = run_one(&exp, "physics")?;
+    let (model, model_div) = run_one(&exp, "model")?;
+    let (lin, lin_div) = run_one(&exp, "linear")?;
+    let n = (s.horizon / exp.scenario.control_period).round() as usize + 1;
+    let theta0 = exp.scenario.initial.theta.abs().max(1e-9);
+    Ok(SweepRow {
+        angle_deg: exp.scenario.initial.theta.to_degrees(),
+        linear_error: relative_error(&lin, lin_div, &phys, n, theta0),
+        model_error: relative_error(&model, model_div, &phys, n, theta0),
+        physics_recovered: recovered(&phys, phys_div, s),
+        model_recovered: recovered(&model, model_div, s),
+        linear_recovered: recovered(&lin, lin_div, s),
+    })
+}
+
+/// Runs the three plants under the LQR from each initial angle.
 pub fn linearisation_sweep(
     base: &CartPoleScenario,
     angles_deg: &[f64],
@@ -102,22 +124,7 @@ pub fn linearisation_sweep(
 ) -> Result<Vec<SweepRow>, CartPoleError> {
     angles_deg
         .iter()
-        .map(|&angle| {
-            let exp = Experiment::new(scenario_at(base, angle, s))?;
-            let (phys, phys_div) = run_one(&exp, "physics")?;
-            let (model, model_div) = run_one(&exp, "model")?;
-            let (lin, lin_div) = run_one(&exp, "linear")?;
-            let n = (s.horizon / exp.scenario.control_period).round() as usize + 1;
-            let theta0 = angle.to_radians();
-            Ok(SweepRow {
-                angle_deg: angle,
-                linear_error: relative_error(&lin, lin_div, &phys, n, theta0),
-                model_error: relative_error(&model, model_div, &phys, n, theta0),
-                physics_recovered: recovered(&phys, phys_div, s),
-                model_recovered: recovered(&model, model_div, s),
-                linear_recovered: recovered(&lin, lin_div, s),
-            })
-        })
+        .map(|&angle| evaluate(&scenario_at(base, angle, s), s))
         .collect()
 }
 

@@ -2,6 +2,8 @@
 //! against the double integrator and its closed forms, under a constant force (5.3–5.4)
 //! or the PD move from 0 to 1 (5.5).
 
+pub mod lab;
+
 use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
@@ -95,20 +97,75 @@ impl ParticleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check(fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0, "duration", self.duration, "0 < duration <= 86400 s")?;
-        check(fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01, "dt", self.dt, "0 < dt <= 0.01 s")?;
-        check((1..=64).contains(&self.substeps), "substeps", self.substeps, "an integer in 1..=64")?;
+        check(
+            fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0,
+            "duration",
+            self.duration,
+            "0 < duration <= 86400 s",
+        )?;
+        check(
+            fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01,
+            "dt",
+            self.dt,
+            "0 < dt <= 0.01 s",
+        )?;
+        check(
+            (1..=64).contains(&self.substeps),
+            "substeps",
+            self.substeps,
+            "an integer in 1..=64",
+        )?;
         let ratio = self.control_period / self.dt;
-        check(fin(ratio) && ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6, "control_period", self.control_period, "a whole multiple of dt")?;
+        check(
+            fin(ratio) && ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6,
+            "control_period",
+            self.control_period,
+            "a whole multiple of dt",
+        )?;
         let rr = self.record_period / self.control_period;
-        check(fin(rr) && rr >= 1.0 - 1e-9 && (rr - rr.round()).abs() < 1e-6, "record_period", self.record_period, "a whole multiple of control_period")?;
-        for (k, v) in [("force", self.force), ("target", self.target), ("p0", self.p0), ("v0", self.v0)] {
-            check(fin(v) && v.abs() <= 15.0, k, v, "a finite number with |value| <= 15 (inside the 20 m joint limits)")?;
+        check(
+            fin(rr) && rr >= 1.0 - 1e-9 && (rr - rr.round()).abs() < 1e-6,
+            "record_period",
+            self.record_period,
+            "a whole multiple of control_period",
+        )?;
+        for (k, v) in [
+            ("force", self.force),
+            ("target", self.target),
+            ("p0", self.p0),
+            ("v0", self.v0),
+        ] {
+            check(
+                fin(v) && v.abs() <= 15.0,
+                k,
+                v,
+                "a finite number with |value| <= 15 (inside the 20 m joint limits)",
+            )?;
         }
-        check(fin(self.kp) && self.kp >= 0.0, "kp", self.kp, "a finite number >= 0")?;
-        check(fin(self.kd) && self.kd >= 0.0, "kd", self.kd, "a finite number >= 0")?;
-        check(fin(self.force_limit) && self.force_limit > 0.0, "force_limit", self.force_limit, "a finite number > 0")?;
-        check(fin(self.ghost_offset), "ghost_offset", self.ghost_offset, "a finite number")
+        check(
+            fin(self.kp) && self.kp >= 0.0,
+            "kp",
+            self.kp,
+            "a finite number >= 0",
+        )?;
+        check(
+            fin(self.kd) && self.kd >= 0.0,
+            "kd",
+            self.kd,
+            "a finite number >= 0",
+        )?;
+        check(
+            fin(self.force_limit) && self.force_limit > 0.0,
+            "force_limit",
+            self.force_limit,
+            "a finite number > 0",
+        )?;
+        check(
+            fin(self.ghost_offset),
+            "ghost_offset",
+            self.ghost_offset,
+            "a finite number",
+        )
     }
 }
 
@@ -134,9 +191,21 @@ pub enum ParticleError {
 
 /// The particle's plots.
 pub const PLOTS: [PlotSpec; 3] = [
-    PlotSpec { title: "position (m)", path: "plots/position", quantity: Quantity::State(0) },
-    PlotSpec { title: "velocity (m/s)", path: "plots/velocity", quantity: Quantity::State(1) },
-    PlotSpec { title: "force (N)", path: "plots/force", quantity: Quantity::Input(0) },
+    PlotSpec {
+        title: "position (m)",
+        path: "plots/position",
+        quantity: Quantity::State(0),
+    },
+    PlotSpec {
+        title: "velocity (m/s)",
+        path: "plots/velocity",
+        quantity: Quantity::State(1),
+    },
+    PlotSpec {
+        title: "force (N)",
+        path: "plots/force",
+        quantity: Quantity::Input(0),
+    },
 ];
 
 /// A particle experiment.
@@ -168,16 +237,30 @@ impl ParticleExperiment {
     pub fn new(scenario: ParticleScenario) -> Result<Self, ParticleError> {
         scenario.validate()?;
         let urdf = Arc::new(UrdfModel::load(&scenario.urdf)?);
-        urdf.joint_of_type(SLIDER, &[twinlab_sim::urdf_rs::JointType::Prismatic], "the particle needs it")?;
-        let mass = urdf.link(MASS_LINK, "the particle needs it")?.inertial.mass.value;
+        urdf.joint_of_type(
+            SLIDER,
+            &[twinlab_sim::urdf_rs::JointType::Prismatic],
+            "the particle needs it",
+        )?;
+        let mass = urdf
+            .link(MASS_LINK, "the particle needs it")?
+            .inertial
+            .mass
+            .value;
         let model = Particle::new(mass)?;
-        Ok(Self { scenario, urdf, model })
+        Ok(Self {
+            scenario,
+            urdf,
+            model,
+        })
     }
 
     fn controller(&self) -> Box<dyn Controller> {
         let s = &self.scenario;
         match s.mode {
-            ParticleMode::ConstantForce => Box::new(ConstantInput(DVector::from_element(1, s.force))),
+            ParticleMode::ConstantForce => {
+                Box::new(ConstantInput(DVector::from_element(1, s.force)))
+            }
             ParticleMode::Pd => Box::new(StateFeedback {
                 k: DMatrix::from_row_slice(1, 2, &[s.kp, s.kd]),
                 x_ref: DVector::from_vec(vec![s.target, 0.0]),
@@ -199,9 +282,13 @@ impl ParticleExperiment {
             substeps: s.substeps,
             ..Default::default()
         };
-        let physics = JointSpacePlant::new(self.urdf.clone(), options, &[SLIDER], &[SLIDER], &self.x0())?;
+        let physics =
+            JointSpacePlant::new(self.urdf.clone(), options, &[SLIDER], &[SLIDER], &self.x0())?;
         let urdf = self.urdf.clone();
-        let root = Isometry3::from_parts(Translation3::new(0.0, s.ghost_offset, 0.0), Default::default());
+        let root = Isometry3::from_parts(
+            Translation3::new(0.0, s.ghost_offset, 0.0),
+            Default::default(),
+        );
         let model = ModelPlant::new(
             self.model,
             self.x0(),
@@ -210,8 +297,18 @@ impl ParticleExperiment {
         );
         Ok(Twin {
             members: vec![
-                Member { label: "physics".into(), plant: Box::new(physics), controller: self.controller(), trajectory: Trajectory::default() },
-                Member { label: "model".into(), plant: Box::new(model), controller: self.controller(), trajectory: Trajectory::default() },
+                Member {
+                    label: "physics".into(),
+                    plant: Box::new(physics),
+                    controller: self.controller(),
+                    trajectory: Trajectory::default(),
+                },
+                Member {
+                    label: "model".into(),
+                    plant: Box::new(model),
+                    controller: self.controller(),
+                    trajectory: Trajectory::default(),
+                },
             ],
             state_names: vec!["position".into(), "velocity".into()],
             divergence_bound: 1e4,
@@ -222,7 +319,12 @@ impl ParticleExperiment {
     pub fn closed_form(&self, t: f64) -> [f64; 2] {
         let s = &self.scenario;
         match s.mode {
-            ParticleMode::ConstantForce => self.model.constant_force(s.p0, s.v0, s.force.clamp(-s.force_limit, s.force_limit), t),
+            ParticleMode::ConstantForce => self.model.constant_force(
+                s.p0,
+                s.v0,
+                s.force.clamp(-s.force_limit, s.force_limit),
+                t,
+            ),
             ParticleMode::Pd => self.model.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t),
         }
     }
@@ -231,23 +333,33 @@ impl ParticleExperiment {
     pub fn run(&self, recorder: Option<&Recorder>) -> Result<ParticleRun, ParticleError> {
         let s = &self.scenario;
         let mut twin = self.twin()?;
-        let layout = TwinRecording { plots: &PLOTS, urdf: &self.urdf, labels: vec!["physics".into(), "model".into(), "closed_form".into()] };
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: vec!["physics".into(), "model".into(), "closed_form".into()],
+        };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
         }
         let every = (s.record_period / s.control_period).round().max(1.0) as usize;
         let steps = (s.control_period / s.dt).round() as usize;
-        twin.run(s.duration, s.dt, steps, &Saturation(DVector::from_element(1, s.force_limit)), |tick| {
-            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
-                return Ok(());
-            };
-            let [p, v] = self.closed_form(tick.time);
-            layout
-                .log_tick(rec, tick)
-                .and_then(|_| rec.scalar("plots/position/closed_form", p))
-                .and_then(|_| rec.scalar("plots/velocity/closed_form", v))
-                .map_err(|e| e.to_string())
-        })?;
+        twin.run(
+            s.duration,
+            s.dt,
+            steps,
+            &Saturation(DVector::from_element(1, s.force_limit)),
+            |tick| {
+                let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+                    return Ok(());
+                };
+                let [p, v] = self.closed_form(tick.time);
+                layout
+                    .log_tick(rec, tick)
+                    .and_then(|_| rec.scalar("plots/position/closed_form", p))
+                    .and_then(|_| rec.scalar("plots/velocity/closed_form", v))
+                    .map_err(|e| e.to_string())
+            },
+        )?;
         let mut it = twin.members.into_iter().map(|m| m.trajectory);
         let physics = it.next().unwrap_or_default();
         let model = it.next().unwrap_or_default();

@@ -1,0 +1,431 @@
+//! The subcommands.
+
+use crate::output::{matrix, max_diff, say, write_csv, write_figure};
+use crate::{Command, ScenarioArgs};
+use anyhow::{anyhow, bail, Context, Result};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use twinlab_robots::lab::{self, Column, LabRobot, LinearizationSource};
+use twinlab_robots::scenario::{apply_override_value, valid_keys};
+
+pub fn dispatch(cmd: Command) -> Result<()> {
+    match cmd {
+        Command::Run {
+            robot,
+            scenario,
+            out,
+            csv,
+            json,
+            list_keys,
+        } => run(&robot, &scenario, out, csv, json, list_keys),
+        Command::Validate { robot, out } => validate(&robot, &out),
+        Command::Sweep {
+            robot,
+            over,
+            steps,
+            scenario,
+            out,
+            threads,
+        } => sweep(&robot, &over, steps, &scenario, &out, threads),
+        Command::Linearize {
+            robot,
+            source,
+            json,
+            scenario,
+        } => linearize(&robot, &source, json, &scenario),
+        Command::Bench {
+            robot,
+            scenario,
+            json,
+        } => bench(&robot, &scenario, json),
+    }
+}
+
+fn robot(name: &str) -> Result<Box<dyn LabRobot>> {
+    lab::robot(name).map_err(|e| anyhow!(e))
+}
+
+/// Default scenario, then the file, then `--duration`, then every `--set`; validated.
+pub fn build_scenario(robot: &dyn LabRobot, args: &ScenarioArgs) -> Result<toml::Value> {
+    let mut v = match &args.scenario {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read scenario", path.display()))?;
+            robot.parse_scenario(&text, &path.display().to_string())?
+        }
+        None => robot.default_scenario(),
+    };
+    if let Some(d) = args.duration {
+        v = apply_override_value(&v, &format!("duration={d}"))?;
+    }
+    for s in &args.set {
+        v = apply_override_value(&v, s)?;
+    }
+    robot.check_scenario(&v)?;
+    Ok(v)
+}
+
+fn flat(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
+    match v {
+        toml::Value::Table(t) => {
+            for (k, sub) in t {
+                let p = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                flat(&p, sub, out);
+            }
+        }
+        other => out.push(format!("{prefix} = {other}")),
+    }
+}
+
+fn run(
+    name: &str,
+    args: &ScenarioArgs,
+    out: Option<PathBuf>,
+    csv: Option<PathBuf>,
+    json: bool,
+    list_keys: bool,
+) -> Result<()> {
+    let robot = robot(name)?;
+    if list_keys {
+        let mut lines = Vec::new();
+        flat("", &robot.default_scenario(), &mut lines);
+        say(&lines.join("\n"));
+        return Ok(());
+    }
+    let sc = build_scenario(robot.as_ref(), args)?;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
+    let result = robot.run(&sc, Some(&out))?;
+    let summary = out.with_extension("summary.json");
+    std::fs::write(&summary, serde_json::to_string_pretty(&result.json)?)
+        .with_context(|| format!("writing {}", summary.display()))?;
+    if let Some(csv) = &csv {
+        write_csv(csv, &result.series)?;
+    }
+    if json {
+        say(&serde_json::to_string_pretty(&result.json)?);
+    } else {
+        say(&result.markdown);
+        say(&format!(
+            "wrote {} (open with `rerun {}`), {}",
+            out.display(),
+            out.display(),
+            summary.display()
+        ));
+        if let Some(csv) = csv {
+            say(&format!("wrote {}", csv.display()));
+        }
+    }
+    Ok(())
+}
+
+fn validate(which: &str, out: &Path) -> Result<()> {
+    let robots: Vec<Box<dyn LabRobot>> = if which == "all" {
+        lab::robots()
+    } else {
+        vec![robot(which)?]
+    };
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut index = format!(
+        "# twinlab validation report\n\nMade by `twinlab validate {which} --out {}` (twinlab {}). Every run is deterministic — fixed steps, no random numbers — so running the command again gives the same numbers. Parameters are each robot's default scenario (listed per section) and its URDF in `assets/`.\n\n",
+        out.display(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let index_path = out.join("index.md");
+    for r in &robots {
+        say(&format!("validating {} …", r.name()));
+        let section = r.validate()?;
+        index.push_str(&format!("## {}\n\n{}\n", section.title, section.markdown));
+        for f in &section.figures {
+            let file = write_figure(out, f)?;
+            index.push_str(&format!("\n![{file}]({file})\n"));
+        }
+        for (stem, cols) in &section.tables {
+            let file = format!("{stem}.csv");
+            write_csv(&out.join(&file), cols)?;
+            index.push_str(&format!("\nRaw numbers: [{file}]({file})\n"));
+        }
+        let mut lines = Vec::new();
+        flat("", &r.default_scenario(), &mut lines);
+        index.push_str(&format!(
+            "\n<details><summary>scenario</summary>\n\n```toml\n{}\n```\n</details>\n\n",
+            lines.join("\n")
+        ));
+        // Written after every robot, so an interrupted validation leaves a partial report.
+        std::fs::write(&index_path, &index)
+            .with_context(|| format!("writing {}", index_path.display()))?;
+    }
+    say(&format!("wrote {}", index_path.display()));
+    Ok(())
+}
+
+struct Axis {
+    key: String,
+    values: Vec<f64>,
+}
+
+fn parse_axis(spec: &str, steps: usize) -> Result<Axis> {
+    let (key, range) = spec
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--over `{spec}`: expected key=start..end"))?;
+    let (a, b) = range
+        .split_once("..")
+        .ok_or_else(|| anyhow!("--over `{spec}`: expected a range start..end"))?;
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .map_err(|_| anyhow!("--over `{spec}`: `{s}` is not a number"))
+    };
+    let (a, b) = (parse(a)?, parse(b)?);
+    if !(a.is_finite() && b.is_finite()) {
+        bail!("--over `{spec}`: the range must be finite");
+    }
+    if !(1..=10_000).contains(&steps) {
+        bail!("--steps {steps}: expected 1..=10000");
+    }
+    let values = if steps == 1 {
+        vec![a]
+    } else {
+        (0..steps)
+            .map(|i| a + (b - a) * i as f64 / (steps - 1) as f64)
+            .collect()
+    };
+    Ok(Axis {
+        key: key.trim().to_string(),
+        values,
+    })
+}
+
+fn sweep(
+    name: &str,
+    over: &[String],
+    steps: usize,
+    args: &ScenarioArgs,
+    out: &Path,
+    threads: Option<usize>,
+) -> Result<()> {
+    let robot = robot(name)?;
+    if over.is_empty() || over.len() > 2 {
+        bail!("--over: give one or two axes");
+    }
+    let base = build_scenario(robot.as_ref(), args)?;
+    let axes: Vec<Axis> = over
+        .iter()
+        .map(|s| parse_axis(s, steps))
+        .collect::<Result<_>>()?;
+    let keys = valid_keys(&base);
+    for a in &axes {
+        if !keys.contains(&a.key) {
+            bail!(
+                "--over: unknown scenario key `{}`; valid keys: {}",
+                a.key,
+                keys.join(", ")
+            );
+        }
+    }
+    let points: Vec<Vec<f64>> = match axes.as_slice() {
+        [x] => x.values.iter().map(|v| vec![*v]).collect(),
+        [x, y] => y
+            .values
+            .iter()
+            .flat_map(|yv| x.values.iter().map(move |xv| vec![*xv, *yv]))
+            .collect(),
+        _ => unreachable!(),
+    };
+    // Check every point's scenario before starting (bad ranges fail fast).
+    let scenarios: Vec<toml::Value> = points
+        .iter()
+        .map(|p| {
+            let mut v = base.clone();
+            for (a, x) in axes.iter().zip(p) {
+                v = apply_override_value(&v, &format!("{}={x}", a.key))?;
+            }
+            robot.check_scenario(&v)?;
+            Ok(v)
+        })
+        .collect::<Result<_>>()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?;
+    let bar = indicatif::ProgressBar::new(scenarios.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points, {elapsed} elapsed, ETA {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let results: Vec<Result<Vec<(String, f64)>, String>> = pool.install(|| {
+        scenarios
+            .par_iter()
+            .map(|sc| {
+                let r = robot.evaluate(sc).map_err(|e| e.to_string());
+                bar.inc(1);
+                r
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let metric_names: Vec<String> = results
+        .iter()
+        .find_map(|r| r.as_ref().ok())
+        .map(|m| m.iter().map(|(n, _)| n.clone()).collect())
+        .unwrap_or_default();
+    let failures: Vec<&String> = results.iter().filter_map(|r| r.as_ref().err()).collect();
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let mut cols: Vec<Column> = axes
+        .iter()
+        .enumerate()
+        .map(|(i, a)| Column {
+            name: a.key.clone(),
+            values: points.iter().map(|p| p[i]).collect(),
+        })
+        .collect();
+    for (k, m) in metric_names.iter().enumerate() {
+        cols.push(Column {
+            name: m.clone(),
+            values: results
+                .iter()
+                .map(|r| {
+                    r.as_ref()
+                        .ok()
+                        .and_then(|v| v.get(k))
+                        .map(|x| x.1)
+                        .unwrap_or(f64::NAN)
+                })
+                .collect(),
+        });
+    }
+    let csv = out.join(format!("{name}_sweep.csv"));
+    write_csv(&csv, &cols)?;
+    let mut files = vec![csv.display().to_string()];
+    for (k, m) in metric_names.iter().enumerate() {
+        let z = &cols[axes.len() + k].values;
+        let svg = match axes.as_slice() {
+            [x] => crate::svg::line_chart(
+                &format!("{name}: {m}"),
+                &x.key,
+                m,
+                &x.values,
+                &[(m.clone(), z.clone())],
+                false,
+                &[],
+            ),
+            [x, y] => {
+                let grid: Vec<Vec<f64>> = z.chunks(x.values.len()).map(|c| c.to_vec()).collect();
+                crate::svg::heat_map(
+                    &format!("{name}: {m}"),
+                    &x.key,
+                    &y.key,
+                    &x.values,
+                    &y.values,
+                    &grid,
+                )
+            }
+            _ => unreachable!(),
+        };
+        let file = out.join(format!("{name}_{m}.svg"));
+        std::fs::write(&file, svg).with_context(|| format!("writing {}", file.display()))?;
+        files.push(file.display().to_string());
+    }
+    say(&format!(
+        "{} points ({} failed) on {} thread(s)",
+        points.len(),
+        failures.len(),
+        pool.current_num_threads()
+    ));
+    for f in failures.iter().take(3) {
+        say(&format!("  failed: {f}"));
+    }
+    say(&format!("wrote {}", files.join(", ")));
+    Ok(())
+}
+
+fn linearize(name: &str, source: &str, json: bool, args: &ScenarioArgs) -> Result<()> {
+    let robot = robot(name)?;
+    let sc = build_scenario(robot.as_ref(), args)?;
+    let sources: Vec<LinearizationSource> = match source {
+        "analytic" => vec![LinearizationSource::Analytic],
+        "seed" => vec![LinearizationSource::Seed],
+        "physics" => vec![LinearizationSource::Physics],
+        _ => vec![
+            LinearizationSource::Analytic,
+            LinearizationSource::Seed,
+            LinearizationSource::Physics,
+        ],
+    };
+    let outs = sources
+        .iter()
+        .map(|s| robot.linearize(&sc, *s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let reference = &outs[0];
+    let diffs: Vec<serde_json::Value> = outs
+        .iter()
+        .skip(1)
+        .map(|o| {
+            serde_json::json!({
+                "source": o.source, "against": reference.source,
+                "max_abs_diff_a": max_diff(&o.a, &reference.a),
+                "max_abs_diff_b": max_diff(&o.b, &reference.b),
+                "max_abs_diff_k": match (&o.k, &reference.k) { (Some(a), Some(b)) => max_diff(a, b), _ => f64::NAN },
+            })
+        })
+        .collect();
+    if json {
+        say(&serde_json::to_string_pretty(
+            &serde_json::json!({ "linearizations": outs, "differences": diffs }),
+        )?);
+        return Ok(());
+    }
+    for o in &outs {
+        say(&format!(
+            "== {} (states {:?}, inputs {:?})\nA =\n{}\nB =\n{}",
+            o.source,
+            o.states,
+            o.inputs,
+            matrix(&o.a),
+            matrix(&o.b)
+        ));
+        if let Some(k) = &o.k {
+            say(&format!("K =\n{}", matrix(k)));
+        }
+        if let Some(p) = &o.closed_loop_poles {
+            say(&format!(
+                "closed-loop poles: {}",
+                p.iter()
+                    .map(|[r, i]| format!("{r:.4}{i:+.4}i"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        say("");
+    }
+    for d in &diffs {
+        say(&format!(
+            "{} vs {}: max |ΔA| = {:.3e}, max |ΔB| = {:.3e}, max |ΔK| = {:.3e}",
+            d["source"].as_str().unwrap_or(""),
+            d["against"].as_str().unwrap_or(""),
+            d["max_abs_diff_a"].as_f64().unwrap_or(f64::NAN),
+            d["max_abs_diff_b"].as_f64().unwrap_or(f64::NAN),
+            d["max_abs_diff_k"].as_f64().unwrap_or(f64::NAN)
+        ));
+    }
+    Ok(())
+}
+
+fn bench(name: &str, args: &ScenarioArgs, json: bool) -> Result<()> {
+    let robot = robot(name)?;
+    let sc = build_scenario(robot.as_ref(), args)?;
+    let b = robot.bench(&sc)?;
+    if json {
+        say(&serde_json::to_string_pretty(&b)?);
+    } else {
+        say(&format!(
+            "{}\n  simulated {:.1} s, {} physics steps in {:.3} s wall\n  {:.0} physics steps/s, real-time factor {:.1}×\n  per physics step: physics {:.2} µs, controller {:.2} µs, recording {:.2} µs (recording measured in a second run)",
+            b.description, b.simulated, b.physics_steps, b.wall, b.steps_per_second, b.real_time_factor, b.physics_us_per_step, b.controller_us_per_step, b.recording_us_per_step
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,166 @@
+//! The `twinlab` command-line lab.
+//!
+//! `twinlab run | validate | sweep | linearize | bench` over every robot the project has
+//! (see `twinlab_robots::lab::robots`). Scenarios are TOML; any key can be set with
+//! `--set key=value`; an unknown key or a value out of range is rejected with the valid
+//! keys or the expected range.
+
+mod commands;
+mod output;
+pub mod svg;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Scenario selection shared by the subcommands that run one.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML); keys not in it keep their defaults.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Override a scenario key, e.g. `--set initial.theta=0.3` (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Simulated duration (s); the same as `--set duration=…`.
+    #[arg(long)]
+    pub duration: Option<f64>,
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "twinlab",
+    version,
+    about = "Digital twins of textbook robots: Rapier physics vs the textbook models"
+)]
+#[command(
+    after_help = "Robots: cartpole, particle.\n\nExamples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run one scenario: physics and models in lockstep, a Rerun recording, a summary.
+    #[command(
+        after_help = "Examples:\n  twinlab run cartpole\n  twinlab run cartpole --scenario assets/scenarios/cartpole_large_angle.toml --csv run.csv\n  twinlab run particle --set mode=constant_force --set force=2 --duration 3\n  twinlab run cartpole --list-keys"
+    )]
+    Run {
+        /// Robot name.
+        robot: String,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Recording to write (default `<robot>.rrd`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also write the time series as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Print the summary as JSON instead of Markdown.
+        #[arg(long)]
+        json: bool,
+        /// Print every scenario key with its default and exit.
+        #[arg(long)]
+        list_keys: bool,
+    },
+    /// Run every model-vs-physics comparison and write a report (Markdown, SVG, CSV).
+    #[command(
+        after_help = "Examples:\n  twinlab validate\n  twinlab validate cartpole --out report/"
+    )]
+    Validate {
+        /// Robot name, or `all`.
+        #[arg(default_value = "all")]
+        robot: String,
+        /// Report directory.
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+    },
+    /// Sweep one or two scenario keys in parallel; write CSV and figures.
+    #[command(
+        after_help = "Examples:\n  twinlab sweep cartpole --over initial.theta=0.05..0.8 --steps 16\n  twinlab sweep cartpole --over initial.theta=0..0.8 --over initial.theta_dot=-3..3 --steps 21 --out roa/\n  twinlab sweep particle --over kd=1..10 --steps 10 --threads 1"
+    )]
+    Sweep {
+        /// Robot name.
+        robot: String,
+        /// `key=start..end`, once or twice.
+        #[arg(long, required = true)]
+        over: Vec<String>,
+        /// Points per axis.
+        #[arg(long, default_value_t = 11)]
+        steps: usize,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Output directory.
+        #[arg(long, default_value = "sweep")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// A, B, K and closed-loop poles from one or all sources, side by side.
+    #[command(
+        after_help = "Examples:\n  twinlab linearize cartpole\n  twinlab linearize cartpole --source physics --json"
+    )]
+    Linearize {
+        /// Robot name.
+        robot: String,
+        /// analytic, seed, physics or all.
+        #[arg(long, default_value = "all", value_parser = ["analytic", "seed", "physics", "all"])]
+        source: String,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
+    /// Steps per second, real-time factor, time per step in physics, controller, recording.
+    #[command(
+        after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60"
+    )]
+    Bench {
+        /// Robot name.
+        robot: String,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// JSON output.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// Runs the command line `args` (including the program name); errors are printed.
+pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
+    let cli = match Cli::try_parse_from(args) {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
+    match commands::dispatch(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Runs `std::env::args()`.
+pub fn main() -> ExitCode {
+    main_with(std::env::args())
+}
+
+/// The `run` subcommand for one robot with the process's arguments after the program
+/// name, as the examples use it: `cargo run --release --example particle -- --set kd=8`.
+pub fn example_main(robot: &str) -> ExitCode {
+    let mut args: Vec<String> = vec!["twinlab".into(), "run".into(), robot.into()];
+    args.extend(std::env::args().skip(1));
+    main_with(args)
+}

@@ -1,0 +1,234 @@
+//! The robot-agnostic interface the `twinlab` command-line lab drives.
+//!
+//! Scenarios cross this boundary as TOML values, so the lab can load files, apply
+//! `--set key=value` and sweep any key without knowing a robot's scenario type; each robot
+//! converts to its own typed, validated scenario.
+
+use serde::Serialize;
+use std::path::Path;
+
+/// Any failure inside a robot's lab entry, with its message.
+#[derive(Debug, thiserror::Error)]
+#[error("{robot}: {message}")]
+pub struct LabError {
+    /// The robot.
+    pub robot: &'static str,
+    /// What went wrong (already naming file, key or quantity).
+    pub message: String,
+}
+
+/// A named column of numbers (a time series, a sweep axis, a metric).
+#[derive(Clone, Debug, Serialize)]
+pub struct Column {
+    /// Header.
+    pub name: String,
+    /// Values.
+    pub values: Vec<f64>,
+}
+
+/// What `run` produced.
+pub struct RunOutput {
+    /// Human-readable summary (Markdown).
+    pub markdown: String,
+    /// Machine-readable summary.
+    pub json: serde_json::Value,
+    /// Time series for CSV export (first column: time).
+    pub series: Vec<Column>,
+}
+
+/// Which linearisation `linearize` reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LinearizationSource {
+    /// Exact Jacobians of the project's analytic model (automatic differentiation).
+    Analytic,
+    /// Finite differences of the source document's printed (corrected) equations.
+    Seed,
+    /// Finite differences of the Rapier plant.
+    Physics,
+}
+
+/// A linearisation and the design on it.
+#[derive(Clone, Debug, Serialize)]
+pub struct LinearizationOutput {
+    /// Source name.
+    pub source: &'static str,
+    /// State names.
+    pub states: Vec<String>,
+    /// Input names.
+    pub inputs: Vec<String>,
+    /// A (rows).
+    pub a: Vec<Vec<f64>>,
+    /// B (rows).
+    pub b: Vec<Vec<f64>>,
+    /// LQR gain on this linearisation with the scenario's weights (rows), if it has one.
+    pub k: Option<Vec<Vec<f64>>>,
+    /// Closed-loop poles `[re, im]` of that design, if any.
+    pub closed_loop_poles: Option<Vec<[f64; 2]>>,
+}
+
+/// A figure for the report, produced as data (the lab draws it).
+#[derive(Clone, Debug)]
+pub enum Figure {
+    /// Lines `y(x)`, one per series, optionally with a log y axis.
+    Lines {
+        /// File stem.
+        name: String,
+        /// Title.
+        title: String,
+        /// x label.
+        x_label: String,
+        /// y label.
+        y_label: String,
+        /// x values shared by the series.
+        x: Vec<f64>,
+        /// `(label, y)` series.
+        series: Vec<(String, Vec<f64>)>,
+        /// Logarithmic y axis.
+        log_y: bool,
+        /// Horizontal reference lines `(label, y)`.
+        thresholds: Vec<(String, f64)>,
+    },
+}
+
+/// One robot's part of the validation report.
+pub struct ReportSection {
+    /// Heading.
+    pub title: String,
+    /// Markdown body: tables and one sentence per finding (figures are linked by name).
+    pub markdown: String,
+    /// Figures to draw.
+    pub figures: Vec<Figure>,
+    /// Raw numbers as CSV tables `(file stem, columns)`.
+    pub tables: Vec<(String, Vec<Column>)>,
+}
+
+/// Benchmark figures of one robot's closed loop.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchOutput {
+    /// What ran.
+    pub description: String,
+    /// Simulated seconds.
+    pub simulated: f64,
+    /// Physics steps.
+    pub physics_steps: u64,
+    /// Wall seconds in total.
+    pub wall: f64,
+    /// Physics steps per wall second.
+    pub steps_per_second: f64,
+    /// Simulated seconds per wall second.
+    pub real_time_factor: f64,
+    /// Mean wall time per physics step in the engine (µs).
+    pub physics_us_per_step: f64,
+    /// … in the controllers (µs per physics step).
+    pub controller_us_per_step: f64,
+    /// … in recording (µs per physics step).
+    pub recording_us_per_step: f64,
+}
+
+/// A robot the lab can drive.
+pub trait LabRobot: Sync {
+    /// Its name on the command line.
+    fn name(&self) -> &'static str;
+    /// One line about it.
+    fn describe(&self) -> &'static str;
+    /// The default scenario as a TOML value.
+    fn default_scenario(&self) -> toml::Value;
+    /// Parses scenario file text (missing keys take defaults; errors name line and column).
+    fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError>;
+    /// Checks a scenario value (types, unknown keys, ranges).
+    fn check_scenario(&self, scenario: &toml::Value) -> Result<(), LabError>;
+    /// Runs a scenario, recording to `rrd` if given.
+    fn run(&self, scenario: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError>;
+    /// Runs a scenario without recording and returns named figures of merit (for sweeps).
+    fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
+    /// The linearisation of `source` at the scenario's operating point.
+    fn linearize(
+        &self,
+        scenario: &toml::Value,
+        source: LinearizationSource,
+    ) -> Result<LinearizationOutput, LabError>;
+    /// The validation report section (deterministic: the same every run).
+    fn validate(&self) -> Result<ReportSection, LabError>;
+    /// A benchmark of the closed loop with recording off.
+    fn bench(&self, scenario: &toml::Value) -> Result<BenchOutput, LabError>;
+}
+
+/// Converts a TOML scenario into a robot's typed scenario, naming the robot in errors.
+pub fn typed<T: serde::de::DeserializeOwned>(
+    robot: &'static str,
+    v: &toml::Value,
+) -> Result<T, LabError> {
+    v.clone().try_into().map_err(|e: toml::de::Error| LabError {
+        robot,
+        message: format!("scenario: {e}"),
+    })
+}
+
+/// A typed scenario as a TOML value.
+pub fn untyped<T: Serialize>(robot: &'static str, s: &T) -> Result<toml::Value, LabError> {
+    toml::Value::try_from(s).map_err(|e| LabError {
+        robot,
+        message: format!("scenario: {e}"),
+    })
+}
+
+/// Wraps any displayable error as a [`LabError`] of `robot`.
+pub fn lab_err(robot: &'static str) -> impl Fn(&dyn std::fmt::Display) -> LabError {
+    move |e| LabError {
+        robot,
+        message: e.to_string(),
+    }
+}
+
+/// Every robot the lab knows.
+pub fn robots() -> Vec<Box<dyn LabRobot>> {
+    vec![
+        Box::new(crate::cartpole::lab::CartPoleLab),
+        Box::new(crate::particle::lab::ParticleLab),
+    ]
+}
+
+/// The robot called `name`, or an error listing the known ones.
+pub fn robot(name: &str) -> Result<Box<dyn LabRobot>, String> {
+    let all = robots();
+    let names: Vec<&str> = all.iter().map(|r| r.name()).collect();
+    let list = names.join(", ");
+    all.into_iter()
+        .find(|r| r.name() == name)
+        .ok_or_else(|| format!("unknown robot `{name}`; known robots: {list}"))
+}
+
+/// Matrix rows for JSON.
+pub fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
+}
+
+/// Time series columns from a trajectory: `t`, then `<label>.<state>` and `<label>.<input>`.
+pub fn trajectory_columns(
+    label: &str,
+    t: &crate::Trajectory,
+    states: &[&str],
+    inputs: &[&str],
+    with_time: bool,
+) -> Vec<Column> {
+    let mut out = Vec::new();
+    if with_time {
+        out.push(Column {
+            name: "t".into(),
+            values: t.t.clone(),
+        });
+    }
+    for (i, s) in states.iter().enumerate() {
+        out.push(Column {
+            name: format!("{label}.{s}"),
+            values: t.component(i),
+        });
+    }
+    for (i, s) in inputs.iter().enumerate() {
+        out.push(Column {
+            name: format!("{label}.{s}"),
+            values: t.input(i),
+        });
+    }
+    out
+}

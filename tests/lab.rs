@@ -1,0 +1,165 @@
+//! The `twinlab` command-line lab: outputs, determinism, parallel sweeps, errors.
+
+use std::path::Path;
+use twinlab_cli::main_with;
+
+fn twinlab(args: &[&str]) -> bool {
+    let mut v = vec!["twinlab".to_string()];
+    v.extend(args.iter().map(|s| s.to_string()));
+    main_with(v) == std::process::ExitCode::SUCCESS
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn validate_writes_a_report_and_is_reproducible() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    assert!(twinlab(&[
+        "validate",
+        "particle",
+        "--out",
+        a.to_str().unwrap()
+    ]));
+    assert!(twinlab(&[
+        "validate",
+        "particle",
+        "--out",
+        b.to_str().unwrap()
+    ]));
+    for f in ["particle_error.svg", "particle_sweep.csv"] {
+        assert!(a.join(f).exists(), "{f} written");
+        assert_eq!(
+            read(&a.join(f)),
+            read(&b.join(f)),
+            "{f} identical on a second run"
+        );
+    }
+    let index = read(&a.join("index.md"));
+    assert!(
+        index.contains("## Particle") && index.contains("![particle_error.svg]"),
+        "{index}"
+    );
+    // The only difference between the two reports is the output path quoted in the header.
+    assert_eq!(
+        index.replace(a.to_str().unwrap(), "X"),
+        read(&b.join("index.md")).replace(b.to_str().unwrap(), "X")
+    );
+}
+
+#[test]
+fn a_sweep_gives_identical_results_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    let args = |out: &Path, threads: &str| {
+        vec![
+            "sweep".to_string(),
+            "cartpole".into(),
+            "--over".into(),
+            "initial.theta=0.1..0.7".into(),
+            "--over".into(),
+            "initial.theta_dot=-1..1".into(),
+            "--steps".into(),
+            "4".into(),
+            "--duration".into(),
+            "4".into(),
+            "--threads".into(),
+            threads.into(),
+            "--out".into(),
+            out.to_str().unwrap().into(),
+        ]
+    };
+    let mut a = vec!["twinlab".to_string()];
+    a.extend(args(&one, "1"));
+    assert_eq!(main_with(a), std::process::ExitCode::SUCCESS);
+    let mut b = vec!["twinlab".to_string()];
+    b.extend(args(&two, "2"));
+    assert_eq!(main_with(b), std::process::ExitCode::SUCCESS);
+    let csv = read(&one.join("cartpole_sweep.csv"));
+    assert_eq!(csv, read(&two.join("cartpole_sweep.csv")));
+    assert_eq!(csv.lines().count(), 1 + 16, "header + 4×4 points");
+    assert!(one.join("cartpole_physics_recovered.svg").exists());
+    // Small angles at rest recover, on the physics.
+    let first = csv.lines().nth(1).unwrap();
+    assert!(first.starts_with("0.1,-1,1,"), "{first}");
+}
+
+#[test]
+fn run_writes_recording_summary_and_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("p.rrd");
+    let csv = dir.path().join("p.csv");
+    assert!(twinlab(&[
+        "run",
+        "particle",
+        "--duration",
+        "1",
+        "--out",
+        rrd.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap()
+    ]));
+    let contents = twinlab::record::read_back(&rrd).unwrap();
+    assert_eq!(
+        contents.rows.get("/plots/position/physics").copied(),
+        Some(101 + 1)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&dir.path().join("p.summary.json"))).unwrap();
+    assert_eq!(summary["robot"], "particle");
+    let table = read(&csv);
+    assert!(table.starts_with("t,physics.position,physics.velocity,physics.force,"));
+    assert_eq!(
+        table.lines().count(),
+        1 + 1001,
+        "1 kHz control over 1 s, t = 0 included"
+    );
+}
+
+#[test]
+fn bad_arguments_fail_with_a_non_zero_exit() {
+    assert!(!twinlab(&["run", "nosuchbot"]));
+    assert!(!twinlab(&["run", "cartpole", "--set", "lqr.nope=1"]));
+    assert!(!twinlab(&["run", "cartpole", "--set", "dt=-1"]));
+    assert!(!twinlab(&[
+        "sweep",
+        "cartpole",
+        "--over",
+        "initial.theta=0..x"
+    ]));
+    assert!(!twinlab(&["sweep", "cartpole", "--over", "nokey=0..1"]));
+    assert!(!twinlab(&["linearize", "cartpole", "--source", "oracle"]));
+    assert!(!twinlab(&["bench"]));
+    assert!(!twinlab(&[
+        "run",
+        "cartpole",
+        "--scenario",
+        "/does/not/exist.toml"
+    ]));
+}
+
+#[test]
+fn linearize_sources_agree_for_the_cartpole() {
+    assert!(twinlab(&["linearize", "cartpole", "--json"]));
+    use twinlab::robots::lab::{robot, LinearizationSource};
+    let r = robot("cartpole").unwrap();
+    let sc = r.default_scenario();
+    let analytic = r.linearize(&sc, LinearizationSource::Analytic).unwrap();
+    let seed = r.linearize(&sc, LinearizationSource::Seed).unwrap();
+    let physics = r.linearize(&sc, LinearizationSource::Physics).unwrap();
+    let diff = |a: &Vec<Vec<f64>>, b: &Vec<Vec<f64>>| {
+        a.iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    // The corrected seed equation and the project's model are the same function: their
+    // Jacobians differ by central-difference round-off only (h = 1e-6: ~1e-9).
+    assert!(diff(&seed.a, &analytic.a) < 1e-6);
+    // The engine's one-step finite differences carry an O(dt) bias (see cartpole_dynamics).
+    assert!(diff(&physics.a, &analytic.a) < 0.05);
+    assert!(diff(physics.k.as_ref().unwrap(), analytic.k.as_ref().unwrap()) < 0.5);
+}
