@@ -70,6 +70,19 @@ fn header(out: &mut String, title: &str) {
     );
 }
 
+fn axis_labels(out: &mut String, x_label: &str, y_label: &str, pw: f64, ph: f64) {
+    let _ = write!(
+        out,
+        r#"<text x="{}" y="{}" text-anchor="middle">{}</text><text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
+        LEFT + pw / 2.0,
+        H - 18.0,
+        esc(x_label),
+        TOP + ph / 2.0,
+        TOP + ph / 2.0,
+        esc(y_label)
+    );
+}
+
 /// A line chart. Non-finite or (on a log axis) non-positive values break the line.
 #[allow(clippy::too_many_arguments)]
 pub fn line_chart(
@@ -154,16 +167,7 @@ pub fn line_chart(
             py(t) + 4.0
         );
     }
-    let _ = write!(
-        out,
-        r#"<text x="{}" y="{}" text-anchor="middle">{}</text><text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
-        LEFT + pw / 2.0,
-        H - 18.0,
-        esc(x_label),
-        TOP + ph / 2.0,
-        TOP + ph / 2.0,
-        esc(y_label)
-    );
+    axis_labels(&mut out, x_label, y_label, pw, ph);
     for (label, v) in thresholds {
         if ok(*v) {
             let y = py(ty(*v));
@@ -292,16 +296,7 @@ pub fn heat_map(
             fmt_tick(*yv)
         );
     }
-    let _ = write!(
-        out,
-        r#"<text x="{}" y="{}" text-anchor="middle">{}</text><text x="18" y="{}" text-anchor="middle" transform="rotate(-90 18 {})">{}</text>"#,
-        LEFT + pw / 2.0,
-        H - 18.0,
-        esc(x_label),
-        TOP + ph / 2.0,
-        TOP + ph / 2.0,
-        esc(y_label)
-    );
+    axis_labels(&mut out, x_label, y_label, pw, ph);
     for (k, (label, v)) in [("max", hi), ("min", lo)].iter().enumerate() {
         let yy = TOP + 10.0 + 22.0 * k as f64;
         let _ = write!(

@@ -173,3 +173,51 @@ pub fn check(
         })
     }
 }
+
+/// Whether `a` is a whole multiple (≥ 1) of `b`.
+pub fn whole_multiple(a: f64, b: f64) -> bool {
+    let r = a / b;
+    r.is_finite() && r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
+}
+
+/// The timing keys every scenario has, checked together: `duration`, `dt`, `substeps`,
+/// `control_period` (a multiple of `dt`) and `record_period` (a multiple of
+/// `control_period`).
+pub fn check_timing(
+    duration: f64,
+    dt: f64,
+    substeps: usize,
+    control_period: f64,
+    record_period: f64,
+) -> Result<(), ScenarioError> {
+    check(
+        duration.is_finite() && duration > 0.0 && duration <= 86_400.0,
+        "duration",
+        duration,
+        "0 < duration <= 86400 s",
+    )?;
+    check(
+        dt.is_finite() && dt > 0.0 && dt <= 0.01,
+        "dt",
+        dt,
+        "0 < dt <= 0.01 s",
+    )?;
+    check(
+        (1..=64).contains(&substeps),
+        "substeps",
+        substeps,
+        "an integer in 1..=64",
+    )?;
+    check(
+        whole_multiple(control_period, dt),
+        "control_period",
+        control_period,
+        "a whole multiple of dt",
+    )?;
+    check(
+        whole_multiple(record_period, control_period),
+        "record_period",
+        record_period,
+        "a whole multiple of control_period",
+    )
+}

@@ -1,6 +1,6 @@
 //! What a cart-pole run is made of: a TOML-loadable scenario.
 
-use crate::scenario::{check, ScenarioError};
+use crate::scenario::{check, check_timing, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_control::PidGains;
@@ -176,11 +176,6 @@ impl Default for CartPoleScenario {
     }
 }
 
-fn whole_multiple(a: f64, b: f64) -> bool {
-    let r = a / b;
-    r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
-}
-
 impl CartPoleScenario {
     /// Physics steps per control tick.
     pub fn physics_steps_per_control(&self) -> usize {
@@ -195,35 +190,12 @@ impl CartPoleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check(
-            fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0,
-            "duration",
+        check_timing(
             self.duration,
-            "0 < duration <= 86400 s",
-        )?;
-        check(
-            fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01,
-            "dt",
             self.dt,
-            "0 < dt <= 0.01 s",
-        )?;
-        check(
-            (1..=64).contains(&self.substeps),
-            "substeps",
             self.substeps,
-            "an integer in 1..=64",
-        )?;
-        check(
-            fin(self.control_period) && whole_multiple(self.control_period, self.dt),
-            "control_period",
             self.control_period,
-            "a whole multiple of dt",
-        )?;
-        check(
-            fin(self.record_period) && whole_multiple(self.record_period, self.control_period),
-            "record_period",
             self.record_period,
-            "a whole multiple of control_period",
         )?;
         check(
             fin(self.force_limit) && self.force_limit > 0.0,

@@ -7,7 +7,7 @@ pub mod lab;
 use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, ScenarioError};
+use crate::scenario::{check, check_timing, ScenarioError};
 use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
@@ -97,37 +97,12 @@ impl ParticleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check(
-            fin(self.duration) && self.duration > 0.0 && self.duration <= 86_400.0,
-            "duration",
+        check_timing(
             self.duration,
-            "0 < duration <= 86400 s",
-        )?;
-        check(
-            fin(self.dt) && self.dt > 0.0 && self.dt <= 0.01,
-            "dt",
             self.dt,
-            "0 < dt <= 0.01 s",
-        )?;
-        check(
-            (1..=64).contains(&self.substeps),
-            "substeps",
             self.substeps,
-            "an integer in 1..=64",
-        )?;
-        let ratio = self.control_period / self.dt;
-        check(
-            fin(ratio) && ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6,
-            "control_period",
             self.control_period,
-            "a whole multiple of dt",
-        )?;
-        let rr = self.record_period / self.control_period;
-        check(
-            fin(rr) && rr >= 1.0 - 1e-9 && (rr - rr.round()).abs() < 1e-6,
-            "record_period",
             self.record_period,
-            "a whole multiple of control_period",
         )?;
         for (k, v) in [
             ("force", self.force),
