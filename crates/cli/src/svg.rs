@@ -83,7 +83,8 @@ fn axis_labels(out: &mut String, x_label: &str, y_label: &str, pw: f64, ph: f64)
     );
 }
 
-/// A line chart. Non-finite or (on a log axis) non-positive values break the line.
+/// A line chart with a dot per sample. Non-finite samples are skipped (the line joins
+/// their neighbours); on a log axis non-positive values break the line.
 #[allow(clippy::too_many_arguments)]
 pub fn line_chart(
     title: &str,
@@ -185,23 +186,29 @@ pub fn line_chart(
         let color = PALETTE[k % PALETTE.len()];
         let mut d = String::new();
         let mut pen_down = false;
+        let mut dots = String::new();
         for (xv, yv) in x.iter().zip(y) {
-            if ok(*yv) && xv.is_finite() {
+            if !yv.is_finite() || !xv.is_finite() {
+                // A missing sample: the line joins its neighbours.
+                continue;
+            }
+            if ok(*yv) {
+                let (cx, cy) = (px(*xv), py(ty(*yv)));
+                let pen = if pen_down { "L" } else { "M" };
+                let _ = write!(d, "{pen}{cx:.2},{cy:.2} ");
                 let _ = write!(
-                    d,
-                    "{}{:.2},{:.2} ",
-                    if pen_down { "L" } else { "M" },
-                    px(*xv),
-                    py(ty(*yv))
+                    dots,
+                    r#"<circle cx="{cx:.2}" cy="{cy:.2}" r="2.5" fill="{color}"/>"#
                 );
                 pen_down = true;
             } else {
+                // Not drawable on a log axis (≤ 0): the line breaks.
                 pen_down = false;
             }
         }
         let _ = write!(
             out,
-            r#"<path d="{d}" fill="none" stroke="{color}" stroke-width="2"/>"#
+            r#"<path d="{d}" fill="none" stroke="{color}" stroke-width="2"/>{dots}"#
         );
         let ly = TOP + 14.0 + 18.0 * k as f64;
         let _ = write!(

@@ -185,6 +185,7 @@ pub fn robots() -> Vec<Box<dyn LabRobot>> {
     vec![
         Box::new(crate::cartpole::lab::CartPoleLab),
         Box::new(crate::particle::lab::ParticleLab),
+        Box::new(crate::vehicle::lab::VehicleLab),
     ]
 }
 
@@ -231,4 +232,43 @@ pub fn trajectory_columns(
         });
     }
     out
+}
+
+/// Benchmark figures from a physics-only run with recording off (`off`, taking `wall`
+/// seconds) and a full recorded run (`recorded`, for the recording cost per step).
+pub fn bench_output(
+    description: String,
+    simulated: f64,
+    off: &crate::TwinTimings,
+    wall: f64,
+    recorded: &crate::TwinTimings,
+) -> BenchOutput {
+    let steps = off.physics_steps.max(1) as f64;
+    BenchOutput {
+        description,
+        simulated,
+        physics_steps: off.physics_steps,
+        wall,
+        steps_per_second: steps / wall,
+        real_time_factor: simulated / wall,
+        physics_us_per_step: 1e6 * off.physics / steps,
+        controller_us_per_step: 1e6 * off.controller / steps,
+        recording_us_per_step: 1e6 * recorded.observer / recorded.physics_steps.max(1) as f64,
+    }
+}
+
+/// A scratch recording path in the temporary directory, removed when dropped.
+pub struct ScratchRecording(pub std::path::PathBuf);
+
+impl ScratchRecording {
+    /// A new scratch path for `robot`.
+    pub fn new(robot: &str) -> Self {
+        Self(std::env::temp_dir().join(format!("twinlab_bench_{robot}_{}.rrd", std::process::id())))
+    }
+}
+
+impl Drop for ScratchRecording {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
 }

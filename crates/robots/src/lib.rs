@@ -13,6 +13,7 @@ pub mod particle;
 pub mod recording;
 pub mod scenario;
 pub mod twin;
+pub mod vehicle;
 
 pub use twin::{Plant, Trajectory, Twin, TwinError, TwinTimings};
 

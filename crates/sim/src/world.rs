@@ -23,6 +23,12 @@ pub struct WorldOptions {
     pub fixed_root: bool,
     /// Let links of one robot collide with each other (adjacent links never do).
     pub self_contacts: bool,
+    /// Where the URDF's root frame is placed in the world (m).
+    pub root_position: [f64; 3],
+    /// Coulomb friction coefficient of every collider (the ground's too).
+    pub friction: f64,
+    /// Add a fixed ground, the plane z = 0, for robots that stand or roll on it.
+    pub ground: bool,
 }
 
 impl Default for WorldOptions {
@@ -33,6 +39,9 @@ impl Default for WorldOptions {
             gravity: [0.0, 0.0, -9.81],
             fixed_root: true,
             self_contacts: false,
+            root_position: [0.0; 3],
+            friction: 0.5,
+            ground: false,
         }
     }
 }
@@ -45,6 +54,18 @@ impl WorldOptions {
         }
         if !(1..=64).contains(&self.substeps) {
             return Err(format!("substeps = {}: expected 1..=64", self.substeps));
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return Err(format!(
+                "friction = {}: expected a finite number >= 0",
+                self.friction
+            ));
+        }
+        if self.root_position.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "root_position = {:?}: expected finite numbers",
+                self.root_position
+            ));
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
             return Err(format!(
@@ -120,6 +141,10 @@ impl MultibodyWorld {
             make_roots_fixed: options.fixed_root,
             rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
             enable_joint_collisions: false,
+            collider_blueprint: ColliderBuilder::default()
+                .density(0.0)
+                .friction(options.friction as Real),
+            shift: Pose::from_translation(glam3(Vector3::from(options.root_position))),
             ..Default::default()
         };
         let mesh_dir = urdf
@@ -137,6 +162,19 @@ impl MultibodyWorld {
         };
         physics.integration_parameters.dt = options.dt as Real;
         physics.integration_parameters.num_solver_iterations = options.substeps;
+        // One Coulomb friction constraint per contact point: the default "simplified"
+        // model adds a twist constraint that would stop a wheel from steering in place.
+        physics.integration_parameters.friction_model = FrictionModel::Coulomb;
+        if options.ground {
+            let ground = physics
+                .bodies
+                .insert(RigidBodyBuilder::fixed().translation(Vector::new(0.0, 0.0, -0.5)));
+            physics.colliders.insert_with_parent(
+                ColliderBuilder::cuboid(500.0, 500.0, 0.5).friction(options.friction as Real),
+                ground,
+                &mut physics.bodies,
+            );
+        }
         let flags = if options.self_contacts {
             UrdfMultibodyOptions::empty()
         } else {

@@ -238,7 +238,7 @@ impl Experiment {
             substeps: self.scenario.substeps,
             gravity: [0.0, 0.0, -self.scenario.gravity],
             fixed_root: true,
-            self_contacts: false,
+            ..Default::default()
         }
     }
 

@@ -254,20 +254,20 @@ impl LabRobot for ParticleLab {
             )
             .map_err(|e| lab_err(NAME)(&e))?;
         let wall = started.elapsed().as_secs_f64();
-        let steps = t.physics_steps.max(1) as f64;
-        Ok(BenchOutput {
-            description: format!(
-                "particle, physics + {:?}, dt = {} s, {} substeps, recording off",
-                s.mode, s.dt, s.substeps
-            ),
-            simulated: s.duration,
-            physics_steps: t.physics_steps,
+        let scratch = crate::lab::ScratchRecording::new(NAME);
+        let rec = Recorder::create("twinlab_bench", &scratch.0).map_err(|e| lab_err(NAME)(&e))?;
+        let recorded = exp.run(Some(&rec)).map_err(|e| lab_err(NAME)(&e))?.timings;
+        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
+        let description = format!(
+            "particle, physics + {:?}, dt = {} s, {} substeps, recording off",
+            s.mode, s.dt, s.substeps
+        );
+        Ok(crate::lab::bench_output(
+            description,
+            s.duration,
+            &t,
             wall,
-            steps_per_second: steps / wall,
-            real_time_factor: s.duration / wall,
-            physics_us_per_step: 1e6 * t.physics / steps,
-            controller_us_per_step: 1e6 * t.controller / steps,
-            recording_us_per_step: 0.0,
-        })
+            &recorded,
+        ))
     }
 }

@@ -8,7 +8,7 @@ use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing, ScenarioError};
-use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError};
+use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -205,6 +205,8 @@ pub struct ParticleRun {
     pub max_position_error: f64,
     /// Largest |p_physics − p_model| (m).
     pub max_model_error: f64,
+    /// Where the wall time went.
+    pub timings: TwinTimings,
 }
 
 impl ParticleExperiment {
@@ -318,7 +320,7 @@ impl ParticleExperiment {
         }
         let every = (s.record_period / s.control_period).round().max(1.0) as usize;
         let steps = (s.control_period / s.dt).round() as usize;
-        twin.run(
+        let timings = twin.run(
             s.duration,
             s.dt,
             steps,
@@ -346,6 +348,7 @@ impl ParticleExperiment {
             physics,
             model,
             closed_form,
+            timings,
         })
     }
 }
