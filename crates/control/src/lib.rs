@@ -9,6 +9,7 @@ pub mod controller;
 pub mod lqr;
 pub mod pid;
 pub mod riccati;
+pub mod rpg;
 
 pub use controller::{ConstantInput, Controller, StateFeedback};
 pub use lqr::{LqrDesign, LqrKind};
