@@ -11,6 +11,7 @@ pub mod integrate;
 pub mod linear;
 pub mod linearize;
 pub mod particle;
+pub mod quadrotor;
 pub mod vehicle;
 
 pub use dynamics::{Dynamics, ModelError};

@@ -10,6 +10,7 @@ pub mod lab;
 pub mod linearize;
 pub mod metrics;
 pub mod particle;
+pub mod quadrotor;
 pub mod recording;
 pub mod scenario;
 pub mod twin;

@@ -109,6 +109,7 @@ pub struct MultibodyWorld {
     links: Vec<(String, RigidBodyHandle)>,
     joints: HashMap<String, JointDof>,
     efforts: Vec<(JointDof, f64)>,
+    wrenches: Vec<(RigidBodyHandle, Vector, Vector)>,
     time: f64,
     steps: u64,
 }
@@ -264,6 +265,7 @@ impl MultibodyWorld {
             links,
             joints,
             efforts: Vec::new(),
+            wrenches: Vec::new(),
             time: 0.0,
             steps: 0,
         })
@@ -354,6 +356,88 @@ impl MultibodyWorld {
         }
     }
 
+    /// Sets an external wrench on a link, held until changed: a force through its centre of
+    /// mass and a torque, both in world coordinates (N, N·m). Returns false if there is no
+    /// such link.
+    pub fn set_link_wrench(&mut self, link: &str, force: [f64; 3], torque: [f64; 3]) -> bool {
+        let Some(h) = self.links.iter().find(|(n, _)| n == link).map(|(_, h)| *h) else {
+            return false;
+        };
+        let (f, t) = (glam3(Vector3::from(force)), glam3(Vector3::from(torque)));
+        if let Some(slot) = self.wrenches.iter_mut().find(|(k, _, _)| *k == h) {
+            slot.1 = f;
+            slot.2 = t;
+        } else {
+            self.wrenches.push((h, f, t));
+        }
+        true
+    }
+
+    /// Linear velocity of a link's centre of mass and its angular velocity, world frame.
+    pub fn link_velocity(&self, link: &str) -> Option<([f64; 3], [f64; 3])> {
+        let (_, h) = self.links.iter().find(|(n, _)| n == link)?;
+        let b = self.physics.bodies.get(*h)?;
+        let (v, w) = (b.linvel(), b.angvel());
+        Some((
+            [v.x as f64, v.y as f64, v.z as f64],
+            [w.x as f64, w.y as f64, w.z as f64],
+        ))
+    }
+
+    /// World position of a link's centre of mass.
+    pub fn link_center_of_mass(&self, link: &str) -> Option<[f64; 3]> {
+        let (_, h) = self.links.iter().find(|(n, _)| n == link)?;
+        let c = self.physics.bodies.get(*h)?.center_of_mass();
+        Some([c.x as f64, c.y as f64, c.z as f64])
+    }
+
+    /// Sets a link's pose and velocities (a free-flying root, e.g. the quadrotor): pose of
+    /// the link frame, linear velocity of its centre of mass and angular velocity (world).
+    pub fn set_root_state(&mut self, pose: &Isometry3<f64>, linvel: [f64; 3], angvel: [f64; 3]) {
+        let Some((_, h)) = self.links.first().cloned() else {
+            return;
+        };
+        let t = pose.translation.vector;
+        let q = pose.rotation.quaternion();
+        let p = Pose::from_parts(
+            Vector::new(t.x as Real, t.y as Real, t.z as Real),
+            Rotation::from_xyzw(q.i as Real, q.j as Real, q.k as Real, q.w as Real),
+        );
+        if let Some(b) = self.physics.bodies.get_mut(h) {
+            b.set_position(p, true);
+            b.set_linvel(glam3(Vector3::from(linvel)), true);
+            b.set_angvel(glam3(Vector3::from(angvel)), true);
+        }
+        let bodies = &self.physics.bodies;
+        if let Some(id) = self.physics.multibody_joints.rigid_body_link(h).copied() {
+            if let Some(mb) = self
+                .physics
+                .multibody_joints
+                .get_multibody_mut(id.multibody)
+            {
+                mb.forward_kinematics(bodies, true);
+            }
+        }
+        if let Some(id) = self.physics.multibody_joints.rigid_body_link(h).copied() {
+            let bodies = &mut self.physics.bodies;
+            if let Some(mb) = self
+                .physics
+                .multibody_joints
+                .get_multibody_mut(id.multibody)
+            {
+                mb.update_rigid_bodies(bodies, true);
+                let v = mb.generalized_velocity_mut();
+                let mut v = v;
+                if v.len() >= 6 {
+                    for i in 0..3 {
+                        v[i] = linvel[i] as Real;
+                        v[3 + i] = angvel[i] as Real;
+                    }
+                }
+            }
+        }
+    }
+
     /// World-frame unit axis of a joint.
     fn joint_axis_world(&self, j: &JointDof) -> Vector {
         let Some((mb, id)) = self.physics.multibody_joints.get(j.handle) else {
@@ -373,6 +457,12 @@ impl MultibodyWorld {
             if let Some(b) = self.physics.bodies.get_mut(*h) {
                 b.reset_forces(false);
                 b.reset_torques(false);
+            }
+        }
+        for (h, f, t) in &self.wrenches {
+            if let Some(b) = self.physics.bodies.get_mut(*h) {
+                b.add_force(*f, false);
+                b.add_torque(*t, false);
             }
         }
         for k in 0..self.efforts.len() {
@@ -465,6 +555,7 @@ impl MultibodyWorld {
             links: self.links.clone(),
             joints: self.joints.clone(),
             efforts: self.efforts.clone(),
+            wrenches: self.wrenches.clone(),
             time: self.time,
             steps: self.steps,
         }

@@ -1,0 +1,147 @@
+//! The quadrotor's parameters: mass and inertia from the URDF (composited over fixed
+//! links), the rest from the TOML sidecar.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use twinlab_control::rpg::flatness::Drag;
+use twinlab_control::rpg::rotor::RotorModel;
+use twinlab_sim::urdf_rs::JointType;
+use twinlab_sim::{SimError, UrdfModel};
+
+/// Rotor section of the sidecar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSection {
+    /// Thrust polynomial `[k2, k1, k0]` (eq. 3).
+    pub thrust: [f64; 3],
+    /// Drag-torque polynomial `[k2, k1, k0]` (eq. 4).
+    pub torque: [f64; 3],
+    /// `[f_min, f_max]` per rotor (N).
+    pub thrust_limits: [f64; 2],
+}
+
+/// Motor section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorSection {
+    /// α_mot (s), eq. 6.
+    pub time_constant: f64,
+}
+
+/// Drag section.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DragSection {
+    /// `[dx, dy, dz]` (1/s).
+    pub d: [f64; 3],
+    /// k_h (1/m).
+    pub kh: f64,
+}
+
+/// The sidecar file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuadrotorConfig {
+    /// Rotors.
+    pub rotor: RotorSection,
+    /// Motors.
+    pub motor: MotorSection,
+    /// Rotor drag.
+    pub drag: DragSection,
+}
+
+impl QuadrotorConfig {
+    /// Reads the sidecar TOML (errors name the file, line and key).
+    pub fn load(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let c: Self = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let [lo, hi] = c.rotor.thrust_limits;
+        if !(lo.is_finite() && hi.is_finite() && 0.0 <= lo && lo < hi) {
+            return Err(format!(
+                "{}: rotor.thrust_limits = [{lo}, {hi}]: expected 0 <= f_min < f_max",
+                path.display()
+            ));
+        }
+        if !(c.motor.time_constant.is_finite() && c.motor.time_constant > 0.0) {
+            return Err(format!(
+                "{}: motor.time_constant = {}: expected > 0 s",
+                path.display(),
+                c.motor.time_constant
+            ));
+        }
+        Ok(c)
+    }
+
+    /// The rotor model.
+    pub fn rotor_model(&self) -> RotorModel {
+        RotorModel {
+            thrust: self.rotor.thrust,
+            torque: self.rotor.torque,
+        }
+    }
+
+    /// The drag parameters.
+    pub fn drag(&self) -> Drag {
+        Drag {
+            d: self.drag.d,
+            kh: self.drag.kh,
+        }
+    }
+}
+
+/// Mass, centre of mass (in the root frame) and inertia about it of a root link and every
+/// link rigidly attached to it by fixed joints.
+pub fn composite_body(
+    urdf: &UrdfModel,
+    root: &str,
+) -> Result<(f64, Vector3<f64>, Matrix3<f64>), SimError> {
+    let origin = |p: &twinlab_sim::urdf_rs::Pose| {
+        let [r, pi, y] = p.rpy.0;
+        (
+            Vector3::from(p.xyz.0),
+            UnitQuaternion::from_euler_angles(r, pi, y)
+                .to_rotation_matrix()
+                .into_inner(),
+        )
+    };
+    // (link, its frame's position and rotation in the root frame)
+    let mut frames = vec![(root.to_string(), Vector3::zeros(), Matrix3::identity())];
+    let mut i = 0;
+    while i < frames.len() {
+        let (name, pos, rot) = frames[i].clone();
+        for j in urdf
+            .robot
+            .joints
+            .iter()
+            .filter(|j| j.parent.link == name && j.joint_type == JointType::Fixed)
+        {
+            let (t, r) = origin(&j.origin);
+            frames.push((j.child.link.clone(), pos + rot * t, rot * r));
+        }
+        i += 1;
+    }
+    let mut mass = 0.0;
+    let mut first = Vector3::zeros();
+    let mut parts = Vec::new();
+    for (name, pos, rot) in &frames {
+        let link = urdf.link(name, "the quadrotor body")?;
+        let (t, r) = origin(&link.inertial.origin);
+        let m = link.inertial.mass.value;
+        let i = &link.inertial.inertia;
+        let local = Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        );
+        let rr = rot * r;
+        let c = pos + rot * t;
+        parts.push((m, c, rr * local * rr.transpose()));
+        mass += m;
+        first += m * c;
+    }
+    let com = first / mass;
+    let inertia = parts.iter().fold(Matrix3::zeros(), |acc, (m, c, i)| {
+        let d = c - com;
+        acc + i + *m * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
+    });
+    Ok((mass, com, inertia))
+}

@@ -1,0 +1,157 @@
+//! The Rapier quadrotor: a free multibody (base link + rotor links on fixed joints) with
+//! rotor thrusts applied at the rotor positions, first-order motor dynamics (eq. 6), the
+//! thrust-dependent drag torque κ(f)·f about the body z axis (eqs. 1, 5) and the rotor drag
+//! force `−m R D Rᵀ v` (eq. 8).
+//!
+//! State `[p, v, q = (w, x, y, z), ω]`: centre-of-mass position and velocity (world),
+//! attitude, body rates (body frame) — the state of the analytic model. Input: desired rotor
+//! thrusts `f_1…f_4` (N); the motors reach them with time constant α_mot.
+
+use super::config::QuadrotorConfig;
+use crate::twin::{LinkPoses, Plant};
+use nalgebra::{DVector, Isometry3, Quaternion, UnitQuaternion, Vector3};
+use std::sync::Arc;
+use twinlab_control::rpg::rotor::RotorModel;
+use twinlab_sim::{MultibodyWorld, SimError, UrdfModel, WorldOptions};
+
+/// The body link.
+pub const BASE: &str = "base_link";
+/// Yaw-torque sign of each rotor (eq. 1: +κf for rotors 1 and 3).
+pub const SPIN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+
+/// The physics quadrotor.
+pub struct PhysicsQuadrotor {
+    /// The world.
+    pub world: MultibodyWorld,
+    rotor_positions: [Vector3<f64>; 4],
+    rotor: RotorModel,
+    alpha: f64,
+    drag: [f64; 3],
+    mass: f64,
+    thrusts: [f64; 4],
+    command: [f64; 4],
+    dt: f64,
+}
+
+impl PhysicsQuadrotor {
+    /// Builds the world with the body at `pose` (link frame) and velocities, rotors at the
+    /// hover thrust `m g / 4`.
+    pub fn new(
+        urdf: Arc<UrdfModel>,
+        cfg: &QuadrotorConfig,
+        dt: f64,
+        gravity: f64,
+        pose: Isometry3<f64>,
+        linvel: [f64; 3],
+        angvel_body: [f64; 3],
+    ) -> Result<Self, SimError> {
+        let mut rotor_positions = [Vector3::zeros(); 4];
+        for (i, p) in rotor_positions.iter_mut().enumerate() {
+            let j = urdf.joint(
+                &format!("rotor_{}_mount", i + 1),
+                "the quadrotor's rotor positions",
+            )?;
+            *p = Vector3::from(j.origin.xyz.0);
+        }
+        let (mass, _, _) = super::config::composite_body(&urdf, BASE)?;
+        let options = WorldOptions {
+            dt,
+            substeps: 1,
+            gravity: [0.0, 0.0, -gravity],
+            fixed_root: false,
+            ..Default::default()
+        };
+        let mut world = MultibodyWorld::new(urdf, options)?;
+        let w_world = pose.rotation * Vector3::from(angvel_body);
+        world.set_root_state(&pose, linvel, [w_world.x, w_world.y, w_world.z]);
+        let hover = mass * gravity / 4.0;
+        Ok(Self {
+            world,
+            rotor_positions,
+            rotor: cfg.rotor_model(),
+            alpha: cfg.motor.time_constant,
+            drag: cfg.drag.d,
+            mass,
+            thrusts: [hover; 4],
+            command: [hover; 4],
+            dt,
+        })
+    }
+
+    /// The rotor thrusts the motors produce now (N).
+    pub fn thrusts(&self) -> [f64; 4] {
+        self.thrusts
+    }
+
+    fn pose(&self) -> Isometry3<f64> {
+        self.world
+            .link_pose(BASE)
+            .unwrap_or_else(Isometry3::identity)
+    }
+}
+
+impl Plant for PhysicsQuadrotor {
+    fn state(&self) -> DVector<f64> {
+        let pose = self.pose();
+        let com = self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]);
+        let (v, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let wb = pose.rotation.inverse() * Vector3::from(w);
+        let q = pose.rotation.quaternion();
+        DVector::from_vec(vec![
+            com[0], com[1], com[2], v[0], v[1], v[2], q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z,
+        ])
+    }
+    fn set_input(&mut self, u: &DVector<f64>) {
+        for i in 0..4 {
+            self.command[i] = u[i];
+        }
+    }
+    fn step(&mut self) {
+        // Exact first-order response over one step (eq. 6, input held).
+        let k = 1.0 - (-self.dt / self.alpha).exp();
+        for i in 0..4 {
+            self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
+        }
+        let pose = self.pose();
+        let r = pose.rotation;
+        let zb = r * Vector3::z();
+        let com = Vector3::from(self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]));
+        let (v, _) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let v = Vector3::from(v);
+        let mut force = Vector3::zeros();
+        let mut torque = Vector3::zeros();
+        for ((thrust, position), spin) in self.thrusts.iter().zip(&self.rotor_positions).zip(SPIN) {
+            let f = *thrust * zb;
+            let at = pose.translation.vector + r * position;
+            force += f;
+            torque += (at - com).cross(&f) + spin * self.rotor.kappa(*thrust) * *thrust * zb;
+        }
+        // Rotor drag (eq. 8), mass-normalised there.
+        let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag));
+        let rm = r.to_rotation_matrix().into_inner();
+        force -= self.mass * rm * d * rm.transpose() * v;
+        self.world.set_link_wrench(
+            BASE,
+            [force.x, force.y, force.z],
+            [torque.x, torque.y, torque.z],
+        );
+        self.world.step();
+    }
+    fn time(&self) -> f64 {
+        self.world.time()
+    }
+    fn link_poses(&self) -> LinkPoses {
+        self.world.link_poses()
+    }
+}
+
+/// A unit quaternion from state entries `(w, x, y, z)`.
+pub fn quat(x: &DVector<f64>, at: usize) -> UnitQuaternion<f64> {
+    UnitQuaternion::from_quaternion(Quaternion::new(x[at], x[at + 1], x[at + 2], x[at + 3]))
+}
