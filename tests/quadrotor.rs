@@ -3,7 +3,7 @@
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use twinlab::control::rpg::mixer::MixerConfig;
-use twinlab::robots::quadrotor::cascade::HoverReference;
+use twinlab::robots::quadrotor::cascade::hover;
 use twinlab::robots::quadrotor::{
     composite_body, Cascade, CascadeGains, PhysicsQuadrotor, QuadrotorConfig,
 };
@@ -49,10 +49,7 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
         iterations: 5,
     };
     let inertia = Matrix3::from_diagonal(&inertia.diagonal());
-    let reference = HoverReference {
-        position: Vector3::new(0.0, 0.0, 2.0),
-        heading: 0.0,
-    };
+    let reference = hover(Vector3::new(0.0, 0.0, 2.0));
     let cascade = Cascade::new(
         reference,
         CascadeGains::default(),

@@ -2,10 +2,11 @@
 //! attitude control → body-rate LQR → iterative mixer with prioritised saturation.
 
 use super::plant::quat;
+use super::trajectory::{FlatPoint, Mission, Segment};
 use nalgebra::{DVector, Matrix3, Vector3};
 use twinlab_control::rpg::attitude::{feedback_rates, AttitudeGains};
 use twinlab_control::rpg::body_rate::{BodyRateController, BodyRateWeights};
-use twinlab_control::rpg::flatness::{reference_inputs, Drag, FlatState};
+use twinlab_control::rpg::flatness::{reference_inputs, Drag};
 use twinlab_control::rpg::mixer::{MixerConfig, MixerOutput};
 use twinlab_control::rpg::position::{position_control, PositionGains};
 use twinlab_control::{Controller, RiccatiError};
@@ -36,19 +37,18 @@ impl Default for CascadeGains {
     }
 }
 
-/// A hover reference (position and heading); trajectories come next.
-#[derive(Clone, Copy, Debug)]
-pub struct HoverReference {
-    /// Position (m).
-    pub position: Vector3<f64>,
-    /// Heading ψ (rad).
-    pub heading: f64,
+/// A hover reference: a mission of one hover segment at `at`.
+pub fn hover(at: Vector3<f64>) -> Mission {
+    Mission(vec![Segment::Hover {
+        at,
+        duration: f64::INFINITY,
+    }])
 }
 
 /// The cascade controller: state `[p, v, q, ω]` in, rotor thrusts out.
 pub struct Cascade {
-    /// The reference.
-    pub reference: HoverReference,
+    /// The reference trajectory.
+    pub reference: Mission,
     gains: CascadeGains,
     body_rate: BodyRateController,
     mixer: MixerConfig,
@@ -59,13 +59,16 @@ pub struct Cascade {
     estimate: [f64; 4],
     /// The last mixer output (thrusts and saturation flags).
     pub last: Option<MixerOutput>,
+    /// The last reference point and desired attitude.
+    pub last_reference: Option<(FlatPoint, Matrix3<f64>)>,
 }
 
 impl Cascade {
-    /// Designs the body-rate LQR from the inertia and motor time constant.
+    /// Designs the body-rate LQR from the inertia and motor time constant. `drag: None`
+    /// turns the rotor-drag compensation off (the feed-forward then assumes D = 0, k_h = 0).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        reference: HoverReference,
+        reference: Mission,
         gains: CascadeGains,
         inertia: Matrix3<f64>,
         alpha_mot: f64,
@@ -87,6 +90,7 @@ impl Cascade {
             dt,
             estimate: [hover; 4],
             last: None,
+            last_reference: None,
         })
     }
 
@@ -97,36 +101,31 @@ impl Cascade {
 }
 
 impl Controller for Cascade {
-    fn control(&mut self, _t: f64, x: &DVector<f64>) -> DVector<f64> {
+    fn control(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64> {
         let p = Vector3::new(x[0], x[1], x[2]);
         let v = Vector3::new(x[3], x[4], x[5]);
         let q = quat(x, 6);
         let w = Vector3::new(x[10], x[11], x[12]);
         let r = q.to_rotation_matrix().into_inner();
-        let flat = FlatState {
-            v: Vector3::zeros(),
-            a: Vector3::zeros(),
-            j: Vector3::zeros(),
-            s: Vector3::zeros(),
-            heading: [self.reference.heading, 0.0, 0.0],
-        };
+        let reference = self.reference.sample(t);
+        let flat = reference.flat;
         let drag = self.drag.unwrap_or_default();
         let re = reference_inputs(&flat, &drag, self.gravity, &r);
-        let zero = Vector3::zeros();
         let cmd = position_control(
             &p,
             &v,
             &r,
             &w,
-            &self.reference.position,
-            &zero,
-            &zero,
-            self.reference.heading,
+            &reference.p,
+            &flat.v,
+            &flat.a,
+            flat.heading[0],
             &re,
             self.drag.as_ref(),
             &self.gains.position,
             self.gravity,
         );
+        self.last_reference = Some((reference, cmd.rotation));
         let q_des = nalgebra::UnitQuaternion::from_rotation_matrix(
             &nalgebra::Rotation3::from_matrix_unchecked(cmd.rotation),
         );

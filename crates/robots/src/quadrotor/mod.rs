@@ -9,6 +9,7 @@
 pub mod cascade;
 pub mod config;
 pub mod plant;
+pub mod trajectory;
 
 pub use cascade::{Cascade, CascadeGains};
 pub use config::{composite_body, QuadrotorConfig};
