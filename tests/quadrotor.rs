@@ -123,3 +123,143 @@ fn the_cascade_recovers_the_rapier_quadrotor_to_hover() {
         assert!(excursion > 0.1, "excursion {excursion}");
     }
 }
+
+use twinlab::robots::quadrotor::experiment::{MissionKind, QuadrotorExperiment, QuadrotorScenario};
+use twinlab::robots::quadrotor::lab::random_initial_states;
+use twinlab::robots::Plant;
+
+#[test]
+fn rotor_drag_compensation_reduces_the_tracking_error_on_a_fast_figure_eight() {
+    let with = QuadrotorExperiment::new(QuadrotorScenario::default())
+        .unwrap()
+        .run(None)
+        .unwrap()
+        .metrics;
+    let without = QuadrotorExperiment::new(QuadrotorScenario {
+        drag_compensation: false,
+        ..Default::default()
+    })
+    .unwrap()
+    .run(None)
+    .unwrap()
+    .metrics;
+    println!(
+        "figure-eight at up to {:.2} m/s: RMS position error {:.4} m with drag compensation, {:.4} m without",
+        with.max_reference_speed, with.rms_position_error, without.rms_position_error
+    );
+    assert!(
+        with.max_reference_speed >= 5.0,
+        "fast enough for rotor drag to matter"
+    );
+    assert!(
+        with.rms_position_error < without.rms_position_error,
+        "compensation must reduce the error"
+    );
+    // The model flies the same mission under its own cascade: physics and model agree.
+    assert!(
+        with.rms_model_vs_physics < 0.05,
+        "{}",
+        with.rms_model_vs_physics
+    );
+}
+
+#[test]
+fn the_cascade_recovers_from_ten_random_initial_states() {
+    for (k, init) in random_initial_states(10, 2026).into_iter().enumerate() {
+        let sc = QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 8.0,
+            initial: init.clone(),
+            ..Default::default()
+        };
+        let run = QuadrotorExperiment::new(sc).unwrap().run(None).unwrap();
+        let x = run.physics.x.last().unwrap();
+        let r = run.reference.last().unwrap();
+        let err = (Vector3::new(x[0], x[1], x[2]) - r).norm();
+        let speed = Vector3::new(x[3], x[4], x[5]).norm();
+        println!(
+            "start {k}: rpy {:?}, v {:?} → after 8 s |Δp| = {err:.2e} m, |v| = {speed:.2e} m/s",
+            init.rpy, init.velocity
+        );
+        // Bound: within 1 cm and 1 cm/s of hover after 8 s (the slowest closed-loop pole of
+        // the position loop, kp = 10, kd = 4, decays as e^{-2t}: 1e-7 of a 1 m error by 8 s).
+        assert!(err < 0.01 && speed < 0.01, "start {k} did not recover: {x}");
+    }
+}
+
+#[test]
+fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() {
+    // Fly the physics along the figure-eight under the cascade, then replay its rotor-thrust
+    // commands open-loop on the analytic model (eqs. 188–194 integrated with 204).
+    let sc = QuadrotorScenario {
+        duration: 9.0,
+        ..Default::default()
+    };
+    let exp = QuadrotorExperiment::new(sc.clone()).unwrap();
+    let run = exp.run(None).unwrap();
+    let per_tick = (sc.control_period / sc.dt).round() as usize;
+    let mut worst_p: f64 = 0.0;
+    let mut worst_angle: f64 = 0.0;
+    let horizon = (2.0 / sc.control_period) as usize; // open loop drifts: compare 2 s from the start of the loop
+    let start = (4.5 / sc.control_period) as usize;
+    // Bring the model to the physics state at the start of the window.
+    let mut x0 = run.physics.x[start].clone();
+    let n = x0.rows(6, 4).norm();
+    for i in 6..10 {
+        x0[i] /= n;
+    }
+    let mut model = twinlab::robots::quadrotor::model::ModelQuadrotor::new(
+        exp.body,
+        mixer_of(&exp),
+        exp.config.motor.time_constant,
+        x0,
+        sc.dt,
+        Box::new(|_| Vec::new()),
+    );
+    // The physics' motor state at the window start: the same first-order filter (eq. 6,
+    // exact per physics step) run over the command history from hover.
+    let hover = exp.body.mass * sc.gravity / 4.0;
+    let mut motors = [hover; 4];
+    let k = 1.0 - (-sc.dt / exp.config.motor.time_constant).exp();
+    for u in &run.physics.u[..start] {
+        for _ in 0..per_tick {
+            for i in 0..4 {
+                motors[i] += (u[i] - motors[i]) * k;
+            }
+        }
+    }
+    model.set_thrusts(motors);
+    for k in start..start + horizon {
+        model.set_input(&run.physics.u[k]);
+        for _ in 0..per_tick {
+            model.step();
+        }
+        let (a, b) = (&model.state(), &run.physics.x[k + 1]);
+        worst_p = worst_p.max(Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm());
+        let qa = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(a[6], a[7], a[8], a[9]));
+        let qb = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(b[6], b[7], b[8], b[9]));
+        worst_angle = worst_angle.max(qa.angle_to(&qb));
+    }
+    println!("open-loop replay over 2 s of the fast figure-eight: max |Δp| = {worst_p:.3e} m, max attitude difference {:.3e} rad", worst_angle);
+    // Differences: first-order integration in the engine (dt = 1 ms) against RK4 + eq. 204
+    // in the model, and the f32 state. Open loop, attitude errors integrate into position
+    // quadratically (measured: 3.8 mm and 1.1 mrad); 2 cm and 0.01 rad over 2 s at 7 m/s
+    // bound them, while a wrong sign, inertia, drag term or COM offset (the first version of
+    // this plant applied the drag at the base link's COM, 1.1 mm off: 0.16 m, 0.12 rad)
+    // fails it.
+    assert!(
+        worst_p < 0.02 && worst_angle < 0.01,
+        "{worst_p} m, {worst_angle} rad"
+    );
+}
+
+fn mixer_of(exp: &QuadrotorExperiment) -> MixerConfig {
+    MixerConfig {
+        mass: exp.body.mass,
+        arm: 0.17,
+        rotor: exp.config.rotor_model(),
+        thrust_limits: exp.config.rotor.thrust_limits,
+        assured_yaw_torque: 0.0,
+        iterations: 5,
+    }
+}

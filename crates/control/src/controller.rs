@@ -10,6 +10,10 @@ pub trait Controller {
     fn applied(&mut self, _u: &DVector<f64>) {}
     /// A short name for reports.
     fn name(&self) -> &str;
+    /// Internal signals worth plotting (references, saturation flags), name and value.
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// `u = u_ref − K (x − x_ref)`, e.g. an LQR gain.

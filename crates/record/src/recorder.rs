@@ -127,6 +127,21 @@ impl Recorder {
             .map_err(|e| self.err(e))
     }
 
+    /// Logs a static 3D polyline, e.g. a reference path.
+    pub fn static_path(
+        &self,
+        path: &str,
+        points: &[[f32; 3]],
+        color: Rgba,
+    ) -> Result<(), RecordError> {
+        self.rec
+            .log_static(
+                path,
+                &rerun::LineStrips3D::new([points.to_vec()]).with_colors([color.to_rerun()]),
+            )
+            .map_err(|e| self.err(e))
+    }
+
     /// Logs a Markdown document (static), e.g. the run's summary.
     pub fn markdown(&self, path: &str, text: &str) -> Result<(), RecordError> {
         self.rec

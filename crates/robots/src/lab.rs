@@ -186,6 +186,7 @@ pub fn robots() -> Vec<Box<dyn LabRobot>> {
         Box::new(crate::cartpole::lab::CartPoleLab),
         Box::new(crate::particle::lab::ParticleLab),
         Box::new(crate::vehicle::lab::VehicleLab),
+        Box::new(crate::quadrotor::lab::QuadrotorLab),
     ]
 }
 

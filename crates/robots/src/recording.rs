@@ -47,6 +47,9 @@ pub struct TwinRecording<'a> {
     pub urdf: &'a UrdfModel,
     /// Labels of the twin's members, in order.
     pub labels: Vec<String>,
+    /// More time-series views `(title, entity-path prefix)` for signals the robot logs
+    /// itself.
+    pub extra_views: &'a [(&'static str, &'static str)],
 }
 
 impl TwinRecording<'_> {
@@ -62,7 +65,8 @@ impl TwinRecording<'_> {
                 rec.style_series(&format!("{}/{label}", p.path), label, color, width)?;
             }
         }
-        let plots: Vec<(&str, &str)> = self.plots.iter().map(|p| (p.title, p.path)).collect();
+        let mut plots: Vec<(&str, &str)> = self.plots.iter().map(|p| (p.title, p.path)).collect();
+        plots.extend(self.extra_views.iter().copied());
         rec.send_blueprint(standard_blueprint(&plots))
     }
 

@@ -329,6 +329,7 @@ impl Experiment {
             plots: &PLOTS,
             urdf: &self.urdf,
             labels: twin.members.iter().map(|m| m.label.clone()).collect(),
+            extra_views: &[],
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;

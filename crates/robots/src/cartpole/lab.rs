@@ -404,6 +404,7 @@ impl LabRobot for CartPoleLab {
             plots: &super::experiment::PLOTS,
             urdf: &exp.urdf,
             labels: vec!["physics".into()],
+            extra_views: &[],
         };
         layout.setup(&rec).map_err(|e| lab_err(NAME)(&e))?;
         let every = sc.control_ticks_per_record();

@@ -314,6 +314,7 @@ impl ParticleExperiment {
             plots: &PLOTS,
             urdf: &self.urdf,
             labels: vec!["physics".into(), "model".into(), "closed_form".into()],
+            extra_views: &[],
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;

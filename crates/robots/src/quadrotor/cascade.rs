@@ -150,4 +150,22 @@ impl Controller for Cascade {
     fn name(&self) -> &str {
         "RPG cascade"
     }
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        let mut out = Vec::new();
+        if let Some((r, rot)) = &self.last_reference {
+            out.extend([("ref_x", r.p.x), ("ref_y", r.p.y), ("ref_z", r.p.z)]);
+            let (roll, pitch, yaw) =
+                nalgebra::Rotation3::from_matrix_unchecked(*rot).euler_angles();
+            out.extend([("roll_des", roll), ("pitch_des", pitch), ("yaw_des", yaw)]);
+        }
+        if let Some(m) = &self.last {
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            out.extend([
+                ("yaw_saturated", flag(m.yaw_saturated)),
+                ("thrust_saturated", flag(m.thrust_saturated)),
+                ("clipped", flag(m.clipped)),
+            ]);
+        }
+        out
+    }
 }

@@ -8,6 +8,9 @@
 
 pub mod cascade;
 pub mod config;
+pub mod experiment;
+pub mod lab;
+pub mod model;
 pub mod plant;
 pub mod trajectory;
 

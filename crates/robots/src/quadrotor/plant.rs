@@ -28,6 +28,8 @@ pub struct PhysicsQuadrotor {
     alpha: f64,
     drag: [f64; 3],
     mass: f64,
+    /// Centre of mass of the whole body (base and rotors) in the base frame.
+    com_body: Vector3<f64>,
     thrusts: [f64; 4],
     command: [f64; 4],
     dt: f64,
@@ -53,7 +55,7 @@ impl PhysicsQuadrotor {
             )?;
             *p = Vector3::from(j.origin.xyz.0);
         }
-        let (mass, _, _) = super::config::composite_body(&urdf, BASE)?;
+        let (mass, com_body, _) = super::config::composite_body(&urdf, BASE)?;
         let options = WorldOptions {
             dt,
             substeps: 1,
@@ -72,6 +74,7 @@ impl PhysicsQuadrotor {
             alpha: cfg.motor.time_constant,
             drag: cfg.drag.d,
             mass,
+            com_body,
             thrusts: [hover; 4],
             command: [hover; 4],
             dt,
@@ -88,20 +91,34 @@ impl PhysicsQuadrotor {
             .link_pose(BASE)
             .unwrap_or_else(Isometry3::identity)
     }
+
+    /// World positions of the whole body's COM and of the base link's COM (where the
+    /// engine applies the wrench), and the whole body's COM velocity.
+    fn centres(&self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let pose = self.pose();
+        let c_all = pose.translation.vector + pose.rotation * self.com_body;
+        let c_base = Vector3::from(self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]));
+        let (v, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let v_all = Vector3::from(v) + Vector3::from(w).cross(&(c_all - c_base));
+        (c_all, c_base, v_all)
+    }
 }
 
 impl Plant for PhysicsQuadrotor {
     fn state(&self) -> DVector<f64> {
         let pose = self.pose();
-        let com = self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]);
-        let (v, w) = self
+        let (c, _, v) = self.centres();
+        let (_, w) = self
             .world
             .link_velocity(BASE)
             .unwrap_or(([0.0; 3], [0.0; 3]));
         let wb = pose.rotation.inverse() * Vector3::from(w);
         let q = pose.rotation.quaternion();
         DVector::from_vec(vec![
-            com[0], com[1], com[2], v[0], v[1], v[2], q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z,
+            c.x, c.y, c.z, v.x, v.y, v.z, q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z,
         ])
     }
     fn set_input(&mut self, u: &DVector<f64>) {
@@ -118,24 +135,22 @@ impl Plant for PhysicsQuadrotor {
         let pose = self.pose();
         let r = pose.rotation;
         let zb = r * Vector3::z();
-        let com = Vector3::from(self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]));
-        let (v, _) = self
-            .world
-            .link_velocity(BASE)
-            .unwrap_or(([0.0; 3], [0.0; 3]));
-        let v = Vector3::from(v);
+        let (c_all, c_base, v) = self.centres();
         let mut force = Vector3::zeros();
         let mut torque = Vector3::zeros();
         for ((thrust, position), spin) in self.thrusts.iter().zip(&self.rotor_positions).zip(SPIN) {
             let f = *thrust * zb;
             let at = pose.translation.vector + r * position;
             force += f;
-            torque += (at - com).cross(&f) + spin * self.rotor.kappa(*thrust) * *thrust * zb;
+            torque += (at - c_base).cross(&f) + spin * self.rotor.kappa(*thrust) * *thrust * zb;
         }
-        // Rotor drag (eq. 8), mass-normalised there.
+        // Rotor drag (eq. 8, mass-normalised there) acts at the whole body's COM; the engine
+        // applies forces at the base link's COM, so move it there with its moment.
         let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag));
         let rm = r.to_rotation_matrix().into_inner();
-        force -= self.mass * rm * d * rm.transpose() * v;
+        let drag = -self.mass * rm * d * rm.transpose() * v;
+        force += drag;
+        torque += (c_all - c_base).cross(&drag);
         self.world.set_link_wrench(
             BASE,
             [force.x, force.y, force.z],

@@ -485,6 +485,7 @@ impl VehicleExperiment {
             plots: &PLOTS,
             urdf: &self.urdf,
             labels: vec!["physics".into(), "model".into()],
+            extra_views: &[],
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;

@@ -1,0 +1,554 @@
+//! A quadrotor experiment: the Rapier quadrotor and the analytic model flown by the RPG
+//! cascade along a mission, recorded and summarised.
+
+use super::cascade::{hover, Cascade, CascadeGains};
+use super::config::{composite_body, QuadrotorConfig};
+use super::model::ModelQuadrotor;
+use super::plant::{quat, PhysicsQuadrotor, BASE};
+use super::trajectory::Mission;
+use crate::recording::{PlotSpec, Quantity, TwinRecording};
+use crate::scenario::{check, check_timing, ScenarioError};
+use crate::twin::{Member, Saturation, Trajectory, Twin, TwinError, TwinTimings};
+use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
+use twinlab_control::rpg::mixer::MixerConfig;
+use twinlab_models::quadrotor::QuadrotorBody;
+use twinlab_record::{RecordError, Recorder};
+use twinlab_sim::kinematics::forward_kinematics;
+use twinlab_sim::{SimError, UrdfModel};
+
+/// Which reference the cascade flies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MissionKind {
+    /// Hold the start position.
+    Hover,
+    /// Take off, hover, figure-eight, land.
+    FigureEight,
+}
+
+/// Initial deviation from the mission start.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuadInitial {
+    /// Position offset from the mission start (m).
+    pub offset: [f64; 3],
+    /// Roll, pitch, yaw (rad).
+    pub rpy: [f64; 3],
+    /// Velocity (m/s).
+    pub velocity: [f64; 3],
+    /// Body rates (rad/s).
+    pub body_rates: [f64; 3],
+}
+
+impl Default for QuadInitial {
+    fn default() -> Self {
+        Self {
+            offset: [0.0; 3],
+            rpy: [0.0; 3],
+            velocity: [0.0; 3],
+            body_rates: [0.0; 3],
+        }
+    }
+}
+
+/// Everything that defines a quadrotor run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct QuadrotorScenario {
+    /// The robot description.
+    pub urdf: PathBuf,
+    /// The sidecar (rotors, motors, drag).
+    pub config: PathBuf,
+    /// Simulated duration (s); 0 means the mission's own duration.
+    pub duration: f64,
+    /// Physics step (s).
+    pub dt: f64,
+    /// Cascade period (s).
+    pub control_period: f64,
+    /// Recorded sample period (s).
+    pub record_period: f64,
+    /// Gravity (m/s²).
+    pub gravity: f64,
+    /// The mission.
+    pub mission: MissionKind,
+    /// Hover / take-off height above the start (m).
+    pub height: f64,
+    /// Figure-eight half-width A (m).
+    pub eight_a: f64,
+    /// Figure-eight half-height B (m).
+    pub eight_b: f64,
+    /// Figure-eight phase rate (rad/s).
+    pub eight_rate: f64,
+    /// Figure-eight laps.
+    pub eight_laps: f64,
+    /// Compensate rotor drag in the cascade (eqs. 14–46, 49, 54).
+    pub drag_compensation: bool,
+    /// Initial deviation.
+    pub initial: QuadInitial,
+    /// y offset of the model's ghost (m).
+    pub ghost_offset: f64,
+}
+
+impl Default for QuadrotorScenario {
+    fn default() -> Self {
+        Self {
+            urdf: crate::asset("quadrotor.urdf"),
+            config: crate::asset("quadrotor.toml"),
+            duration: 0.0,
+            dt: 1e-3,
+            control_period: 5e-3,
+            record_period: 0.01,
+            gravity: 9.81,
+            mission: MissionKind::FigureEight,
+            height: 2.0,
+            eight_a: 5.0,
+            eight_b: 2.5,
+            eight_rate: 1.0,
+            eight_laps: 2.0,
+            drag_compensation: true,
+            initial: QuadInitial::default(),
+            ghost_offset: 0.0,
+        }
+    }
+}
+
+/// Errors of a quadrotor experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum QuadrotorError {
+    /// Bad scenario.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// Bad URDF.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Bad sidecar.
+    #[error("{0}")]
+    Config(String),
+    /// Divergence.
+    #[error(transparent)]
+    Twin(#[from] TwinError),
+    /// Recording.
+    #[error(transparent)]
+    Record(#[from] RecordError),
+}
+
+/// The quadrotor's plots.
+pub const PLOTS: [PlotSpec; 7] = [
+    PlotSpec {
+        title: "x (m)",
+        path: "plots/x",
+        quantity: Quantity::State(0),
+    },
+    PlotSpec {
+        title: "y (m)",
+        path: "plots/y",
+        quantity: Quantity::State(1),
+    },
+    PlotSpec {
+        title: "z (m)",
+        path: "plots/z",
+        quantity: Quantity::State(2),
+    },
+    PlotSpec {
+        title: "rotor 1 thrust (N)",
+        path: "plots/thrust_1",
+        quantity: Quantity::Input(0),
+    },
+    PlotSpec {
+        title: "rotor 2 thrust (N)",
+        path: "plots/thrust_2",
+        quantity: Quantity::Input(1),
+    },
+    PlotSpec {
+        title: "rotor 3 thrust (N)",
+        path: "plots/thrust_3",
+        quantity: Quantity::Input(2),
+    },
+    PlotSpec {
+        title: "rotor 4 thrust (N)",
+        path: "plots/thrust_4",
+        quantity: Quantity::Input(3),
+    },
+];
+
+/// Figures of a run.
+#[derive(Clone, Debug, Serialize)]
+pub struct QuadMetrics {
+    /// RMS of |p − p_ref| over the run (m), physics.
+    pub rms_position_error: f64,
+    /// Largest |p − p_ref| (m), physics.
+    pub max_position_error: f64,
+    /// RMS of |p_model − p_physics| (m).
+    pub rms_model_vs_physics: f64,
+    /// Control ticks with the yaw torque given up / the collective shifted / thrusts clipped.
+    pub saturation_counts: [usize; 3],
+    /// Largest reference speed (m/s).
+    pub max_reference_speed: f64,
+    /// The body-rate LQR gain (rows).
+    pub body_rate_gain: Vec<Vec<f64>>,
+}
+
+/// What a run produced.
+pub struct QuadRun {
+    /// Physics.
+    pub physics: Trajectory,
+    /// Model.
+    pub model: Trajectory,
+    /// Reference positions at the ticks.
+    pub reference: Vec<Vector3<f64>>,
+    /// Figures.
+    pub metrics: QuadMetrics,
+    /// Timings.
+    pub timings: TwinTimings,
+}
+
+/// A quadrotor experiment.
+pub struct QuadrotorExperiment {
+    /// The scenario.
+    pub scenario: QuadrotorScenario,
+    /// The URDF.
+    pub urdf: Arc<UrdfModel>,
+    /// The sidecar.
+    pub config: QuadrotorConfig,
+    /// Mass and inertia from the URDF.
+    pub body: QuadrotorBody,
+    /// The mission.
+    pub mission: Mission,
+    /// Centre of mass of the whole body in the base frame (m).
+    pub com_body: Vector3<f64>,
+}
+
+/// The state names.
+pub const STATES: [&str; 13] = [
+    "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
+];
+
+impl QuadrotorExperiment {
+    /// Validates and loads.
+    pub fn new(scenario: QuadrotorScenario) -> Result<Self, QuadrotorError> {
+        let s = &scenario;
+        let duration = if s.duration == 0.0 { 1.0 } else { s.duration };
+        check_timing(duration, s.dt, 1, s.control_period, s.record_period)?;
+        let fin = |v: f64| v.is_finite();
+        check(
+            fin(s.height) && s.height.abs() <= 100.0,
+            "height",
+            s.height,
+            "|height| <= 100 m",
+        )?;
+        check(
+            fin(s.eight_rate) && s.eight_rate > 0.0 && s.eight_rate <= 10.0,
+            "eight_rate",
+            s.eight_rate,
+            "0 < eight_rate <= 10 rad/s",
+        )?;
+        check(
+            fin(s.eight_laps) && s.eight_laps >= 1.0 && s.eight_laps <= 100.0,
+            "eight_laps",
+            s.eight_laps,
+            "1 <= eight_laps <= 100",
+        )?;
+        for v in s
+            .initial
+            .offset
+            .iter()
+            .chain(&s.initial.rpy)
+            .chain(&s.initial.velocity)
+            .chain(&s.initial.body_rates)
+        {
+            check(
+                fin(*v) && v.abs() <= 50.0,
+                "initial.*",
+                v,
+                "finite numbers with |value| <= 50",
+            )?;
+        }
+        let urdf = Arc::new(UrdfModel::load(&s.urdf)?);
+        let config = QuadrotorConfig::load(&s.config).map_err(QuadrotorError::Config)?;
+        let (mass, com_body, inertia) = composite_body(&urdf, BASE)?;
+        let body = QuadrotorBody {
+            mass,
+            inertia: [inertia[(0, 0)], inertia[(1, 1)], inertia[(2, 2)]],
+            drag: config.drag.d,
+            gravity: s.gravity,
+        };
+        let start = Vector3::new(0.0, 0.0, 0.2);
+        let mission = match s.mission {
+            MissionKind::Hover => {
+                let mut m = hover(start + Vector3::new(0.0, 0.0, s.height));
+                if let Some(super::trajectory::Segment::Hover { duration, .. }) = m.0.first_mut() {
+                    *duration = if s.duration > 0.0 { s.duration } else { 10.0 };
+                }
+                m
+            }
+            MissionKind::FigureEight => Mission::figure_eight_demo(
+                start,
+                s.height,
+                s.eight_a,
+                s.eight_b,
+                s.eight_rate,
+                s.eight_laps,
+            ),
+        };
+        Ok(Self {
+            scenario,
+            urdf,
+            config,
+            body,
+            mission,
+            com_body,
+        })
+    }
+
+    /// The run length (s).
+    pub fn duration(&self) -> f64 {
+        if self.scenario.duration > 0.0 {
+            self.scenario.duration
+        } else {
+            self.mission.duration()
+        }
+    }
+
+    fn mixer(&self) -> MixerConfig {
+        let arm = self
+            .urdf
+            .joint("rotor_1_mount", "arm length")
+            .map(|j| {
+                let [x, y, _] = j.origin.xyz.0;
+                (x * x + y * y).sqrt()
+            })
+            .unwrap_or(0.17);
+        MixerConfig {
+            mass: self.body.mass,
+            arm,
+            rotor: self.config.rotor_model(),
+            thrust_limits: self.config.rotor.thrust_limits,
+            assured_yaw_torque: 0.0,
+            iterations: 5,
+        }
+    }
+
+    /// A fresh cascade.
+    pub fn cascade(&self) -> Result<Cascade, QuadrotorError> {
+        let s = &self.scenario;
+        let j = Matrix3::from_diagonal(&Vector3::from(self.body.inertia));
+        let drag = s.drag_compensation.then(|| self.config.drag());
+        Cascade::new(
+            self.mission.clone(),
+            CascadeGains::default(),
+            j,
+            self.config.motor.time_constant,
+            self.mixer(),
+            drag,
+            s.gravity,
+            s.control_period,
+        )
+        .map_err(|e| QuadrotorError::Config(format!("body-rate LQR: {e}")))
+    }
+
+    fn start(&self) -> (Isometry3<f64>, DVector<f64>) {
+        let i = &self.scenario.initial;
+        let p = self.mission.sample(0.0).p + Vector3::from(i.offset);
+        let q = UnitQuaternion::from_euler_angles(i.rpy[0], i.rpy[1], i.rpy[2]);
+        let pose = Isometry3::from_parts(Translation3::from(p), q);
+        // The model's state is the whole body's centre of mass, the physics' too.
+        let p = p + q * self.com_body;
+        let c = q.quaternion();
+        let x0 = DVector::from_vec(vec![
+            p.x,
+            p.y,
+            p.z,
+            i.velocity[0],
+            i.velocity[1],
+            i.velocity[2],
+            c.w,
+            c.i,
+            c.j,
+            c.k,
+            i.body_rates[0],
+            i.body_rates[1],
+            i.body_rates[2],
+        ]);
+        (pose, x0)
+    }
+
+    /// The Rapier plant at the start.
+    pub fn physics(&self) -> Result<PhysicsQuadrotor, QuadrotorError> {
+        let (pose, _) = self.start();
+        let i = &self.scenario.initial;
+        Ok(PhysicsQuadrotor::new(
+            self.urdf.clone(),
+            &self.config,
+            self.scenario.dt,
+            self.scenario.gravity,
+            pose,
+            i.velocity,
+            i.body_rates,
+        )?)
+    }
+
+    /// The analytic model at the start.
+    pub fn model(&self) -> ModelQuadrotor {
+        let (_, x0) = self.start();
+        let urdf = self.urdf.clone();
+        let dy = self.scenario.ghost_offset;
+        let com = self.com_body;
+        ModelQuadrotor::new(
+            self.body,
+            self.mixer(),
+            self.config.motor.time_constant,
+            x0,
+            self.scenario.dt,
+            Box::new(move |x| {
+                let q = quat(x, 6);
+                let origin = Vector3::new(x[0], x[1] + dy, x[2]) - q * com;
+                let root = Isometry3::from_parts(Translation3::from(origin), q);
+                forward_kinematics(&urdf, root, |_| None)
+            }),
+        )
+    }
+
+    /// Runs physics and model under their own cascades, recording if asked.
+    pub fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
+        let s = &self.scenario;
+        let mut twin = Twin {
+            members: vec![
+                Member {
+                    label: "physics".into(),
+                    plant: Box::new(self.physics()?),
+                    controller: Box::new(self.cascade()?),
+                    trajectory: Trajectory::default(),
+                },
+                Member {
+                    label: "model".into(),
+                    plant: Box::new(self.model()),
+                    controller: Box::new(self.cascade()?),
+                    trajectory: Trajectory::default(),
+                },
+            ],
+            state_names: STATES.iter().map(|s| s.to_string()).collect(),
+            divergence_bound: 1e4,
+        };
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: vec!["physics".into(), "model".into(), "reference".into()],
+            extra_views: &[
+                ("attitude (rad)", "attitude"),
+                ("position error (m)", "error"),
+                ("saturation flags", "saturation"),
+            ],
+        };
+        if let Some(rec) = recorder {
+            layout.setup(rec)?;
+            let n = (self.mission.duration() / 0.02) as usize;
+            let pts: Vec<[f32; 3]> = (0..=n)
+                .map(|k| self.mission.sample(k as f64 * 0.02).p)
+                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .collect();
+            rec.static_path(
+                "world/reference_path",
+                &pts,
+                twinlab_record::Rgba([0.3, 0.8, 0.45, 1.0]),
+            )?;
+        }
+        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
+        let steps = (s.control_period / s.dt).round() as usize;
+        let mut sat = [0usize; 3];
+        let mut reference = Vec::new();
+        let limits = Saturation(DVector::from_element(4, self.config.rotor.thrust_limits[1]));
+        let timings = twin.run(self.duration(), s.dt, steps, &limits, |tick| {
+            let r = self.mission.sample(tick.time).p;
+            reference.push(r);
+            let tel = tick.members[0].controller.telemetry();
+            for (name, v) in &tel {
+                let k = match *name {
+                    "yaw_saturated" => 0,
+                    "thrust_saturated" => 1,
+                    "clipped" => 2,
+                    _ => continue,
+                };
+                if *v > 0.5 {
+                    sat[k] += 1;
+                }
+            }
+            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+                return Ok(());
+            };
+            let log = || -> Result<(), RecordError> {
+                layout.log_tick(rec, tick)?;
+                for (axis, v) in ["x", "y", "z"].iter().zip([r.x, r.y, r.z]) {
+                    rec.scalar(&format!("plots/{axis}/reference"), v)?;
+                }
+                for m in tick.members {
+                    if let Some(x) = m.trajectory.x.last() {
+                        let (roll, pitch, yaw) = quat(x, 6).euler_angles();
+                        for (n, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
+                            rec.scalar(&format!("attitude/{n}/{}", m.label), v)?;
+                        }
+                        let e = Vector3::new(x[0], x[1], x[2]) - r;
+                        rec.scalar(&format!("error/position/{}", m.label), e.norm())?;
+                    }
+                }
+                for (name, v) in tel.iter() {
+                    let path = match *name {
+                        "roll_des" | "pitch_des" | "yaw_des" => {
+                            format!("attitude/{}/desired", name.trim_end_matches("_des"))
+                        }
+                        "yaw_saturated" | "thrust_saturated" | "clipped" => {
+                            format!("saturation/{name}")
+                        }
+                        _ => continue,
+                    };
+                    rec.scalar(&path, *v)?;
+                }
+                Ok(())
+            };
+            log().map_err(|e| e.to_string())
+        })?;
+        let mut it = twin.members.into_iter().map(|m| m.trajectory);
+        let physics = it.next().unwrap_or_default();
+        let model = it.next().unwrap_or_default();
+        let err: Vec<f64> = physics
+            .x
+            .iter()
+            .zip(&reference)
+            .map(|(x, r)| (Vector3::new(x[0], x[1], x[2]) - r).norm())
+            .collect();
+        let mvp: Vec<f64> = physics
+            .x
+            .iter()
+            .zip(&model.x)
+            .map(|(a, b)| Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm())
+            .collect();
+        let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt();
+        let k = self.cascade()?.body_rate().k;
+        let metrics = QuadMetrics {
+            rms_position_error: rms(&err),
+            max_position_error: err.iter().copied().fold(0.0, f64::max),
+            rms_model_vs_physics: rms(&mvp),
+            saturation_counts: sat,
+            max_reference_speed: self.mission.max_speed(),
+            body_rate_gain: k.row_iter().map(|r| r.iter().copied().collect()).collect(),
+        };
+        if let Some(rec) = recorder {
+            rec.markdown(
+                "summary",
+                &format!(
+                    "RMS position error {:.3} m; model vs physics {:.3} m",
+                    metrics.rms_position_error, metrics.rms_model_vs_physics
+                ),
+            )?;
+        }
+        Ok(QuadRun {
+            physics,
+            model,
+            reference,
+            metrics,
+            timings,
+        })
+    }
+}

@@ -1,0 +1,269 @@
+//! The quadrotor in the `twinlab` lab (partial: run, evaluate, analytic linearisation,
+//! tracking and recovery report, bench).
+
+use super::experiment::{MissionKind, QuadInitial, QuadrotorExperiment, QuadrotorScenario, STATES};
+use crate::lab::{
+    lab_err, rows, trajectory_columns, typed, untyped, BenchOutput, Column, Figure, LabError,
+    LabRobot, LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
+};
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use std::path::Path;
+use twinlab_models::linearize::jacobians;
+use twinlab_record::Recorder;
+
+const NAME: &str = "quadrotor";
+const INPUTS: [&str; 4] = ["thrust_1", "thrust_2", "thrust_3", "thrust_4"];
+
+/// The quadrotor's lab entry.
+pub struct QuadrotorLab;
+
+fn scenario(v: &toml::Value) -> Result<QuadrotorScenario, LabError> {
+    typed(NAME, v)
+}
+
+fn experiment(v: &toml::Value) -> Result<QuadrotorExperiment, LabError> {
+    QuadrotorExperiment::new(scenario(v)?).map_err(|e| lab_err(NAME)(&e))
+}
+
+/// The seeded random initial states of the recovery check: tilt up to 60°, speed up to
+/// 3 m/s, body rates up to 1 rad/s.
+pub fn random_initial_states(n: usize, seed: u64) -> Vec<QuadInitial> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let tilt = rng.random_range(0.0..60f64.to_radians());
+            let dir = rng.random_range(0.0..std::f64::consts::TAU);
+            let speed = rng.random_range(0.0..3.0);
+            let (a, b) = (
+                rng.random_range(0.0..std::f64::consts::TAU),
+                rng.random_range(-1.0f64..1.0).acos(),
+            );
+            QuadInitial {
+                offset: [0.0; 3],
+                rpy: [
+                    tilt * dir.cos(),
+                    tilt * dir.sin(),
+                    rng.random_range(-1.0..1.0),
+                ],
+                velocity: [
+                    speed * b.sin() * a.cos(),
+                    speed * b.sin() * a.sin(),
+                    speed * b.cos(),
+                ],
+                body_rates: [
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                ],
+            }
+        })
+        .collect()
+}
+
+impl LabRobot for QuadrotorLab {
+    fn name(&self) -> &'static str {
+        NAME
+    }
+    fn describe(&self) -> &'static str {
+        "quadrotor (seed 002): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag (in progress)"
+    }
+    fn default_scenario(&self) -> toml::Value {
+        untyped(NAME, &QuadrotorScenario::default())
+            .unwrap_or(toml::Value::Table(Default::default()))
+    }
+    fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError> {
+        crate::scenario::parse_value::<QuadrotorScenario>(text, source_name)
+            .map_err(|e| lab_err(NAME)(&e))
+    }
+    fn check_scenario(&self, v: &toml::Value) -> Result<(), LabError> {
+        experiment(v).map(|_| ())
+    }
+    fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
+        let exp = experiment(v)?;
+        let rec = match rrd {
+            Some(p) => {
+                Some(Recorder::create("twinlab_quadrotor", p).map_err(|e| lab_err(NAME)(&e))?)
+            }
+            None => None,
+        };
+        let result = exp.run(rec.as_ref());
+        if let Some(rec) = rec {
+            rec.finish().map_err(|e| lab_err(NAME)(&e))?;
+        }
+        let run = result.map_err(|e| lab_err(NAME)(&e))?;
+        let m = &run.metrics;
+        let markdown = format!(
+            "# quadrotor: {:?}, drag compensation {}\n\n| quantity | value |\n|---|---|\n| largest reference speed | {:.2} m/s |\n| RMS position error (physics) | {:.4} m |\n| largest position error | {:.4} m |\n| RMS model − physics position | {:.4} m |\n| ticks with yaw given up / thrust shifted / clipped | {} / {} / {} |\n\nbody-rate LQR gain (from the CARE on eq. 60): {:?}\n",
+            exp.scenario.mission, exp.scenario.drag_compensation, m.max_reference_speed, m.rms_position_error, m.max_position_error, m.rms_model_vs_physics,
+            m.saturation_counts[0], m.saturation_counts[1], m.saturation_counts[2],
+            m.body_rate_gain.iter().map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()).collect::<Vec<_>>()
+        );
+        let mut series = trajectory_columns("physics", &run.physics, &STATES, &INPUTS, true);
+        series.extend(trajectory_columns(
+            "model", &run.model, &STATES, &INPUTS, false,
+        ));
+        for (i, axis) in ["x", "y", "z"].iter().enumerate() {
+            series.push(Column {
+                name: format!("reference.{axis}"),
+                values: run.reference.iter().map(|r| r[i]).collect(),
+            });
+        }
+        let json = serde_json::json!({
+            "robot": NAME,
+            "scenario": serde_json::to_value(&exp.scenario).map_err(|e| lab_err(NAME)(&e))?,
+            "mass": exp.body.mass, "inertia": exp.body.inertia,
+            "metrics": serde_json::to_value(m).map_err(|e| lab_err(NAME)(&e))?,
+        });
+        Ok(RunOutput {
+            markdown,
+            json,
+            series,
+        })
+    }
+    fn evaluate(&self, v: &toml::Value) -> Result<Vec<(String, f64)>, LabError> {
+        let m = experiment(v)?
+            .run(None)
+            .map_err(|e| lab_err(NAME)(&e))?
+            .metrics;
+        Ok(vec![
+            ("rms_position_error".into(), m.rms_position_error),
+            ("max_position_error".into(), m.max_position_error),
+            ("rms_model_vs_physics".into(), m.rms_model_vs_physics),
+        ])
+    }
+    fn linearize(
+        &self,
+        v: &toml::Value,
+        source: LinearizationSource,
+    ) -> Result<LinearizationOutput, LabError> {
+        if source != LinearizationSource::Analytic {
+            return Err(LabError { robot: NAME, message: "only the analytic hover linearisation exists for the quadrotor so far (seed and physics sources are open work)".into() });
+        }
+        let exp = experiment(v)?;
+        let mut x0 = DVector::zeros(13);
+        x0[6] = 1.0;
+        let u0 = DVector::from_vec(vec![exp.body.gravity, 0.0, 0.0, 0.0]);
+        let lin = jacobians::<_, 17>(&exp.body, &x0, &u0).map_err(|e| lab_err(NAME)(&e))?;
+        Ok(LinearizationOutput {
+            source: "analytic",
+            states: STATES.iter().map(|s| s.to_string()).collect(),
+            inputs: vec![
+                "collective".into(),
+                "eta_x".into(),
+                "eta_y".into(),
+                "eta_z".into(),
+            ],
+            a: rows(&lin.a),
+            b: rows(&lin.b),
+            k: None,
+            closed_loop_poles: None,
+        })
+    }
+    fn validate(&self) -> Result<ReportSection, LabError> {
+        let base = QuadrotorScenario::default();
+        let with = QuadrotorExperiment::new(base.clone())
+            .and_then(|e| e.run(None))
+            .map_err(|e| lab_err(NAME)(&e))?
+            .metrics;
+        let without = QuadrotorExperiment::new(QuadrotorScenario {
+            drag_compensation: false,
+            ..base.clone()
+        })
+        .and_then(|e| e.run(None))
+        .map_err(|e| lab_err(NAME)(&e))?
+        .metrics;
+        let starts = random_initial_states(10, 2026);
+        let mut finals = Vec::new();
+        for init in &starts {
+            let sc = QuadrotorScenario {
+                mission: MissionKind::Hover,
+                duration: 8.0,
+                initial: init.clone(),
+                ..base.clone()
+            };
+            let run = QuadrotorExperiment::new(sc)
+                .and_then(|e| e.run(None))
+                .map_err(|e| lab_err(NAME)(&e))?;
+            let x = run
+                .physics
+                .x
+                .last()
+                .cloned()
+                .unwrap_or_else(|| DVector::zeros(13));
+            let r = run.reference.last().copied().unwrap_or_default();
+            finals.push((nalgebra::Vector3::new(x[0], x[1], x[2]) - r).norm());
+        }
+        let worst = finals.iter().copied().fold(0.0, f64::max);
+        let md = format!(
+            "Status: the RPG cascade and the Rapier plant are in place; the model-vs-physics sweeps (hover linearisation, 2D drone) are open work.\n\nFigure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
+            with.max_reference_speed, QuadrotorScenario::default().config, with.rms_position_error, without.rms_position_error, worst,
+            if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
+        );
+        let figures = vec![Figure::Lines {
+            name: "quadrotor_recovery".into(),
+            title: "quadrotor: final position error after recovery".into(),
+            x_label: "random initial state".into(),
+            y_label: "|p − p_ref| at 8 s (m)".into(),
+            x: (1..=finals.len()).map(|k| k as f64).collect(),
+            series: vec![("physics".into(), finals.clone())],
+            log_y: true,
+            thresholds: vec![],
+        }];
+        Ok(ReportSection {
+            title: "Quadrotor (in progress)".into(),
+            markdown: md,
+            figures,
+            tables: vec![(
+                "quadrotor_recovery".into(),
+                vec![Column {
+                    name: "final_position_error".into(),
+                    values: finals,
+                }],
+            )],
+        })
+    }
+    fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
+        let exp = experiment(v)?;
+        let s = exp.scenario.clone();
+        let mut twin = crate::twin::Twin {
+            members: vec![crate::twin::Member {
+                label: "physics".into(),
+                plant: Box::new(exp.physics().map_err(|e| lab_err(NAME)(&e))?),
+                controller: Box::new(exp.cascade().map_err(|e| lab_err(NAME)(&e))?),
+                trajectory: Default::default(),
+            }],
+            state_names: STATES.iter().map(|s| s.to_string()).collect(),
+            divergence_bound: 1e4,
+        };
+        let started = std::time::Instant::now();
+        let limits =
+            crate::twin::Saturation(DVector::from_element(4, exp.config.rotor.thrust_limits[1]));
+        let t = twin
+            .run(
+                exp.duration(),
+                s.dt,
+                (s.control_period / s.dt).round() as usize,
+                &limits,
+                |_| Ok(()),
+            )
+            .map_err(|e| lab_err(NAME)(&e))?;
+        let wall = started.elapsed().as_secs_f64();
+        let scratch = crate::lab::ScratchRecording::new(NAME);
+        let rec = Recorder::create("twinlab_bench", &scratch.0).map_err(|e| lab_err(NAME)(&e))?;
+        let recorded = exp.run(Some(&rec)).map_err(|e| lab_err(NAME)(&e))?.timings;
+        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
+        let description = format!(
+            "quadrotor, physics {} Hz + RPG cascade {} Hz, recording off",
+            (1.0 / s.dt).round(),
+            (1.0 / s.control_period).round()
+        );
+        Ok(crate::lab::bench_output(
+            description,
+            exp.duration(),
+            &t,
+            wall,
+            &recorded,
+        ))
+    }
+}
