@@ -197,7 +197,7 @@ impl LabRobot for QuadrotorLab {
         let worst = finals.iter().copied().fold(0.0, f64::max);
         let md = format!(
             "Status: the RPG cascade and the Rapier plant are in place; the model-vs-physics sweeps (hover linearisation, 2D drone) are open work.\n\nFigure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
-            with.max_reference_speed, QuadrotorScenario::default().config, with.rms_position_error, without.rms_position_error, worst,
+            with.max_reference_speed, QuadrotorExperiment::new(base.clone()).map_err(|e| lab_err(NAME)(&e))?.config.drag.d, with.rms_position_error, without.rms_position_error, worst,
             if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
         );
         let figures = vec![Figure::Lines {
