@@ -273,3 +273,22 @@ impl Drop for ScratchRecording {
         let _ = std::fs::remove_file(&self.0);
     }
 }
+
+/// Runs `run` with a recorder writing `rrd` (if given), finishing the recording even when
+/// the run fails so that what was logged stays readable; errors name `robot`.
+pub fn record_run<T, E: std::fmt::Display>(
+    robot: &'static str,
+    app_id: &'static str,
+    rrd: Option<&Path>,
+    run: impl FnOnce(Option<&twinlab_record::Recorder>) -> Result<T, E>,
+) -> Result<T, LabError> {
+    let rec = rrd
+        .map(|p| twinlab_record::Recorder::create(app_id, p))
+        .transpose()
+        .map_err(|e| lab_err(robot)(&e))?;
+    let result = run(rec.as_ref());
+    if let Some(rec) = rec {
+        rec.finish().map_err(|e| lab_err(robot)(&e))?;
+    }
+    result.map_err(|e| lab_err(robot)(&e))
+}

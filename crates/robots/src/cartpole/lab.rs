@@ -131,17 +131,8 @@ impl LabRobot for CartPoleLab {
     }
     fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
         let exp = Experiment::new(scenario(v)?).map_err(err)?;
-        let rec = match rrd {
-            Some(p) => {
-                Some(Recorder::create("twinlab_cartpole", p).map_err(|e| lab_err(NAME)(&e))?)
-            }
-            None => None,
-        };
-        let result = exp.run(rec.as_ref(), true);
-        if let Some(rec) = rec {
-            rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        }
-        let result = result.map_err(err)?;
+        let result =
+            crate::lab::record_run(NAME, "twinlab_cartpole", rrd, |rec| exp.run(rec, true))?;
         let mut series =
             trajectory_columns("physics", &result.physics, &STATE_NAMES, &["force"], true);
         series.extend(trajectory_columns(

@@ -66,17 +66,7 @@ impl LabRobot for ParticleLab {
     }
     fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
         let exp = experiment(v)?;
-        let rec = match rrd {
-            Some(p) => {
-                Some(Recorder::create("twinlab_particle", p).map_err(|e| lab_err(NAME)(&e))?)
-            }
-            None => None,
-        };
-        let result = exp.run(rec.as_ref());
-        if let Some(rec) = rec {
-            rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        }
-        let run = result.map_err(|e| lab_err(NAME)(&e))?;
+        let run = crate::lab::record_run(NAME, "twinlab_particle", rrd, |rec| exp.run(rec))?;
         let mut series = trajectory_columns("physics", &run.physics, &STATES, &["force"], true);
         series.extend(trajectory_columns(
             "model",

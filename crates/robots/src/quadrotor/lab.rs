@@ -81,17 +81,7 @@ impl LabRobot for QuadrotorLab {
     }
     fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
         let exp = experiment(v)?;
-        let rec = match rrd {
-            Some(p) => {
-                Some(Recorder::create("twinlab_quadrotor", p).map_err(|e| lab_err(NAME)(&e))?)
-            }
-            None => None,
-        };
-        let result = exp.run(rec.as_ref());
-        if let Some(rec) = rec {
-            rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        }
-        let run = result.map_err(|e| lab_err(NAME)(&e))?;
+        let run = crate::lab::record_run(NAME, "twinlab_quadrotor", rrd, |rec| exp.run(rec))?;
         let m = &run.metrics;
         let markdown = format!(
             "# quadrotor: {:?}, drag compensation {}\n\n| quantity | value |\n|---|---|\n| largest reference speed | {:.2} m/s |\n| RMS position error (physics) | {:.4} m |\n| largest position error | {:.4} m |\n| RMS model − physics position | {:.4} m |\n| ticks with yaw given up / thrust shifted / clipped | {} / {} / {} |\n\nbody-rate LQR gain (from the CARE on eq. 60): {:?}\n",

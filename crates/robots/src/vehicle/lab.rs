@@ -66,15 +66,7 @@ impl LabRobot for VehicleLab {
     }
     fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
         let exp = experiment(v)?;
-        let rec = match rrd {
-            Some(p) => Some(Recorder::create("twinlab_vehicle", p).map_err(|e| lab_err(NAME)(&e))?),
-            None => None,
-        };
-        let result = exp.run(rec.as_ref());
-        if let Some(rec) = rec {
-            rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        }
-        let run = result.map_err(|e| lab_err(NAME)(&e))?;
+        let run = crate::lab::record_run(NAME, "twinlab_vehicle", rrd, |rec| exp.run(rec))?;
         let mut series = trajectory_columns("physics", &run.physics, &STATES, &INPUTS, true);
         series.extend(trajectory_columns(
             "model", &run.model, &STATES, &INPUTS, false,
