@@ -263,3 +263,45 @@ fn mixer_of(exp: &QuadrotorExperiment) -> MixerConfig {
         iterations: 5,
     }
 }
+
+#[test]
+fn torque_free_spin_precesses_as_euler_s_equations_say() {
+    // Hover thrust, no torque, initial body rates (1, 0.5, 2) rad/s: with Jx = Jy < Jz the
+    // x–y rates precess at (Jz − Jx)/Jx · ωz ≈ 1.4 rad/s. A plant without gyroscopic terms
+    // would keep ω constant and drift 0.1 rad apart within the first 0.2 s.
+    let sc = QuadrotorScenario {
+        mission: MissionKind::Hover,
+        duration: 2.0,
+        initial: twinlab::robots::quadrotor::experiment::QuadInitial {
+            body_rates: [1.0, 0.5, 2.0],
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let exp = QuadrotorExperiment::new(sc).unwrap();
+    let mut physics = exp.physics().unwrap();
+    let mut model = exp.model();
+    let hover = exp.body.mass * 9.81 / 4.0;
+    let u = DVector::from_element(4, hover);
+    physics.set_input(&u);
+    model.set_input(&u);
+    let mut worst: f64 = 0.0;
+    for _ in 0..2000 {
+        physics.step();
+        model.step();
+        let (a, b) = (physics.state(), model.state());
+        let wa = Vector3::new(a[10], a[11], a[12]);
+        let wb = Vector3::new(b[10], b[11], b[12]);
+        worst = worst.max((wa - wb).norm());
+    }
+    let w_end = physics.state();
+    println!(
+        "torque-free spin over 2 s: max |ω_physics − ω_model| = {worst:.2e} rad/s, final ω = {:?}",
+        [w_end[10], w_end[11], w_end[12]]
+    );
+    // The rates really precessed (ωx changed sign or magnitude markedly).
+    assert!((w_end[10] - 1.0).abs() > 0.3);
+    // First-order integration of the engine against RK4: ~dt·|ω|·|ω̇| ≈ 1e-3·2·3 per step,
+    // not accumulating for a conservative precession; 1e-2 rad/s bounds it.
+    assert!(worst < 1e-2, "{worst}");
+}

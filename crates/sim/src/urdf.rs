@@ -7,6 +7,7 @@
 //! naming the file, the element's line and the field.
 
 use crate::error::{InvalidValue, SimError};
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use rapier3d_urdf::urdf_rs::{self, JointType, Robot};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -169,6 +170,136 @@ impl UrdfModel {
             });
         }
         Ok(j)
+    }
+
+    /// Mass, centre of mass (in `root`'s frame) and inertia about that centre of `root`
+    /// and every link attached to it through fixed joints, recursively.
+    pub fn composite(&self, root: &str) -> Result<(f64, Vector3<f64>, Matrix3<f64>), SimError> {
+        let mut mass = 0.0;
+        let mut first = Vector3::zeros();
+        let mut parts = Vec::new();
+        for (name, pos, rot) in self.fixed_group(root) {
+            let link = self.link(&name, "a rigid group of links")?;
+            let (t, r) = pose_parts(&link.inertial.origin);
+            let m = link.inertial.mass.value;
+            let i = &link.inertial.inertia;
+            let local = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
+            let rr = rot * r;
+            let c = pos + rot * t;
+            parts.push((m, c, rr * local * rr.transpose()));
+            mass += m;
+            first += m * c;
+        }
+        let com = if mass > 0.0 {
+            first / mass
+        } else {
+            Vector3::zeros()
+        };
+        let inertia = parts.iter().fold(Matrix3::zeros(), |acc, (m, c, i)| {
+            let d = c - com;
+            acc + i + *m * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
+        });
+        Ok((mass, com, inertia))
+    }
+
+    /// `root` and the links attached to it through fixed joints, with each link frame's
+    /// position and rotation in `root`'s frame.
+    fn fixed_group(&self, root: &str) -> Vec<(String, Vector3<f64>, Matrix3<f64>)> {
+        let mut frames = vec![(root.to_string(), Vector3::zeros(), Matrix3::identity())];
+        let mut i = 0;
+        while i < frames.len() {
+            let (name, pos, rot) = frames[i].clone();
+            for j in self
+                .robot
+                .joints
+                .iter()
+                .filter(|j| j.parent.link == name && j.joint_type == JointType::Fixed)
+            {
+                let (t, r) = pose_parts(&j.origin);
+                frames.push((j.child.link.clone(), pos + rot * t, rot * r));
+            }
+            i += 1;
+        }
+        frames
+    }
+
+    /// The same robot with every link attached to `root` by fixed joints merged into
+    /// `root`: one rigid body with the composite inertial and every visual and collision
+    /// shape. The engine then simulates a plain rigid body instead of a multibody of fixed
+    /// links, which is several times cheaper. Moving joints hanging off merged links are
+    /// re-attached to `root`.
+    pub fn merged_fixed(&self, root: &str) -> Result<Self, SimError> {
+        let group = self.fixed_group(root);
+        let (mass, com, inertia) = self.composite(root)?;
+        let in_group = |n: &str| group.iter().any(|(g, _, _)| g == n);
+        let frame_of = |n: &str| {
+            group
+                .iter()
+                .find(|(g, _, _)| g == n)
+                .map(|(_, p, r)| (*p, *r))
+        };
+        let to_pose = |p: Vector3<f64>, r: Matrix3<f64>| {
+            let (roll, pitch, yaw) = nalgebra::Rotation3::from_matrix_unchecked(r).euler_angles();
+            urdf_rs::Pose {
+                xyz: urdf_rs::Vec3([p.x, p.y, p.z]),
+                rpy: urdf_rs::Vec3([roll, pitch, yaw]),
+            }
+        };
+        let mut robot = self.robot.clone();
+        let mut merged = self.link(root, "the merge root")?.clone();
+        merged.inertial = urdf_rs::Inertial {
+            origin: to_pose(com, Matrix3::identity()),
+            mass: urdf_rs::Mass { value: mass },
+            inertia: urdf_rs::Inertia {
+                ixx: inertia[(0, 0)],
+                ixy: inertia[(0, 1)],
+                ixz: inertia[(0, 2)],
+                iyy: inertia[(1, 1)],
+                iyz: inertia[(1, 2)],
+                izz: inertia[(2, 2)],
+            },
+        };
+        merged.visual.clear();
+        merged.collision.clear();
+        for (name, pos, rot) in &group {
+            let link = self.link(name, "the merge")?;
+            for v in &link.visual {
+                let (t, r) = pose_parts(&v.origin);
+                let mut v = v.clone();
+                v.origin = to_pose(pos + rot * t, rot * r);
+                merged.visual.push(v);
+            }
+            for c in &link.collision {
+                let (t, r) = pose_parts(&c.origin);
+                let mut c = c.clone();
+                c.origin = to_pose(pos + rot * t, rot * r);
+                merged.collision.push(c);
+            }
+        }
+        robot.links.retain(|l| !in_group(&l.name));
+        robot.links.insert(0, merged);
+        robot.joints.retain(|j| {
+            !(j.joint_type == JointType::Fixed
+                && in_group(&j.parent.link)
+                && in_group(&j.child.link))
+        });
+        for j in robot.joints.iter_mut() {
+            if in_group(&j.parent.link) && j.parent.link != root {
+                if let Some((p, r)) = frame_of(&j.parent.link) {
+                    let (t, rr) = pose_parts(&j.origin);
+                    j.origin = to_pose(p + r * t, r * rr);
+                    j.parent.link = root.to_string();
+                }
+            }
+        }
+        Ok(Self {
+            path: self.path.clone(),
+            robot,
+            link_lines: self.link_lines.clone(),
+            joint_lines: self.joint_lines.clone(),
+        })
     }
 
     fn invalid(
@@ -365,6 +496,17 @@ impl UrdfModel {
     }
 }
 
+/// Translation and rotation matrix of a URDF origin.
+fn pose_parts(p: &urdf_rs::Pose) -> (Vector3<f64>, Matrix3<f64>) {
+    let [r, pi, y] = p.rpy.0;
+    (
+        Vector3::from(p.xyz.0),
+        UnitQuaternion::from_euler_angles(r, pi, y)
+            .to_rotation_matrix()
+            .into_inner(),
+    )
+}
+
 fn geometry_is_valid(g: &urdf_rs::Geometry) -> bool {
     let pos = |v: f64| v.is_finite() && v >= 0.0;
     match g {
@@ -413,6 +555,33 @@ mod tests {
 
     fn err(text: &str) -> String {
         UrdfModel::parse(text, "test.urdf").unwrap_err().to_string()
+    }
+
+    #[test]
+    fn merging_fixed_links_keeps_mass_inertia_and_shapes() {
+        let text = r#"<robot name="m">
+  <link name="a"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+    <visual><geometry><box size="1 1 1"/></geometry></visual></link>
+  <link name="b"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+    <visual><geometry><sphere radius="0.1"/></geometry></visual></link>
+  <joint name="f" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1 0 0" rpy="0 0 1.5707963"/></joint>
+</robot>"#;
+        let m = UrdfModel::parse(text, "m.urdf").unwrap();
+        let (mass, com, j) = m.composite("a").unwrap();
+        // Two unit masses 1 m apart: COM halfway, parallel-axis term 2·(0.5)² about y and z.
+        assert!((mass - 2.0).abs() < 1e-12 && (com.x - 0.5).abs() < 1e-12);
+        assert!((j[(1, 1)] - (0.2 + 0.5)).abs() < 1e-12 && (j[(0, 0)] - 0.2).abs() < 1e-12);
+        let merged = m.merged_fixed("a").unwrap();
+        assert_eq!(merged.robot.links.len(), 1);
+        assert!(merged.robot.joints.is_empty());
+        let l = &merged.robot.links[0];
+        assert_eq!(l.visual.len(), 2);
+        assert!(
+            (l.visual[1].origin.xyz.0[0] - 1.0).abs() < 1e-12
+                && (l.visual[1].origin.rpy.0[2] - 1.5707963).abs() < 1e-9
+        );
+        let (m2, c2, j2) = merged.composite("a").unwrap();
+        assert!((m2 - mass).abs() < 1e-12 && (c2 - com).norm() < 1e-12 && (j2 - j).amax() < 1e-12);
     }
 
     #[test]

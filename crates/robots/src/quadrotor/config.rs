@@ -1,12 +1,11 @@
 //! The quadrotor's parameters: mass and inertia from the URDF (composited over fixed
 //! links), the rest from the TOML sidecar.
 
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use twinlab_control::rpg::flatness::Drag;
 use twinlab_control::rpg::rotor::RotorModel;
-use twinlab_sim::urdf_rs::JointType;
 use twinlab_sim::{SimError, UrdfModel};
 
 /// Rotor section of the sidecar.
@@ -90,58 +89,11 @@ impl QuadrotorConfig {
     }
 }
 
-/// Mass, centre of mass (in the root frame) and inertia about it of a root link and every
-/// link rigidly attached to it by fixed joints.
+/// Mass, centre of mass (in the root frame) and inertia about it of the quadrotor body: the
+/// root link and every link rigidly attached to it (see [`UrdfModel::composite`]).
 pub fn composite_body(
     urdf: &UrdfModel,
     root: &str,
 ) -> Result<(f64, Vector3<f64>, Matrix3<f64>), SimError> {
-    let origin = |p: &twinlab_sim::urdf_rs::Pose| {
-        let [r, pi, y] = p.rpy.0;
-        (
-            Vector3::from(p.xyz.0),
-            UnitQuaternion::from_euler_angles(r, pi, y)
-                .to_rotation_matrix()
-                .into_inner(),
-        )
-    };
-    // (link, its frame's position and rotation in the root frame)
-    let mut frames = vec![(root.to_string(), Vector3::zeros(), Matrix3::identity())];
-    let mut i = 0;
-    while i < frames.len() {
-        let (name, pos, rot) = frames[i].clone();
-        for j in urdf
-            .robot
-            .joints
-            .iter()
-            .filter(|j| j.parent.link == name && j.joint_type == JointType::Fixed)
-        {
-            let (t, r) = origin(&j.origin);
-            frames.push((j.child.link.clone(), pos + rot * t, rot * r));
-        }
-        i += 1;
-    }
-    let mut mass = 0.0;
-    let mut first = Vector3::zeros();
-    let mut parts = Vec::new();
-    for (name, pos, rot) in &frames {
-        let link = urdf.link(name, "the quadrotor body")?;
-        let (t, r) = origin(&link.inertial.origin);
-        let m = link.inertial.mass.value;
-        let i = &link.inertial.inertia;
-        let local = Matrix3::new(
-            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-        );
-        let rr = rot * r;
-        let c = pos + rot * t;
-        parts.push((m, c, rr * local * rr.transpose()));
-        mass += m;
-        first += m * c;
-    }
-    let com = first / mass;
-    let inertia = parts.iter().fold(Matrix3::zeros(), |acc, (m, c, i)| {
-        let d = c - com;
-        acc + i + *m * (Matrix3::identity() * d.dot(&d) - d * d.transpose())
-    });
-    Ok((mass, com, inertia))
+    urdf.composite(root)
 }

@@ -21,8 +21,10 @@ pub const SPIN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
 
 /// The physics quadrotor.
 pub struct PhysicsQuadrotor {
-    /// The world.
+    /// The world (the body merged into one rigid body).
     pub world: MultibodyWorld,
+    /// The URDF as written, for drawing every link.
+    urdf: Arc<UrdfModel>,
     rotor_positions: [Vector3<f64>; 4],
     rotor: RotorModel,
     alpha: f64,
@@ -63,12 +65,17 @@ impl PhysicsQuadrotor {
             fixed_root: false,
             ..Default::default()
         };
-        let mut world = MultibodyWorld::new(urdf, options)?;
+        // The rotor links are rigidly attached: simulate one rigid body with the composite
+        // inertial (several times cheaper than a multibody of fixed links), draw the links
+        // from the original URDF's kinematics.
+        let merged = Arc::new(urdf.merged_fixed(BASE)?);
+        let mut world = MultibodyWorld::new(merged, options)?;
         let w_world = pose.rotation * Vector3::from(angvel_body);
         world.set_root_state(&pose, linvel, [w_world.x, w_world.y, w_world.z]);
         let hover = mass * gravity / 4.0;
         Ok(Self {
             world,
+            urdf,
             rotor_positions,
             rotor: cfg.rotor_model(),
             alpha: cfg.motor.time_constant,
@@ -162,7 +169,7 @@ impl Plant for PhysicsQuadrotor {
         self.world.time()
     }
     fn link_poses(&self) -> LinkPoses {
-        self.world.link_poses()
+        twinlab_sim::kinematics::forward_kinematics(&self.urdf, self.pose(), |_| None)
     }
 }
 
