@@ -50,7 +50,7 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
     };
     let inertia = Matrix3::from_diagonal(&inertia.diagonal());
     let reference = hover(Vector3::new(0.0, 0.0, 2.0));
-    let cascade = Cascade::new(
+    let mut cascade = Cascade::new(
         reference,
         CascadeGains::default(),
         inertia,
@@ -61,6 +61,8 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
         5e-3,
     )
     .unwrap();
+    // The sidecar's battery sags; compensate it (eq. 65) so this test is about recovery.
+    cascade.battery = Some(cfg.battery.clone());
     let mut twin = Twin {
         members: vec![Member {
             label: "physics".into(),
@@ -208,7 +210,7 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
     for i in 6..10 {
         x0[i] /= n;
     }
-    let mut model = twinlab::robots::quadrotor::model::ModelQuadrotor::new(
+    let model = twinlab::robots::quadrotor::model::ModelQuadrotor::new(
         exp.body,
         mixer_of(&exp),
         exp.config.motor.time_constant,
@@ -228,6 +230,7 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
             }
         }
     }
+    let mut model = model.with_battery(exp.config.battery.clone());
     model.set_thrusts(motors);
     for k in start..start + horizon {
         model.set_input(&run.physics.u[k]);
@@ -304,4 +307,42 @@ fn torque_free_spin_precesses_as_euler_s_equations_say() {
     // First-order integration of the engine against RK4: ~dt·|ω|·|ω̇| ≈ 1e-3·2·3 per step,
     // not accumulating for a conservative precession; 1e-2 rad/s bounds it.
     assert!(worst < 1e-2, "{worst}");
+}
+
+#[test]
+fn battery_compensation_holds_altitude_as_the_voltage_sags() {
+    let run = |comp: bool| {
+        let sc = QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 60.0,
+            battery_compensation: comp,
+            ..Default::default()
+        };
+        QuadrotorExperiment::new(sc).unwrap().run(None).unwrap()
+    };
+    let (with, without) = (run(true), run(false));
+    // Altitude error over the last 30 s, when the battery has sagged most.
+    let tail_rms = |r: &twinlab::robots::quadrotor::experiment::QuadRun| {
+        let n = r.physics.x.len();
+        let e: Vec<f64> = r.physics.x[n / 2..]
+            .iter()
+            .zip(&r.reference[n / 2..])
+            .map(|(x, p)| x[2] - p.z)
+            .collect();
+        (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt()
+    };
+    let v_end = with.physics.x.last().unwrap()[13];
+    println!(
+        "60 s hover, battery 12.6 → {v_end:.2} V: altitude RMS error over the last 30 s {:.2e} m with eq. 65, {:.2e} m without",
+        tail_rms(&with),
+        tail_rms(&without)
+    );
+    assert!(v_end < 11.5, "the battery sagged: {v_end} V");
+    // Without compensation the PD position loop (no integrator) settles with a thrust deficit
+    // of (r − 1)·g, i.e. an altitude error (r − 1)·g / kp_z ≈ 0.1·9.81/15 ≈ 6 cm.
+    assert!(
+        tail_rms(&without) > 0.02,
+        "the sag must show without compensation"
+    );
+    assert!(tail_rms(&with) < 0.2 * tail_rms(&without));
 }

@@ -1,6 +1,7 @@
 //! The RPG cascade as one controller: reference inputs (flatness) → position control →
 //! attitude control → body-rate LQR → iterative mixer with prioritised saturation.
 
+use super::config::BatterySection;
 use super::plant::quat;
 use super::trajectory::{FlatPoint, Mission, Segment};
 use nalgebra::{DVector, Matrix3, Vector3};
@@ -61,6 +62,8 @@ pub struct Cascade {
     pub last: Option<MixerOutput>,
     /// The last reference point and desired attitude.
     pub last_reference: Option<(FlatPoint, Matrix3<f64>)>,
+    /// Battery voltage compensation (eq. 65), when on.
+    pub battery: Option<BatterySection>,
 }
 
 impl Cascade {
@@ -91,6 +94,7 @@ impl Cascade {
             estimate: [hover; 4],
             last: None,
             last_reference: None,
+            battery: None,
         })
     }
 
@@ -145,7 +149,14 @@ impl Controller for Cascade {
             self.estimate[i] += (out.thrusts[i] - self.estimate[i]) * k;
         }
         self.last = Some(out);
-        DVector::from_row_slice(&out.thrusts)
+        // Eq. 65 applied per rotor: command r(v_bat)·f so that the battery-scaled thrust is f,
+        // within what the motors can be commanded.
+        let ratio = match (&self.battery, x.get(13)) {
+            (Some(b), Some(&v)) if v > 0.0 => b.ratio_at(v),
+            _ => 1.0,
+        };
+        let f_max = self.mixer.thrust_limits[1];
+        DVector::from_iterator(4, out.thrusts.iter().map(|f| (f * ratio).min(f_max)))
     }
     fn name(&self) -> &str {
         "RPG cascade"

@@ -38,6 +38,31 @@ pub struct DragSection {
     pub kh: f64,
 }
 
+/// Battery section (eq. 65).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatterySection {
+    /// Whether the battery sags at all.
+    pub enabled: bool,
+    /// Voltage at full charge (V).
+    pub full_voltage: f64,
+    /// Voltage lost per N·s of total rotor thrust (V/(N·s)).
+    pub drain: f64,
+    /// `[k1, k0]` of the thrust ratio r(v) = k1 v + k0 (commanded / produced).
+    pub ratio: [f64; 2],
+}
+
+impl BatterySection {
+    /// The ratio of commanded to produced thrust at voltage `v` (eq. 65's factor).
+    pub fn ratio_at(&self, v: f64) -> f64 {
+        if self.enabled {
+            (self.ratio[0] * v + self.ratio[1]).max(1e-3)
+        } else {
+            1.0
+        }
+    }
+}
+
 /// The sidecar file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -48,6 +73,8 @@ pub struct QuadrotorConfig {
     pub motor: MotorSection,
     /// Rotor drag.
     pub drag: DragSection,
+    /// Battery.
+    pub battery: BatterySection,
 }
 
 impl QuadrotorConfig {

@@ -86,6 +86,8 @@ pub struct QuadrotorScenario {
     pub eight_laps: f64,
     /// Compensate rotor drag in the cascade (eqs. 14–46, 49, 54).
     pub drag_compensation: bool,
+    /// Compensate the battery voltage in the cascade (eq. 65).
+    pub battery_compensation: bool,
     /// Initial deviation.
     pub initial: QuadInitial,
     /// y offset of the model's ghost (m).
@@ -109,6 +111,7 @@ impl Default for QuadrotorScenario {
             eight_rate: 1.0,
             eight_laps: 2.0,
             drag_compensation: true,
+            battery_compensation: true,
             initial: QuadInitial::default(),
             ghost_offset: 0.0,
         }
@@ -222,8 +225,8 @@ pub struct QuadrotorExperiment {
 }
 
 /// The state names.
-pub const STATES: [&str; 13] = [
-    "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
+pub const STATES: [&str; 14] = [
+    "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz", "vbat",
 ];
 
 impl QuadrotorExperiment {
@@ -336,7 +339,7 @@ impl QuadrotorExperiment {
         let s = &self.scenario;
         let j = Matrix3::from_diagonal(&Vector3::from(self.body.inertia));
         let drag = s.drag_compensation.then(|| self.config.drag());
-        Cascade::new(
+        let mut c = Cascade::new(
             self.mission.clone(),
             CascadeGains::default(),
             j,
@@ -346,7 +349,9 @@ impl QuadrotorExperiment {
             s.gravity,
             s.control_period,
         )
-        .map_err(|e| QuadrotorError::Config(format!("body-rate LQR: {e}")))
+        .map_err(|e| QuadrotorError::Config(format!("body-rate LQR: {e}")))?;
+        c.battery = s.battery_compensation.then(|| self.config.battery.clone());
+        Ok(c)
     }
 
     fn start(&self) -> (Isometry3<f64>, DVector<f64>) {
@@ -409,6 +414,7 @@ impl QuadrotorExperiment {
                 forward_kinematics(&urdf, root, |_| None)
             }),
         )
+        .with_battery(self.config.battery.clone())
     }
 
     /// Runs physics and model under their own cascades, recording if asked.

@@ -163,6 +163,25 @@ impl LabRobot for QuadrotorLab {
         .and_then(|e| e.run(None))
         .map_err(|e| lab_err(NAME)(&e))?
         .metrics;
+        let tail = |comp: bool| -> Result<f64, LabError> {
+            let sc = QuadrotorScenario {
+                mission: MissionKind::Hover,
+                duration: 60.0,
+                battery_compensation: comp,
+                ..base.clone()
+            };
+            let r = QuadrotorExperiment::new(sc)
+                .and_then(|e| e.run(None))
+                .map_err(|e| lab_err(NAME)(&e))?;
+            let n = r.physics.x.len();
+            let e: Vec<f64> = r.physics.x[n / 2..]
+                .iter()
+                .zip(&r.reference[n / 2..])
+                .map(|(x, p)| x[2] - p.z)
+                .collect();
+            Ok((e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt())
+        };
+        let (bat_with, bat_without) = (tail(true)?, tail(false)?);
         let starts = random_initial_states(10, 2026);
         let mut finals = Vec::new();
         for init in &starts {
@@ -186,8 +205,8 @@ impl LabRobot for QuadrotorLab {
         }
         let worst = finals.iter().copied().fold(0.0, f64::max);
         let md = format!(
-            "Status: the RPG cascade and the Rapier plant are in place; the model-vs-physics sweeps (hover linearisation, 2D drone) are open work.\n\nFigure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
-            with.max_reference_speed, QuadrotorExperiment::new(base.clone()).map_err(|e| lab_err(NAME)(&e))?.config.drag.d, with.rms_position_error, without.rms_position_error, worst,
+            "Status: the RPG cascade and the Rapier plant are in place; the model-vs-physics sweeps (hover linearisation, 2D drone) are open work.\n\nFigure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
+            with.max_reference_speed, QuadrotorExperiment::new(base.clone()).map_err(|e| lab_err(NAME)(&e))?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
             if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
         );
         let figures = vec![Figure::Lines {

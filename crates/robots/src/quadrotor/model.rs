@@ -21,6 +21,7 @@ pub struct ModelQuadrotor {
     dt: f64,
     steps: u64,
     poses: PoseFn,
+    battery: Option<super::config::BatterySection>,
 }
 
 impl ModelQuadrotor {
@@ -34,21 +35,33 @@ impl ModelQuadrotor {
         poses: PoseFn,
     ) -> Self {
         let hover = body.mass * body.gravity / 4.0;
+        let x = if x0.len() == 13 { x0.push(0.0) } else { x0 };
         Self {
             body,
             mixer,
             alpha,
-            x: x0,
+            x,
             thrusts: [hover; 4],
             command: [hover; 4],
             dt,
             steps: 0,
             poses,
+            battery: None,
         }
     }
 }
 
 impl ModelQuadrotor {
+    /// Gives the model the same battery as the physics (voltage in the last state entry).
+    /// The voltage starts at full charge unless the initial state gave one.
+    pub fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
+        if self.x[13] <= 0.0 {
+            self.x[13] = battery.full_voltage;
+        }
+        self.battery = Some(battery);
+        self
+    }
+
     /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
     pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
         self.thrusts = thrusts;
@@ -70,9 +83,19 @@ impl Plant for ModelQuadrotor {
         for i in 0..4 {
             self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
         }
-        let (eta, c) = self.mixer.forward(&self.thrusts);
+        let ratio = self
+            .battery
+            .as_ref()
+            .map(|b| b.ratio_at(self.x[13]))
+            .unwrap_or(1.0);
+        let produced = self.thrusts.map(|f| f / ratio);
+        if let Some(b) = self.battery.as_ref().filter(|b| b.enabled) {
+            self.x[13] -= b.drain * produced.iter().sum::<f64>() * self.dt;
+        }
+        let (eta, c) = self.mixer.forward(&produced);
         let u = DVector::from_vec(vec![c, eta[0], eta[1], eta[2]]);
-        let Ok(next) = rk4_step(&self.body, &self.x, &u, self.dt) else {
+        let body_state = self.x.rows(0, 13).into_owned();
+        let Ok(next) = rk4_step(&self.body, &body_state, &u, self.dt) else {
             return;
         };
         let mid = [
@@ -81,7 +104,8 @@ impl Plant for ModelQuadrotor {
             0.5 * (self.x[12] + next[12]),
         ];
         let q = integrate_quaternion([self.x[6], self.x[7], self.x[8], self.x[9]], mid, self.dt);
-        self.x = next;
+        let voltage = self.x[13];
+        self.x = next.push(voltage);
         for (slot, v) in self.x.iter_mut().skip(6).zip(q) {
             *slot = v;
         }

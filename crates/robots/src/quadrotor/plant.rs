@@ -3,8 +3,9 @@
 //! thrust-dependent drag torque κ(f)·f about the body z axis (eqs. 1, 5) and the rotor drag
 //! force `−m R D Rᵀ v` (eq. 8).
 //!
-//! State `[p, v, q = (w, x, y, z), ω]`: centre-of-mass position and velocity (world),
-//! attitude, body rates (body frame) — the state of the analytic model. Input: desired rotor
+//! State `[p, v, q = (w, x, y, z), ω, v_bat]`: centre-of-mass position and velocity
+//! (world), attitude, body rates (body frame) — the state of the analytic model — and the
+//! measured battery voltage. Input: desired rotor
 //! thrusts `f_1…f_4` (N); the motors reach them with time constant α_mot.
 
 use super::config::QuadrotorConfig;
@@ -35,6 +36,8 @@ pub struct PhysicsQuadrotor {
     thrusts: [f64; 4],
     command: [f64; 4],
     dt: f64,
+    battery: super::config::BatterySection,
+    voltage: f64,
 }
 
 impl PhysicsQuadrotor {
@@ -85,6 +88,8 @@ impl PhysicsQuadrotor {
             thrusts: [hover; 4],
             command: [hover; 4],
             dt,
+            battery: cfg.battery.clone(),
+            voltage: cfg.battery.full_voltage,
         })
     }
 
@@ -125,7 +130,20 @@ impl Plant for PhysicsQuadrotor {
         let wb = pose.rotation.inverse() * Vector3::from(w);
         let q = pose.rotation.quaternion();
         DVector::from_vec(vec![
-            c.x, c.y, c.z, v.x, v.y, v.z, q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z,
+            c.x,
+            c.y,
+            c.z,
+            v.x,
+            v.y,
+            v.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            wb.x,
+            wb.y,
+            wb.z,
+            self.voltage,
         ])
     }
     fn set_input(&mut self, u: &DVector<f64>) {
@@ -139,13 +157,19 @@ impl Plant for PhysicsQuadrotor {
         for i in 0..4 {
             self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
         }
+        // The battery scales what the motors produce and sags with the impulse drawn.
+        let ratio = self.battery.ratio_at(self.voltage);
+        let produced = self.thrusts.map(|f| f / ratio);
+        if self.battery.enabled {
+            self.voltage -= self.battery.drain * produced.iter().sum::<f64>() * self.dt;
+        }
         let pose = self.pose();
         let r = pose.rotation;
         let zb = r * Vector3::z();
         let (c_all, c_base, v) = self.centres();
         let mut force = Vector3::zeros();
         let mut torque = Vector3::zeros();
-        for ((thrust, position), spin) in self.thrusts.iter().zip(&self.rotor_positions).zip(SPIN) {
+        for ((thrust, position), spin) in produced.iter().zip(&self.rotor_positions).zip(SPIN) {
             let f = *thrust * zb;
             let at = pose.translation.vector + r * position;
             force += f;
