@@ -346,3 +346,27 @@ fn battery_compensation_holds_altitude_as_the_voltage_sags() {
     );
     assert!(tail_rms(&with) < 0.2 * tail_rms(&without));
 }
+
+#[test]
+fn the_state_predictor_compensates_command_latency() {
+    let run = |latency: f64, comp: bool| {
+        let sc = QuadrotorScenario {
+            latency,
+            latency_compensation: comp,
+            ..Default::default()
+        };
+        QuadrotorExperiment::new(sc)
+            .unwrap()
+            .run(None)
+            .unwrap()
+            .metrics
+            .rms_position_error
+    };
+    let (none, with, without) = (run(0.0, true), run(0.04, true), run(0.04, false));
+    println!("fast figure-eight RMS position error: no latency {none:.4} m; 40 ms latency {with:.4} m with the predictor, {without:.4} m without");
+    // The predictor runs the model over the latency with the commands in flight, so the
+    // loop sees (nearly) the undelayed plant: within 2× of the latency-free error.
+    assert!(with < 2.0 * none, "{with} vs {none}");
+    // Without it 40 ms of delay (8 control ticks) destabilises the attitude loop.
+    assert!(without > 10.0 * with, "{without} vs {with}");
+}

@@ -2,8 +2,10 @@
 //! attitude control → body-rate LQR → iterative mixer with prioritised saturation.
 
 use super::config::BatterySection;
+use super::model::ModelQuadrotor;
 use super::plant::quat;
 use super::trajectory::{FlatPoint, Mission, Segment};
+use crate::twin::Plant;
 use nalgebra::{DVector, Matrix3, Vector3};
 use twinlab_control::rpg::attitude::{feedback_rates, AttitudeGains};
 use twinlab_control::rpg::body_rate::{BodyRateController, BodyRateWeights};
@@ -11,6 +13,7 @@ use twinlab_control::rpg::flatness::{reference_inputs, Drag};
 use twinlab_control::rpg::mixer::{MixerConfig, MixerOutput};
 use twinlab_control::rpg::position::{position_control, PositionGains};
 use twinlab_control::{Controller, RiccatiError};
+use twinlab_models::quadrotor::QuadrotorBody;
 
 /// Gains of the whole cascade.
 #[derive(Clone, Copy, Debug)]
@@ -64,6 +67,35 @@ pub struct Cascade {
     pub last_reference: Option<(FlatPoint, Matrix3<f64>)>,
     /// Battery voltage compensation (eq. 65), when on.
     pub battery: Option<BatterySection>,
+    /// Latency compensation, when on.
+    pub predictor: Option<Predictor>,
+}
+
+/// A state predictor for a known command latency: the analytic model run forward over the
+/// latency with the commands already sent.
+pub struct Predictor {
+    body: QuadrotorBody,
+    /// Control ticks of latency.
+    ticks: usize,
+    /// Integration step of the prediction (s).
+    step: f64,
+    pending: std::collections::VecDeque<[f64; 4]>,
+    motors: [f64; 4],
+}
+
+impl Predictor {
+    /// A predictor for `latency` seconds with control period `dt`, integrating `body` at
+    /// `step`; rotors start at hover thrust.
+    pub fn new(body: QuadrotorBody, latency: f64, dt: f64, step: f64) -> Self {
+        let hover = body.mass * body.gravity / 4.0;
+        Self {
+            body,
+            ticks: (latency / dt).round() as usize,
+            step,
+            pending: Default::default(),
+            motors: [hover; 4],
+        }
+    }
 }
 
 impl Cascade {
@@ -95,6 +127,7 @@ impl Cascade {
             last: None,
             last_reference: None,
             battery: None,
+            predictor: None,
         })
     }
 
@@ -105,7 +138,46 @@ impl Cascade {
 }
 
 impl Controller for Cascade {
-    fn control(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64> {
+    fn control(&mut self, t_now: f64, x_meas: &DVector<f64>) -> DVector<f64> {
+        // With a state predictor, control the state the commands computed now will meet:
+        // `latency` ahead, after the commands still in flight (§4.3's TODO).
+        let (x, t, motors) = match &mut self.predictor {
+            Some(pr) => {
+                // The motors now: the command issued `n` ticks ago took effect one tick ago.
+                let k = 1.0 - (-self.dt / self.alpha).exp();
+                if pr.pending.len() == pr.ticks {
+                    let effective = pr.pending[0];
+                    for (m, e) in pr.motors.iter_mut().zip(effective) {
+                        *m += (e - *m) * k;
+                    }
+                }
+                let mut m = ModelQuadrotor::new(
+                    pr.body,
+                    self.mixer,
+                    self.alpha,
+                    x_meas.rows(0, 13).into_owned(),
+                    pr.step,
+                    Box::new(|_| Vec::new()),
+                );
+                m.set_thrusts(pr.motors);
+                let per_tick = (self.dt / pr.step).round() as usize;
+                let skip = usize::from(pr.pending.len() == pr.ticks);
+                for c in pr.pending.iter().skip(skip) {
+                    m.set_input(&DVector::from_row_slice(c));
+                    for _ in 0..per_tick {
+                        m.step();
+                    }
+                }
+                let mut x = m.state();
+                if let Some(v) = x_meas.get(13) {
+                    x[13] = *v;
+                }
+                let ahead = (pr.pending.len() - skip) as f64 * self.dt;
+                (x, t_now + ahead, Some(m.thrusts()))
+            }
+            None => (x_meas.clone(), t_now, None),
+        };
+        let x = &x;
         let p = Vector3::new(x[0], x[1], x[2]);
         let v = Vector3::new(x[3], x[4], x[5]);
         let q = quat(x, 6);
@@ -134,7 +206,7 @@ impl Controller for Cascade {
             &nalgebra::Rotation3::from_matrix_unchecked(cmd.rotation),
         );
         let w_fb = feedback_rates(&q, &q_des, &self.gains.attitude);
-        let (eta_est, _) = self.mixer.forward(&self.estimate);
+        let (eta_est, _) = self.mixer.forward(&motors.unwrap_or(self.estimate));
         let eta = self.body_rate.torque(
             &cmd.body_rates,
             &w_fb,
@@ -149,6 +221,12 @@ impl Controller for Cascade {
             self.estimate[i] += (out.thrusts[i] - self.estimate[i]) * k;
         }
         self.last = Some(out);
+        if let Some(pr) = &mut self.predictor {
+            pr.pending.push_back(out.thrusts);
+            while pr.pending.len() > pr.ticks {
+                pr.pending.pop_front();
+            }
+        }
         // Eq. 65 applied per rotor: command r(v_bat)·f so that the battery-scaled thrust is f,
         // within what the motors can be commanded.
         let ratio = match (&self.battery, x.get(13)) {

@@ -88,6 +88,10 @@ pub struct QuadrotorScenario {
     pub drag_compensation: bool,
     /// Compensate the battery voltage in the cascade (eq. 65).
     pub battery_compensation: bool,
+    /// Command latency between the cascade and the motors (s).
+    pub latency: f64,
+    /// Compensate the latency with the state predictor.
+    pub latency_compensation: bool,
     /// Initial deviation.
     pub initial: QuadInitial,
     /// y offset of the model's ghost (m).
@@ -112,6 +116,8 @@ impl Default for QuadrotorScenario {
             eight_laps: 2.0,
             drag_compensation: true,
             battery_compensation: true,
+            latency: 0.0,
+            latency_compensation: true,
             initial: QuadInitial::default(),
             ghost_offset: 0.0,
         }
@@ -351,6 +357,14 @@ impl QuadrotorExperiment {
         )
         .map_err(|e| QuadrotorError::Config(format!("body-rate LQR: {e}")))?;
         c.battery = s.battery_compensation.then(|| self.config.battery.clone());
+        if s.latency > 0.0 && s.latency_compensation {
+            c.predictor = Some(super::cascade::Predictor::new(
+                self.body,
+                s.latency,
+                s.control_period,
+                s.dt,
+            ));
+        }
         Ok(c)
     }
 
@@ -392,7 +406,8 @@ impl QuadrotorExperiment {
             pose,
             i.velocity,
             i.body_rates,
-        )?)
+        )?
+        .with_latency(self.scenario.latency))
     }
 
     /// The analytic model at the start.
@@ -415,6 +430,7 @@ impl QuadrotorExperiment {
             }),
         )
         .with_battery(self.config.battery.clone())
+        .with_latency(self.scenario.latency)
     }
 
     /// Runs physics and model under their own cascades, recording if asked.

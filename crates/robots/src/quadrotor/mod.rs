@@ -8,6 +8,7 @@
 
 pub mod cascade;
 pub mod config;
+pub mod delay;
 pub mod experiment;
 pub mod lab;
 pub mod model;

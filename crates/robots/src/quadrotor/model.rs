@@ -22,6 +22,7 @@ pub struct ModelQuadrotor {
     steps: u64,
     poses: PoseFn,
     battery: Option<super::config::BatterySection>,
+    delay: Option<super::delay::CommandDelay>,
 }
 
 impl ModelQuadrotor {
@@ -47,6 +48,7 @@ impl ModelQuadrotor {
             steps: 0,
             poses,
             battery: None,
+            delay: None,
         }
     }
 }
@@ -62,6 +64,18 @@ impl ModelQuadrotor {
         self
     }
 
+    /// Delays every command by `latency` seconds (0 for none), as the physics does.
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        self.delay = (latency > 0.0)
+            .then(|| super::delay::CommandDelay::new(latency, self.dt, self.command));
+        self
+    }
+
+    /// The motor thrusts now (N).
+    pub fn thrusts(&self) -> [f64; 4] {
+        self.thrusts
+    }
+
     /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
     pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
         self.thrusts = thrusts;
@@ -74,11 +88,16 @@ impl Plant for ModelQuadrotor {
         self.x.clone()
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        for i in 0..4 {
-            self.command[i] = u[i];
+        let c = [u[0], u[1], u[2], u[3]];
+        match &mut self.delay {
+            Some(d) => d.send(c),
+            None => self.command = c,
         }
     }
     fn step(&mut self) {
+        if let Some(d) = &mut self.delay {
+            self.command = d.tick();
+        }
         let k = 1.0 - (-self.dt / self.alpha).exp();
         for i in 0..4 {
             self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;

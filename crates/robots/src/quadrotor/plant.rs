@@ -38,6 +38,7 @@ pub struct PhysicsQuadrotor {
     dt: f64,
     battery: super::config::BatterySection,
     voltage: f64,
+    delay: Option<super::delay::CommandDelay>,
 }
 
 impl PhysicsQuadrotor {
@@ -90,7 +91,15 @@ impl PhysicsQuadrotor {
             dt,
             battery: cfg.battery.clone(),
             voltage: cfg.battery.full_voltage,
+            delay: None,
         })
+    }
+
+    /// Delays every command by `latency` seconds (0 for none).
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        self.delay = (latency > 0.0)
+            .then(|| super::delay::CommandDelay::new(latency, self.dt, self.command));
+        self
     }
 
     /// The rotor thrusts the motors produce now (N).
@@ -147,12 +156,17 @@ impl Plant for PhysicsQuadrotor {
         ])
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        for i in 0..4 {
-            self.command[i] = u[i];
+        let c = [u[0], u[1], u[2], u[3]];
+        match &mut self.delay {
+            Some(d) => d.send(c),
+            None => self.command = c,
         }
     }
     fn step(&mut self) {
         // Exact first-order response over one step (eq. 6, input held).
+        if let Some(d) = &mut self.delay {
+            self.command = d.tick();
+        }
         let k = 1.0 - (-self.dt / self.alpha).exp();
         for i in 0..4 {
             self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
