@@ -422,9 +422,21 @@ fn bench(name: &str, args: &ScenarioArgs, json: bool) -> Result<()> {
     if json {
         say(&serde_json::to_string_pretty(&b)?);
     } else {
+        let per_step = b.physics_us_per_step + b.controller_us_per_step;
+        let share = b.recording_us_per_step / (per_step + b.recording_us_per_step);
         say(&format!(
-            "{}\n  simulated {:.1} s, {} physics steps in {:.3} s wall\n  {:.0} physics steps/s, real-time factor {:.1}×\n  per physics step: physics {:.2} µs, controller {:.2} µs, recording {:.2} µs (recording measured in a second run)",
-            b.description, b.simulated, b.physics_steps, b.wall, b.steps_per_second, b.real_time_factor, b.physics_us_per_step, b.controller_us_per_step, b.recording_us_per_step
+            "{}\n  simulated {:.1} s, {} physics steps in {:.3} s wall\n  closed loop: {:.0} physics steps/s, real-time factor {:.1}x\n  engine alone: {:.0} steps/s ({:.2} µs per step); controller {:.2} µs per physics step\n  recording (second run, every recorded sample): {:.2} µs per physics step, {:.1}% of the recorded run",
+            b.description,
+            b.simulated,
+            b.physics_steps,
+            b.wall,
+            b.steps_per_second,
+            b.real_time_factor,
+            1e6 / b.physics_us_per_step.max(1e-9),
+            b.physics_us_per_step,
+            b.controller_us_per_step,
+            b.recording_us_per_step,
+            100.0 * share
         ));
     }
     Ok(())

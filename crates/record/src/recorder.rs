@@ -30,10 +30,30 @@ pub enum RecordError {
     },
 }
 
+/// Samples of one entity waiting to be sent as columns.
+#[derive(Default)]
+struct Pending {
+    times: Vec<f64>,
+    scalars: Vec<f64>,
+    translations: Vec<[f32; 3]>,
+    quaternions: Vec<rerun::Quaternion>,
+}
+
+/// How many samples of an entity are gathered before they are sent as one column chunk.
+const BATCH: usize = 200;
+
 /// A headless `.rrd` recording.
+///
+/// Time series (scalars and link poses) are gathered per entity and sent as columns every
+/// 200 samples: one serialisation per batch instead of one per sample, which makes 100 Hz
+/// recording cost a few percent of a run. Pending samples are sent by [`Recorder::finish`]
+/// and when the recorder is dropped (also while a panic unwinds), so a run that stops early
+/// still leaves everything it computed in the file.
 pub struct Recorder {
     rec: RecordingStream,
     path: PathBuf,
+    now: std::cell::Cell<f64>,
+    pending: std::cell::RefCell<std::collections::BTreeMap<String, Pending>>,
 }
 
 impl Recorder {
@@ -52,7 +72,12 @@ impl Recorder {
                 path: path.clone(),
                 message: e.to_string(),
             })?;
-        Ok(Self { rec, path })
+        Ok(Self {
+            rec,
+            path,
+            now: std::cell::Cell::new(0.0),
+            pending: Default::default(),
+        })
     }
 
     /// The file being written.
@@ -74,7 +99,59 @@ impl Recorder {
 
     /// Sets the current simulated time for what is logged next.
     pub fn set_time(&self, t: f64) {
+        self.now.set(t);
         self.rec.set_duration_secs(SIM_TIME, t);
+    }
+
+    fn send_entity(&self, path: &str, p: Pending) -> Result<(), RecordError> {
+        if p.times.is_empty() {
+            return Ok(());
+        }
+        let time = re_chunk::TimeColumn::new_duration_secs(SIM_TIME, p.times);
+        if !p.scalars.is_empty() {
+            let cols = rerun::Scalars::new(p.scalars)
+                .columns_of_unit_batches()
+                .map_err(|e| self.err(e))?;
+            self.rec
+                .send_columns(path, [time], cols)
+                .map_err(|e| self.err(e))
+        } else {
+            let cols = rerun::Transform3D::update_fields()
+                .with_many_translation(p.translations)
+                .with_many_quaternion(p.quaternions)
+                .columns_of_unit_batches()
+                .map_err(|e| self.err(e))?;
+            self.rec
+                .send_columns(path, [time], cols)
+                .map_err(|e| self.err(e))
+        }
+    }
+
+    fn push(&self, path: &str, add: impl FnOnce(&mut Pending)) -> Result<(), RecordError> {
+        let full = {
+            let mut map = self.pending.borrow_mut();
+            let p = map.entry(path.to_string()).or_default();
+            p.times.push(self.now.get());
+            add(p);
+            if p.times.len() >= BATCH {
+                Some(std::mem::take(p))
+            } else {
+                None
+            }
+        };
+        match full {
+            Some(p) => self.send_entity(path, p),
+            None => Ok(()),
+        }
+    }
+
+    /// Sends every pending sample.
+    pub fn flush_pending(&self) -> Result<(), RecordError> {
+        let all = std::mem::take(&mut *self.pending.borrow_mut());
+        for (path, p) in all {
+            self.send_entity(&path, p)?;
+        }
+        Ok(())
     }
 
     /// Logs a robot's URDF shapes (static) under `root`.
@@ -94,9 +171,14 @@ impl Recorder {
         poses: &[(String, Isometry3<f64>)],
     ) -> Result<(), RecordError> {
         for (name, pose) in poses {
-            self.rec
-                .log(format!("{root}/{name}"), &shapes::transform(pose))
-                .map_err(|e| self.err(e))?;
+            let t = pose.translation.vector;
+            let q = pose.rotation.coords;
+            self.push(&format!("{root}/{name}"), |p| {
+                p.translations.push([t.x as f32, t.y as f32, t.z as f32]);
+                p.quaternions.push(rerun::Quaternion::from_xyzw([
+                    q.x as f32, q.y as f32, q.z as f32, q.w as f32,
+                ]));
+            })?;
         }
         Ok(())
     }
@@ -122,9 +204,7 @@ impl Recorder {
 
     /// Logs one scalar sample at the current time.
     pub fn scalar(&self, path: &str, value: f64) -> Result<(), RecordError> {
-        self.rec
-            .log(path, &rerun::Scalars::single(value))
-            .map_err(|e| self.err(e))
+        self.push(path, |p| p.scalars.push(value))
     }
 
     /// Logs a static 3D polyline, e.g. a reference path.
@@ -167,8 +247,17 @@ impl Recorder {
 
     /// Flushes everything to disk. Dropping a recorder flushes too; this reports errors.
     pub fn finish(self) -> Result<PathBuf, RecordError> {
+        self.flush_pending()?;
         self.rec.flush_blocking().map_err(|e| self.err(e))?;
-        Ok(self.path)
+        Ok(self.path.clone())
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        // Nothing computed is lost: pending samples go to the file even on an early exit.
+        let _ = self.flush_pending();
+        let _ = self.rec.flush_blocking();
     }
 }
 

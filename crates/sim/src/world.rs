@@ -349,7 +349,11 @@ impl MultibodyWorld {
     /// applied as equal and opposite wrenches on the child and parent links (at the same
     /// point for prismatic joints), so no other DOF feels it.
     pub fn set_effort(&mut self, j: &JointDof, effort: f64) {
-        if let Some(slot) = self.efforts.iter_mut().find(|(k, _)| k.name == j.name) {
+        if let Some(slot) = self
+            .efforts
+            .iter_mut()
+            .find(|(k, _)| k.handle == j.handle && k.coord == j.coord)
+        {
             slot.1 = effort;
         } else {
             self.efforts.push((j.clone(), effort));
@@ -466,15 +470,17 @@ impl MultibodyWorld {
             }
         }
         for k in 0..self.efforts.len() {
-            let (j, e) = (self.efforts[k].0.clone(), self.efforts[k].1);
-            let axis = self.joint_axis_world(&j) * e as Real;
-            let point = self.physics.bodies[j.child].center_of_mass();
-            for (body, sign) in [(j.child, 1.0), (j.parent, -1.0)] {
+            // No clone of the joint (its name is a String): this runs every step.
+            let (j, e) = (&self.efforts[k].0, self.efforts[k].1);
+            let (child, parent, kind) = (j.child, j.parent, j.kind);
+            let axis = self.joint_axis_world(j) * e as Real;
+            let point = self.physics.bodies[child].center_of_mass();
+            for (body, sign) in [(child, 1.0), (parent, -1.0)] {
                 if let Some(b) = self.physics.bodies.get_mut(body) {
                     if !b.is_dynamic() {
                         continue;
                     }
-                    match j.kind {
+                    match kind {
                         JointKind::Revolute => b.add_torque(axis * sign, false),
                         JointKind::Prismatic => b.add_force_at_point(axis * sign, point, false),
                     }

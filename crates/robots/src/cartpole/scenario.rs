@@ -162,7 +162,7 @@ impl Default for CartPoleScenario {
             urdf: crate::asset("cartpole.urdf"),
             duration: 10.0,
             dt: 1e-3,
-            substeps: 4,
+            substeps: 1,
             control_period: 0.01,
             force_limit: 10.0,
             gravity: 9.81,
