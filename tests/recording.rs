@@ -85,3 +85,84 @@ fn a_recording_cut_short_is_still_readable() {
         Some(21 + 1)
     );
 }
+
+/// A plant whose state doubles every step: it must diverge.
+struct Exploding {
+    x: f64,
+    steps: u64,
+}
+
+impl twinlab::robots::Plant for Exploding {
+    fn state(&self) -> nalgebra::DVector<f64> {
+        nalgebra::DVector::from_element(1, self.x)
+    }
+    fn set_input(&mut self, _u: &nalgebra::DVector<f64>) {}
+    fn step(&mut self) {
+        self.x *= 2.0;
+        self.steps += 1;
+    }
+    fn time(&self) -> f64 {
+        self.steps as f64 * 1e-3
+    }
+    fn link_poses(&self) -> twinlab::robots::twin::LinkPoses {
+        Vec::new()
+    }
+}
+
+#[test]
+fn a_diverging_run_names_the_step_and_quantity_and_keeps_its_recording() {
+    use twinlab::robots::twin::{Member, Saturation, Trajectory, Twin, TwinError};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("diverged.rrd");
+    let rec = Recorder::create("twinlab_test", &path).unwrap();
+    let mut twin = Twin {
+        members: vec![Member {
+            label: "toy".into(),
+            plant: Box::new(Exploding { x: 1.0, steps: 0 }),
+            controller: Box::new(twinlab::control::ConstantInput(nalgebra::DVector::zeros(1))),
+            trajectory: Trajectory::default(),
+        }],
+        state_names: vec!["height".into()],
+        divergence_bound: 1e6,
+    };
+    let err = twin
+        .run(
+            10.0,
+            1e-3,
+            1,
+            &Saturation(nalgebra::DVector::from_element(1, 1.0)),
+            |tick| {
+                rec.set_time(tick.time);
+                rec.scalar(
+                    "plots/height",
+                    tick.members[0].trajectory.x.last().unwrap()[0],
+                )
+                .map_err(|e| e.to_string())
+            },
+        )
+        .unwrap_err();
+    // 2^20 > 1e6: the state read at tick 20 is out of bounds.
+    match &err {
+        TwinError::Diverged {
+            plant,
+            step,
+            quantity,
+            ..
+        } => {
+            assert_eq!(
+                (plant.as_str(), *step, quantity.as_str()),
+                ("toy", 20, "height"),
+                "{err}"
+            );
+        }
+        other => panic!("expected divergence, got {other}"),
+    }
+    assert!(
+        err.to_string().contains("height") && err.to_string().contains("step 20"),
+        "{err}"
+    );
+    drop(rec);
+    // Everything logged before the divergence (ticks 0..=19) is in the file.
+    let contents = read_back(&path).unwrap();
+    assert_eq!(contents.rows.get("/plots/height").copied(), Some(20));
+}
