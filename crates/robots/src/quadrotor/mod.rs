@@ -13,6 +13,7 @@ pub mod experiment;
 pub mod lab;
 pub mod model;
 pub mod plant;
+pub mod powertrain;
 pub mod trajectory;
 
 pub use cascade::{Cascade, CascadeGains};

@@ -4,6 +4,7 @@
 //! the exact zero-order quaternion update (204) with the step's mid-point rates.
 
 use super::plant::quat;
+use super::powertrain::Powertrain;
 use crate::twin::{LinkPoses, Plant, PoseFn};
 use nalgebra::DVector;
 use twinlab_control::rpg::mixer::MixerConfig;
@@ -14,15 +15,11 @@ use twinlab_models::quadrotor::{integrate_quaternion, QuadrotorBody};
 pub struct ModelQuadrotor {
     body: QuadrotorBody,
     mixer: MixerConfig,
-    alpha: f64,
     x: DVector<f64>,
-    thrusts: [f64; 4],
-    command: [f64; 4],
     dt: f64,
     steps: u64,
     poses: PoseFn,
-    battery: Option<super::config::BatterySection>,
-    delay: Option<super::delay::CommandDelay>,
+    power: Powertrain,
 }
 
 impl ModelQuadrotor {
@@ -40,15 +37,11 @@ impl ModelQuadrotor {
         Self {
             body,
             mixer,
-            alpha,
             x,
-            thrusts: [hover; 4],
-            command: [hover; 4],
             dt,
             steps: 0,
             poses,
-            battery: None,
-            delay: None,
+            power: Powertrain::new(alpha, dt, [hover; 4]),
         }
     }
 }
@@ -60,26 +53,24 @@ impl ModelQuadrotor {
         if self.x[13] <= 0.0 {
             self.x[13] = battery.full_voltage;
         }
-        self.battery = Some(battery);
+        self.power = self.power.with_battery(battery, self.x[13]);
         self
     }
 
     /// Delays every command by `latency` seconds (0 for none), as the physics does.
     pub fn with_latency(mut self, latency: f64) -> Self {
-        self.delay = (latency > 0.0)
-            .then(|| super::delay::CommandDelay::new(latency, self.dt, self.command));
+        self.power = self.power.with_latency(latency);
         self
     }
 
     /// The motor thrusts now (N).
     pub fn thrusts(&self) -> [f64; 4] {
-        self.thrusts
+        self.power.thrusts()
     }
 
     /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
     pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
-        self.thrusts = thrusts;
-        self.command = thrusts;
+        self.power.set_thrusts(thrusts);
     }
 }
 
@@ -88,29 +79,11 @@ impl Plant for ModelQuadrotor {
         self.x.clone()
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        let c = [u[0], u[1], u[2], u[3]];
-        match &mut self.delay {
-            Some(d) => d.send(c),
-            None => self.command = c,
-        }
+        self.power.send([u[0], u[1], u[2], u[3]]);
     }
     fn step(&mut self) {
-        if let Some(d) = &mut self.delay {
-            self.command = d.tick();
-        }
-        let k = 1.0 - (-self.dt / self.alpha).exp();
-        for i in 0..4 {
-            self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
-        }
-        let ratio = self
-            .battery
-            .as_ref()
-            .map(|b| b.ratio_at(self.x[13]))
-            .unwrap_or(1.0);
-        let produced = self.thrusts.map(|f| f / ratio);
-        if let Some(b) = self.battery.as_ref().filter(|b| b.enabled) {
-            self.x[13] -= b.drain * produced.iter().sum::<f64>() * self.dt;
-        }
+        // Latency, first-order motors (eq. 6) and the battery, exactly as the physics has them.
+        let produced = self.power.step();
         let (eta, c) = self.mixer.forward(&produced);
         let u = DVector::from_vec(vec![c, eta[0], eta[1], eta[2]]);
         let body_state = self.x.rows(0, 13).into_owned();
@@ -123,8 +96,7 @@ impl Plant for ModelQuadrotor {
             0.5 * (self.x[12] + next[12]),
         ];
         let q = integrate_quaternion([self.x[6], self.x[7], self.x[8], self.x[9]], mid, self.dt);
-        let voltage = self.x[13];
-        self.x = next.push(voltage);
+        self.x = next.push(self.power.voltage());
         for (slot, v) in self.x.iter_mut().skip(6).zip(q) {
             *slot = v;
         }

@@ -28,17 +28,11 @@ pub struct PhysicsQuadrotor {
     urdf: Arc<UrdfModel>,
     rotor_positions: [Vector3<f64>; 4],
     rotor: RotorModel,
-    alpha: f64,
     drag: [f64; 3],
     mass: f64,
     /// Centre of mass of the whole body (base and rotors) in the base frame.
     com_body: Vector3<f64>,
-    thrusts: [f64; 4],
-    command: [f64; 4],
-    dt: f64,
-    battery: super::config::BatterySection,
-    voltage: f64,
-    delay: Option<super::delay::CommandDelay>,
+    power: super::powertrain::Powertrain,
 }
 
 impl PhysicsQuadrotor {
@@ -82,29 +76,23 @@ impl PhysicsQuadrotor {
             urdf,
             rotor_positions,
             rotor: cfg.rotor_model(),
-            alpha: cfg.motor.time_constant,
             drag: cfg.drag.d,
             mass,
             com_body,
-            thrusts: [hover; 4],
-            command: [hover; 4],
-            dt,
-            battery: cfg.battery.clone(),
-            voltage: cfg.battery.full_voltage,
-            delay: None,
+            power: super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [hover; 4])
+                .with_battery(cfg.battery.clone(), cfg.battery.full_voltage),
         })
     }
 
     /// Delays every command by `latency` seconds (0 for none).
     pub fn with_latency(mut self, latency: f64) -> Self {
-        self.delay = (latency > 0.0)
-            .then(|| super::delay::CommandDelay::new(latency, self.dt, self.command));
+        self.power = self.power.with_latency(latency);
         self
     }
 
     /// The rotor thrusts the motors produce now (N).
     pub fn thrusts(&self) -> [f64; 4] {
-        self.thrusts
+        self.power.thrusts()
     }
 
     fn pose(&self) -> Isometry3<f64> {
@@ -152,31 +140,15 @@ impl Plant for PhysicsQuadrotor {
             wb.x,
             wb.y,
             wb.z,
-            self.voltage,
+            self.power.voltage(),
         ])
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        let c = [u[0], u[1], u[2], u[3]];
-        match &mut self.delay {
-            Some(d) => d.send(c),
-            None => self.command = c,
-        }
+        self.power.send([u[0], u[1], u[2], u[3]]);
     }
     fn step(&mut self) {
-        // Exact first-order response over one step (eq. 6, input held).
-        if let Some(d) = &mut self.delay {
-            self.command = d.tick();
-        }
-        let k = 1.0 - (-self.dt / self.alpha).exp();
-        for i in 0..4 {
-            self.thrusts[i] += (self.command[i] - self.thrusts[i]) * k;
-        }
-        // The battery scales what the motors produce and sags with the impulse drawn.
-        let ratio = self.battery.ratio_at(self.voltage);
-        let produced = self.thrusts.map(|f| f / ratio);
-        if self.battery.enabled {
-            self.voltage -= self.battery.drain * produced.iter().sum::<f64>() * self.dt;
-        }
+        // Latency, first-order motors (eq. 6) and the battery's thrust scaling.
+        let produced = self.power.step();
         let pose = self.pose();
         let r = pose.rotation;
         let zb = r * Vector3::z();

@@ -1,0 +1,91 @@
+//! The rotors' drive shared by the physics and the model plant: command latency, first-order
+//! motor dynamics (eq. 6, exact per step), and the battery that scales what the motors
+//! produce and sags with the thrust drawn (the effect eq. 65 compensates).
+
+use super::config::BatterySection;
+use super::delay::CommandDelay;
+
+/// Latency → motors → battery.
+#[derive(Clone, Debug)]
+pub struct Powertrain {
+    alpha: f64,
+    dt: f64,
+    thrusts: [f64; 4],
+    command: [f64; 4],
+    delay: Option<CommandDelay>,
+    battery: Option<BatterySection>,
+    voltage: f64,
+}
+
+impl Powertrain {
+    /// Motors with time constant `alpha` at step `dt`, running at `initial` thrusts.
+    pub fn new(alpha: f64, dt: f64, initial: [f64; 4]) -> Self {
+        Self {
+            alpha,
+            dt,
+            thrusts: initial,
+            command: initial,
+            delay: None,
+            battery: None,
+            voltage: 0.0,
+        }
+    }
+
+    /// Adds a battery at `voltage` (V).
+    pub fn with_battery(mut self, battery: BatterySection, voltage: f64) -> Self {
+        self.battery = Some(battery);
+        self.voltage = voltage;
+        self
+    }
+
+    /// Delays every command by `latency` seconds (0 for none).
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        self.delay = (latency > 0.0).then(|| CommandDelay::new(latency, self.dt, self.command));
+        self
+    }
+
+    /// Sends rotor commands (N).
+    pub fn send(&mut self, command: [f64; 4]) {
+        match &mut self.delay {
+            Some(d) => d.send(command),
+            None => self.command = command,
+        }
+    }
+
+    /// Advances one step; returns the thrusts the rotors produce during it (N).
+    pub fn step(&mut self) -> [f64; 4] {
+        if let Some(d) = &mut self.delay {
+            self.command = d.tick();
+        }
+        let k = 1.0 - (-self.dt / self.alpha).exp();
+        for (f, c) in self.thrusts.iter_mut().zip(self.command) {
+            *f += (c - *f) * k;
+        }
+        let ratio = self
+            .battery
+            .as_ref()
+            .map(|b| b.ratio_at(self.voltage))
+            .unwrap_or(1.0);
+        let produced = self.thrusts.map(|f| f / ratio);
+        if let Some(b) = self.battery.as_ref().filter(|b| b.enabled) {
+            self.voltage -= b.drain * produced.iter().sum::<f64>() * self.dt;
+        }
+        produced
+    }
+
+    /// The motor thrusts now (N), before the battery scaling.
+    pub fn thrusts(&self) -> [f64; 4] {
+        self.thrusts
+    }
+
+    /// Sets the motor state (N), e.g. to match another plant's.
+    pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
+        self.thrusts = thrusts;
+        self.command = thrusts;
+    }
+
+    /// Battery voltage (V); 0 without a battery.
+    pub fn voltage(&self) -> f64 {
+        self.voltage
+    }
+}
