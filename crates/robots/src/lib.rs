@@ -5,6 +5,7 @@
 //! by its own instance of the same controller, with the same input saturation.
 
 pub mod cartpole;
+pub mod error;
 pub mod joint_plant;
 pub mod lab;
 pub mod linearize;

@@ -7,39 +7,18 @@ use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::ScenarioError;
 use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::Serialize;
 use std::sync::Arc;
-use twinlab_control::{Controller, LqrDesign, LqrKind, RiccatiError, StateFeedback};
+use twinlab_control::{Controller, LqrDesign, LqrKind, StateFeedback};
 use twinlab_models::cartpole::{CartPole, CartPoleParams};
-use twinlab_models::{LinearModel, ModelError};
-use twinlab_record::{RecordError, Recorder};
-use twinlab_sim::{SimError, UrdfModel, WorldOptions};
+use twinlab_models::LinearModel;
+use twinlab_record::Recorder;
+use twinlab_sim::{UrdfModel, WorldOptions};
 
 /// Everything that can stop a cart-pole experiment.
-#[derive(Debug, thiserror::Error)]
-pub enum CartPoleError {
-    /// Bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// Bad URDF or engine setup.
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// Bad model parameters.
-    #[error("model: {0}")]
-    Model(#[from] ModelError),
-    /// The LQR design failed.
-    #[error("LQR design: {0}")]
-    Riccati(#[from] RiccatiError),
-    /// The run diverged.
-    #[error(transparent)]
-    Twin(#[from] TwinError),
-    /// The recording failed.
-    #[error(transparent)]
-    Record(#[from] RecordError),
-}
+pub type CartPoleError = crate::error::RobotError;
 
 /// A cart-pole experiment, designed and ready to run.
 pub struct Experiment {

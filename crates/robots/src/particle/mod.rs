@@ -8,17 +8,16 @@ use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing, ScenarioError};
-use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
+use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::Arc;
 use twinlab_control::{ConstantInput, Controller, StateFeedback};
 use twinlab_models::particle::Particle;
-use twinlab_models::ModelError;
-use twinlab_record::{RecordError, Recorder};
+use twinlab_record::Recorder;
 use twinlab_sim::kinematics::forward_kinematics;
-use twinlab_sim::{SimError, UrdfModel, WorldOptions};
+use twinlab_sim::{UrdfModel, WorldOptions};
 
 /// The prismatic joint.
 pub const SLIDER: &str = "slider";
@@ -145,24 +144,7 @@ impl ParticleScenario {
 }
 
 /// Everything that can stop a particle experiment.
-#[derive(Debug, thiserror::Error)]
-pub enum ParticleError {
-    /// Bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// Bad URDF.
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// Bad parameters.
-    #[error("model: {0}")]
-    Model(#[from] ModelError),
-    /// Divergence.
-    #[error(transparent)]
-    Twin(#[from] TwinError),
-    /// Recording.
-    #[error(transparent)]
-    Record(#[from] RecordError),
-}
+pub type ParticleError = crate::error::RobotError;
 
 /// The particle's plots.
 pub const PLOTS: [PlotSpec; 3] = [

@@ -7,8 +7,8 @@ use super::model::ModelQuadrotor;
 use super::plant::{quat, PhysicsQuadrotor, BASE};
 use super::trajectory::Mission;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, check_timing, ScenarioError};
-use crate::twin::{Member, Saturation, Trajectory, Twin, TwinError, TwinTimings};
+use crate::scenario::{check, check_timing};
+use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -17,7 +17,7 @@ use twinlab_control::rpg::mixer::MixerConfig;
 use twinlab_models::quadrotor::QuadrotorBody;
 use twinlab_record::{RecordError, Recorder};
 use twinlab_sim::kinematics::forward_kinematics;
-use twinlab_sim::{SimError, UrdfModel};
+use twinlab_sim::UrdfModel;
 
 /// Which reference the cascade flies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -124,25 +124,8 @@ impl Default for QuadrotorScenario {
     }
 }
 
-/// Errors of a quadrotor experiment.
-#[derive(Debug, thiserror::Error)]
-pub enum QuadrotorError {
-    /// Bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// Bad URDF.
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// Bad sidecar.
-    #[error("{0}")]
-    Config(String),
-    /// Divergence.
-    #[error(transparent)]
-    Twin(#[from] TwinError),
-    /// Recording.
-    #[error(transparent)]
-    Record(#[from] RecordError),
-}
+/// Everything that can stop a quadrotor experiment.
+pub type QuadrotorError = crate::error::RobotError;
 
 /// The quadrotor's plots.
 pub const PLOTS: [PlotSpec; 7] = [

@@ -7,7 +7,7 @@ pub mod lab;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing, ScenarioError};
 use crate::twin::{
-    LinkPoses, Member, ModelPlant, Plant, Saturation, Trajectory, Twin, TwinError, TwinTimings,
+    LinkPoses, Member, ModelPlant, Plant, Saturation, Trajectory, Twin, TwinTimings,
 };
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
@@ -15,8 +15,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use twinlab_control::Controller;
 use twinlab_models::vehicle::KinematicBicycle;
-use twinlab_models::ModelError;
-use twinlab_record::{RecordError, Recorder};
+use twinlab_record::Recorder;
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::urdf_rs::JointType;
 use twinlab_sim::{JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions};
@@ -130,24 +129,7 @@ impl VehicleScenario {
 }
 
 /// Everything that can stop a vehicle experiment.
-#[derive(Debug, thiserror::Error)]
-pub enum VehicleError {
-    /// Bad scenario.
-    #[error(transparent)]
-    Scenario(#[from] ScenarioError),
-    /// Bad URDF.
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// Bad parameters.
-    #[error("model: {0}")]
-    Model(#[from] ModelError),
-    /// Divergence.
-    #[error(transparent)]
-    Twin(#[from] TwinError),
-    /// Recording.
-    #[error(transparent)]
-    Record(#[from] RecordError),
-}
+pub type VehicleError = crate::error::RobotError;
 
 /// Geometry read from the URDF.
 #[derive(Clone, Copy, Debug, PartialEq)]
