@@ -9,10 +9,12 @@
 //!   flat outputs with rotor drag (14–46) and the singular cases of Appendix A;
 //! - [`attitude`]: the quaternion attitude controller (57–59);
 //! - [`body_rate`]: the body-rate LQR (60–63) with its gain from the Riccati solver;
-//! - [`position`]: the high-level position controller (47–56) and battery compensation (65).
+//! - [`position`]: the high-level position controller (47–56) and battery compensation (65);
+//! - [`feasibility`]: what a desired state asks of the vehicle (66–84) against its limits.
 
 pub mod attitude;
 pub mod body_rate;
+pub mod feasibility;
 pub mod flatness;
 pub mod mixer;
 pub mod position;

@@ -1,8 +1,10 @@
 //! Reference trajectories with derivatives up to snap, for the flatness feed-forward:
-//! hover, minimum-jerk point-to-point moves (a step, waypoints), and time-warped closed
-//! paths (circle, figure-eight) that start and end at rest.
+//! hover, minimum-jerk point-to-point moves (a step), minimum-snap polynomials through
+//! waypoints, and time-warped closed paths (circle, figure-eight) that start and end at rest.
 
+use super::min_snap::MinimumSnap;
 use nalgebra::Vector3;
+use std::sync::Arc;
 use twinlab_control::rpg::flatness::FlatState;
 
 /// A reference point: position and the flat state (velocity … snap, heading).
@@ -86,6 +88,8 @@ pub enum Segment {
         /// Circle instead of figure-eight.
         circle: bool,
     },
+    /// A minimum-snap polynomial through waypoints, at rest at both ends.
+    Polynomial(Arc<MinimumSnap>),
 }
 
 impl Segment {
@@ -96,6 +100,7 @@ impl Segment {
             Segment::Loop {
                 rate, laps, ramp, ..
             } => 2.0 * ramp + loop_cruise(*rate, *laps, *ramp),
+            Segment::Polynomial(m) => m.duration(),
         }
     }
 
@@ -104,6 +109,10 @@ impl Segment {
         let z = Vector3::zeros();
         match self {
             Segment::Hover { at, .. } => point(*at, [z; 4], 0.0),
+            Segment::Polynomial(m) => {
+                let [p, v, a, j, s] = m.sample(t);
+                point(p, [v, a, j, s], 0.0)
+            }
             Segment::Move { from, to, duration } => {
                 let s = min_jerk(t / duration);
                 let d = to - from;
@@ -264,6 +273,65 @@ impl Mission {
         ])
     }
 
+    /// Take off from `ground` to `height`, hover, fly a minimum-snap path through
+    /// `waypoints` (relative to the hover point, returning to it) at a mean `speed`, land.
+    pub fn waypoints_demo(
+        ground: Vector3<f64>,
+        height: f64,
+        waypoints: &[[f64; 3]],
+        speed: f64,
+    ) -> Result<Self, String> {
+        let top = ground + Vector3::new(0.0, 0.0, height);
+        let mut points = vec![top];
+        points.extend(waypoints.iter().map(|w| top + Vector3::from(*w)));
+        points.push(top);
+        let path = MinimumSnap::with_mean_speed(&points, speed, 0.5)?;
+        Ok(Mission(vec![
+            Segment::Move {
+                from: ground,
+                to: top,
+                duration: 3.0,
+            },
+            Segment::Hover {
+                at: top,
+                duration: 1.0,
+            },
+            Segment::Polynomial(Arc::new(path)),
+            Segment::Hover {
+                at: top,
+                duration: 1.5,
+            },
+            Segment::Move {
+                from: top,
+                to: ground,
+                duration: 3.0,
+            },
+            Segment::Hover {
+                at: ground,
+                duration: 1.0,
+            },
+        ]))
+    }
+
+    /// What the mission asks of the vehicle (seed 002 eqs. 67–84), sampled every 10 ms.
+    pub fn feasibility(
+        &self,
+        gravity: f64,
+        limits: &twinlab_control::rpg::feasibility::Limits,
+    ) -> twinlab_control::rpg::feasibility::Report {
+        use twinlab_control::rpg::feasibility::{check, demand};
+        let g = Vector3::new(0.0, 0.0, -gravity);
+        let n = (self.duration() / 0.01) as usize;
+        check(
+            (0..=n).map(|k| {
+                let t = k as f64 * 0.01;
+                let f = self.sample(t).flat;
+                (t, demand(&f.v, &f.a, &f.j, &g))
+            }),
+            limits,
+        )
+    }
+
     /// Largest reference speed over the mission, sampled every 10 ms.
     pub fn max_speed(&self) -> f64 {
         let n = (self.duration() / 0.01) as usize;
@@ -318,6 +386,19 @@ mod tests {
             ramp: 2.0,
             circle: true,
         }]));
+    }
+
+    #[test]
+    fn the_waypoint_mission_is_smooth_and_returns() {
+        let m = Mission::waypoints_demo(
+            Vector3::new(0.0, 0.0, 0.2),
+            2.0,
+            &[[3.0, 0.0, 0.0], [3.0, 3.0, 1.0], [0.0, 3.0, 0.0]],
+            2.0,
+        )
+        .unwrap();
+        check_derivatives(&m);
+        assert!(m.sample(m.duration()).flat.v.norm() < 1e-9);
     }
 
     #[test]
