@@ -370,3 +370,69 @@ fn the_state_predictor_compensates_command_latency() {
     // Without it 40 ms of delay (8 control ticks) destabilises the attitude loop.
     assert!(without > 10.0 * with, "{without} vs {with}");
 }
+
+#[test]
+fn the_cascade_flies_on_a_noisy_measured_state_reproducibly() {
+    use twinlab::robots::quadrotor::experiment::{
+        MissionKind, QuadrotorExperiment, QuadrotorScenario,
+    };
+    let run = |noise: bool, seed: u64| {
+        let mut exp = QuadrotorExperiment::new(QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 10.0,
+            sensor_noise: noise,
+            ..Default::default()
+        })
+        .unwrap();
+        exp.config.sensor.seed = seed;
+        exp.run(None).unwrap()
+    };
+    let (clean, noisy, again, other) = (run(false, 7), run(true, 7), run(true, 7), run(true, 8));
+    let (c, n) = (
+        clean.metrics.rms_position_error,
+        noisy.metrics.rms_position_error,
+    );
+    println!("10 s hover: RMS position error {c:.2e} m on the true state, {n:.2e} m with the sidecar's sensor noise");
+    // The noise reaches the plant (the error grows) but the loop filters it: the RMS error
+    // stays below the 2 mm position σ plus what 1 cm/s of velocity noise can push.
+    assert!(n > 2.0 * c, "noise has no effect: {n} vs {c}");
+    assert!(n < 0.01, "noisy hover RMS {n}");
+    // Same seed, same run, bit for bit; another seed, another run.
+    assert_eq!(noisy.physics.x, again.physics.x);
+    assert_ne!(noisy.physics.x, other.physics.x);
+}
+
+#[test]
+fn a_minimum_snap_waypoint_mission_is_checked_for_feasibility_and_tracked() {
+    use twinlab::robots::quadrotor::experiment::{
+        MissionKind, QuadrotorExperiment, QuadrotorScenario,
+    };
+    let exp = QuadrotorExperiment::new(QuadrotorScenario {
+        mission: MissionKind::Waypoints,
+        ..Default::default()
+    })
+    .unwrap();
+    let report = exp.feasibility();
+    assert!(report.feasible(), "{report:?}");
+    let m = exp.run(None).unwrap().metrics;
+    println!(
+        "minimum-snap mission: largest speed {:.2} m/s, roll/pitch rate {:.2} rad/s, RMS position error {:.4} m",
+        report.max_speed, report.max_roll_pitch_rate, m.rms_position_error
+    );
+    assert!(m.rms_position_error < 0.05, "{}", m.rms_position_error);
+    // Four times the speed: the same path asks for more than the rotors can give, and the
+    // report says what and when.
+    let fast = QuadrotorExperiment::new(QuadrotorScenario {
+        mission: MissionKind::Waypoints,
+        waypoint_speed: 12.0,
+        ..Default::default()
+    })
+    .unwrap()
+    .feasibility();
+    let (t, what) = fast.first_violation.expect("a 12 m/s mean is infeasible");
+    println!("at 12 m/s mean: infeasible from t = {t:.2} s ({what})");
+    assert!(
+        t > 4.0,
+        "the violation is in the waypoint part, after take-off: {t}"
+    );
+}

@@ -6,6 +6,7 @@
 //! RK4 integration ([`integrate`]).
 
 pub mod cartpole;
+pub mod drone2d;
 pub mod dynamics;
 pub mod integrate;
 pub mod linear;

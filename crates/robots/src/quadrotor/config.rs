@@ -75,6 +75,9 @@ pub struct QuadrotorConfig {
     pub drag: DragSection,
     /// Battery.
     pub battery: BatterySection,
+    /// What the cascade measures (noise, delay); ideal when absent.
+    #[serde(default)]
+    pub sensor: super::sensor::SensorSection,
 }
 
 impl QuadrotorConfig {
@@ -96,6 +99,9 @@ impl QuadrotorConfig {
                 c.motor.time_constant
             ));
         }
+        c.sensor
+            .validate()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(c)
     }
 

@@ -27,6 +27,8 @@ pub enum MissionKind {
     Hover,
     /// Take off, hover, figure-eight, land.
     FigureEight,
+    /// Take off, hover, a minimum-snap path through `waypoints` and back, land.
+    Waypoints,
 }
 
 /// Initial deviation from the mission start.
@@ -84,6 +86,14 @@ pub struct QuadrotorScenario {
     pub eight_rate: f64,
     /// Figure-eight laps.
     pub eight_laps: f64,
+    /// Waypoints relative to the hover point (m), for `mission = "waypoints"`.
+    pub waypoints: Vec<[f64; 3]>,
+    /// Mean speed between waypoints (m/s); sets the minimum-snap segment durations.
+    pub waypoint_speed: f64,
+    /// Feasibility limit on the reference speed (m/s), eq. 67.
+    pub max_speed: f64,
+    /// Feasibility limit on the roll/pitch rate the reference asks for (rad/s), eq. 84.
+    pub max_roll_pitch_rate: f64,
     /// Compensate rotor drag in the cascade (eqs. 14–46, 49, 54).
     pub drag_compensation: bool,
     /// Compensate the battery voltage in the cascade (eq. 65).
@@ -92,6 +102,9 @@ pub struct QuadrotorScenario {
     pub latency: f64,
     /// Compensate the latency with the state predictor.
     pub latency_compensation: bool,
+    /// Read the state through the sidecar's noisy, delayed `[sensor]` (false: the true
+    /// state).
+    pub sensor_noise: bool,
     /// Initial deviation.
     pub initial: QuadInitial,
     /// y offset of the model's ghost (m).
@@ -114,10 +127,20 @@ impl Default for QuadrotorScenario {
             eight_b: 2.5,
             eight_rate: 1.0,
             eight_laps: 2.0,
+            waypoints: vec![
+                [4.0, 0.0, 0.0],
+                [4.0, 4.0, 1.0],
+                [0.0, 4.0, 0.5],
+                [-3.0, 1.0, 0.0],
+            ],
+            waypoint_speed: 3.0,
+            max_speed: 15.0,
+            max_roll_pitch_rate: 6.0,
             drag_compensation: true,
             battery_compensation: true,
             latency: 0.0,
             latency_compensation: true,
+            sensor_noise: true,
             initial: QuadInitial::default(),
             ghost_offset: 0.0,
         }
@@ -181,6 +204,8 @@ pub struct QuadMetrics {
     pub max_reference_speed: f64,
     /// The body-rate LQR gain (rows).
     pub body_rate_gain: Vec<Vec<f64>>,
+    /// What the reference asks of the vehicle (eqs. 67–84) against the limits.
+    pub feasibility: twinlab_control::rpg::feasibility::Report,
 }
 
 /// What a run produced.
@@ -243,17 +268,42 @@ impl QuadrotorExperiment {
             s.eight_laps,
             "1 <= eight_laps <= 100",
         )?;
+        check(
+            fin(s.waypoint_speed) && s.waypoint_speed > 0.0 && s.waypoint_speed <= 30.0,
+            "waypoint_speed",
+            s.waypoint_speed,
+            "0 < waypoint_speed <= 30 m/s",
+        )?;
+        check(
+            fin(s.max_speed) && s.max_speed > 0.0,
+            "max_speed",
+            s.max_speed,
+            "a positive speed (m/s)",
+        )?;
+        check(
+            fin(s.max_roll_pitch_rate) && s.max_roll_pitch_rate > 0.0,
+            "max_roll_pitch_rate",
+            s.max_roll_pitch_rate,
+            "a positive rate (rad/s)",
+        )?;
+        check(
+            s.mission != MissionKind::Waypoints || !s.waypoints.is_empty(),
+            "waypoints",
+            "[]",
+            "at least one waypoint for mission = \"waypoints\"",
+        )?;
         for v in s
-            .initial
-            .offset
+            .waypoints
             .iter()
+            .flatten()
+            .chain(&s.initial.offset)
             .chain(&s.initial.rpy)
             .chain(&s.initial.velocity)
             .chain(&s.initial.body_rates)
         {
             check(
                 fin(*v) && v.abs() <= 50.0,
-                "initial.*",
+                "initial.* / waypoints",
                 v,
                 "finite numbers with |value| <= 50",
             )?;
@@ -284,6 +334,10 @@ impl QuadrotorExperiment {
                 s.eight_rate,
                 s.eight_laps,
             ),
+            MissionKind::Waypoints => {
+                Mission::waypoints_demo(start, s.height, &s.waypoints, s.waypoint_speed)
+                    .map_err(QuadrotorError::Config)?
+            }
         };
         Ok(Self {
             scenario,
@@ -304,7 +358,25 @@ impl QuadrotorExperiment {
         }
     }
 
-    fn mixer(&self) -> MixerConfig {
+    /// The vehicle's feasibility limits: the scenario's speed and rate, the collective
+    /// thrust range of four rotors within their limits.
+    pub fn feasibility_limits(&self) -> twinlab_control::rpg::feasibility::Limits {
+        let [lo, hi] = self.config.rotor.thrust_limits;
+        twinlab_control::rpg::feasibility::Limits {
+            max_speed: self.scenario.max_speed,
+            thrust: [4.0 * lo / self.body.mass, 4.0 * hi / self.body.mass],
+            max_roll_pitch_rate: self.scenario.max_roll_pitch_rate,
+        }
+    }
+
+    /// What the mission asks of the vehicle (eqs. 67–84).
+    pub fn feasibility(&self) -> twinlab_control::rpg::feasibility::Report {
+        self.mission
+            .feasibility(self.scenario.gravity, &self.feasibility_limits())
+    }
+
+    /// The mixer configuration (mass, arm from the URDF, rotor model, limits).
+    pub fn mixer(&self) -> MixerConfig {
         let arm = self
             .urdf
             .joint("rotor_1_mount", "arm length")
@@ -416,6 +488,16 @@ impl QuadrotorExperiment {
         .with_latency(self.scenario.latency)
     }
 
+    /// A fresh cascade reading the state through the sensor (when `sensor_noise` is on).
+    pub fn controller(&self) -> Result<Box<dyn twinlab_control::Controller>, QuadrotorError> {
+        let cascade: Box<dyn twinlab_control::Controller> = Box::new(self.cascade()?);
+        Ok(if self.scenario.sensor_noise {
+            super::sensor::measured(cascade, &self.config.sensor, self.scenario.control_period)
+        } else {
+            cascade
+        })
+    }
+
     /// Runs physics and model under their own cascades, recording if asked.
     pub fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
         let s = &self.scenario;
@@ -424,13 +506,13 @@ impl QuadrotorExperiment {
                 Member {
                     label: "physics".into(),
                     plant: Box::new(self.physics()?),
-                    controller: Box::new(self.cascade()?),
+                    controller: self.controller()?,
                     trajectory: Trajectory::default(),
                 },
                 Member {
                     label: "model".into(),
                     plant: Box::new(self.model()),
-                    controller: Box::new(self.cascade()?),
+                    controller: self.controller()?,
                     trajectory: Trajectory::default(),
                 },
             ],
@@ -538,6 +620,7 @@ impl QuadrotorExperiment {
             saturation_counts: sat,
             max_reference_speed: self.mission.max_speed(),
             body_rate_gain: k.row_iter().map(|r| r.iter().copied().collect()).collect(),
+            feasibility: self.feasibility(),
         };
         if let Some(rec) = recorder {
             rec.markdown(

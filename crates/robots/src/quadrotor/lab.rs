@@ -2,6 +2,8 @@
 //! tracking and recovery report, bench).
 
 use super::experiment::{MissionKind, QuadInitial, QuadrotorExperiment, QuadrotorScenario, STATES};
+use super::linear::{HOVER_STATES, ROTOR_INPUTS};
+use super::validation::{hover_sweeps, planar_tilt_sweep, Sweep};
 use crate::lab::{
     lab_err, rows, trajectory_columns, typed, untyped, BenchOutput, Column, Figure, LabError,
     LabRobot, LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
@@ -9,7 +11,6 @@ use crate::lab::{
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
-use twinlab_models::linearize::jacobians;
 use twinlab_record::Recorder;
 
 const NAME: &str = "quadrotor";
@@ -61,12 +62,33 @@ pub fn random_initial_states(n: usize, seed: u64) -> Vec<QuadInitial> {
         .collect()
 }
 
+/// The sweeps as a markdown table: where each linearisation passes 10%.
+fn sweep_markdown(sweeps: &[Sweep]) -> String {
+    let mut md = String::from(
+        "Where the linearisations stop holding (open loop at hover thrust, 1 s; error = largest model − physics distance over the largest physics displacement, positions and Euler angles; figures `quadrotor_sweep_*`):\n\n| sweep | error at the smallest value | 10% crossed at |\n|---|---|---|\n",
+    );
+    for s in sweeps {
+        let first = s.points.first().map(|p| p.error()).unwrap_or(f64::NAN);
+        let crossing = s
+            .crossing_10
+            .map(|c| format!("{c:.3}"))
+            .unwrap_or_else(|| "not within the sweep".into());
+        md.push_str(&format!(
+            "| {} | {:.2}% | {} |\n",
+            s.name,
+            100.0 * first,
+            crossing
+        ));
+    }
+    md
+}
+
 impl LabRobot for QuadrotorLab {
     fn name(&self) -> &'static str {
         NAME
     }
     fn describe(&self) -> &'static str {
-        "quadrotor (seed 002): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag (in progress)"
+        "quadrotor (seed 002): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag "
     }
     fn default_scenario(&self) -> toml::Value {
         untyped(NAME, &QuadrotorScenario::default())
@@ -84,9 +106,11 @@ impl LabRobot for QuadrotorLab {
         let run = crate::lab::record_run(NAME, "twinlab_quadrotor", rrd, |rec| exp.run(rec))?;
         let m = &run.metrics;
         let markdown = format!(
-            "# quadrotor: {:?}, drag compensation {}\n\n| quantity | value |\n|---|---|\n| largest reference speed | {:.2} m/s |\n| RMS position error (physics) | {:.4} m |\n| largest position error | {:.4} m |\n| RMS model − physics position | {:.4} m |\n| ticks with yaw given up / thrust shifted / clipped | {} / {} / {} |\n\nbody-rate LQR gain (from the CARE on eq. 60): {:?}\n",
+            "# quadrotor: {:?}, drag compensation {}\n\n| quantity | value |\n|---|---|\n| largest reference speed | {:.2} m/s |\n| RMS position error (physics) | {:.4} m |\n| largest position error | {:.4} m |\n| RMS model − physics position | {:.4} m |\n| ticks with yaw given up / thrust shifted / clipped | {} / {} / {} |\n\nreference feasibility (eqs. 67–84): speed ≤ {:.2} m/s, collective thrust {:.2}–{:.2} m/s², roll/pitch rate ≤ {:.2} rad/s: {}\n\nbody-rate LQR gain (from the CARE on eq. 60): {:?}\n",
             exp.scenario.mission, exp.scenario.drag_compensation, m.max_reference_speed, m.rms_position_error, m.max_position_error, m.rms_model_vs_physics,
             m.saturation_counts[0], m.saturation_counts[1], m.saturation_counts[2],
+            m.feasibility.max_speed, m.feasibility.thrust_range[0], m.feasibility.thrust_range[1], m.feasibility.max_roll_pitch_rate,
+            match m.feasibility.first_violation { None => "feasible".to_string(), Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})") },
             m.body_rate_gain.iter().map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()).collect::<Vec<_>>()
         );
         let mut series = trajectory_columns("physics", &run.physics, &STATES, &INPUTS, true);
@@ -127,23 +151,24 @@ impl LabRobot for QuadrotorLab {
         v: &toml::Value,
         source: LinearizationSource,
     ) -> Result<LinearizationOutput, LabError> {
-        if source != LinearizationSource::Analytic {
-            return Err(LabError { robot: NAME, message: "only the analytic hover linearisation exists for the quadrotor so far (seed and physics sources are open work)".into() });
-        }
         let exp = experiment(v)?;
-        let mut x0 = DVector::zeros(13);
-        x0[6] = 1.0;
-        let u0 = DVector::from_vec(vec![exp.body.gravity, 0.0, 0.0, 0.0]);
-        let lin = jacobians::<_, 17>(&exp.body, &x0, &u0).map_err(|e| lab_err(NAME)(&e))?;
+        let mixer = exp.mixer();
+        let (name, lin) = match source {
+            LinearizationSource::Analytic => (
+                "analytic",
+                super::linear::analytic(&exp.body, &mixer).map_err(|e| lab_err(NAME)(&e))?,
+            ),
+            LinearizationSource::Seed => ("seed", super::linear::closed_form(&exp.body, &mixer)),
+            LinearizationSource::Physics => (
+                "physics",
+                super::linear::physics(&exp, exp.scenario.dt, 1e-3, 1e-2)
+                    .map_err(|e| lab_err(NAME)(&e))?,
+            ),
+        };
         Ok(LinearizationOutput {
-            source: "analytic",
-            states: STATES.iter().map(|s| s.to_string()).collect(),
-            inputs: vec![
-                "collective".into(),
-                "eta_x".into(),
-                "eta_y".into(),
-                "eta_z".into(),
-            ],
+            source: name,
+            states: HOVER_STATES.iter().map(|s| s.to_string()).collect(),
+            inputs: ROTOR_INPUTS.iter().map(|s| s.to_string()).collect(),
             a: rows(&lin.a),
             b: rows(&lin.b),
             k: None,
@@ -204,12 +229,71 @@ impl LabRobot for QuadrotorLab {
             finals.push((nalgebra::Vector3::new(x[0], x[1], x[2]) - r).norm());
         }
         let worst = finals.iter().copied().fold(0.0, f64::max);
-        let md = format!(
-            "Status: the RPG cascade and the Rapier plant are in place; the model-vs-physics sweeps (hover linearisation, 2D drone) are open work.\n\nFigure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
+        let exp = QuadrotorExperiment::new(base.clone()).map_err(|e| lab_err(NAME)(&e))?;
+        let mut sweeps = hover_sweeps(&exp).map_err(|e| lab_err(NAME)(&e))?;
+        sweeps.push(planar_tilt_sweep(&exp).map_err(|e| lab_err(NAME)(&e))?);
+        let mut md = sweep_markdown(&sweeps);
+        let noise = |on: bool| -> Result<f64, LabError> {
+            let sc = QuadrotorScenario {
+                mission: MissionKind::Hover,
+                duration: 10.0,
+                sensor_noise: on,
+                ..base.clone()
+            };
+            QuadrotorExperiment::new(sc)
+                .and_then(|e| e.run(None))
+                .map(|r| r.metrics.rms_position_error)
+                .map_err(|e| lab_err(NAME)(&e))
+        };
+        let s = &exp.config.sensor;
+        md.push_str(&format!(
+            "\nSensor ({} m, {} m/s, {} rad, {} rad/s, seed {}): 10 s hover RMS position error {:.2e} m with noise, {:.2e} m on the true state.\n",
+            s.position, s.velocity, s.attitude, s.rate, s.seed, noise(true)?, noise(false)?
+        ));
+        let wp = QuadrotorExperiment::new(QuadrotorScenario {
+            mission: MissionKind::Waypoints,
+            ..base.clone()
+        })
+        .map_err(|e| lab_err(NAME)(&e))?;
+        let wp_run = wp.run(None).map_err(|e| lab_err(NAME)(&e))?.metrics;
+        let f = &wp_run.feasibility;
+        md.push_str(&format!(
+            "\nMinimum-snap path through {} waypoints at {} m/s mean: largest speed {:.2} m/s, collective thrust {:.2}–{:.2} m/s² (limits {:.2}–{:.2}), roll/pitch rate up to {:.2} rad/s (eq. 84; limit {}), {}; RMS position error {:.3} m.\n\n",
+            wp.scenario.waypoints.len(), wp.scenario.waypoint_speed, f.max_speed, f.thrust_range[0], f.thrust_range[1],
+            wp.feasibility_limits().thrust[0], wp.feasibility_limits().thrust[1], f.max_roll_pitch_rate,
+            wp.scenario.max_roll_pitch_rate,
+            match f.first_violation { None => "feasible".to_string(), Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})") },
+            wp_run.rms_position_error
+        ));
+        md.push_str(&format!(
+            "Figure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
             with.max_reference_speed, QuadrotorExperiment::new(base.clone()).map_err(|e| lab_err(NAME)(&e))?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
             if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
-        );
-        let figures = vec![Figure::Lines {
+        ));
+        let mut figures: Vec<Figure> = sweeps
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Figure::Lines {
+                name: format!("quadrotor_sweep_{i}"),
+                title: format!("quadrotor linearisation error vs {}", s.name),
+                x_label: s.name.clone(),
+                y_label: "relative error over 1 s".into(),
+                x: s.points.iter().map(|p| p.value).collect(),
+                series: vec![
+                    (
+                        "position e_p".into(),
+                        s.points.iter().map(|p| p.position_error).collect(),
+                    ),
+                    (
+                        "attitude e_att".into(),
+                        s.points.iter().map(|p| p.attitude_error).collect(),
+                    ),
+                ],
+                log_y: true,
+                thresholds: vec![("10%".into(), 0.1)],
+            })
+            .collect();
+        figures.push(Figure::Lines {
             name: "quadrotor_recovery".into(),
             title: "quadrotor: final position error after recovery".into(),
             x_label: "random initial state".into(),
@@ -218,18 +302,40 @@ impl LabRobot for QuadrotorLab {
             series: vec![("physics".into(), finals.clone())],
             log_y: true,
             thresholds: vec![],
-        }];
+        });
         Ok(ReportSection {
-            title: "Quadrotor (in progress)".into(),
+            title: "Quadrotor".into(),
             markdown: md,
             figures,
-            tables: vec![(
-                "quadrotor_recovery".into(),
-                vec![Column {
-                    name: "final_position_error".into(),
-                    values: finals,
-                }],
-            )],
+            tables: {
+                let mut t = vec![(
+                    "quadrotor_recovery".into(),
+                    vec![Column {
+                        name: "final_position_error".into(),
+                        values: finals,
+                    }],
+                )];
+                for (i, s) in sweeps.iter().enumerate() {
+                    t.push((
+                        format!("quadrotor_sweep_{i}"),
+                        vec![
+                            Column {
+                                name: "value".into(),
+                                values: s.points.iter().map(|p| p.value).collect(),
+                            },
+                            Column {
+                                name: "position_error".into(),
+                                values: s.points.iter().map(|p| p.position_error).collect(),
+                            },
+                            Column {
+                                name: "attitude_error".into(),
+                                values: s.points.iter().map(|p| p.attitude_error).collect(),
+                            },
+                        ],
+                    ));
+                }
+                t
+            },
         })
     }
     fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
@@ -239,7 +345,7 @@ impl LabRobot for QuadrotorLab {
             members: vec![crate::twin::Member {
                 label: "physics".into(),
                 plant: Box::new(exp.physics().map_err(|e| lab_err(NAME)(&e))?),
-                controller: Box::new(exp.cascade().map_err(|e| lab_err(NAME)(&e))?),
+                controller: exp.controller().map_err(|e| lab_err(NAME)(&e))?,
                 trajectory: Default::default(),
             }],
             state_names: STATES.iter().map(|s| s.to_string()).collect(),

@@ -3,18 +3,22 @@
 //! RPG cascade (position → attitude → body-rate LQR → iterative mixer with prioritised
 //! saturation).
 //!
-//! Status: the plant and the cascade are here and tested for hover recovery; trajectories,
-//! the recording/example, battery, latency and the validation sweeps are still to come.
+//! Validation against the analytic models (quaternion model, 12-state hover linearisation,
+//! the planar 2D drone of seed 000) lives in [`linear`] and `tests/quadrotor*.rs`.
 
 pub mod cascade;
 pub mod config;
 pub mod delay;
 pub mod experiment;
 pub mod lab;
+pub mod linear;
+pub mod min_snap;
 pub mod model;
 pub mod plant;
 pub mod powertrain;
+pub mod sensor;
 pub mod trajectory;
+pub mod validation;
 
 pub use cascade::{Cascade, CascadeGains};
 pub use config::{composite_body, QuadrotorConfig};

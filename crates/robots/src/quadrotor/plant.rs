@@ -95,6 +95,13 @@ impl PhysicsQuadrotor {
         self.power.thrusts()
     }
 
+    /// Sets the motors' state and command (N): the rotors produce `thrusts` from the next
+    /// step on, without the first-order lag — for linearisations and replays that take
+    /// rotor thrusts as the input.
+    pub fn set_motor_thrusts(&mut self, thrusts: [f64; 4]) {
+        self.power.set_thrusts(thrusts);
+    }
+
     fn pose(&self) -> Isometry3<f64> {
         self.world
             .link_pose(BASE)
