@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use twinlab::robots::quadrotor::experiment::{QuadrotorExperiment, QuadrotorScenario};
 use twinlab::robots::quadrotor::linear::{analytic, closed_form, physics, HOVER_STATES};
 use twinlab::robots::quadrotor::validation::{
-    hover_sweeps, planar_drone, planar_replay, planar_tilt_sweep,
+    hover_sweeps, planar_drone, planar_replay, planar_tilt_sweep, without_rotor_drag,
 };
 use twinlab_models::linearize::jacobians;
 
@@ -27,6 +27,17 @@ fn tolerance(rows: &nalgebra::DMatrix<f64>, i: usize, dt: f64) -> f64 {
 
 fn experiment() -> QuadrotorExperiment {
     QuadrotorExperiment::new(QuadrotorScenario::default()).expect("default quadrotor loads")
+}
+
+/// The default quadrotor with every rotor-drag effect (D, k_h, A, B) off, plant and model.
+fn no_rotor_drag() -> QuadrotorExperiment {
+    let mut exp = experiment();
+    exp.config = without_rotor_drag(&exp.config);
+    exp.body.drag = [0.0; 3];
+    exp.body.kh = 0.0;
+    exp.body.drag_torque = [0.0; 2];
+    exp.body.rate_damping = [0.0; 3];
+    exp
 }
 
 #[test]
@@ -110,9 +121,7 @@ fn hover_linearisation_sweeps_find_where_it_stops_holding() {
     // error is |(φ − sin φ, 1 − cos φ)| / |(sin φ, 1 − cos φ)| ≈ φ/2, i.e. 10% near 0.2 rad.
     // With rotor drag on, both models damp the velocity (differently once tilted), so the
     // closed-form check runs on a drag-free copy.
-    let mut no_drag = experiment();
-    no_drag.config.drag.d = [0.0; 3];
-    no_drag.body.drag = [0.0; 3];
+    let no_drag = no_rotor_drag();
     let no_drag_sweeps = hover_sweeps(&no_drag).unwrap();
     let roll = &no_drag_sweeps[0];
     let expected = |phi: f64| {
@@ -149,15 +158,28 @@ fn hover_linearisation_sweeps_find_where_it_stops_holding() {
         .windows(2)
         .take(10)
         .all(|w| w[1].error() > w[0].error()));
-    // Speed alone does not break it: the engine's rotor drag −R D Rᵀ v is linear in v, so
-    // up to 20 m/s the error stays at or below that of the 0.05 rad roll the sweep starts
-    // from (2.2% for 0.05 rad in the roll sweep).
-    let speed = &sweeps[2];
-    assert!(speed.crossing_10.is_none());
+    // Speed: with rotor drag D alone (linear in v) speed never breaks the model — the
+    // error stays at or below that of the 0.05 rad roll the sweep starts from (2.2% in the
+    // roll sweep); with the drag torque A v (eq. 10) the speed pitches the body, and the
+    // tilt it reaches within the horizon breaks it.
+    let d_only = {
+        let mut e = no_rotor_drag();
+        e.config.drag.d = experiment().config.drag.d;
+        e.body.drag = e.config.drag.d;
+        hover_sweeps(&e).unwrap()
+    };
+    let speed_d = &d_only[2];
+    assert!(speed_d.crossing_10.is_none());
     assert!(
-        speed.points.iter().all(|p| p.error() < 0.025),
+        speed_d.points.iter().all(|p| p.error() < 0.025),
         "{:?}",
-        speed.points
+        speed_d.points
+    );
+    let c = sweeps[2]
+        .crossing_10
+        .expect("with the drag torque, speed breaks the model");
+    println!(
+        "speed sweep: D only never crosses 10% up to 20 m/s; with A, k_h, B it crosses at {c:.2} m/s"
     );
     // The physics step: the error grows with the step (integration error on top of the
     // model's) and is under 10% at the default 1 ms.
@@ -170,9 +192,7 @@ fn hover_linearisation_sweeps_find_where_it_stops_holding() {
 #[test]
 fn planar_drone_matches_the_physics_in_the_plane() {
     // The seed's planar drone has no rotor drag: compare with a drag-free plant.
-    let mut exp = experiment();
-    exp.config.drag.d = [0.0; 3];
-    exp.body.drag = [0.0; 3];
+    let exp = no_rotor_drag();
     let drone = planar_drone(&exp);
     // Its printed hover A, B equal the exact Jacobians of its own equations…
     let x0 = DVector::from_vec(vec![0.0, 2.0, 0.0, 0.0, 0.0, 0.0]);

@@ -19,6 +19,14 @@ pub struct QuadrotorBody {
     pub inertia: [f64; 3],
     /// Rotor-drag coefficients `D = diag(dx, dy, dz)` (1/s), eq. 8; zeros for none.
     pub drag: [f64; 3],
+    /// Thrust-model coefficient `k_h` (1/m), eq. 13: `c = c_cmd + k_h v_h²`,
+    /// `v_h = vᵀ(x_B + y_B)`; 0 for none.
+    pub kh: f64,
+    /// The two entries `[A₀₁, A₁₀]` of the rotor-drag torque matrix `A` (N·s), eqs. 10, 12:
+    /// torque `−A Rᵀ v`; zeros for none.
+    pub drag_torque: [f64; 2],
+    /// The diagonal of `B` (N·m·s), eqs. 10, 12: torque `−B ω`; zeros for none.
+    pub rate_damping: [f64; 3],
     /// Gravity (m/s²).
     pub gravity: f64,
 }
@@ -42,10 +50,10 @@ impl QuadrotorBody {
                 });
             }
         }
-        for &d in &self.drag {
+        for &d in self.drag.iter().chain(&self.rate_damping).chain([&self.kh]) {
             if !(d.is_finite() && d >= 0.0) {
                 return Err(ModelError::Parameter {
-                    name: "drag",
+                    name: "drag, kh, rate_damping",
                     value: d,
                     expected: "finite numbers >= 0",
                 });
@@ -95,13 +103,16 @@ impl Dynamics for QuadrotorBody {
         dx[0] = v[0];
         dx[1] = v[1];
         dx[2] = v[2];
-        // (189) with the rotor drag of (8): v̇ = −g z_W + c z_B − R D Rᵀ v.
-        let vb: Vec<T> = (0..3)
-            .map(|i| (r[0][i] * v[0] + r[1][i] * v[1] + r[2][i] * v[2]) * self.drag[i])
-            .collect();
+        // (189) with the rotor drag of (8): v̇ = −g z_W + c z_B − R D Rᵀ v, and the thrust
+        // model (13): c = c_cmd + k_h v_h², v_h = vᵀ(x_B + y_B).
+        let body_v: [T; 3] =
+            std::array::from_fn(|i| r[0][i] * v[0] + r[1][i] * v[1] + r[2][i] * v[2]);
+        let vb: [T; 3] = std::array::from_fn(|i| body_v[i] * self.drag[i]);
+        let vh = body_v[0] + body_v[1];
+        let c = u[0] + vh * vh * self.kh;
         for i in 0..3 {
             let drag = r[i][0] * vb[0] + r[i][1] * vb[1] + r[i][2] * vb[2];
-            dx[3 + i] = r[i][2] * u[0] - drag;
+            dx[3 + i] = r[i][2] * c - drag;
         }
         dx[5] -= T::from(self.gravity);
         // (190)–(194): q̇ = ½ q ⊗ [0, ω].
@@ -111,11 +122,15 @@ impl Dynamics for QuadrotorBody {
         dx[7] = h * (qw * w[0] + qy * w[2] - qz * w[1]);
         dx[8] = h * (qw * w[1] + qz * w[0] - qx * w[2]);
         dx[9] = h * (qw * w[2] + qx * w[1] - qy * w[0]);
-        // (191): ω̇ = J⁻¹ (η − ω × J ω).
+        // (191) with the rotor-drag torques of (10): ω̇ = J⁻¹ (η − ω × J ω − A Rᵀ v − B ω),
+        // A = [[0, A₀₁, 0], [A₁₀, 0, 0], 0] and B diagonal as in (12); τ_g (rotor
+        // gyroscopic torque) is zero: the rotors' spin inertia is not modelled.
         let [jx, jy, jz] = self.inertia;
-        dx[10] = (u[1] - (w[1] * w[2] * (jz - jy))) / jx;
-        dx[11] = (u[2] - (w[2] * w[0] * (jx - jz))) / jy;
-        dx[12] = (u[3] - (w[0] * w[1] * (jy - jx))) / jz;
+        let [a01, a10] = self.drag_torque;
+        let [b0, b1, b2] = self.rate_damping;
+        dx[10] = (u[1] - (w[1] * w[2] * (jz - jy)) - body_v[1] * a01 - w[0] * b0) / jx;
+        dx[11] = (u[2] - (w[2] * w[0] * (jx - jz)) - body_v[0] * a10 - w[1] * b1) / jy;
+        dx[12] = (u[3] - (w[0] * w[1] * (jy - jx)) - w[2] * b2) / jz;
     }
 }
 
@@ -187,6 +202,9 @@ mod tests {
             mass: 0.73,
             inertia: [0.007, 0.007, 0.012],
             drag: [0.0; 3],
+            kh: 0.0,
+            drag_torque: [0.0; 2],
+            rate_damping: [0.0; 3],
             gravity: 9.81,
         };
         // Torque-free, thrust = g upright: ṗ = 0 stays, attitude spins at constant ω about z.

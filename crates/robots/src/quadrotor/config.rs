@@ -36,6 +36,12 @@ pub struct DragSection {
     pub d: [f64; 3],
     /// k_h (1/m).
     pub kh: f64,
+    /// `[A₀₁, A₁₀]` of the rotor-drag torque matrix A (N·s), eqs. 10, 12.
+    #[serde(default)]
+    pub torque_a: [f64; 2],
+    /// The diagonal of B (N·m·s), eqs. 10, 12.
+    #[serde(default)]
+    pub torque_b: [f64; 3],
 }
 
 /// Battery section (eq. 65).

@@ -315,6 +315,9 @@ impl QuadrotorExperiment {
             mass,
             inertia: [inertia[(0, 0)], inertia[(1, 1)], inertia[(2, 2)]],
             drag: config.drag.d,
+            kh: config.drag.kh,
+            drag_torque: config.drag.torque_a,
+            rate_damping: config.drag.torque_b,
             gravity: s.gravity,
         };
         let start = Vector3::new(0.0, 0.0, 0.2);

@@ -3,9 +3,9 @@
 //! ZYX Euler angles, body rates), input the four rotor thrusts `f1…f4` (N).
 //!
 //! - [`closed_form`]: the textbook small-angle model at hover (seed 000 §5.4's 3D drone
-//!   with the rotor drag of seed 002 eq. 8): `v̇x = g θ − dx vx`, `v̇y = −g φ − dy vy`,
-//!   `v̇z = Σδf/m − dz vz`, angle rates = ω, `ω̇ = J⁻¹ η` with `η` the rotor moments and the
-//!   slope of the drag torque κ(f)·f;
+//!   with the rotor drag of seed 002 eqs. 8, 10): `v̇x = g θ − dx vx`, `v̇y = −g φ − dy vy`,
+//!   `v̇z = Σδf/m − dz vz`, angle rates = ω, `ω̇ = J⁻¹ (η − A v − B ω)` with `η` the rotor
+//!   moments and the slope of the drag torque κ(f)·f;
 //! - [`analytic`]: exact Jacobians (automatic differentiation) of the quaternion model
 //!   (188–194) composed with the allocation (1–2, κ(f)), reduced to Euler angles;
 //! - [`physics`]: central finite differences of the Rapier plant over one step.
@@ -70,16 +70,22 @@ fn allocation_at_hover(body: &QuadrotorBody, mixer: &MixerConfig) -> DMatrix<f64
 pub fn closed_form(body: &QuadrotorBody, mixer: &MixerConfig) -> Linearization {
     let g = body.gravity;
     let mut a = DMatrix::zeros(12, 12);
+    let [jx, jy, jz] = body.inertia;
+    let j = [jx, jy, jz];
     for i in 0..3 {
         a[(i, 3 + i)] = 1.0;
         a[(3 + i, 3 + i)] = -body.drag[i];
         a[(6 + i, 9 + i)] = 1.0;
+        // −B ω (eq. 10).
+        a[(9 + i, 9 + i)] = -body.rate_damping[i] / j[i];
     }
     a[(3, 7)] = g;
     a[(4, 6)] = -g;
+    // −A Rᵀ v (eqs. 10, 12) at R = I; k_h v_h² is second order and drops out.
+    a[(9, 4)] = -body.drag_torque[0] / jx;
+    a[(10, 3)] = -body.drag_torque[1] / jy;
     let s = std::f64::consts::FRAC_1_SQRT_2 * mixer.arm;
     let k = drag_torque_slope(&mixer.rotor, hover_thrust(body));
-    let [jx, jy, jz] = body.inertia;
     // Rotor i at (±s, ±s): η = Σ r_i × f_i e_z + spin_i (κf)' f_i e_z.
     let xs = [s, s, -s, -s];
     let ys = [s, -s, -s, s];

@@ -1,7 +1,8 @@
 //! The Rapier quadrotor: a free multibody (base link + rotor links on fixed joints) with
 //! rotor thrusts applied at the rotor positions, first-order motor dynamics (eq. 6), the
-//! thrust-dependent drag torque κ(f)·f about the body z axis (eqs. 1, 5) and the rotor drag
-//! force `−m R D Rᵀ v` (eq. 8).
+//! thrust-dependent drag torque κ(f)·f about the body z axis (eqs. 1, 5), the rotor drag
+//! force `−m R D Rᵀ v` (eq. 8), the thrust gain with horizontal speed `m k_h v_h² z_B`
+//! (eq. 13) and the rotor-drag torques `−A Rᵀ v − B ω` (eqs. 10, 12).
 //!
 //! State `[p, v, q = (w, x, y, z), ω, v_bat]`: centre-of-mass position and velocity
 //! (world), attitude, body rates (body frame) — the state of the analytic model — and the
@@ -28,7 +29,7 @@ pub struct PhysicsQuadrotor {
     urdf: Arc<UrdfModel>,
     rotor_positions: [Vector3<f64>; 4],
     rotor: RotorModel,
-    drag: [f64; 3],
+    drag: super::config::DragSection,
     mass: f64,
     /// Centre of mass of the whole body (base and rotors) in the base frame.
     com_body: Vector3<f64>,
@@ -76,7 +77,7 @@ impl PhysicsQuadrotor {
             urdf,
             rotor_positions,
             rotor: cfg.rotor_model(),
-            drag: cfg.drag.d,
+            drag: cfg.drag.clone(),
             mass,
             com_body,
             power: super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [hover; 4])
@@ -170,11 +171,26 @@ impl Plant for PhysicsQuadrotor {
         }
         // Rotor drag (eq. 8, mass-normalised there) acts at the whole body's COM; the engine
         // applies forces at the base link's COM, so move it there with its moment.
-        let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag));
+        let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag.d));
         let rm = r.to_rotation_matrix().into_inner();
-        let drag = -self.mass * rm * d * rm.transpose() * v;
+        let body_v = rm.transpose() * v;
+        let vh = body_v.x + body_v.y;
+        let drag = -self.mass * rm * d * body_v + self.mass * self.drag.kh * vh * vh * zb;
         force += drag;
         torque += (c_all - c_base).cross(&drag);
+        let (_, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let wb = rm.transpose() * Vector3::from(w);
+        let [a01, a10] = self.drag.torque_a;
+        let b = self.drag.torque_b;
+        let tau_body = -Vector3::new(
+            a01 * body_v.y + b[0] * wb.x,
+            a10 * body_v.x + b[1] * wb.y,
+            b[2] * wb.z,
+        );
+        torque += rm * tau_body;
         self.world.set_link_wrench(
             BASE,
             [force.x, force.y, force.z],

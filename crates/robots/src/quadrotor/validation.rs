@@ -7,6 +7,7 @@
 //! the physics from its start, `e_p = max‖p_model − p_phys‖ / max‖p_phys − p_phys(0)‖`, and
 //! the same for the Euler angles, `e_att`; the model "holds" while `max(e_p, e_att) ≤ 10%`.
 
+use super::config::{DragSection, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
 use crate::error::RobotError;
@@ -187,6 +188,19 @@ pub fn hover_sweeps(exp: &QuadrotorExperiment) -> Result<Vec<Sweep>, RobotError>
     Ok(out)
 }
 
+/// The sidecar with every rotor-drag effect off (D, k_h, A, B): the seed's planar drone has
+/// none.
+pub fn without_rotor_drag(config: &QuadrotorConfig) -> QuadrotorConfig {
+    let mut c = config.clone();
+    c.drag = DragSection {
+        d: [0.0; 3],
+        kh: 0.0,
+        torque_a: [0.0; 2],
+        torque_b: [0.0; 3],
+    };
+    c
+}
+
 /// The planar drone of seed 000 with the quadrotor's parameters, in the x–z plane: mass,
 /// `I = Jy`, arm = the rotors' x offset; `F2` = the front pair (rotors 1, 2, +x),
 /// `F1` = the back pair (rotors 3, 4).
@@ -232,8 +246,7 @@ pub fn planar_replay(
     horizon: f64,
 ) -> Result<PlanarComparison, RobotError> {
     let drone = planar_drone(exp);
-    let mut cfg = exp.config.clone();
-    cfg.drag.d = [0.0; 3];
+    let cfg = without_rotor_drag(&exp.config);
     let mut plant = physics_at(exp, x0, rotor_thrusts(&drone, u(0.0)), dt, &cfg)?;
     let mut xm = planar_state(&hover_state(&plant.state()));
     let n = (horizon / dt).round() as usize;
@@ -266,8 +279,7 @@ pub fn planar_tilt_sweep(exp: &QuadrotorExperiment) -> Result<Sweep, RobotError>
     let lin = drone.hover_linearization();
     let dt = 1e-3;
     let (ad, _) = zoh(&lin.a, &lin.b, dt);
-    let mut cfg = exp.config.clone();
-    cfg.drag.d = [0.0; 3];
+    let cfg = without_rotor_drag(&exp.config);
     let hover = [drone.mass * drone.gravity, 0.0];
     let mut points = Vec::new();
     for k in 0..16 {
