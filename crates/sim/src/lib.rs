@@ -16,3 +16,6 @@ pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions};
 
 /// The urdf-rs crate as rapier3d-urdf links it (one urdf-rs in the tree).
 pub use rapier3d_urdf::urdf_rs;
+
+/// The Rapier crate this world is built on (one rapier in the tree), for advanced use.
+pub use rapier3d;

@@ -374,17 +374,14 @@ impl UrdfModel {
                     "a finite, non-zero vector",
                 ));
             }
-            if matches!(
-                j.joint_type,
-                JointType::Floating | JointType::Planar | JointType::Spherical
-            ) {
+            if matches!(j.joint_type, JointType::Planar | JointType::Spherical) {
                 return Err(SimError::JointType {
                     path: self.path.clone(),
                     line: self.joint_line(&j.name),
                     name: j.name.clone(),
                     found: format!("{:?}", j.joint_type).to_lowercase(),
                     expected:
-                        "revolute, continuous, prismatic or fixed (the others are not simulated)"
+                        "revolute, continuous, prismatic, fixed or floating (planar and spherical are not simulated)"
                             .into(),
                 });
             }

@@ -5,7 +5,7 @@ use crate::urdf::UrdfModel;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 use rapier3d_urdf::urdf_rs::JointType;
-use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfRobot};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -29,6 +29,13 @@ pub struct WorldOptions {
     pub friction: f64,
     /// Add a fixed ground, the plane z = 0, for robots that stand or roll on it.
     pub ground: bool,
+    /// Armature (added inertia, kg·m² or kg) on every multibody joint DOF except a free
+    /// root's: a numerical stabiliser for very light links (e.g. omniwheel rollers).
+    pub joint_armature: f64,
+    /// Simulate `continuous` joints whose name starts with this prefix as impulse joints
+    /// (full coordinates) instead of multibody joints: splits one large multibody into
+    /// several small ones, whose cost grows steeply with their DOF count.
+    pub impulse_joint_prefix: Option<&'static str>,
 }
 
 impl Default for WorldOptions {
@@ -42,6 +49,8 @@ impl Default for WorldOptions {
             root_position: [0.0; 3],
             friction: 0.5,
             ground: false,
+            joint_armature: 0.0,
+            impulse_joint_prefix: None,
         }
     }
 }
@@ -67,6 +76,12 @@ impl WorldOptions {
                 self.root_position
             ));
         }
+        if !(self.joint_armature.is_finite() && self.joint_armature >= 0.0) {
+            return Err(format!(
+                "joint_armature = {}: expected a finite number >= 0",
+                self.joint_armature
+            ));
+        }
         if self.gravity.iter().any(|g| !g.is_finite()) {
             return Err(format!(
                 "gravity = {:?}: expected finite numbers",
@@ -86,6 +101,33 @@ pub enum JointKind {
     Revolute,
 }
 
+/// How a joint DOF is simulated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum DofHandle {
+    /// A multibody joint: coordinate index and DOF index in its multibody.
+    Multibody {
+        handle: MultibodyJointHandle,
+        coord: usize,
+        dof: usize,
+    },
+    /// A revolute impulse joint: the axis in the parent's frame and the child's rotation
+    /// relative to the parent at coordinate 0.
+    Impulse {
+        axis_in_parent: Vector,
+        rest: Rotation,
+    },
+}
+
+/// How a URDF joint went into the engine.
+enum InsertedJoint {
+    Free,
+    Impulse {
+        axis_in_parent: Vector,
+        rest: Rotation,
+    },
+    Multibody(Option<MultibodyJointHandle>),
+}
+
 /// One actuated or measured degree of freedom of the multibody, found by URDF joint name.
 #[derive(Clone, Debug)]
 pub struct JointDof {
@@ -93,9 +135,7 @@ pub struct JointDof {
     pub name: String,
     /// Prismatic or revolute.
     pub kind: JointKind,
-    handle: MultibodyJointHandle,
-    coord: usize,
-    dof: usize,
+    handle: DofHandle,
     parent: RigidBodyHandle,
     child: RigidBodyHandle,
 }
@@ -140,7 +180,10 @@ impl MultibodyWorld {
         })?;
         let loader = UrdfLoaderOptions {
             make_roots_fixed: options.fixed_root,
-            rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+            // Wheels and rollers turn more than Rapier's default 45° cap per step allows.
+            rigid_body_blueprint: RigidBodyBuilder::dynamic()
+                .can_sleep(false)
+                .allow_fast_rotation(true),
             enable_joint_collisions: false,
             collider_blueprint: ColliderBuilder::default()
                 .density(0.0)
@@ -155,7 +198,6 @@ impl MultibodyWorld {
             .unwrap_or_default();
         let robot = UrdfRobot::from_robot(&urdf.robot, loader, &mesh_dir);
         let link_index: Vec<usize> = robot.links.iter().map(|l| l.urdf_link_index).collect();
-        let joint_index: Vec<usize> = robot.joints.iter().map(|j| j.urdf_joint_index).collect();
 
         let mut physics = PhysicsWorld {
             gravity: glam3(Vector3::from(options.gravity)),
@@ -176,22 +218,55 @@ impl MultibodyWorld {
                 &mut physics.bodies,
             );
         }
-        let flags = if options.self_contacts {
-            UrdfMultibodyOptions::empty()
-        } else {
-            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS
-        };
-        let handles = robot.insert_using_multibody_joints(
-            &mut physics.bodies,
-            &mut physics.colliders,
-            &mut physics.multibody_joints,
-            flags,
-        );
-        let links: Vec<(String, RigidBodyHandle)> = handles
+        // Insert every link, then every joint: floating joints leave their child a free
+        // body (only contacts connect it), continuous joints named with the impulse prefix
+        // become impulse joints, the rest multibody joints.
+        let link_bodies: Vec<RigidBodyHandle> = robot
             .links
+            .into_iter()
+            .map(|link| {
+                let body = physics.bodies.insert(link.body);
+                for co in link.colliders {
+                    physics
+                        .colliders
+                        .insert_with_parent(co.collider, body, &mut physics.bodies);
+                }
+                body
+            })
+            .collect();
+        let impulse = |uj: &rapier3d_urdf::urdf_rs::Joint| {
+            uj.joint_type == JointType::Continuous
+                && options
+                    .impulse_joint_prefix
+                    .is_some_and(|p| uj.name.starts_with(p))
+        };
+        let mut inserted: Vec<(usize, InsertedJoint)> = Vec::new();
+        for j in robot.joints {
+            let uj = &urdf.robot.joints[j.urdf_joint_index];
+            let (b1, b2) = (link_bodies[j.link1], link_bodies[j.link2]);
+            let how = if uj.joint_type == JointType::Floating {
+                InsertedJoint::Free
+            } else if impulse(uj) {
+                let rest = physics.bodies[b1].rotation().inverse() * *physics.bodies[b2].rotation();
+                let axis_in_parent = j.joint.local_frame1.rotation * Vector::X;
+                physics.impulse_joints.insert(b1, b2, j.joint, false);
+                InsertedJoint::Impulse {
+                    axis_in_parent,
+                    rest,
+                }
+            } else {
+                let h = physics.multibody_joints.insert(b1, b2, j.joint, false);
+                if let Some((mb, _)) = h.and_then(|h| physics.multibody_joints.get_mut(h)) {
+                    mb.set_self_contacts_enabled(options.self_contacts);
+                }
+                InsertedJoint::Multibody(h)
+            };
+            inserted.push((j.urdf_joint_index, how));
+        }
+        let links: Vec<(String, RigidBodyHandle)> = link_bodies
             .iter()
             .zip(&link_index)
-            .map(|(h, &i)| (urdf.robot.links[i].name.clone(), h.body))
+            .map(|(h, &i)| (urdf.robot.links[i].name.clone(), *h))
             .collect();
         let body_of = |name: &str| links.iter().find(|(n, _)| n == name).map(|(_, h)| *h);
 
@@ -207,52 +282,81 @@ impl MultibodyWorld {
             }
         }
         // Settle each multibody's root type (fixed or free) so that DOF indices are final,
-        // then zero every passive damping (Rapier gives free angular DOFs 0.1).
-        for h in handles.joints.iter().filter_map(|j| j.joint) {
+        // then zero every passive damping (Rapier gives free angular DOFs 0.1) and set the
+        // armature of every joint DOF (a free root's six keep none).
+        for h in inserted.iter().filter_map(|(_, j)| match j {
+            InsertedJoint::Multibody(h) => *h,
+            _ => None,
+        }) {
             if let Some((mb, _)) = physics.multibody_joints.get_mut(h) {
                 mb.forward_kinematics(&physics.bodies, true);
                 mb.damping_mut().fill(0.0);
+                let root_dofs = mb.root().joint().ndofs();
+                let armature = mb.armature_mut();
+                for (i, a) in armature.iter_mut().enumerate() {
+                    *a = if i < root_dofs {
+                        0.0
+                    } else {
+                        options.joint_armature as Real
+                    };
+                }
             }
         }
         let mut joints = HashMap::new();
-        for (jh, &ji) in handles.joints.iter().zip(&joint_index) {
-            let uj = &urdf.robot.joints[ji];
+        for (ji, how) in &inserted {
+            let uj = &urdf.robot.joints[*ji];
             let kind = match uj.joint_type {
                 JointType::Prismatic => JointKind::Prismatic,
                 JointType::Revolute | JointType::Continuous => JointKind::Revolute,
                 _ => continue,
             };
-            let handle = jh.joint.ok_or_else(|| {
-                engine_err(format!(
-                    "joint `{}` was not created as a multibody joint",
-                    uj.name
-                ))
-            })?;
-            let (mb, link_id) = physics
-                .multibody_joints
-                .get_mut(handle)
-                .ok_or_else(|| engine_err(format!("joint `{}` has no multibody", uj.name)))?;
-            let link = mb
-                .link(link_id)
-                .ok_or_else(|| engine_err(format!("joint `{}` has no link", uj.name)))?;
-            let locked = link.joint().data.locked_axes.bits();
-            let coord = (0..6)
-                .find(|i| locked & (1 << i) == 0)
-                .ok_or_else(|| engine_err(format!("joint `{}` has no free axis", uj.name)))?;
-            let dof = link.assembly_id();
-            let child = link.rigid_body_handle();
-            let damping = uj.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
-            mb.damping_mut()[dof] = damping as Real;
             let parent = body_of(&uj.parent.link)
                 .ok_or_else(|| engine_err(format!("parent link of `{}` not created", uj.name)))?;
+            let (handle, child) = match how {
+                InsertedJoint::Free => continue,
+                InsertedJoint::Impulse {
+                    axis_in_parent,
+                    rest,
+                } => (
+                    DofHandle::Impulse {
+                        axis_in_parent: *axis_in_parent,
+                        rest: *rest,
+                    },
+                    body_of(&uj.child.link).ok_or_else(|| {
+                        engine_err(format!("child link of `{}` not created", uj.name))
+                    })?,
+                ),
+                InsertedJoint::Multibody(h) => {
+                    let handle = h.ok_or_else(|| {
+                        engine_err(format!(
+                            "joint `{}` was not created as a multibody joint",
+                            uj.name
+                        ))
+                    })?;
+                    let (mb, link_id) =
+                        physics.multibody_joints.get_mut(handle).ok_or_else(|| {
+                            engine_err(format!("joint `{}` has no multibody", uj.name))
+                        })?;
+                    let link = mb
+                        .link(link_id)
+                        .ok_or_else(|| engine_err(format!("joint `{}` has no link", uj.name)))?;
+                    let locked = link.joint().data.locked_axes.bits();
+                    let coord = (0..6).find(|i| locked & (1 << i) == 0).ok_or_else(|| {
+                        engine_err(format!("joint `{}` has no free axis", uj.name))
+                    })?;
+                    let dof = link.assembly_id();
+                    let child = link.rigid_body_handle();
+                    let damping = uj.dynamics.as_ref().map(|d| d.damping).unwrap_or(0.0);
+                    mb.damping_mut()[dof] = damping as Real;
+                    (DofHandle::Multibody { handle, coord, dof }, child)
+                }
+            };
             joints.insert(
                 uj.name.clone(),
                 JointDof {
                     name: uj.name.clone(),
                     kind,
                     handle,
-                    coord,
-                    dof,
                     parent,
                     child,
                 },
@@ -306,42 +410,92 @@ impl MultibodyWorld {
 
     /// Joint coordinate (m or rad).
     pub fn position(&self, j: &JointDof) -> f64 {
-        self.physics
-            .multibody_joints
-            .get(j.handle)
-            .and_then(|(mb, id)| mb.link(id).map(|l| l.joint().coords()[j.coord] as f64))
-            .unwrap_or(f64::NAN)
+        match j.handle {
+            DofHandle::Multibody { handle, coord, .. } => self
+                .physics
+                .multibody_joints
+                .get(handle)
+                .and_then(|(mb, id)| mb.link(id).map(|l| l.joint().coords()[coord] as f64))
+                .unwrap_or(f64::NAN),
+            DofHandle::Impulse {
+                axis_in_parent,
+                rest,
+            } => {
+                let (p, c) = (&self.physics.bodies[j.parent], &self.physics.bodies[j.child]);
+                let turn = p.rotation().inverse() * *c.rotation() * rest.inverse();
+                let sin_half = Vector::new(turn.x, turn.y, turn.z).dot(axis_in_parent);
+                2.0 * (sin_half as f64).atan2(turn.w as f64)
+            }
+        }
     }
 
     /// Joint rate (m/s or rad/s).
     pub fn velocity(&self, j: &JointDof) -> f64 {
-        self.physics
-            .multibody_joints
-            .get(j.handle)
-            .map(|(mb, _)| mb.generalized_velocity()[j.dof] as f64)
-            .unwrap_or(f64::NAN)
+        match j.handle {
+            DofHandle::Multibody { handle, dof, .. } => self
+                .physics
+                .multibody_joints
+                .get(handle)
+                .map(|(mb, _)| mb.generalized_velocity()[dof] as f64)
+                .unwrap_or(f64::NAN),
+            DofHandle::Impulse { .. } => {
+                let (p, c) = (&self.physics.bodies[j.parent], &self.physics.bodies[j.child]);
+                (c.angvel() - p.angvel()).dot(self.joint_axis_world(j)) as f64
+            }
+        }
     }
 
-    /// Generalised acceleration of the joint computed in the last step's last substep.
+    /// Generalised acceleration of the joint computed in the last step's last substep
+    /// (multibody joints; NaN for impulse joints, which have no generalised coordinates).
     pub fn acceleration(&self, j: &JointDof) -> f64 {
-        self.physics
-            .multibody_joints
-            .get(j.handle)
-            .map(|(mb, _)| mb.generalized_acceleration()[j.dof] as f64)
-            .unwrap_or(f64::NAN)
+        match j.handle {
+            DofHandle::Multibody { handle, dof, .. } => self
+                .physics
+                .multibody_joints
+                .get(handle)
+                .map(|(mb, _)| mb.generalized_acceleration()[dof] as f64)
+                .unwrap_or(f64::NAN),
+            DofHandle::Impulse { .. } => f64::NAN,
+        }
     }
 
-    /// Sets a joint's coordinate and rate, and moves the bodies accordingly.
+    /// Sets a joint's coordinate and rate, and moves the bodies accordingly (multibody
+    /// joints; an impulse joint's child is turned about the joint's axis through its own
+    /// centre of mass, which is where an axle-centred wheel has it).
     pub fn set_joint_state(&mut self, j: &JointDof, q: f64, v: f64) {
-        let current = self.position(j);
-        let bodies = &mut self.physics.bodies;
-        if let Some((mb, _)) = self.physics.multibody_joints.get_mut(j.handle) {
-            let mut disp = vec![0.0; mb.ndofs()];
-            disp[j.dof] = (q - current) as Real;
-            mb.apply_displacements(&disp);
-            mb.generalized_velocity_mut()[j.dof] = v as Real;
-            mb.forward_kinematics(bodies, false);
-            mb.update_rigid_bodies(bodies, true);
+        match j.handle {
+            DofHandle::Multibody { handle, dof, .. } => {
+                let current = self.position(j);
+                let bodies = &mut self.physics.bodies;
+                if let Some((mb, _)) = self.physics.multibody_joints.get_mut(handle) {
+                    let mut disp = vec![0.0; mb.ndofs()];
+                    disp[dof] = (q - current) as Real;
+                    mb.apply_displacements(&disp);
+                    mb.generalized_velocity_mut()[dof] = v as Real;
+                    mb.forward_kinematics(bodies, false);
+                    mb.update_rigid_bodies(bodies, true);
+                }
+            }
+            DofHandle::Impulse {
+                axis_in_parent,
+                rest,
+            } => {
+                let parent = self.physics.bodies[j.parent].clone();
+                let axis = parent.rotation() * axis_in_parent;
+                let turn = Rotation::from_axis_angle(axis_in_parent, q as Real);
+                let rot = *parent.rotation() * turn * rest;
+                if let Some(c) = self.physics.bodies.get_mut(j.child) {
+                    let mut pose = *c.position();
+                    let com = c.center_of_mass();
+                    pose.rotation = rot;
+                    c.set_position(pose, true);
+                    // Keep the centre of mass where it was (on the axle).
+                    let shift = com - c.center_of_mass();
+                    pose.translation += shift;
+                    c.set_position(pose, true);
+                    c.set_angvel(parent.angvel() + axis * v as Real, true);
+                }
+            }
         }
     }
 
@@ -352,7 +506,7 @@ impl MultibodyWorld {
         if let Some(slot) = self
             .efforts
             .iter_mut()
-            .find(|(k, _)| k.handle == j.handle && k.coord == j.coord)
+            .find(|(k, _)| k.handle == j.handle && k.child == j.child)
         {
             slot.1 = effort;
         } else {
@@ -444,16 +598,23 @@ impl MultibodyWorld {
 
     /// World-frame unit axis of a joint.
     fn joint_axis_world(&self, j: &JointDof) -> Vector {
-        let Some((mb, id)) = self.physics.multibody_joints.get(j.handle) else {
-            return Vector::ZERO;
-        };
-        let Some(link) = mb.link(id) else {
-            return Vector::ZERO;
-        };
-        let frame2 = link.joint().data.local_frame2;
-        let child = &self.physics.bodies[j.child];
-        let axis_local = Vector::ith(j.coord % 3, 1.0);
-        child.position().rotation * (frame2.rotation * axis_local)
+        match j.handle {
+            DofHandle::Multibody { handle, coord, .. } => {
+                let Some((mb, id)) = self.physics.multibody_joints.get(handle) else {
+                    return Vector::ZERO;
+                };
+                let Some(link) = mb.link(id) else {
+                    return Vector::ZERO;
+                };
+                let frame2 = link.joint().data.local_frame2;
+                let child = &self.physics.bodies[j.child];
+                let axis_local = Vector::ith(coord % 3, 1.0);
+                child.position().rotation * (frame2.rotation * axis_local)
+            }
+            DofHandle::Impulse { axis_in_parent, .. } => {
+                self.physics.bodies[j.parent].rotation() * axis_in_parent
+            }
+        }
     }
 
     fn apply_efforts(&mut self) {
