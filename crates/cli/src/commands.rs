@@ -38,6 +38,7 @@ pub fn dispatch(cmd: Command) -> Result<()> {
             scenario,
             json,
         } => bench(&robot, &scenario, json),
+        Command::GenerateUrdf { params, out } => generate_urdf(&params, &out),
     }
 }
 
@@ -438,6 +439,19 @@ fn bench(name: &str, args: &ScenarioArgs, json: bool) -> Result<()> {
             b.recording_us_per_step,
             100.0 * share
         ));
+    }
+    Ok(())
+}
+
+fn generate_urdf(params: &std::path::Path, out: &std::path::Path) -> Result<()> {
+    let p = twinlab_robots::ballbot::params::BallbotParams::load(params)
+        .map_err(|e| anyhow::anyhow!(e))?;
+    let text = twinlab_robots::ballbot::generator::urdf(&p);
+    if out == std::path::Path::new("-") {
+        print!("{text}");
+    } else {
+        std::fs::write(out, &text).with_context(|| format!("writing {}", out.display()))?;
+        eprintln!("wrote {} from {}", out.display(), params.display());
     }
     Ok(())
 }

@@ -115,6 +115,20 @@ enum Command {
         #[command(flatten)]
         scenario: ScenarioArgs,
     },
+    /// Write the ballbot's URDF from its parameter file (the committed assets/ballbot.urdf is
+    /// this output; a test checks it).
+    #[command(
+        name = "generate-urdf",
+        after_help = "Examples:\n  twinlab generate-urdf\n  twinlab generate-urdf --params my_ballbot.toml --out my_ballbot.urdf"
+    )]
+    GenerateUrdf {
+        /// Parameter file.
+        #[arg(long, default_value = "assets/ballbot.toml")]
+        params: PathBuf,
+        /// URDF to write (`-` for standard output).
+        #[arg(long, default_value = "assets/ballbot.urdf")]
+        out: PathBuf,
+    },
     /// Steps per second, real-time factor, time per step in physics, controller, recording.
     #[command(
         after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60"

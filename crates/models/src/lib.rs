@@ -5,6 +5,7 @@
 //! Jacobians by forward-mode automatic differentiation ([`linearize`]) and the fixed-step
 //! RK4 integration ([`integrate`]).
 
+pub mod ballbot;
 pub mod cartpole;
 pub mod drone2d;
 pub mod dynamics;

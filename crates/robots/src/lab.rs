@@ -187,6 +187,7 @@ pub fn robots() -> Vec<Box<dyn LabRobot>> {
         Box::new(crate::particle::lab::ParticleLab),
         Box::new(crate::vehicle::lab::VehicleLab),
         Box::new(crate::quadrotor::lab::QuadrotorLab),
+        Box::new(crate::ballbot::lab::BallbotLab),
     ]
 }
 

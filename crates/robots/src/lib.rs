@@ -4,6 +4,7 @@
 //! nonlinear model, its linearisation) driven in lockstep from the same initial state, each
 //! by its own instance of the same controller, with the same input saturation.
 
+pub mod ballbot;
 pub mod cartpole;
 pub mod error;
 pub mod joint_plant;

@@ -22,6 +22,10 @@ pub trait Plant {
     fn time(&self) -> f64;
     /// World poses of the robot's links (for drawing).
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)>;
+    /// Internal signals worth plotting (motor voltages, currents), name and value.
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        Vec::new()
+    }
 }
 
 /// An analytic model integrated with RK4 at the physics step, input held per step.

@@ -421,7 +421,10 @@ impl MultibodyWorld {
                 axis_in_parent,
                 rest,
             } => {
-                let (p, c) = (&self.physics.bodies[j.parent], &self.physics.bodies[j.child]);
+                let (p, c) = (
+                    &self.physics.bodies[j.parent],
+                    &self.physics.bodies[j.child],
+                );
                 let turn = p.rotation().inverse() * *c.rotation() * rest.inverse();
                 let sin_half = Vector::new(turn.x, turn.y, turn.z).dot(axis_in_parent);
                 2.0 * (sin_half as f64).atan2(turn.w as f64)
@@ -439,7 +442,10 @@ impl MultibodyWorld {
                 .map(|(mb, _)| mb.generalized_velocity()[dof] as f64)
                 .unwrap_or(f64::NAN),
             DofHandle::Impulse { .. } => {
-                let (p, c) = (&self.physics.bodies[j.parent], &self.physics.bodies[j.child]);
+                let (p, c) = (
+                    &self.physics.bodies[j.parent],
+                    &self.physics.bodies[j.child],
+                );
                 (c.angvel() - p.angvel()).dot(self.joint_axis_world(j)) as f64
             }
         }
@@ -596,6 +602,70 @@ impl MultibodyWorld {
         }
     }
 
+    /// Moves every link for which `moved(name)` holds rigidly by `motion` (world frame:
+    /// `pose ← motion · pose`; velocities are rotated with it), then brings every
+    /// multibody's coordinates in line with its root body — e.g. to tilt a robot about
+    /// the point it stands on.
+    pub fn move_links(&mut self, moved: impl Fn(&str) -> bool, motion: &Isometry3<f64>) {
+        let t = motion.translation.vector;
+        let q = motion.rotation.quaternion();
+        let m = Pose::from_parts(
+            Vector::new(t.x as Real, t.y as Real, t.z as Real),
+            Rotation::from_xyzw(q.i as Real, q.j as Real, q.k as Real, q.w as Real),
+        );
+        for (name, h) in &self.links {
+            if !moved(name) {
+                continue;
+            }
+            if let Some(b) = self.physics.bodies.get_mut(*h) {
+                let pose = m * *b.position();
+                let (v, w) = (b.linvel(), b.angvel());
+                b.set_position(pose, true);
+                b.set_linvel(m.rotation * v, true);
+                b.set_angvel(m.rotation * w, true);
+            }
+        }
+        self.sync_multibodies();
+    }
+
+    /// Sets the velocities of a link's body (centre-of-mass linear, angular; world frame).
+    /// Returns false if there is no such link.
+    pub fn set_link_velocity(&mut self, link: &str, linvel: [f64; 3], angvel: [f64; 3]) -> bool {
+        let Some(h) = self.links.iter().find(|(n, _)| n == link).map(|(_, h)| *h) else {
+            return false;
+        };
+        if let Some(b) = self.physics.bodies.get_mut(h) {
+            b.set_linvel(glam3(Vector3::from(linvel)), true);
+            b.set_angvel(glam3(Vector3::from(angvel)), true);
+        }
+        self.sync_multibodies();
+        true
+    }
+
+    /// Re-reads every multibody's root pose from its rigid body and places its links.
+    fn sync_multibodies(&mut self) {
+        let roots: Vec<RigidBodyHandle> = self
+            .physics
+            .multibody_joints
+            .multibodies()
+            .filter_map(|mb| mb.link(0).map(|l| l.rigid_body_handle()))
+            .collect();
+        for root in roots {
+            let Some(id) = self.physics.multibody_joints.rigid_body_link(root).copied() else {
+                continue;
+            };
+            let bodies = &mut self.physics.bodies;
+            if let Some(mb) = self
+                .physics
+                .multibody_joints
+                .get_multibody_mut(id.multibody)
+            {
+                mb.forward_kinematics(bodies, true);
+                mb.update_rigid_bodies(bodies, true);
+            }
+        }
+    }
+
     /// World-frame unit axis of a joint.
     fn joint_axis_world(&self, j: &JointDof) -> Vector {
         match j.handle {
@@ -656,6 +726,11 @@ impl MultibodyWorld {
         self.physics.step();
         self.steps += 1;
         self.time = self.steps as f64 * self.options.dt;
+    }
+
+    /// The engine's body of a link, for direct access through [`Self::physics`].
+    pub fn link_handle(&self, name: &str) -> Option<RigidBodyHandle> {
+        self.links.iter().find(|(n, _)| n == name).map(|(_, h)| *h)
     }
 
     /// World pose of a link's frame.

@@ -1,0 +1,646 @@
+//! A ballbot experiment: the Rapier ballbot and the thesis's planar model, each under its
+//! own instance of the controller, from a tilt, along a path, with a push; recorded and
+//! summarised.
+
+use super::controller::{
+    design, kinematic_linearization, BallbotController, Design, ReferenceMode, YawGains, THESIS_Q,
+    THESIS_R,
+};
+use super::generator::BALL;
+use super::kinematics::OmniKinematics;
+use super::model::ModelBallbot;
+use super::params::BallbotParams;
+use super::path::{PathPoint, PathReference, PathSegment};
+use super::plant::{BallbotPhysics, PhysicsBallbot, STATES};
+use crate::recording::{PlotSpec, Quantity, TwinRecording};
+use crate::scenario::{check, check_timing};
+use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
+use nalgebra::{DVector, Vector3};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::sync::Arc;
+use twinlab_control::LqrDesign;
+use twinlab_models::ballbot::{AccelerationDriven, Planar, PlanarBallbot};
+use twinlab_models::Linearization;
+use twinlab_record::{RecordError, Recorder};
+use twinlab_sim::UrdfModel;
+
+/// Everything that can stop a ballbot experiment.
+pub type BallbotError = crate::error::RobotError;
+
+/// The initial condition.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BallbotInitial {
+    /// Lean towards +x (rad).
+    pub lean_x: f64,
+    /// Lean towards +y (rad).
+    pub lean_y: f64,
+    /// Heading (rad).
+    pub yaw: f64,
+    /// Body yaw rate (rad/s).
+    pub yaw_rate: f64,
+}
+
+impl Default for BallbotInitial {
+    fn default() -> Self {
+        // Seed 001 §5.2.2: 0.1 rad in both planes.
+        Self {
+            lean_x: 0.1,
+            lean_y: 0.1,
+            yaw: 0.0,
+            yaw_rate: 0.0,
+        }
+    }
+}
+
+/// A horizontal push on the body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Push {
+    /// Start (s); negative for none.
+    pub time: f64,
+    /// Force at the body's centre of mass (N).
+    pub force: [f64; 2],
+    /// Duration (s).
+    pub duration: f64,
+}
+
+impl Default for Push {
+    fn default() -> Self {
+        Self {
+            time: 31.0,
+            force: [0.0, 8.0],
+            duration: 0.2,
+        }
+    }
+}
+
+/// Everything that defines a ballbot run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BallbotScenario {
+    /// The generated URDF.
+    pub urdf: PathBuf,
+    /// The parameter file (motors, speed loop).
+    pub params: PathBuf,
+    /// Simulated duration (s); 0: the path's duration plus 6 s.
+    pub duration: f64,
+    /// Physics step (s).
+    pub dt: f64,
+    /// Rapier substeps per step.
+    pub substeps: usize,
+    /// Armature on the roller joints (kg·m²).
+    pub roller_armature: f64,
+    /// Gravity (m/s²).
+    pub gravity: f64,
+    /// Balance (LQ) period (s); the speed loop runs every physics step.
+    pub balance_period: f64,
+    /// Recorded sample period (s).
+    pub record_period: f64,
+    /// Which planar model the LQ gain comes from.
+    pub design: Design,
+    /// How `a_ref` becomes the ball's acceleration command.
+    pub mode: ReferenceMode,
+    /// LQ state weights per plane `[θ, θ̇, x, ẋ]` (the thesis's by default).
+    pub q: [f64; 4],
+    /// LQ input weight.
+    pub r: f64,
+    /// Use the thesis's kinematics (3.35) without the body's rate.
+    pub thesis_kinematics: bool,
+    /// Heading loop.
+    pub yaw: YawGains,
+    /// Limit of the commanded ball speed (m/s).
+    pub max_speed: f64,
+    /// The initial condition.
+    pub initial: BallbotInitial,
+    /// The path after the initial balancing.
+    pub path: Vec<PathSegment>,
+    /// A push.
+    pub push: Push,
+    /// Where the model's ghost is drawn, relative to its own position (m).
+    pub ghost_offset: [f64; 2],
+}
+
+impl Default for BallbotScenario {
+    fn default() -> Self {
+        Self {
+            urdf: crate::asset("ballbot.urdf"),
+            params: crate::asset("ballbot.toml"),
+            duration: 0.0,
+            dt: 1e-3,
+            substeps: 1,
+            roller_armature: 1e-5,
+            gravity: 9.81,
+            balance_period: 0.01,
+            record_period: 0.02,
+            design: Design::Kinematic,
+            mode: ReferenceMode::Direct,
+            q: THESIS_Q,
+            r: THESIS_R,
+            thesis_kinematics: false,
+            yaw: YawGains { kp: 20.0, kd: 2.0 },
+            max_speed: 1.5,
+            initial: BallbotInitial::default(),
+            path: vec![
+                PathSegment::Hold { duration: 5.0 },
+                PathSegment::Move {
+                    by: [1.0, 0.0],
+                    duration: 4.0,
+                },
+                PathSegment::Hold { duration: 2.0 },
+                PathSegment::Move {
+                    by: [-1.0, 0.0],
+                    duration: 4.0,
+                },
+                PathSegment::Hold { duration: 2.0 },
+                PathSegment::Circle {
+                    radius: 0.5,
+                    duration: 12.0,
+                },
+                PathSegment::Hold { duration: 2.0 },
+            ],
+            push: Push::default(),
+            ghost_offset: [0.0, -0.8],
+        }
+    }
+}
+
+/// The plots.
+pub const PLOTS: [PlotSpec; 6] = [
+    PlotSpec {
+        title: "lean towards +x (rad)",
+        path: "plots/lean_x",
+        quantity: Quantity::State(0),
+    },
+    PlotSpec {
+        title: "lean towards +y (rad)",
+        path: "plots/lean_y",
+        quantity: Quantity::State(4),
+    },
+    PlotSpec {
+        title: "ball x (m)",
+        path: "plots/ball_x",
+        quantity: Quantity::State(2),
+    },
+    PlotSpec {
+        title: "ball y (m)",
+        path: "plots/ball_y",
+        quantity: Quantity::State(6),
+    },
+    PlotSpec {
+        title: "heading (rad)",
+        path: "plots/yaw",
+        quantity: Quantity::State(8),
+    },
+    PlotSpec {
+        title: "wheel 1 speed (rad/s)",
+        path: "plots/wheel_1",
+        quantity: Quantity::State(10),
+    },
+];
+
+/// Figures of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct BallbotMetrics {
+    /// First time the total tilt falls below 0.01 rad and stays there until the path
+    /// starts (s); `None` if never.
+    pub settle_time: Option<f64>,
+    /// Largest total tilt (rad).
+    pub max_tilt: f64,
+    /// Ball distance from its start when the path starts (m).
+    pub drift_before_path: f64,
+    /// RMS of |ball − reference| over the path (m).
+    pub path_rms_error: f64,
+    /// Largest |ball − reference| over the path (m).
+    pub path_max_error: f64,
+    /// Largest total tilt after the push (rad), and the ball's largest distance from the
+    /// reference after it (m).
+    pub push_max_tilt: f64,
+    /// See `push_max_tilt`.
+    pub push_excursion: f64,
+    /// Final total tilt (rad) and distance from the reference (m).
+    pub final_tilt: f64,
+    /// See `final_tilt`.
+    pub final_error: f64,
+    /// Largest |heading| (rad).
+    pub max_heading_error: f64,
+    /// Largest wheel voltage magnitude (V) and fraction of steps at the supply limit.
+    pub max_voltage: f64,
+    /// See `max_voltage`.
+    pub saturated_fraction: f64,
+    /// Largest |lean_x physics − lean_x model| over the first 3 s (rad).
+    pub model_vs_physics_tilt: f64,
+}
+
+/// What a run produced.
+pub struct BallbotRun {
+    /// Physics trajectory (state per control tick).
+    pub physics: Trajectory,
+    /// Model trajectory.
+    pub model: Trajectory,
+    /// Path reference per tick.
+    pub reference: Vec<PathPoint>,
+    /// Motor voltages and currents per tick `[V1, V2, V3, I1, I2, I3]`.
+    pub motors: Vec<[f64; 6]>,
+    /// Figures.
+    pub metrics: BallbotMetrics,
+    /// Timings.
+    pub timings: TwinTimings,
+}
+
+/// The planar parameters of the URDF: everything but the ball is the pendulum (mass and
+/// COM height above the ball centre at zero joint angles), the ball is the cart.
+pub fn planar_from_urdf(urdf: &UrdfModel, gravity: f64) -> Result<PlanarBallbot, BallbotError> {
+    let poses =
+        twinlab_sim::kinematics::forward_kinematics(urdf, nalgebra::Isometry3::identity(), |_| {
+            None
+        });
+    let (mut mass, mut moment, mut ball) = (0.0, 0.0, 0.0);
+    for (name, pose) in &poses {
+        let link = urdf.link(name, "the ballbot's planar parameters")?;
+        let m = link.inertial.mass.value;
+        if name == BALL {
+            ball = m;
+            continue;
+        }
+        let c = pose * nalgebra::Point3::from(Vector3::from(link.inertial.origin.xyz.0));
+        mass += m;
+        moment += m * c.z;
+    }
+    Ok(PlanarBallbot {
+        body_mass: mass,
+        ball_mass: ball,
+        length: moment / mass,
+        gravity,
+    })
+}
+
+/// A ballbot experiment, loaded and designed.
+pub struct BallbotExperiment {
+    /// The scenario.
+    pub scenario: BallbotScenario,
+    /// The URDF.
+    pub urdf: Arc<UrdfModel>,
+    /// The parameter file.
+    pub params: BallbotParams,
+    /// The planar model with the URDF's constants (what the ghost runs).
+    pub planar: PlanarBallbot,
+    /// The planar model the gain was designed on and its linearisation.
+    pub design_model: (PlanarBallbot, Linearization),
+    /// The LQ design.
+    pub lq: LqrDesign,
+    /// The path.
+    pub path: PathReference,
+}
+
+impl BallbotExperiment {
+    /// Validates, loads and designs.
+    pub fn new(scenario: BallbotScenario) -> Result<Self, BallbotError> {
+        let s = &scenario;
+        let duration = if s.duration == 0.0 { 1.0 } else { s.duration };
+        check_timing(
+            duration,
+            s.dt,
+            s.substeps,
+            s.balance_period,
+            s.record_period,
+        )?;
+        check(
+            s.roller_armature.is_finite() && s.roller_armature >= 0.0,
+            "roller_armature",
+            s.roller_armature,
+            "a finite number >= 0",
+        )?;
+        check(
+            s.max_speed.is_finite() && s.max_speed > 0.0,
+            "max_speed",
+            s.max_speed,
+            "a positive speed (m/s)",
+        )?;
+        check(
+            s.r.is_finite() && s.r > 0.0 && s.q.iter().all(|q| q.is_finite() && *q >= 0.0),
+            "q / r",
+            format!("{:?} / {}", s.q, s.r),
+            "q >= 0 and r > 0",
+        )?;
+        for v in [s.initial.lean_x, s.initial.lean_y] {
+            check(
+                v.is_finite() && v.abs() < 1.2,
+                "initial.lean_x / lean_y",
+                v,
+                "|lean| < 1.2 rad",
+            )?;
+        }
+        let params = BallbotParams::load(&s.params).map_err(BallbotError::Config)?;
+        let urdf = Arc::new(UrdfModel::load(&s.urdf)?);
+        let planar = planar_from_urdf(&urdf, s.gravity)?;
+        let design_model = match s.design {
+            Design::Thesis => {
+                let m = PlanarBallbot::thesis();
+                (m, m.upright_linearization())
+            }
+            Design::Urdf => (planar, planar.upright_linearization()),
+            Design::Kinematic => (planar, kinematic_linearization(planar.length, s.gravity)),
+        };
+        let lq = design(&design_model.1, s.q, s.r)?;
+        let path = PathReference {
+            segments: s.path.clone(),
+            heading: s.initial.yaw,
+        };
+        Ok(Self {
+            scenario,
+            urdf,
+            params,
+            planar,
+            design_model,
+            lq,
+            path,
+        })
+    }
+
+    /// The run length (s).
+    pub fn duration(&self) -> f64 {
+        if self.scenario.duration > 0.0 {
+            self.scenario.duration
+        } else {
+            self.path.duration() + 6.0
+        }
+    }
+
+    /// The physics plant, tilted as the scenario says.
+    pub fn physics(&self) -> Result<PhysicsBallbot, BallbotError> {
+        let s = &self.scenario;
+        let mut p = PhysicsBallbot::new(
+            self.urdf.clone(),
+            self.params.clone(),
+            BallbotPhysics {
+                dt: s.dt,
+                substeps: s.substeps,
+                roller_armature: s.roller_armature,
+                gravity: s.gravity,
+            },
+        )?;
+        p.tilt(s.initial.lean_x, s.initial.lean_y, s.initial.yaw);
+        if s.push.time >= 0.0 {
+            p.schedule_push(s.push.time, s.push.force, s.push.duration);
+        }
+        if s.initial.yaw_rate != 0.0 {
+            p.world.set_link_velocity(
+                super::generator::BODY,
+                [0.0; 3],
+                [0.0, 0.0, s.initial.yaw_rate],
+            );
+        }
+        Ok(p)
+    }
+
+    /// A fresh controller.
+    pub fn controller(&self) -> BallbotController {
+        let s = &self.scenario;
+        let k = &self.lq.k;
+        let mut c = BallbotController::new(
+            [k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)]],
+            self.design_model.0,
+            s.mode,
+            OmniKinematics::new(&self.params),
+            s.yaw,
+            self.path.clone(),
+            (s.balance_period / s.dt).round() as usize,
+            s.dt,
+            s.max_speed,
+        );
+        c.thesis_kinematics = s.thesis_kinematics;
+        c
+    }
+
+    /// The planar model plant with the URDF's constants: the thesis's force-driven model
+    /// when `a_ref` goes through it (`mode = model`), else the acceleration-driven one.
+    pub fn model(&self) -> ModelBallbot {
+        let s = &self.scenario;
+        let planar = match s.mode {
+            ReferenceMode::Model => Planar::Thesis(self.planar),
+            ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
+                length: self.planar.length,
+                gravity: s.gravity,
+            }),
+        };
+        let mut m = ModelBallbot::new(
+            planar,
+            OmniKinematics::new(&self.params),
+            [s.initial.lean_x, s.initial.lean_y],
+            s.dt,
+            self.urdf.clone(),
+        );
+        m.offset = Vector3::new(s.ghost_offset[0], s.ghost_offset[1], 0.0);
+        m
+    }
+
+    /// Runs physics and model, recording if asked.
+    pub fn run(&self, recorder: Option<&Recorder>) -> Result<BallbotRun, BallbotError> {
+        let s = &self.scenario;
+        let mut twin = Twin {
+            members: vec![
+                Member {
+                    label: "physics".into(),
+                    plant: Box::new(self.physics()?),
+                    controller: Box::new(self.controller()),
+                    trajectory: Trajectory::default(),
+                },
+                Member {
+                    label: "model".into(),
+                    plant: Box::new(self.model()),
+                    controller: Box::new(self.controller()),
+                    trajectory: Trajectory::default(),
+                },
+            ],
+            state_names: STATES.iter().map(|s| s.to_string()).collect(),
+            divergence_bound: 1e3,
+        };
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: vec!["physics".into(), "model".into(), "reference".into()],
+            extra_views: &[
+                ("wheel speeds: reference vs measured (rad/s)", "wheels"),
+                ("motor voltages (V)", "motors/voltage"),
+                ("motor currents (A)", "motors/current"),
+            ],
+        };
+        if let Some(rec) = recorder {
+            layout.setup(rec)?;
+            let n = (self.path.duration() / 0.05) as usize;
+            let pts: Vec<[f32; 3]> = (0..=n)
+                .map(|k| self.path.sample(k as f64 * 0.05).position)
+                .map(|p| [p[0] as f32, p[1] as f32, 0.002])
+                .collect();
+            rec.static_path(
+                "world/reference_path",
+                &pts,
+                twinlab_record::Rgba([0.3, 0.8, 0.45, 1.0]),
+            )?;
+        }
+        let every = (s.record_period / s.dt).round().max(1.0) as usize;
+        let mut reference = Vec::new();
+        let mut motors = Vec::new();
+        let no_limits = Saturation(DVector::from_element(5, f64::INFINITY));
+        let timings = twin.run(self.duration(), s.dt, 1, &no_limits, |tick| {
+            let r = self.path.sample(tick.time);
+            reference.push(r);
+            let tel = tick.members[0].plant.telemetry();
+            let get = |n: &str| {
+                tel.iter()
+                    .find(|(k, _)| *k == n)
+                    .map(|(_, v)| *v)
+                    .unwrap_or(0.0)
+            };
+            motors.push([
+                get("voltage_1"),
+                get("voltage_2"),
+                get("voltage_3"),
+                get("current_1"),
+                get("current_2"),
+                get("current_3"),
+            ]);
+            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+                return Ok(());
+            };
+            let log = || -> Result<(), RecordError> {
+                layout.log_tick(rec, tick)?;
+                rec.scalar("plots/ball_x/reference", r.position[0])?;
+                rec.scalar("plots/ball_y/reference", r.position[1])?;
+                let ctl = tick.members[0].controller.telemetry();
+                for (name, v) in &ctl {
+                    if let Some(i) = name
+                        .strip_prefix("wheel_")
+                        .and_then(|n| n.strip_suffix("_ref"))
+                    {
+                        rec.scalar(&format!("wheels/{i}/reference"), *v)?;
+                    }
+                }
+                if let Some(x) = tick.members[0].trajectory.x.last() {
+                    for i in 0..3 {
+                        rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
+                    }
+                }
+                for (name, v) in &tel {
+                    if let Some(i) = name.strip_prefix("voltage_") {
+                        rec.scalar(&format!("motors/voltage/{i}"), *v)?;
+                    } else if let Some(i) = name.strip_prefix("current_") {
+                        rec.scalar(&format!("motors/current/{i}"), *v)?;
+                    }
+                }
+                Ok(())
+            };
+            log().map_err(|e| e.to_string())
+        })?;
+        let mut it = twin.members.into_iter().map(|m| m.trajectory);
+        let physics = it.next().unwrap_or_default();
+        let model = it.next().unwrap_or_default();
+        let metrics = self.metrics(&physics, &model, &reference, &motors);
+        if let Some(rec) = recorder {
+            rec.markdown(
+                "summary",
+                &format!(
+                    "settled (tilt < 0.01 rad) at {:?} s; path RMS error {:.3} m; push: max tilt {:.3} rad, excursion {:.3} m",
+                    metrics.settle_time, metrics.path_rms_error, metrics.push_max_tilt, metrics.push_excursion
+                ),
+            )?;
+        }
+        Ok(BallbotRun {
+            physics,
+            model,
+            reference,
+            motors,
+            metrics,
+            timings,
+        })
+    }
+
+    fn metrics(
+        &self,
+        physics: &Trajectory,
+        model: &Trajectory,
+        reference: &[PathPoint],
+        motors: &[[f64; 6]],
+    ) -> BallbotMetrics {
+        let s = &self.scenario;
+        let tilt = |x: &DVector<f64>| twinlab_models::ballbot::TwoPlanes::total_tilt(x[0], x[4]);
+        let err = |x: &DVector<f64>, r: &PathPoint| {
+            ((x[2] - r.position[0]).powi(2) + (x[6] - r.position[1]).powi(2)).sqrt()
+        };
+        let path_start = self
+            .path
+            .segments
+            .first()
+            .map(|seg| match seg {
+                PathSegment::Hold { duration } => *duration,
+                _ => 0.0,
+            })
+            .unwrap_or(0.0);
+        let path_end = self.path.duration();
+        let n = physics.x.len().min(reference.len());
+        let mut settle = None;
+        for k in 0..n {
+            let t = physics.t[k];
+            if t > path_start {
+                break;
+            }
+            if tilt(&physics.x[k]) < 0.01 {
+                settle.get_or_insert(t);
+            } else {
+                settle = None;
+            }
+        }
+        let in_path: Vec<f64> = (0..n)
+            .filter(|&k| physics.t[k] >= path_start && physics.t[k] <= path_end)
+            .map(|k| err(&physics.x[k], &reference[k]))
+            .collect();
+        let after_push: Vec<usize> = (0..n)
+            .filter(|&k| s.push.time >= 0.0 && physics.t[k] >= s.push.time)
+            .collect();
+        let at_start = (0..n).find(|&k| physics.t[k] >= path_start).unwrap_or(0);
+        let v: Vec<f64> = motors
+            .iter()
+            .map(|m| m[..3].iter().map(|v| v.abs()).fold(0.0, f64::max))
+            .collect();
+        let supply = self.params.motor.supply_voltage;
+        let first3 = (0..n.min(model.x.len()))
+            .filter(|&k| physics.t[k] <= 3.0)
+            .map(|k| (physics.x[k][0] - model.x[k][0]).abs())
+            .fold(0.0, f64::max);
+        let last = n.saturating_sub(1);
+        BallbotMetrics {
+            settle_time: settle,
+            max_tilt: physics.x.iter().map(tilt).fold(0.0, f64::max),
+            drift_before_path: physics
+                .x
+                .get(at_start)
+                .map(|x| (x[2].powi(2) + x[6].powi(2)).sqrt())
+                .unwrap_or(f64::NAN),
+            path_rms_error: (in_path.iter().map(|e| e * e).sum::<f64>()
+                / in_path.len().max(1) as f64)
+                .sqrt(),
+            path_max_error: in_path.iter().copied().fold(0.0, f64::max),
+            push_max_tilt: after_push
+                .iter()
+                .map(|&k| tilt(&physics.x[k]))
+                .fold(0.0, f64::max),
+            push_excursion: after_push
+                .iter()
+                .map(|&k| err(&physics.x[k], &reference[k]))
+                .fold(0.0, f64::max),
+            final_tilt: physics.x.get(last).map(tilt).unwrap_or(f64::NAN),
+            final_error: if n > 0 {
+                err(&physics.x[last], &reference[last])
+            } else {
+                f64::NAN
+            },
+            max_heading_error: physics.x.iter().map(|x| x[8].abs()).fold(0.0, f64::max),
+            max_voltage: v.iter().copied().fold(0.0, f64::max),
+            saturated_fraction: v.iter().filter(|m| **m >= supply - 1e-9).count() as f64
+                / v.len().max(1) as f64,
+            model_vs_physics_tilt: first3,
+        }
+    }
+}

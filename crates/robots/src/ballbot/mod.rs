@@ -1,0 +1,14 @@
+//! The ballbot twin (seed 001): a body on a ball, driven by three omniwheels whose jointed
+//! rollers touch the ball, in Rapier; the thesis's planar models beside it.
+
+pub mod controller;
+pub mod experiment;
+pub mod generator;
+pub mod kinematics;
+pub mod lab;
+pub mod model;
+pub mod motor;
+pub mod params;
+pub mod path;
+pub mod plant;
+pub mod validation;

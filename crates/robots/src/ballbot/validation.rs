@@ -1,0 +1,557 @@
+//! The ballbot's validations (tests/ballbot.rs asserts them; `twinlab validate ballbot`
+//! reports them): omniwheel kinematics against the physics, the speed loop against the
+//! motor's exact response, the physics' own linearisation against the planar models, and
+//! sweeps of where the decoupled planar model stops holding.
+
+use super::experiment::{BallbotError, BallbotExperiment, BallbotInitial, BallbotScenario, Push};
+use super::generator::{BALL, BODY};
+use super::motor::DcMotor;
+use super::path::PathSegment;
+use super::plant::{speed_pid, PhysicsBallbot};
+use crate::lab::{Column, Figure, ReportSection};
+use crate::twin::Plant;
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use serde::Serialize;
+use twinlab_models::ballbot::{InertialPlanar, TwoPlanes};
+use twinlab_models::Linearization;
+use twinlab_sim::rapier3d::prelude::RigidBodyType;
+
+/// One commanded ball rate and what the physics did.
+#[derive(Clone, Debug, Serialize)]
+pub struct KinematicsRow {
+    /// Commanded ball rate relative to the body (rad/s).
+    pub command: [f64; 3],
+    /// Mean measured ball rate over the second half of the run (rad/s).
+    pub measured: [f64; 3],
+    /// Mean ball rate the measured wheel speeds give through (3.28) (rad/s).
+    pub from_wheels: [f64; 3],
+    /// |measured − from_wheels| / |from_wheels|: slip and geometry of the discrete rollers.
+    pub kinematic_error: f64,
+    /// |measured − command| / |command|: the above plus the speed loop's tracking error.
+    pub tracking_error: f64,
+    /// Peak-to-peak of the measured rate's magnitude over its mean: the ripple.
+    pub ripple: f64,
+}
+
+/// Validation 1: with the body held upright (rotations locked; it may translate), the
+/// drives command the wheel speeds (3.28) for each ball rate for `seconds`.
+pub fn kinematics(
+    exp: &BallbotExperiment,
+    commands: &[[f64; 3]],
+    seconds: f64,
+) -> Result<Vec<KinematicsRow>, BallbotError> {
+    let mut rows = Vec::new();
+    for c in commands {
+        let mut p = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+        let h = p
+            .world
+            .link_handle(BODY)
+            .ok_or_else(|| BallbotError::Config("no body link".into()))?;
+        if let Some(b) = p.world.physics.bodies.get_mut(h) {
+            b.lock_rotations(true, true);
+        }
+        let w = p.kinematics.wheel_speeds(&Vector3::from(*c));
+        p.set_input(&DVector::from_row_slice(&w));
+        let n = (seconds / exp.scenario.dt).round() as usize;
+        let (mut sum, mut pred, mut mags) = (Vector3::zeros(), Vector3::zeros(), Vec::new());
+        for k in 0..n {
+            p.step();
+            if k >= n / 2 {
+                let r = p.ball_rate();
+                sum += r;
+                pred += p.kinematics.ball_rate(&p.wheel_speeds());
+                mags.push(r.norm());
+            }
+        }
+        let m = (n - n / 2) as f64;
+        let (measured, from_wheels) = (sum / m, pred / m);
+        let mean = mags.iter().sum::<f64>() / mags.len().max(1) as f64;
+        let (lo, hi) = mags
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
+        let cv = Vector3::from(*c);
+        rows.push(KinematicsRow {
+            command: *c,
+            measured: measured.into(),
+            from_wheels: from_wheels.into(),
+            kinematic_error: (measured - from_wheels).norm() / from_wheels.norm().max(1e-9),
+            tracking_error: (measured - cv).norm() / cv.norm().max(1e-9),
+            ripple: (hi - lo) / mean.max(1e-9),
+        });
+    }
+    Ok(rows)
+}
+
+fn physics_of(exp: &BallbotExperiment) -> super::plant::BallbotPhysics {
+    let s = &exp.scenario;
+    super::plant::BallbotPhysics {
+        dt: s.dt,
+        substeps: s.substeps,
+        roller_armature: s.roller_armature,
+        gravity: s.gravity,
+    }
+}
+
+/// Validation 4: a speed step on a free wheel (the ball moved away, the body fixed): the
+/// physics' wheel speed against the same PID and motor driving the wheel's inertia,
+/// integrated exactly (the motor's current in closed form per step, the wheel's speed with
+/// the mean torque). Returns (time, physics, analytic) at every step.
+pub fn speed_step(
+    exp: &BallbotExperiment,
+    step_to: f64,
+    seconds: f64,
+) -> Result<Vec<(f64, f64, f64)>, BallbotError> {
+    let mut p = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+    p.world.move_links(
+        |n| n == BALL,
+        &nalgebra::Isometry3::translation(5.0, 0.0, 0.0),
+    );
+    let h = p
+        .world
+        .link_handle(BODY)
+        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
+    if let Some(b) = p.world.physics.bodies.get_mut(h) {
+        b.set_body_type(RigidBodyType::Fixed, true);
+    }
+    p.set_input(&DVector::from_row_slice(&[step_to, 0.0, 0.0]));
+    let dt = exp.scenario.dt;
+    let inertia = wheel_inertia(exp);
+    let mut pid = speed_pid(&exp.params, dt);
+    let mut motor = DcMotor::new(exp.params.motor.clone());
+    let mut w = 0.0;
+    let mut out = Vec::new();
+    let n = (seconds / dt).round() as usize;
+    for k in 0..n {
+        // The analytic wheel: the same discrete PID on its speed, the motor over the step.
+        let v = pid.update(step_to - w);
+        motor.set_voltage(v);
+        let m = motor.step(w, dt);
+        w += dt * m.torque / inertia;
+        p.step();
+        out.push(((k + 1) as f64 * dt, p.wheel_speeds()[0], w));
+    }
+    Ok(out)
+}
+
+/// The wheel's inertia about its axle from the URDF: hub (with the reflected rotor) and
+/// every roller (its own inertia plus m d² from the axle).
+pub fn wheel_inertia(exp: &BallbotExperiment) -> f64 {
+    let w = &exp.params.wheel;
+    let axial =
+        w.hub_inertia + exp.params.motor.rotor_inertia * exp.params.motor.gear_ratio.powi(2);
+    let mut total = axial;
+    for r in 0..w.rows {
+        for k in 0..w.rollers_per_row {
+            let (c, _, _) = super::generator::roller_geometry(&exp.params, r, k);
+            total += w.roller_inertia + w.roller_mass * (c.y * c.y + c.z * c.z);
+        }
+    }
+    total
+}
+
+/// The physics' linearisation next to the models'.
+#[derive(Clone, Debug)]
+pub struct PhysicsLinearisation {
+    /// Identified from the Rapier plant: state `[θ_t, θ̇_t, x, ẋ]` (thesis sign, XZ plane),
+    /// input the torque τ on the ball about +y (N·m).
+    pub physics: Linearization,
+    /// The planar model with the ball's and body's inertia, same coordinates.
+    pub inertial: Linearization,
+    /// The thesis's model (URDF constants) with its force input expressed as the torque:
+    /// `F = (m_p + m_c) a_ref = τ / r_b`.
+    pub thesis: Linearization,
+}
+
+/// The body's inertia about its centre of mass about y (everything but the ball), from the
+/// URDF at zero joint angles.
+fn body_inertia_y(exp: &BallbotExperiment) -> Result<f64, BallbotError> {
+    let poses = twinlab_sim::kinematics::forward_kinematics(
+        &exp.urdf,
+        nalgebra::Isometry3::identity(),
+        |_| None,
+    );
+    let mut parts = Vec::new();
+    for (name, pose) in &poses {
+        if name == BALL {
+            continue;
+        }
+        let link = exp.urdf.link(name, "the ballbot's body inertia")?;
+        let i = &link.inertial;
+        let local = Matrix3::new(
+            i.inertia.ixx,
+            i.inertia.ixy,
+            i.inertia.ixz,
+            i.inertia.ixy,
+            i.inertia.iyy,
+            i.inertia.iyz,
+            i.inertia.ixz,
+            i.inertia.iyz,
+            i.inertia.izz,
+        );
+        let frame = pose
+            * nalgebra::Isometry3::from_parts(
+                nalgebra::Translation3::from(Vector3::from(i.origin.xyz.0)),
+                nalgebra::UnitQuaternion::from_euler_angles(
+                    i.origin.rpy.0[0],
+                    i.origin.rpy.0[1],
+                    i.origin.rpy.0[2],
+                ),
+            );
+        let r = frame.rotation.to_rotation_matrix();
+        parts.push((
+            i.mass.value,
+            frame.translation.vector,
+            r * local * r.transpose(),
+        ));
+    }
+    let mass: f64 = parts.iter().map(|p| p.0).sum();
+    let com = parts.iter().map(|p| p.1 * p.0).sum::<Vector3<f64>>() / mass;
+    let total: Matrix3<f64> = parts
+        .iter()
+        .map(|(m, c, i)| {
+            let d = c - com;
+            i + *m * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
+        })
+        .sum();
+    Ok(total[(1, 1)])
+}
+
+fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
+    [-x[0], -x[1], x[2], x[3]]
+}
+
+/// Identifies `A`, `B` of the Rapier plant at upright: from copies of one settled world,
+/// short open-loop runs (tilt ±`tilt`, torque pulses) with the drives replaced by direct
+/// wheel torques; every step's state derivative (central differences) is regressed on the
+/// state and the torque by least squares.
+pub fn physics_linearization(
+    exp: &BallbotExperiment,
+    tilt: f64,
+) -> Result<PhysicsLinearisation, BallbotError> {
+    let dt = exp.scenario.dt;
+    let mut base = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+    base.set_direct_torques(Some([0.0; 3]));
+    // Let the contacts settle (the ball sinks into the floor's soft contact) holding the body.
+    let h = base
+        .world
+        .link_handle(BODY)
+        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
+    if let Some(b) = base.world.physics.bodies.get_mut(h) {
+        b.lock_rotations(true, true);
+    }
+    for _ in 0..200 {
+        base.step();
+    }
+    if let Some(b) = base.world.physics.bodies.get_mut(h) {
+        b.lock_rotations(false, true);
+    }
+    let torque = 0.05;
+    // (initial tilt, torque during the first half, torque during the second half)
+    let runs = [
+        (tilt, 0.0, 0.0),
+        (-tilt, 0.0, 0.0),
+        (0.0, torque, torque),
+        (0.0, -torque, 0.0),
+        (tilt, -torque, torque),
+        (-tilt, torque, -torque),
+    ];
+    let steps = 40;
+    let (mut xs, mut ds) = (Vec::new(), Vec::new());
+    for (lean, t1, t2) in runs {
+        let mut p = base.duplicate();
+        p.tilt(-lean, 0.0, 0.0);
+        let mut states = vec![planar_xz(&p.state())];
+        let mut inputs = Vec::new();
+        for k in 0..steps {
+            let tau = if k < steps / 2 { t1 } else { t2 };
+            p.set_direct_torques(Some(p.wheel_torques_for(&Vector3::new(0.0, tau, 0.0))));
+            p.step();
+            states.push(planar_xz(&p.state()));
+            inputs.push(tau);
+        }
+        for k in 1..steps {
+            let d: Vec<f64> = (0..4)
+                .map(|i| (states[k + 1][i] - states[k - 1][i]) / (2.0 * dt))
+                .collect();
+            // The torque over the two steps the difference spans.
+            let u = 0.5 * (inputs[k - 1] + inputs[k]);
+            xs.push([states[k][0], states[k][1], states[k][2], states[k][3], u]);
+            ds.push(d);
+        }
+    }
+    let x = DMatrix::from_fn(xs.len(), 5, |r, c| xs[r][c]);
+    let y = DMatrix::from_fn(ds.len(), 4, |r, c| ds[r][c]);
+    let svd = x.clone().svd(true, true);
+    let theta = svd
+        .solve(&y, 1e-12)
+        .map_err(|e| BallbotError::Config(format!("identification: {e}")))?;
+    // theta is 5×4: rows are the regressors, columns the derivatives.
+    let a = DMatrix::from_fn(4, 4, |i, j| theta[(j, i)]);
+    let b = DMatrix::from_fn(4, 1, |i, _| theta[(4, i)]);
+    let p = &exp.planar;
+    let ball = &exp.params.ball;
+    let inertial = InertialPlanar {
+        ball_mass: ball.mass,
+        ball_inertia: ball.inertia_factor * ball.mass * ball.radius * ball.radius,
+        ball_radius: ball.radius,
+        body_mass: p.body_mass,
+        body_inertia: body_inertia_y(exp)?,
+        length: p.length,
+        gravity: exp.scenario.gravity,
+    }
+    .upright_linearization();
+    let mut thesis = p.upright_linearization();
+    let per_torque = 1.0 / ((p.body_mass + p.ball_mass) * ball.radius);
+    thesis.b *= per_torque;
+    Ok(PhysicsLinearisation {
+        physics: Linearization { a, b },
+        inertial,
+        thesis,
+    })
+}
+
+/// One point of a tilt sweep.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TiltPoint {
+    /// Initial tilt (rad).
+    pub tilt: f64,
+    /// Largest |lean_model − lean_physics| over the first 3 s, over the initial tilt.
+    pub model_error: f64,
+    /// Whether the physics ended upright (total tilt < 0.02 rad, 6 s).
+    pub recovered: bool,
+}
+
+/// A named sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct TiltSweep {
+    /// What was swept.
+    pub name: String,
+    /// Points.
+    pub points: Vec<TiltPoint>,
+    /// First tilt where the model error passes 10%.
+    pub model_breaks_at: Option<f64>,
+    /// Largest tilt recovered.
+    pub largest_recovered: Option<f64>,
+}
+
+/// Validation 3: closed-loop runs from a tilt (one plane; both planes; both with a yaw
+/// rate of 1 rad/s; one plane while driving at 0.5 m/s), physics against the planar model
+/// under its own controller. Metric: largest |lean_model − lean_physics| over the first
+/// 3 s divided by the initial tilt.
+pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, BallbotError> {
+    type Case = (&'static str, fn(f64) -> BallbotInitial, bool);
+    let cases: [Case; 4] = [
+        (
+            "one plane (lean towards +x)",
+            |t| BallbotInitial {
+                lean_x: t,
+                lean_y: 0.0,
+                ..Default::default()
+            },
+            false,
+        ),
+        (
+            "both planes",
+            |t| BallbotInitial {
+                lean_x: t,
+                lean_y: t,
+                ..Default::default()
+            },
+            false,
+        ),
+        (
+            "both planes, yaw rate 1 rad/s",
+            |t| BallbotInitial {
+                lean_x: t,
+                lean_y: t,
+                yaw: 0.0,
+                yaw_rate: 1.0,
+            },
+            false,
+        ),
+        (
+            "one plane, driving at 0.5 m/s",
+            |t| BallbotInitial {
+                lean_x: t,
+                lean_y: 0.0,
+                ..Default::default()
+            },
+            true,
+        ),
+    ];
+    let mut out = Vec::new();
+    for (name, init, driving) in cases {
+        let mut points = Vec::new();
+        for &t in tilts {
+            let path = if driving {
+                vec![PathSegment::Move {
+                    by: [3.0, 0.0],
+                    duration: 6.0,
+                }]
+            } else {
+                vec![]
+            };
+            let s = BallbotScenario {
+                duration: 6.0,
+                initial: init(t),
+                path,
+                push: Push {
+                    time: -1.0,
+                    ..Default::default()
+                },
+                record_period: base.dt,
+                ..base.clone()
+            };
+            let exp = BallbotExperiment::new(s)?;
+            let (err, recovered) = match exp.run(None) {
+                Ok(run) => {
+                    let n = run.physics.x.len().min(run.model.x.len());
+                    let e = (0..n)
+                        .filter(|&k| run.physics.t[k] <= 3.0)
+                        .map(|k| {
+                            let (p, m) = (&run.physics.x[k], &run.model.x[k]);
+                            ((p[0] - m[0]).powi(2) + (p[4] - m[4]).powi(2)).sqrt()
+                        })
+                        .fold(0.0, f64::max);
+                    let scale = t * if exp.scenario.initial.lean_y != 0.0 {
+                        2f64.sqrt()
+                    } else {
+                        1.0
+                    };
+                    let last = run
+                        .physics
+                        .x
+                        .last()
+                        .map(|x| TwoPlanes::total_tilt(x[0], x[4]))
+                        .unwrap_or(f64::NAN);
+                    (e / scale, last < 0.02)
+                }
+                Err(_) => (f64::INFINITY, false),
+            };
+            points.push(TiltPoint {
+                tilt: t,
+                model_error: err,
+                recovered,
+            });
+        }
+        let model_breaks_at = points.iter().find(|p| p.model_error > 0.1).map(|p| p.tilt);
+        let largest_recovered = points
+            .iter()
+            .take_while(|p| p.recovered)
+            .last()
+            .map(|p| p.tilt);
+        out.push(TiltSweep {
+            name: name.into(),
+            points,
+            model_breaks_at,
+            largest_recovered,
+        });
+    }
+    Ok(out)
+}
+
+/// The validation report section.
+pub fn report() -> Result<ReportSection, BallbotError> {
+    let exp = BallbotExperiment::new(BallbotScenario::default())?;
+    let kin = kinematics(
+        &exp,
+        &[
+            [2.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [1.4, 1.4, 0.0],
+            [0.0, 0.0, 2.0],
+            [1.0, -1.0, 1.0],
+        ],
+        3.0,
+    )?;
+    let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple |\n|---|---|---|---|---|---|\n");
+    let f3 = |v: [f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
+    for r in &kin {
+        md.push_str(&format!(
+            "| {} | {} | {} | {:.1}% | {:.1}% | {:.1}% |\n",
+            f3(r.command),
+            f3(r.measured),
+            f3(r.from_wheels),
+            100.0 * r.kinematic_error,
+            100.0 * r.tracking_error,
+            100.0 * r.ripple
+        ));
+    }
+    let step = speed_step(&exp, 5.0, 1.0)?;
+    let worst = step
+        .iter()
+        .map(|(_, a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    md.push_str(&format!(
+        "\nSpeed loop (P {}, I {}, D {}, N {}) on a free wheel, step to 5 rad/s: physics vs the exact motor + PID response, largest difference {:.2e} rad/s over 1 s; speed at 1 s {:.3} (physics) / {:.3} (analytic).\n",
+        exp.params.speed_loop.p, exp.params.speed_loop.i, exp.params.speed_loop.d, exp.params.speed_loop.n,
+        worst, step.last().map(|s| s.1).unwrap_or(f64::NAN), step.last().map(|s| s.2).unwrap_or(f64::NAN)
+    ));
+    let lin = physics_linearization(&exp, 0.01)?;
+    md.push_str("\nPhysics linearisation (identified from the Rapier plant, XZ plane, state [θ, θ̇, x, ẋ] in the thesis's sign, input τ on the ball):\n\n| entry | physics | inertial planar model | thesis model (τ = F r_b) |\n|---|---|---|---|\n");
+    for (name, i, j, is_b) in [
+        ("A[θ̈, θ]", 1, 0, false),
+        ("A[ẍ, θ]", 3, 0, false),
+        ("B[θ̈]", 1, 0, true),
+        ("B[ẍ]", 3, 0, true),
+    ] {
+        let pick = |l: &Linearization| if is_b { l.b[(i, j)] } else { l.a[(i, j)] };
+        md.push_str(&format!(
+            "| {name} | {:.3} | {:.3} | {:.3} |\n",
+            pick(&lin.physics),
+            pick(&lin.inertial),
+            pick(&lin.thesis)
+        ));
+    }
+    let tilts = [0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4];
+    let sweeps = tilt_sweeps(&exp.scenario, &tilts)?;
+    md.push_str("\nWhere the decoupled planar model stops holding (closed loop, physics vs the planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt):\n\n| case | model error > 10% from | largest tilt recovered (12 V supply) |\n|---|---|---|\n");
+    for s in &sweeps {
+        md.push_str(&format!(
+            "| {} | {} | {} |\n",
+            s.name,
+            s.model_breaks_at
+                .map(|t| format!("{t:.2} rad"))
+                .unwrap_or_else(|| "not within 0.4 rad".into()),
+            s.largest_recovered
+                .map(|t| format!("{t:.2} rad"))
+                .unwrap_or_else(|| "none".into())
+        ));
+    }
+    let figures = vec![Figure::Lines {
+        name: "ballbot_model_error".into(),
+        title: "ballbot: planar model vs physics".into(),
+        x_label: "initial tilt (rad)".into(),
+        y_label: "largest lean difference / tilt".into(),
+        x: tilts.to_vec(),
+        series: sweeps
+            .iter()
+            .map(|s| {
+                (
+                    s.name.clone(),
+                    s.points.iter().map(|p| p.model_error.min(100.0)).collect(),
+                )
+            })
+            .collect(),
+        log_y: true,
+        thresholds: vec![("10%".into(), 0.1)],
+    }];
+    let tables = vec![(
+        "ballbot_model_error".into(),
+        std::iter::once(Column {
+            name: "tilt".into(),
+            values: tilts.to_vec(),
+        })
+        .chain(sweeps.iter().map(|s| Column {
+            name: s.name.clone(),
+            values: s.points.iter().map(|p| p.model_error).collect(),
+        }))
+        .collect(),
+    )];
+    Ok(ReportSection {
+        title: "Ballbot".into(),
+        markdown: md,
+        figures,
+        tables,
+    })
+}
