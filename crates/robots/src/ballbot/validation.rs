@@ -12,7 +12,7 @@ use crate::lab::{Column, Figure, ReportSection};
 use crate::twin::Plant;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use serde::Serialize;
-use twinlab_models::ballbot::{InertialPlanar, TwoPlanes};
+use twinlab_models::ballbot::InertialPlanar;
 use twinlab_models::Linearization;
 use twinlab_sim::rapier3d::prelude::RigidBodyType;
 
@@ -29,7 +29,8 @@ pub struct KinematicsRow {
     pub kinematic_error: f64,
     /// |measured − command| / |command|: the above plus the speed loop's tracking error.
     pub tracking_error: f64,
-    /// Peak-to-peak of the measured rate's magnitude over its mean: the ripple.
+    /// RMS over the samples of |measured − from wheels| over the mean rate: the ripple of
+    /// the discrete rollers (the speed loop's own oscillation is in both and cancels).
     pub ripple: f64,
 }
 
@@ -53,22 +54,19 @@ pub fn kinematics(
         let w = p.kinematics.wheel_speeds(&Vector3::from(*c));
         p.set_input(&DVector::from_row_slice(&w));
         let n = (seconds / exp.scenario.dt).round() as usize;
-        let (mut sum, mut pred, mut mags) = (Vector3::zeros(), Vector3::zeros(), Vec::new());
+        let (mut sum, mut pred, mut mismatch) = (Vector3::zeros(), Vector3::zeros(), 0.0);
         for k in 0..n {
             p.step();
             if k >= n / 2 {
                 let r = p.ball_rate();
+                let from = p.kinematics.ball_rate(&p.wheel_speeds());
                 sum += r;
-                pred += p.kinematics.ball_rate(&p.wheel_speeds());
-                mags.push(r.norm());
+                pred += from;
+                mismatch += (r - from).norm_squared();
             }
         }
         let m = (n - n / 2) as f64;
         let (measured, from_wheels) = (sum / m, pred / m);
-        let mean = mags.iter().sum::<f64>() / mags.len().max(1) as f64;
-        let (lo, hi) = mags
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
         let cv = Vector3::from(*c);
         rows.push(KinematicsRow {
             command: *c,
@@ -76,7 +74,7 @@ pub fn kinematics(
             from_wheels: from_wheels.into(),
             kinematic_error: (measured - from_wheels).norm() / from_wheels.norm().max(1e-9),
             tracking_error: (measured - cv).norm() / cv.norm().max(1e-9),
-            ripple: (hi - lo) / mean.max(1e-9),
+            ripple: (mismatch / m).sqrt() / measured.norm().max(1e-9),
         });
     }
     Ok(rows)
@@ -95,7 +93,9 @@ fn physics_of(exp: &BallbotExperiment) -> super::plant::BallbotPhysics {
 /// Validation 4: a speed step on a free wheel (the ball moved away, the body fixed): the
 /// physics' wheel speed against the same PID and motor driving the wheel's inertia,
 /// integrated exactly (the motor's current in closed form per step, the wheel's speed with
-/// the mean torque). Returns (time, physics, analytic) at every step.
+/// the mean torque). The engine turns a torque on a multibody's root body into motion one
+/// step late (measured: the wheel first moves at the second step), so the analytic wheel
+/// gets each step's torque one step later too. Returns (time, physics, analytic).
 pub fn speed_step(
     exp: &BallbotExperiment,
     step_to: f64,
@@ -119,14 +119,17 @@ pub fn speed_step(
     let mut pid = speed_pid(&exp.params, dt);
     let mut motor = DcMotor::new(exp.params.motor.clone());
     let mut w = 0.0;
+    let mut pending = 0.0;
     let mut out = Vec::new();
     let n = (seconds / dt).round() as usize;
     for k in 0..n {
-        // The analytic wheel: the same discrete PID on its speed, the motor over the step.
+        // The analytic wheel: the same discrete PID on its speed, the motor over the step,
+        // its torque acting from the next step.
         let v = pid.update(step_to - w);
         motor.set_voltage(v);
         let m = motor.step(w, dt);
-        w += dt * m.torque / inertia;
+        w += dt * pending / inertia;
+        pending = m.torque;
         p.step();
         out.push(((k + 1) as f64 * dt, p.wheel_speeds()[0], w));
     }
@@ -220,10 +223,13 @@ fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
     [-x[0], -x[1], x[2], x[3]]
 }
 
-/// Identifies `A`, `B` of the Rapier plant at upright: from copies of one settled world,
-/// short open-loop runs (tilt ±`tilt`, torque pulses) with the drives replaced by direct
-/// wheel torques; every step's state derivative (central differences) is regressed on the
-/// state and the torque by least squares.
+/// `A`, `B` of the Rapier plant at upright by finite differences from copies of one
+/// settled world, the drives replaced by direct wheel torques: from rest, a tilt of ±`tilt`
+/// (or a torque of ±τ on the ball) moves the state by `½ (A x₀ + B u) t²` over a short time
+/// t; central differences of the ± runs give the tilt column of `A` and `B` (the growth
+/// `cosh λt − 1` differs from `½ λ² t²` by `λ²t²/12` ≈ 0.7% at t = 50 ms). The columns of
+/// the rates and the position are zero in every model at upright (no damping, no position
+/// dependence) and the kinematic rows are identities, filled as such.
 pub fn physics_linearization(
     exp: &BallbotExperiment,
     tilt: f64,
@@ -245,49 +251,31 @@ pub fn physics_linearization(
     if let Some(b) = base.world.physics.bodies.get_mut(h) {
         b.lock_rotations(false, true);
     }
-    let torque = 0.05;
-    // (initial tilt, torque during the first half, torque during the second half)
-    let runs = [
-        (tilt, 0.0, 0.0),
-        (-tilt, 0.0, 0.0),
-        (0.0, torque, torque),
-        (0.0, -torque, 0.0),
-        (tilt, -torque, torque),
-        (-tilt, torque, -torque),
-    ];
-    let steps = 40;
-    let (mut xs, mut ds) = (Vec::new(), Vec::new());
-    for (lean, t1, t2) in runs {
+    let steps = (0.05 / dt).round() as usize;
+    let t = steps as f64 * dt;
+    let displacement = |lean: f64, tau: f64| -> [f64; 4] {
         let mut p = base.duplicate();
         p.tilt(-lean, 0.0, 0.0);
-        let mut states = vec![planar_xz(&p.state())];
-        let mut inputs = Vec::new();
-        for k in 0..steps {
-            let tau = if k < steps / 2 { t1 } else { t2 };
-            p.set_direct_torques(Some(p.wheel_torques_for(&Vector3::new(0.0, tau, 0.0))));
+        let start = planar_xz(&p.state());
+        let torques = p.wheel_torques_for(&Vector3::new(0.0, tau, 0.0));
+        p.set_direct_torques(Some(torques));
+        for _ in 0..steps {
             p.step();
-            states.push(planar_xz(&p.state()));
-            inputs.push(tau);
         }
-        for k in 1..steps {
-            let d: Vec<f64> = (0..4)
-                .map(|i| (states[k + 1][i] - states[k - 1][i]) / (2.0 * dt))
-                .collect();
-            // The torque over the two steps the difference spans.
-            let u = 0.5 * (inputs[k - 1] + inputs[k]);
-            xs.push([states[k][0], states[k][1], states[k][2], states[k][3], u]);
-            ds.push(d);
-        }
+        let end = planar_xz(&p.state());
+        std::array::from_fn(|i| end[i] - start[i])
+    };
+    let (up, down) = (displacement(tilt, 0.0), displacement(-tilt, 0.0));
+    let torque = 0.1;
+    let (push, pull) = (displacement(0.0, torque), displacement(0.0, -torque));
+    let mut a = DMatrix::zeros(4, 4);
+    a[(0, 1)] = 1.0;
+    a[(2, 3)] = 1.0;
+    let mut b = DMatrix::zeros(4, 1);
+    for (row, i) in [(1, 0), (3, 2)] {
+        a[(row, 0)] = (up[i] - down[i]) / (2.0 * tilt) * 2.0 / (t * t);
+        b[(row, 0)] = (push[i] - pull[i]) / (2.0 * torque) * 2.0 / (t * t);
     }
-    let x = DMatrix::from_fn(xs.len(), 5, |r, c| xs[r][c]);
-    let y = DMatrix::from_fn(ds.len(), 4, |r, c| ds[r][c]);
-    let svd = x.clone().svd(true, true);
-    let theta = svd
-        .solve(&y, 1e-12)
-        .map_err(|e| BallbotError::Config(format!("identification: {e}")))?;
-    // theta is 5×4: rows are the regressors, columns the derivatives.
-    let a = DMatrix::from_fn(4, 4, |i, j| theta[(j, i)]);
-    let b = DMatrix::from_fn(4, 1, |i, _| theta[(4, i)]);
     let p = &exp.planar;
     let ball = &exp.params.ball;
     let inertial = InertialPlanar {
@@ -317,7 +305,8 @@ pub struct TiltPoint {
     pub tilt: f64,
     /// Largest |lean_model − lean_physics| over the first 3 s, over the initial tilt.
     pub model_error: f64,
-    /// Whether the physics ended upright (total tilt < 0.02 rad, 6 s).
+    /// Whether the physics ended upright (both leans < 0.02 rad after 8 s) without falling
+    /// (a lean beyond 1 rad) on the way.
     pub recovered: bool,
 }
 
@@ -335,7 +324,7 @@ pub struct TiltSweep {
 }
 
 /// Validation 3: closed-loop runs from a tilt (one plane; both planes; both with a yaw
-/// rate of 1 rad/s; one plane while driving at 0.5 m/s), physics against the planar model
+/// rate of 1 rad/s; one plane while driving 2.5 m in 5 s), physics against the planar model
 /// under its own controller. Metric: largest |lean_model − lean_physics| over the first
 /// 3 s divided by the initial tilt.
 pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, BallbotError> {
@@ -370,7 +359,7 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
             false,
         ),
         (
-            "one plane, driving at 0.5 m/s",
+            "one plane, driving 2.5 m in 5 s",
             |t| BallbotInitial {
                 lean_x: t,
                 lean_y: 0.0,
@@ -392,14 +381,14 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
                 vec![]
             };
             let s = BallbotScenario {
-                duration: 6.0,
+                duration: 8.0,
                 initial: init(t),
                 path,
                 push: Push {
                     time: -1.0,
                     ..Default::default()
                 },
-                record_period: base.dt,
+                record_period: base.balance_period,
                 ..base.clone()
             };
             let exp = BallbotExperiment::new(s)?;
@@ -418,13 +407,12 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
                     } else {
                         1.0
                     };
-                    let last = run
-                        .physics
-                        .x
-                        .last()
-                        .map(|x| TwoPlanes::total_tilt(x[0], x[4]))
-                        .unwrap_or(f64::NAN);
-                    (e / scale, last < 0.02)
+                    // Upright at the end and never fallen on the way (a robot upside down
+                    // has small sines: judge by the angles themselves).
+                    let lean = |x: &DVector<f64>| x[0].abs().max(x[4].abs());
+                    let fell = run.physics.x.iter().any(|x| lean(x) > 1.0);
+                    let last = run.physics.x.last().map(lean).unwrap_or(f64::NAN);
+                    (e / scale, !fell && last < 0.02)
                 }
                 Err(_) => (f64::INFINITY, false),
             };
@@ -487,7 +475,7 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         exp.params.speed_loop.p, exp.params.speed_loop.i, exp.params.speed_loop.d, exp.params.speed_loop.n,
         worst, step.last().map(|s| s.1).unwrap_or(f64::NAN), step.last().map(|s| s.2).unwrap_or(f64::NAN)
     ));
-    let lin = physics_linearization(&exp, 0.01)?;
+    let lin = physics_linearization(&exp, 0.02)?;
     md.push_str("\nPhysics linearisation (identified from the Rapier plant, XZ plane, state [θ, θ̇, x, ẋ] in the thesis's sign, input τ on the ball):\n\n| entry | physics | inertial planar model | thesis model (τ = F r_b) |\n|---|---|---|---|\n");
     for (name, i, j, is_b) in [
         ("A[θ̈, θ]", 1, 0, false),

@@ -1,0 +1,198 @@
+//! The ballbot: generated URDF, omniwheel kinematics against the physics, balance from the
+//! thesis's initial tilt, the speed loop against the motor's exact response, the physics'
+//! linearisation, and where the planar model stops holding. Numbers print with
+//! `cargo test --release --test ballbot -- --nocapture`.
+
+use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+use twinlab::robots::ballbot::generator::urdf;
+use twinlab::robots::ballbot::params::BallbotParams;
+use twinlab::robots::ballbot::validation::{
+    kinematics, physics_linearization, speed_step, tilt_sweeps,
+};
+
+fn experiment() -> BallbotExperiment {
+    BallbotExperiment::new(BallbotScenario::default()).expect("default ballbot loads")
+}
+
+#[test]
+fn the_committed_urdf_is_the_generators_output() {
+    let p = BallbotParams::load(&twinlab::robots::asset("ballbot.toml")).unwrap();
+    let committed = std::fs::read_to_string(twinlab::robots::asset("ballbot.urdf")).unwrap();
+    assert!(
+        committed == urdf(&p),
+        "assets/ballbot.urdf differs from the generator's output: run `twinlab generate-urdf`"
+    );
+    // The analytic models read their constants from it: body (everything but the ball)
+    // mass and COM height, the ball's mass.
+    let exp = experiment();
+    println!("planar parameters from the URDF: {:?}", exp.planar);
+    assert!((exp.planar.ball_mass - p.ball.mass).abs() < 1e-12);
+    assert!(exp.planar.length > 0.3 && exp.planar.length < 0.6);
+}
+
+#[test]
+fn omniwheel_kinematics_match_the_physics() {
+    let exp = experiment();
+    let rows = kinematics(
+        &exp,
+        &[
+            [2.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0],
+            [1.4, 1.4, 0.0],
+            [0.0, 0.0, 2.0],
+            [1.0, -1.0, 1.0],
+        ],
+        3.0,
+    )
+    .unwrap();
+    for r in &rows {
+        println!(
+            "ω_b {:?}: measured {:.3?}, from wheel speeds {:.3?}; kinematic error {:.1}%, tracking {:.1}%, ripple {:.1}%",
+            r.command, r.measured, r.from_wheels,
+            100.0 * r.kinematic_error, 100.0 * r.tracking_error, 100.0 * r.ripple
+        );
+        // Tolerance: each roller's contact sphere puts the contact up to 2.5 mm inside the
+        // rim (a 5% change of r_w) between rollers, and the rollers' spin lets the contact
+        // creep: rolling about a horizontal axis agrees within 6%, spin about the vertical
+        // (every wheel at once, the contacts 45° from the spin axis) within 15%.
+        let tol = if r.command[2] != 0.0 { 0.15 } else { 0.06 };
+        assert!(r.kinematic_error < tol, "{r:?}");
+        // The direction is right: the measured rate is within 10° of the commanded one.
+        let (m, c) = (
+            nalgebra::Vector3::from(r.measured),
+            nalgebra::Vector3::from(r.command),
+        );
+        assert!(m.angle(&c) < 10f64.to_radians(), "{r:?}");
+    }
+}
+
+#[test]
+fn the_speed_loop_matches_the_motor_and_pid_response() {
+    let exp = experiment();
+    let series = speed_step(&exp, 5.0, 1.0).unwrap();
+    let worst = series
+        .iter()
+        .map(|(_, a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    let (_, phys, analytic) = series.last().copied().unwrap();
+    println!("speed step to 5 rad/s: largest |physics − analytic| {worst:.2e} rad/s; at 1 s {phys:.4} vs {analytic:.4}");
+    // Same discrete PID and motor, the wheel's inertia from the URDF; the engine's f32
+    // velocities (~1e-7 relative) are all that may differ.
+    assert!(worst < 1e-3, "{worst}");
+    // P = 4 with I = 0.5 leaves a slow integral: the wheel is within 10% of its reference
+    // after 1 s, and above 4 rad/s.
+    assert!(phys > 4.0 && (phys - 5.0).abs() < 0.5);
+}
+
+#[test]
+fn balances_from_the_theses_initial_tilt() {
+    let exp = BallbotExperiment::new(BallbotScenario {
+        path: vec![twinlab::robots::ballbot::path::PathSegment::Hold { duration: 8.0 }],
+        push: twinlab::robots::ballbot::experiment::Push {
+            time: -1.0,
+            ..Default::default()
+        },
+        duration: 8.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let run = exp.run(None).unwrap();
+    let m = &run.metrics;
+    println!(
+        "from 0.1 rad in both planes: settled (tilt < 0.01 rad) at {:?} s, largest tilt {:.3} rad, ball {:.3} m from its start at 8 s, final tilt {:.4} rad",
+        m.settle_time, m.max_tilt, m.final_error, m.final_tilt
+    );
+    let settle = m.settle_time.expect("settles");
+    // Stated time: 7 s (the lean's jitter of ~0.01 rad from the discrete rollers makes the
+    // last crossing of 0.01 rad late; the tilt is below 0.03 rad after 2 s).
+    assert!(settle < 7.0, "{settle}");
+    let late = run
+        .physics
+        .t
+        .iter()
+        .zip(&run.physics.x)
+        .filter(|(t, _)| **t >= 2.0)
+        .map(|(_, x)| x[0].abs().max(x[4].abs()))
+        .fold(0.0, f64::max);
+    println!("largest lean after 2 s: {late:.4} rad");
+    assert!(late < 0.03, "{late}");
+    assert!(m.final_tilt < 0.01 && m.final_error < 0.05, "{m:?}");
+}
+
+#[test]
+fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_model() {
+    let exp = experiment();
+    let l = physics_linearization(&exp, 0.02).unwrap();
+    let entries = [
+        (
+            "A[θ̈, θ]",
+            l.physics.a[(1, 0)],
+            l.inertial.a[(1, 0)],
+            l.thesis.a[(1, 0)],
+        ),
+        (
+            "A[ẍ, θ]",
+            l.physics.a[(3, 0)],
+            l.inertial.a[(3, 0)],
+            l.thesis.a[(3, 0)],
+        ),
+        (
+            "B[θ̈]",
+            l.physics.b[(1, 0)],
+            l.inertial.b[(1, 0)],
+            l.thesis.b[(1, 0)],
+        ),
+        (
+            "B[ẍ]",
+            l.physics.b[(3, 0)],
+            l.inertial.b[(3, 0)],
+            l.thesis.b[(3, 0)],
+        ),
+    ];
+    for (name, p, i, t) in entries {
+        println!("{name}: physics {p:.3}, inertial model {i:.3}, thesis model {t:.3}");
+        // Same signs, within a factor 2 of the model with the ball's and body's inertia —
+        // measured, not designed: the wheels, rollers and contacts add what it leaves out.
+        assert!(p * i > 0.0 && (p / i) > 0.5 && (p / i) < 2.0, "{name}");
+        // The thesis's model (a light cart pushed by an external force) is off by an order
+        // of magnitude: it has no ball inertia and no reaction on the body.
+        assert!((t / p).abs() > 5.0, "{name}");
+    }
+}
+
+#[test]
+fn where_the_planar_model_stops_holding() {
+    let exp = experiment();
+    let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.05, 0.1, 0.15, 0.2, 0.3]).unwrap();
+    for s in &sweeps {
+        println!(
+            "{}: model error > 10% from {:?} rad, largest recovered {:?} rad",
+            s.name, s.model_breaks_at, s.largest_recovered
+        );
+        for p in &s.points {
+            println!(
+                "  tilt {:.2}: model error {:.3}, recovered {}",
+                p.tilt, p.model_error, p.recovered
+            );
+        }
+    }
+    // The controller recovers the thesis's 0.1 rad in both planes under the 12 V supply.
+    assert!(sweeps[1].largest_recovered.unwrap_or(0.0) >= 0.1);
+    // And it does not recover everything: at 0.3 rad no case does.
+    assert!(sweeps
+        .iter()
+        .all(|s| s.points.last().map(|p| !p.recovered).unwrap_or(true)));
+    // While it recovers, the planar model follows the physics' lean within 30% of the
+    // tilt in one plane from 0.05 rad up (below, the lean's absolute jitter of ~0.01 rad
+    // from the discrete rollers dominates the ratio); it never holds within 10%: the
+    // wheels track only ~80% of their speed references (the thesis's P = 4, I = 0.5) and
+    // the model assumes the ball accelerates exactly as commanded.
+    for p in sweeps[0]
+        .points
+        .iter()
+        .filter(|p| p.recovered && p.tilt >= 0.05)
+    {
+        assert!(p.model_error < 0.3, "{p:?}");
+    }
+    assert!(sweeps.iter().all(|s| s.model_breaks_at == Some(0.02)));
+}
