@@ -49,21 +49,12 @@ impl PlanarBallbot {
 
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), ModelError> {
-        for (name, v) in [
+        crate::dynamics::check_positive(&[
             ("body_mass", self.body_mass),
             ("ball_mass", self.ball_mass),
             ("length", self.length),
             ("gravity", self.gravity),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ModelError::Parameter {
-                    name,
-                    value: v,
-                    expected: "a finite number > 0",
-                });
-            }
-        }
-        Ok(())
+        ])
     }
 
     /// The cart acceleration ẍ for tilt θ, rate θ̇ and input a_ref.

@@ -25,21 +25,12 @@ pub struct PlanarDrone {
 impl PlanarDrone {
     /// Checks the parameters.
     pub fn validate(&self) -> Result<(), ModelError> {
-        for (name, v) in [
+        crate::dynamics::check_positive(&[
             ("mass", self.mass),
             ("inertia", self.inertia),
             ("arm", self.arm),
             ("gravity", self.gravity),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ModelError::Parameter {
-                    name,
-                    value: v,
-                    expected: "a finite number > 0",
-                });
-            }
-        }
-        Ok(())
+        ])
     }
 
     /// `[u1, u2]` from the two rotor thrusts `F1` (−x side), `F2` (+x side).

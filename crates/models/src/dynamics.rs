@@ -72,3 +72,19 @@ pub fn check_dims<M: Dynamics + ?Sized>(model: &M, nx: usize, nu: usize) -> Resu
 /// The scalar a model is written in: `f64`, or a dual number over `f64` for derivatives.
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// Checks that every named parameter is finite and positive; the error names the first
+/// that is not.
+pub fn check_positive(parameters: &[(&'static str, f64)]) -> Result<(), ModelError> {
+    match parameters
+        .iter()
+        .find(|(_, v)| !(v.is_finite() && *v > 0.0))
+    {
+        Some((name, value)) => Err(ModelError::Parameter {
+            name,
+            value: *value,
+            expected: "a finite number > 0",
+        }),
+        None => Ok(()),
+    }
+}

@@ -259,6 +259,33 @@ pub fn bench_output(
     }
 }
 
+/// A robot's benchmark both ways: `twin` (the physics member alone) run for `duration`
+/// with recording off, then `recorded_run` writing a scratch recording, for what the
+/// recording costs per step.
+#[allow(clippy::too_many_arguments)]
+pub fn bench_twin<E: std::fmt::Display>(
+    robot: &'static str,
+    description: String,
+    mut twin: crate::twin::Twin,
+    duration: f64,
+    dt: f64,
+    steps_per_control: usize,
+    limits: &crate::twin::Saturation,
+    recorded_run: impl FnOnce(&twinlab_record::Recorder) -> Result<crate::TwinTimings, E>,
+) -> Result<BenchOutput, LabError> {
+    let started = std::time::Instant::now();
+    let off = twin
+        .run(duration, dt, steps_per_control, limits, |_| Ok(()))
+        .map_err(|e| lab_err(robot)(&e))?;
+    let wall = started.elapsed().as_secs_f64();
+    let scratch = ScratchRecording::new(robot);
+    let rec = twinlab_record::Recorder::create("twinlab_bench", &scratch.0)
+        .map_err(|e| lab_err(robot)(&e))?;
+    let recorded = recorded_run(&rec).map_err(|e| lab_err(robot)(&e))?;
+    rec.finish().map_err(|e| lab_err(robot)(&e))?;
+    Ok(bench_output(description, duration, &off, wall, &recorded))
+}
+
 /// A scratch recording path in the temporary directory, removed when dropped.
 pub struct ScratchRecording(pub std::path::PathBuf);
 

@@ -12,7 +12,6 @@ use nalgebra::DVector;
 use std::path::Path;
 use twinlab_models::ballbot::PlanarBallbot;
 use twinlab_models::linearize::jacobians;
-use twinlab_record::Recorder;
 
 const NAME: &str = "ballbot";
 const INPUTS: [&str; 5] = [
@@ -193,8 +192,8 @@ impl LabRobot for BallbotLab {
     }
     fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
         let exp = experiment(v)?;
-        let s = exp.scenario.clone();
-        let mut twin = crate::twin::Twin {
+        let s = &exp.scenario;
+        let twin = crate::twin::Twin {
             members: vec![crate::twin::Member {
                 label: "physics".into(),
                 plant: Box::new(exp.physics().map_err(|e| lab_err(NAME)(&e))?),
@@ -204,16 +203,6 @@ impl LabRobot for BallbotLab {
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e3,
         };
-        let started = std::time::Instant::now();
-        let limits = crate::twin::Saturation(DVector::from_element(5, f64::INFINITY));
-        let t = twin
-            .run(exp.duration(), s.dt, 1, &limits, |_| Ok(()))
-            .map_err(|e| lab_err(NAME)(&e))?;
-        let wall = started.elapsed().as_secs_f64();
-        let scratch = crate::lab::ScratchRecording::new(NAME);
-        let rec = Recorder::create("twinlab_bench", &scratch.0).map_err(|e| lab_err(NAME)(&e))?;
-        let recorded = exp.run(Some(&rec)).map_err(|e| lab_err(NAME)(&e))?.timings;
-        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
         let w = &exp.params.wheel;
         let description = format!(
             "ballbot, {} rollers per wheel ({} x {}), physics {} Hz, balance {} Hz, speed loop every step, recording off",
@@ -223,12 +212,16 @@ impl LabRobot for BallbotLab {
             (1.0 / s.dt).round(),
             (1.0 / s.balance_period).round()
         );
-        Ok(crate::lab::bench_output(
+        let limits = crate::twin::Saturation(DVector::from_element(5, f64::INFINITY));
+        crate::lab::bench_twin(
+            NAME,
             description,
+            twin,
             exp.duration(),
-            &t,
-            wall,
-            &recorded,
-        ))
+            s.dt,
+            1,
+            &limits,
+            |rec| exp.run(Some(rec)).map(|r| r.timings),
+        )
     }
 }

@@ -11,7 +11,6 @@ use crate::lab::{
 use nalgebra::DVector;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
-use twinlab_record::Recorder;
 
 const NAME: &str = "quadrotor";
 const INPUTS: [&str; 4] = ["thrust_1", "thrust_2", "thrust_3", "thrust_4"];
@@ -340,8 +339,8 @@ impl LabRobot for QuadrotorLab {
     }
     fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
         let exp = experiment(v)?;
-        let s = exp.scenario.clone();
-        let mut twin = crate::twin::Twin {
+        let s = &exp.scenario;
+        let twin = crate::twin::Twin {
             members: vec![crate::twin::Member {
                 label: "physics".into(),
                 plant: Box::new(exp.physics().map_err(|e| lab_err(NAME)(&e))?),
@@ -351,34 +350,22 @@ impl LabRobot for QuadrotorLab {
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e4,
         };
-        let started = std::time::Instant::now();
         let limits =
             crate::twin::Saturation(DVector::from_element(4, exp.config.rotor.thrust_limits[1]));
-        let t = twin
-            .run(
-                exp.duration(),
-                s.dt,
-                (s.control_period / s.dt).round() as usize,
-                &limits,
-                |_| Ok(()),
-            )
-            .map_err(|e| lab_err(NAME)(&e))?;
-        let wall = started.elapsed().as_secs_f64();
-        let scratch = crate::lab::ScratchRecording::new(NAME);
-        let rec = Recorder::create("twinlab_bench", &scratch.0).map_err(|e| lab_err(NAME)(&e))?;
-        let recorded = exp.run(Some(&rec)).map_err(|e| lab_err(NAME)(&e))?.timings;
-        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
         let description = format!(
             "quadrotor, physics {} Hz + RPG cascade {} Hz, recording off",
             (1.0 / s.dt).round(),
             (1.0 / s.control_period).round()
         );
-        Ok(crate::lab::bench_output(
+        crate::lab::bench_twin(
+            NAME,
             description,
+            twin,
             exp.duration(),
-            &t,
-            wall,
-            &recorded,
-        ))
+            s.dt,
+            (s.control_period / s.dt).round() as usize,
+            &limits,
+            |rec| exp.run(Some(rec)).map(|r| r.timings),
+        )
     }
 }

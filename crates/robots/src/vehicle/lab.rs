@@ -8,7 +8,6 @@ use crate::lab::{
 use nalgebra::DVector;
 use std::path::Path;
 use twinlab_models::linearize::finite_difference_jacobians;
-use twinlab_record::Recorder;
 
 const NAME: &str = "vehicle";
 const STATES: [&str; 3] = ["x", "y", "heading"];
@@ -327,18 +326,21 @@ impl LabRobot for VehicleLab {
         let s = exp.scenario.clone();
         let mut twin = exp.twin().map_err(|e| lab_err(NAME)(&e))?;
         twin.members.truncate(1);
-        let started = std::time::Instant::now();
-        let steps_per = (s.control_period / s.dt).round() as usize;
         let limits =
             crate::twin::Saturation(DVector::from_vec(vec![s.max_speed, exp.geometry.max_steer]));
-        let t = twin
-            .run(s.duration, s.dt, steps_per, &limits, |_| Ok(()))
-            .map_err(|e| lab_err(NAME)(&e))?;
-        let wall = started.elapsed().as_secs_f64();
-        let scratch = crate::lab::ScratchRecording::new(NAME);
-        let rec = Recorder::create("twinlab_bench", &scratch.0).map_err(|e| lab_err(NAME)(&e))?;
-        let recorded = exp.run(Some(&rec)).map_err(|e| lab_err(NAME)(&e))?.timings;
-        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        Ok(crate::lab::bench_output(format!("vehicle, 7-link multibody + 4 tyre contacts, dt = {} s, {} substeps, recording off", s.dt, s.substeps), s.duration, &t, wall, &recorded))
+        let description = format!(
+            "vehicle, 7-link multibody + 4 tyre contacts, dt = {} s, {} substeps, recording off",
+            s.dt, s.substeps
+        );
+        crate::lab::bench_twin(
+            NAME,
+            description,
+            twin,
+            s.duration,
+            s.dt,
+            (s.control_period / s.dt).round() as usize,
+            &limits,
+            |rec| exp.run(Some(rec)).map(|r| r.timings),
+        )
     }
 }
