@@ -77,6 +77,7 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
         .map(|s| s.to_string())
         .collect(),
         divergence_bound: 1e3,
+        keep_history: true,
     };
     twin.run(
         6.0,

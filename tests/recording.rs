@@ -124,6 +124,7 @@ fn a_diverging_run_names_the_step_and_quantity_and_keeps_its_recording() {
         }],
         state_names: vec!["height".into()],
         divergence_bound: 1e6,
+        keep_history: true,
     };
     let err = twin
         .run(

@@ -137,8 +137,23 @@ fn validate(which: &str, out: &Path) -> Result<()> {
     );
     let index_path = out.join("index.md");
     for r in &robots {
+        if twinlab_robots::twin::interrupt_requested() {
+            index.push_str(&format!(
+                "\n**Interrupted**: `{}` and the robots after it were not validated.\n",
+                r.name()
+            ));
+            std::fs::write(&index_path, &index)
+                .with_context(|| format!("writing {}", index_path.display()))?;
+            break;
+        }
         say(&format!("validating {} …", r.name()));
         let section = r.validate()?;
+        if twinlab_robots::twin::interrupt_requested() {
+            index.push_str(&format!(
+                "## {} (interrupted: its runs were cut short, the numbers below are not valid)\n\n",
+                section.title
+            ));
+        }
         index.push_str(&format!("## {}\n\n{}\n", section.title, section.markdown));
         for f in &section.figures {
             let file = write_figure(out, f)?;
@@ -262,8 +277,16 @@ fn sweep(
         scenarios
             .par_iter()
             .map(|sc| {
+                // A point that starts or ends with an interruption requested is not
+                // computed (its run may have been cut short): it is left out (NaN).
+                if twinlab_robots::twin::interrupt_requested() {
+                    return Err("not computed: interrupted".to_string());
+                }
                 let r = robot.evaluate(sc).map_err(|e| e.to_string());
                 bar.inc(1);
+                if twinlab_robots::twin::interrupt_requested() {
+                    return Err("not computed: interrupted".to_string());
+                }
                 r
             })
             .collect()
@@ -439,6 +462,17 @@ fn bench(name: &str, args: &ScenarioArgs, json: bool) -> Result<()> {
             b.recording_us_per_step,
             100.0 * share
         ));
+        if let Some(m) = b.peak_rss_mib {
+            say(&format!("  peak resident memory: {m:.1} MiB"));
+        }
+        if !b.final_state.is_empty() {
+            let s: Vec<String> = b
+                .final_state
+                .iter()
+                .map(|(n, v)| format!("{n} {v:.3e}"))
+                .collect();
+            say(&format!("  final state: {}", s.join(", ")));
+        }
     }
     Ok(())
 }

@@ -144,8 +144,13 @@ enum Command {
     },
 }
 
-/// Runs the command line `args` (including the program name); errors are printed.
+/// Runs the command line `args` (including the program name); errors are printed. Ctrl-C
+/// (SIGINT) or SIGTERM stops a running simulation at its next control tick: what was
+/// computed is written as usual (recording, summary, CSV, report), the command says it was
+/// interrupted and exits with code 130.
 pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
+    // A second handler cannot be installed (e.g. in tests calling this twice): ignore.
+    let _ = ctrlc::set_handler(twinlab_robots::twin::request_interrupt);
     let cli = match Cli::try_parse_from(args) {
         Ok(c) => c,
         Err(e) => {
@@ -157,7 +162,17 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
             };
         }
     };
-    match commands::dispatch(cli.command) {
+    let result = commands::dispatch(cli.command);
+    if twinlab_robots::twin::interrupt_requested() {
+        if let Err(e) = &result {
+            eprintln!("error: {e:#}");
+        }
+        eprintln!(
+            "interrupted: the runs stopped early; everything computed up to then was written (see above)"
+        );
+        return ExitCode::from(130);
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

@@ -121,8 +121,21 @@ pub struct BenchOutput {
     pub physics_us_per_step: f64,
     /// … in the controllers (µs per physics step).
     pub controller_us_per_step: f64,
-    /// … in recording (µs per physics step).
+    /// … in recording (µs per physics step); NaN when not measured (runs over 10 minutes
+    /// of simulated time skip the recorded run).
     pub recording_us_per_step: f64,
+    /// The physics' state at the end of the run, by name (to judge drift).
+    pub final_state: Vec<(String, f64)>,
+    /// Peak resident memory of the process (MiB), where the OS says it (Linux).
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// Peak resident set size of this process (MiB), from `/proc/self/status` (`VmHWM`).
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 /// A robot the lab can drive.
@@ -256,6 +269,8 @@ pub fn bench_output(
         physics_us_per_step: 1e6 * off.physics / steps,
         controller_us_per_step: 1e6 * off.controller / steps,
         recording_us_per_step: 1e6 * recorded.observer / recorded.physics_steps.max(1) as f64,
+        final_state: Vec::new(),
+        peak_rss_mib: peak_rss_mib(),
     }
 }
 
@@ -273,17 +288,50 @@ pub fn bench_twin<E: std::fmt::Display>(
     limits: &crate::twin::Saturation,
     recorded_run: impl FnOnce(&twinlab_record::Recorder) -> Result<crate::TwinTimings, E>,
 ) -> Result<BenchOutput, LabError> {
+    // Keep only the latest sample: memory stays flat however long the run.
+    twin.keep_history = false;
     let started = std::time::Instant::now();
     let off = twin
         .run(duration, dt, steps_per_control, limits, |_| Ok(()))
         .map_err(|e| lab_err(robot)(&e))?;
     let wall = started.elapsed().as_secs_f64();
-    let scratch = ScratchRecording::new(robot);
-    let rec = twinlab_record::Recorder::create("twinlab_bench", &scratch.0)
-        .map_err(|e| lab_err(robot)(&e))?;
-    let recorded = recorded_run(&rec).map_err(|e| lab_err(robot)(&e))?;
-    rec.finish().map_err(|e| lab_err(robot)(&e))?;
-    Ok(bench_output(description, duration, &off, wall, &recorded))
+    let final_state = twin
+        .members
+        .first()
+        .and_then(|m| m.trajectory.x.last())
+        .map(|x| {
+            twin.state_names
+                .iter()
+                .cloned()
+                .zip(x.iter().copied())
+                .collect()
+        })
+        .unwrap_or_default();
+    // Peak memory of the physics run alone, before a recorded run adds its buffers.
+    let peak = peak_rss_mib();
+    let recorded = if duration <= 600.0 {
+        let scratch = ScratchRecording::new(robot);
+        let rec = twinlab_record::Recorder::create("twinlab_bench", &scratch.0)
+            .map_err(|e| lab_err(robot)(&e))?;
+        let t = recorded_run(&rec).map_err(|e| lab_err(robot)(&e))?;
+        rec.finish().map_err(|e| lab_err(robot)(&e))?;
+        Some(t)
+    } else {
+        None
+    };
+    let mut out = bench_output(
+        description,
+        duration,
+        &off,
+        wall,
+        recorded.as_ref().unwrap_or(&crate::TwinTimings::default()),
+    );
+    if recorded.is_none() {
+        out.recording_us_per_step = f64::NAN;
+    }
+    out.final_state = final_state;
+    out.peak_rss_mib = peak;
+    Ok(out)
 }
 
 /// A scratch recording path in the temporary directory, removed when dropped.

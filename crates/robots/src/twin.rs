@@ -149,6 +149,25 @@ impl Saturation {
     }
 }
 
+static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Asks every running twin to stop at its next control tick (e.g. from a SIGINT handler):
+/// the run returns what it has so far as a normal, shorter run, so recordings, CSV and
+/// reports are written as usual. Stays set until [`clear_interrupt`].
+pub fn request_interrupt() {
+    INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
+/// Whether an interruption was requested.
+pub fn interrupt_requested() -> bool {
+    INTERRUPT.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+/// Clears a requested interruption.
+pub fn clear_interrupt() {
+    INTERRUPT.store(false, std::sync::atomic::Ordering::SeqCst);
+}
+
 /// Wall-clock time spent in each part of a run (s), for benchmarks.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TwinTimings {
@@ -162,6 +181,8 @@ pub struct TwinTimings {
     pub observer: f64,
     /// Physics steps taken by the `physics` member.
     pub physics_steps: u64,
+    /// The run stopped early because an interruption was requested, at this time (s).
+    pub interrupted_at: Option<f64>,
 }
 
 /// Plants run in lockstep.
@@ -172,6 +193,9 @@ pub struct Twin {
     pub state_names: Vec<String>,
     /// A state component beyond this magnitude counts as divergence.
     pub divergence_bound: f64,
+    /// Keep every tick's state and input in the members' trajectories (false: only the
+    /// latest, so that memory stays flat over long runs).
+    pub keep_history: bool,
 }
 
 /// What an observer sees at each control tick.
@@ -203,6 +227,10 @@ impl Twin {
         let ticks = (duration / control_dt).round() as usize;
         for step in 0..=ticks {
             let time = step as f64 * control_dt;
+            if interrupt_requested() {
+                timings.interrupted_at = Some(time);
+                break;
+            }
             let started = Instant::now();
             for m in self.members.iter_mut() {
                 let x = m.plant.state();
@@ -227,6 +255,11 @@ impl Twin {
                 saturation.apply(&mut u);
                 m.controller.applied(&u);
                 m.plant.set_input(&u);
+                if !self.keep_history {
+                    m.trajectory.t.clear();
+                    m.trajectory.x.clear();
+                    m.trajectory.u.clear();
+                }
                 m.trajectory.t.push(time);
                 m.trajectory.x.push(x);
                 m.trajectory.u.push(u);

@@ -456,6 +456,7 @@ impl BallbotExperiment {
             ],
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e3,
+            keep_history: true,
         };
         let layout = TwinRecording {
             plots: &PLOTS,

@@ -202,6 +202,7 @@ impl LabRobot for BallbotLab {
             }],
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e3,
+            keep_history: true,
         };
         let w = &exp.params.wheel;
         let description = format!(

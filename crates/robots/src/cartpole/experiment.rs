@@ -273,6 +273,7 @@ impl Experiment {
             state_names: STATE_NAMES.iter().map(|s| s.to_string()).collect(),
             // Far beyond anything a cart on a 10 m rail does: only a blow-up gets there.
             divergence_bound: 1e4,
+            keep_history: true,
         })
     }
 

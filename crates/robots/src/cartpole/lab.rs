@@ -17,7 +17,6 @@ use std::path::Path;
 use twinlab_control::LqrDesign;
 use twinlab_models::cartpole::{seed_accelerations, CartPole};
 use twinlab_models::Linearization;
-use twinlab_record::Recorder;
 
 const NAME: &str = "cartpole";
 
@@ -382,50 +381,44 @@ impl LabRobot for CartPoleLab {
     fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
         let sc = scenario(v)?;
         let exp = Experiment::new(sc.clone()).map_err(err)?;
-        let mut twin = exp.twin_of(&["physics"]).map_err(err)?;
-        let started = std::time::Instant::now();
-        let t = exp.run_twin(&mut twin).map_err(|e| lab_err(NAME)(&e))?;
-        let wall = started.elapsed().as_secs_f64();
-        let steps = t.physics_steps.max(1) as f64;
-        // Recording cost: the same run logging to a scratch file.
-        let path = std::env::temp_dir().join(format!("twinlab_bench_{}.rrd", std::process::id()));
-        let rec = Recorder::create("twinlab_bench", &path).map_err(|e| lab_err(NAME)(&e))?;
-        let mut recorded = exp.twin_of(&["physics"]).map_err(err)?;
-        let layout = crate::recording::TwinRecording {
-            plots: &super::experiment::PLOTS,
-            urdf: &exp.urdf,
-            labels: vec!["physics".into()],
-            extra_views: &[],
-        };
-        layout.setup(&rec).map_err(|e| lab_err(NAME)(&e))?;
-        let every = sc.control_ticks_per_record();
-        let tr = recorded
-            .run(
-                sc.duration,
-                sc.dt,
-                sc.physics_steps_per_control(),
-                &crate::twin::Saturation(DVector::from_element(1, sc.force_limit)),
-                |tick| {
-                    if tick.step % every == 0 {
-                        layout.log_tick(&rec, tick).map_err(|e| e.to_string())
-                    } else {
-                        Ok(())
-                    }
-                },
-            )
-            .map_err(|e| lab_err(NAME)(&e))?;
-        rec.finish().map_err(|e| lab_err(NAME)(&e))?;
-        let _ = std::fs::remove_file(&path);
-        Ok(BenchOutput {
-            description: format!("cart-pole, physics + {:?} controller, dt = {} s, {} substeps, control every {} s, recording off", sc.controller, sc.dt, sc.substeps, sc.control_period),
-            simulated: sc.duration,
-            physics_steps: t.physics_steps,
-            wall,
-            steps_per_second: steps / wall,
-            real_time_factor: sc.duration / wall,
-            physics_us_per_step: 1e6 * t.physics / steps,
-            controller_us_per_step: 1e6 * t.controller / steps,
-            recording_us_per_step: 1e6 * tr.observer / tr.physics_steps.max(1) as f64,
-        })
+        let twin = exp.twin_of(&["physics"]).map_err(err)?;
+        let limits = crate::twin::Saturation(DVector::from_element(1, sc.force_limit));
+        let description = format!("cart-pole, physics + {:?} controller, dt = {} s, {} substeps, control every {} s, recording off", sc.controller, sc.dt, sc.substeps, sc.control_period);
+        crate::lab::bench_twin(
+            NAME,
+            description,
+            twin,
+            sc.duration,
+            sc.dt,
+            sc.physics_steps_per_control(),
+            &limits,
+            |rec| -> Result<crate::TwinTimings, LabError> {
+                // Recording cost: the same run logging to the scratch file.
+                let mut recorded = exp.twin_of(&["physics"]).map_err(err)?;
+                let layout = crate::recording::TwinRecording {
+                    plots: &super::experiment::PLOTS,
+                    urdf: &exp.urdf,
+                    labels: vec!["physics".into()],
+                    extra_views: &[],
+                };
+                layout.setup(rec).map_err(|e| lab_err(NAME)(&e))?;
+                let every = sc.control_ticks_per_record();
+                recorded
+                    .run(
+                        sc.duration,
+                        sc.dt,
+                        sc.physics_steps_per_control(),
+                        &limits,
+                        |tick| {
+                            if tick.step % every == 0 {
+                                layout.log_tick(rec, tick).map_err(|e| e.to_string())
+                            } else {
+                                Ok(())
+                            }
+                        },
+                    )
+                    .map_err(|e| lab_err(NAME)(&e))
+            },
+        )
     }
 }

@@ -271,6 +271,7 @@ impl ParticleExperiment {
             ],
             state_names: vec!["position".into(), "velocity".into()],
             divergence_bound: 1e4,
+            keep_history: true,
         })
     }
 

@@ -521,6 +521,7 @@ impl QuadrotorExperiment {
             ],
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e4,
+            keep_history: true,
         };
         let layout = TwinRecording {
             plots: &PLOTS,

@@ -349,6 +349,7 @@ impl LabRobot for QuadrotorLab {
             }],
             state_names: STATES.iter().map(|s| s.to_string()).collect(),
             divergence_bound: 1e4,
+            keep_history: true,
         };
         let limits =
             crate::twin::Saturation(DVector::from_element(4, exp.config.rotor.thrust_limits[1]));

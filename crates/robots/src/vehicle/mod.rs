@@ -456,6 +456,7 @@ impl VehicleExperiment {
             ],
             state_names: vec!["x".into(), "y".into(), "heading".into()],
             divergence_bound: 1e4,
+            keep_history: true,
         })
     }
 

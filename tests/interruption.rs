@@ -1,0 +1,60 @@
+//! Interruption: SIGINT or SIGTERM during a long run stops it at the next control tick and
+//! leaves the recording, the summary and the CSV written and readable; the command says
+//! so and exits with 130.
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+use twinlab::record::read_back;
+
+fn interrupt_a_long_run(signal: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("long.rrd");
+    let csv = dir.path().join("long.csv");
+    // 3000 s of simulated cart-pole: minutes of wall time, far longer than we wait.
+    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(["run", "cartpole", "--duration", "3000", "--out"])
+        .arg(&rrd)
+        .arg("--csv")
+        .arg(&csv)
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let started = Instant::now();
+    let status = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    println!(
+        "{signal}: stopped {:.2} s after the signal; stderr: {stderr}",
+        started.elapsed().as_secs_f64()
+    );
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    // Everything up to the stop is on disk and reads back.
+    let contents = read_back(&rrd).expect("the recording reads back");
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    let summary = std::fs::read_to_string(rrd.with_extension("summary.json")).unwrap();
+    println!(
+        "recording: {} entities; CSV: {rows} lines",
+        contents.rows.len()
+    );
+    assert!(!contents.rows.is_empty());
+    // More than the header and fewer than the 3000 s at 100 Hz a full run would give.
+    assert!(rows > 10 && rows < 300_000, "{rows}");
+    assert!(summary.contains("\"robot\""));
+}
+
+#[test]
+fn sigint_leaves_the_recording_and_csv_readable() {
+    interrupt_a_long_run("-INT");
+}
+
+#[test]
+fn sigterm_does_too() {
+    interrupt_a_long_run("-TERM");
+}
