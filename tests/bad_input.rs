@@ -159,3 +159,75 @@ fn a_scenario_file_with_an_unknown_key_names_the_file_and_line() {
         "{e}"
     );
 }
+
+#[test]
+fn bad_ballbot_parameter_files_name_the_file_and_key() {
+    use twinlab::robots::ballbot::params::BallbotParams;
+    let good = std::fs::read_to_string(twinlab::robots::asset("ballbot.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, &str, &str)] = &[
+        ("mass = 0.2", "mass = -0.2", "ball.mass = -0.2"),
+        ("radius = 0.11", "radius = nan", "ball.radius = NaN"),
+        (
+            "contact_zenith_deg = 45.0",
+            "contact_zenith_deg = 95.0",
+            "wheel.contact_zenith_deg",
+        ),
+        ("rows = 2", "rows = 0", "wheel.rows = 0"),
+        (
+            "gear_efficiency = 0.6",
+            "gear_efficiency = 1.5",
+            "motor.gear_efficiency",
+        ),
+        (
+            "plate_heights = [0.2, 0.9]",
+            "plate_heights = [0.9, 0.2]",
+            "body.plate_heights",
+        ),
+        (
+            "roller_sphere_radius = 0.03",
+            "roller_sphere_radius = 0.3",
+            "wheel.roller_sphere_radius",
+        ),
+        (
+            "friction = 1.0",
+            "friction = 1.0\nspeed = 3",
+            "unknown field `speed`",
+        ),
+        ("p = 4.0", "p = \"four\"", "expected f64"),
+    ];
+    for (i, (from, to, expect)) in cases.iter().enumerate() {
+        assert!(good.contains(from), "{from}");
+        let path = dir.path().join(format!("b{i}.toml"));
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let err = BallbotParams::load(&path).unwrap_err();
+        assert!(
+            err.contains(expect) && err.contains(&path.display().to_string()),
+            "{to}: `{err}`"
+        );
+    }
+}
+
+#[test]
+fn bad_ballbot_scenarios_name_the_key_and_range() {
+    use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+    let base = BallbotScenario::default();
+    for (assignment, key) in [
+        ("dt=0", "`dt`"),
+        ("duration=1e9", "`duration`"),
+        ("balance_period=0.0015", "`control_period`"),
+        ("r=0", "`q / r`"),
+        ("initial.lean_x=2", "initial.lean_x"),
+        ("max_speed=nan", "`max_speed`"),
+    ] {
+        let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
+        let msg = match BallbotExperiment::new(sc) {
+            Ok(_) => panic!("{assignment} was accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            msg.contains(key) && msg.contains("expected"),
+            "{assignment}: `{msg}`"
+        );
+    }
+}
