@@ -437,3 +437,28 @@ fn a_minimum_snap_waypoint_mission_is_checked_for_feasibility_and_tracked() {
         "the violation is in the waypoint part, after take-off: {t}"
     );
 }
+
+#[test]
+fn an_empty_battery_stops_the_run_with_an_error_that_says_so() {
+    use twinlab::robots::quadrotor::experiment::{
+        MissionKind, QuadrotorExperiment, QuadrotorScenario,
+    };
+    // The sidecar's battery drains ~0.025 V/s at hover: from 12.6 V it reaches the 9 V
+    // cutoff after ~2.4 minutes.
+    let exp = QuadrotorExperiment::new(QuadrotorScenario {
+        mission: MissionKind::Hover,
+        duration: 400.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let err = exp
+        .run(None)
+        .err()
+        .expect("the battery runs out")
+        .to_string();
+    println!("{err}");
+    assert!(
+        err.contains("battery empty") && err.contains("physics"),
+        "{err}"
+    );
+}

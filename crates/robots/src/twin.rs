@@ -26,6 +26,10 @@ pub trait Plant {
     fn telemetry(&self) -> Vec<(&'static str, f64)> {
         Vec::new()
     }
+    /// A fault the plant cannot go on from (an empty battery), checked every control tick.
+    fn fault(&self) -> Option<String> {
+        None
+    }
 }
 
 /// An analytic model integrated with RK4 at the physics step, input held per step.
@@ -114,6 +118,18 @@ pub enum TwinError {
         quantity: String,
         /// Its value.
         value: f64,
+    },
+    /// A plant reported a fault it cannot go on from (e.g. an empty battery).
+    #[error("{plant}: {message} at step {step} (t = {time:.4} s)")]
+    Fault {
+        /// Which plant.
+        plant: String,
+        /// Control tick.
+        step: usize,
+        /// Its time.
+        time: f64,
+        /// What happened.
+        message: String,
     },
     /// An observer (e.g. the recorder) failed.
     #[error("{0}")]
@@ -233,6 +249,14 @@ impl Twin {
             }
             let started = Instant::now();
             for m in self.members.iter_mut() {
+                if let Some(message) = m.plant.fault() {
+                    return Err(TwinError::Fault {
+                        plant: m.label.clone(),
+                        step,
+                        time,
+                        message,
+                    });
+                }
                 let x = m.plant.state();
                 if let Some((i, v)) = x
                     .iter()

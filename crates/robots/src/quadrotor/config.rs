@@ -56,6 +56,14 @@ pub struct BatterySection {
     pub drain: f64,
     /// `[k1, k0]` of the thrust ratio r(v) = k1 v + k0 (commanded / produced).
     pub ratio: [f64; 2],
+    /// Below this voltage the battery is empty and the run stops with an error (V).
+    #[serde(default = "default_cutoff")]
+    pub cutoff_voltage: f64,
+}
+
+fn default_cutoff() -> f64 {
+    // 3.0 V per cell of a 3S pack.
+    9.0
 }
 
 impl BatterySection {
@@ -103,6 +111,32 @@ impl QuadrotorConfig {
                 "{}: motor.time_constant = {}: expected > 0 s",
                 path.display(),
                 c.motor.time_constant
+            ));
+        }
+        let b = &c.battery;
+        if !(b.full_voltage.is_finite() && b.full_voltage > 0.0) {
+            return Err(format!(
+                "{}: battery.full_voltage = {}: expected > 0 V",
+                path.display(),
+                b.full_voltage
+            ));
+        }
+        if !(b.drain.is_finite() && b.drain >= 0.0) {
+            return Err(format!(
+                "{}: battery.drain = {}: expected >= 0 V/(N s)",
+                path.display(),
+                b.drain
+            ));
+        }
+        if !(b.cutoff_voltage.is_finite()
+            && 0.0 <= b.cutoff_voltage
+            && b.cutoff_voltage < b.full_voltage)
+        {
+            return Err(format!(
+                "{}: battery.cutoff_voltage = {}: expected 0 <= cutoff < full_voltage ({} V)",
+                path.display(),
+                b.cutoff_voltage,
+                b.full_voltage
             ));
         }
         c.sensor

@@ -108,6 +108,9 @@ impl Plant for ModelQuadrotor {
     fn link_poses(&self) -> LinkPoses {
         (self.poses)(&self.x)
     }
+    fn fault(&self) -> Option<String> {
+        self.power.fault()
+    }
 }
 
 /// The attitude of a state vector.

@@ -204,6 +204,9 @@ impl Plant for PhysicsQuadrotor {
     fn link_poses(&self) -> LinkPoses {
         twinlab_sim::kinematics::forward_kinematics(&self.urdf, self.pose(), |_| None)
     }
+    fn fault(&self) -> Option<String> {
+        self.power.fault()
+    }
 }
 
 /// A unit quaternion from state entries `(w, x, y, z)`.

@@ -84,6 +84,19 @@ impl Powertrain {
         self.command = thrusts;
     }
 
+    /// "battery empty" once a draining battery is below its cutoff voltage.
+    pub fn fault(&self) -> Option<String> {
+        self.battery
+            .as_ref()
+            .filter(|b| b.enabled && self.voltage < b.cutoff_voltage)
+            .map(|b| {
+                format!(
+                    "battery empty: voltage {:.6} V < cutoff {:.2} V",
+                    self.voltage, b.cutoff_voltage
+                )
+            })
+    }
+
     /// Battery voltage (V); 0 without a battery.
     pub fn voltage(&self) -> f64 {
         self.voltage
