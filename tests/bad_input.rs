@@ -160,11 +160,33 @@ fn a_scenario_file_with_an_unknown_key_names_the_file_and_line() {
     );
 }
 
+/// Each `(from, to, expect)`: the asset with `from` replaced by `to` is refused by `load`
+/// with an error naming the mutated file and containing `expect`.
+fn refuse_mutations<T>(
+    asset: &str,
+    cases: &[(&str, &str, &str)],
+    load: impl Fn(&std::path::Path) -> Result<T, String>,
+) {
+    let good = std::fs::read_to_string(twinlab::robots::asset(asset)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (from, to, expect)) in cases.iter().enumerate() {
+        assert!(good.contains(from), "{from}");
+        let path = dir.path().join(format!("mutant{i}.toml"));
+        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
+        let err = match load(&path) {
+            Ok(_) => panic!("{to}: accepted"),
+            Err(e) => e,
+        };
+        assert!(
+            err.contains(expect) && err.contains(&path.display().to_string()),
+            "{to}: `{err}`"
+        );
+    }
+}
+
 #[test]
 fn bad_ballbot_parameter_files_name_the_file_and_key() {
     use twinlab::robots::ballbot::params::BallbotParams;
-    let good = std::fs::read_to_string(twinlab::robots::asset("ballbot.toml")).unwrap();
-    let dir = tempfile::tempdir().unwrap();
     let cases: &[(&str, &str, &str)] = &[
         ("mass = 0.2", "mass = -0.2", "ball.mass = -0.2"),
         ("radius = 0.11", "radius = nan", "ball.radius = NaN"),
@@ -196,16 +218,7 @@ fn bad_ballbot_parameter_files_name_the_file_and_key() {
         ),
         ("p = 4.0", "p = \"four\"", "expected f64"),
     ];
-    for (i, (from, to, expect)) in cases.iter().enumerate() {
-        assert!(good.contains(from), "{from}");
-        let path = dir.path().join(format!("b{i}.toml"));
-        std::fs::write(&path, good.replacen(from, to, 1)).unwrap();
-        let err = BallbotParams::load(&path).unwrap_err();
-        assert!(
-            err.contains(expect) && err.contains(&path.display().to_string()),
-            "{to}: `{err}`"
-        );
-    }
+    refuse_mutations("ballbot.toml", cases, BallbotParams::load);
 }
 
 #[test]
@@ -229,5 +242,226 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
             msg.contains(key) && msg.contains("expected"),
             "{assignment}: `{msg}`"
         );
+    }
+}
+
+#[test]
+fn huge_files_are_refused_before_they_are_read() {
+    // Sparse files: they take no disk space, and a loader that read them would need GiBs.
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("huge.urdf");
+    std::fs::File::create(&urdf)
+        .unwrap()
+        .set_len(4 << 30)
+        .unwrap();
+    let e = error_for(urdf);
+    assert!(
+        e.contains("huge.urdf") && e.contains("larger than the") && e.contains("limit"),
+        "{e}"
+    );
+    let toml = dir.path().join("huge.toml");
+    std::fs::File::create(&toml)
+        .unwrap()
+        .set_len(1 << 30)
+        .unwrap();
+    let e = twinlab::robots::scenario::load::<CartPoleScenario>(&toml)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("huge.toml") && e.contains("limit"), "{e}");
+    let e = twinlab::robots::ballbot::params::BallbotParams::load(&toml).unwrap_err();
+    assert!(e.contains("huge.toml") && e.contains("limit"), "{e}");
+    let e = twinlab::robots::quadrotor::config::QuadrotorConfig::load(&toml).unwrap_err();
+    assert!(e.contains("huge.toml") && e.contains("limit"), "{e}");
+}
+
+#[test]
+fn bad_quadrotor_sidecars_name_the_file_and_key() {
+    use twinlab::robots::quadrotor::config::QuadrotorConfig;
+    let cases: &[(&str, &str, &str)] = &[
+        (
+            "cutoff_voltage = 9.0",
+            "cutoff_voltage = 13.0",
+            "battery.cutoff_voltage = 13",
+        ),
+        (
+            "full_voltage = 12.6",
+            "full_voltage = nan",
+            "battery.full_voltage = NaN",
+        ),
+        ("drain = 3.5e-3", "drain = -1", "battery.drain = -1"),
+        (
+            "[battery]",
+            "[battery]\ncapacity = 3",
+            "unknown field `capacity`",
+        ),
+        ("enabled = true", "enabled = 1", "expected a boolean"),
+    ];
+    refuse_mutations("quadrotor.toml", cases, QuadrotorConfig::load);
+}
+
+#[test]
+fn bad_quadrotor_scenarios_name_the_key_and_range() {
+    use twinlab::robots::quadrotor::experiment::{QuadrotorExperiment, QuadrotorScenario};
+    let base = QuadrotorScenario::default();
+    for (assignment, key) in [
+        ("dt=0", "`dt`"),
+        ("duration=1e9", "`duration`"),
+        ("gravity=nan", "`gravity`"),
+        ("latency=-0.01", "`latency`"),
+        ("eight_rate=0", "`eight_rate`"),
+        ("eight_a=inf", "`eight_a`"),
+        ("initial.rpy=[0,0,1e3]", "initial.*"),
+        ("waypoints=[]", "`waypoints`"),
+    ] {
+        let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
+        let sc = QuadrotorScenario {
+            mission: twinlab::robots::quadrotor::experiment::MissionKind::Waypoints,
+            ..sc
+        };
+        let msg = match QuadrotorExperiment::new(sc) {
+            Ok(_) => panic!("{assignment} was accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            msg.contains(key) && msg.contains("expected"),
+            "{assignment}: `{msg}`"
+        );
+    }
+}
+
+/// Bad command lines: each gets a message naming the argument and what is expected, a
+/// non-zero exit code (2 for what the argument parser rejects, 1 for the rest), no panic.
+#[test]
+fn bad_command_lines_exit_non_zero_with_a_message() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("missing.toml");
+    let missing = missing.to_str().unwrap();
+    let sweep_out = dir.path().join("sweep");
+    let sweep_out = sweep_out.to_str().unwrap();
+    let cases: &[(&[&str], i32, &str)] = &[
+        (&[], 2, "Usage"),
+        (&["fly", "cartpole"], 2, "unrecognized subcommand"),
+        (&["run"], 2, "<ROBOT>"),
+        (&["run", "nosuchrobot"], 1, "known robots: cartpole"),
+        (&["run", "cartpole", "--frobnicate"], 2, "--frobnicate"),
+        (
+            &["run", "cartpole", "--duration", "abc"],
+            2,
+            "invalid value 'abc'",
+        ),
+        (
+            &["run", "cartpole", "--duration=-5"],
+            1,
+            "`duration` = -5: expected",
+        ),
+        (
+            &["run", "cartpole", "--set", "duration"],
+            1,
+            "expected key=value",
+        ),
+        (
+            &["run", "cartpole", "--set", "lqr.w=1"],
+            1,
+            "unknown scenario key `lqr.w`",
+        ),
+        (&["run", "cartpole", "--set", "dt=fast"], 1, "dt"),
+        (
+            &["run", "cartpole", "--scenario", missing],
+            1,
+            "missing.toml: cannot read scenario",
+        ),
+        (&["sweep", "cartpole"], 2, "--over"),
+        (
+            &["sweep", "cartpole", "--over", "initial.theta=1.."],
+            1,
+            "is not a number",
+        ),
+        (
+            &[
+                "sweep",
+                "cartpole",
+                "--over",
+                "nokey=0..1",
+                "--out",
+                sweep_out,
+            ],
+            1,
+            "unknown scenario key `nokey`",
+        ),
+        (
+            &[
+                "sweep",
+                "cartpole",
+                "--over",
+                "initial.theta=0..0.1",
+                "--steps",
+                "0",
+                "--out",
+                sweep_out,
+            ],
+            1,
+            "--steps 0: expected",
+        ),
+        (
+            &[
+                "sweep",
+                "cartpole",
+                "--over",
+                "initial.theta=0..0.1",
+                "--threads",
+                "0",
+                "--out",
+                sweep_out,
+            ],
+            1,
+            "--threads 0: expected",
+        ),
+        (
+            &[
+                "sweep",
+                "cartpole",
+                "--over",
+                "initial.theta=0..0.1",
+                "--over",
+                "dt=0..1",
+                "--over",
+                "duration=1..2",
+            ],
+            1,
+            "one or two axes",
+        ),
+        (
+            &["linearize", "cartpole", "--source", "nope"],
+            2,
+            "possible values",
+        ),
+        (
+            &["validate", "nosuchrobot", "--out", sweep_out],
+            1,
+            "unknown robot",
+        ),
+        (
+            &["bench", "cartpole", "--duration", "0"],
+            1,
+            "`duration` = 0: expected",
+        ),
+        (
+            &["generate-urdf", "--params", missing, "--out", "-"],
+            1,
+            "missing.toml",
+        ),
+    ];
+    for (args, code, expect) in cases {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(*args)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(*code), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(expect),
+            "{args:?}: `{stderr}` lacks `{expect}`"
+        );
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
 }

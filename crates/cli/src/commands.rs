@@ -50,8 +50,8 @@ fn robot(name: &str) -> Result<Box<dyn LabRobot>> {
 pub fn build_scenario(robot: &dyn LabRobot, args: &ScenarioArgs) -> Result<toml::Value> {
     let mut v = match &args.scenario {
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read scenario", path.display()))?;
+            let text = twinlab_robots::scenario::read_toml_text(path)
+                .map_err(|e| anyhow!("{}: cannot read scenario: {e}", path.display()))?;
             robot.parse_scenario(&text, &path.display().to_string())?
         }
         None => robot.default_scenario(),
@@ -224,6 +224,9 @@ fn sweep(
     threads: Option<usize>,
 ) -> Result<()> {
     let robot = robot(name)?;
+    if let Some(n) = threads.filter(|n| !(1..=1024).contains(n)) {
+        bail!("--threads {n}: expected 1..=1024 (or leave it out for all cores)");
+    }
     if over.is_empty() || over.len() > 2 {
         bail!("--over: give one or two axes");
     }

@@ -34,7 +34,7 @@ pub struct ScenarioArgs {
     about = "Digital twins of textbook robots: Rapier physics vs the textbook models"
 )]
 #[command(
-    after_help = "Robots: cartpole, particle, vehicle, quadrotor.\n\nExamples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
+    after_help = "Robots: cartpole, particle, vehicle, quadrotor, ballbot.\n\nExamples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
 )]
 struct Cli {
     #[command(subcommand)]

@@ -46,11 +46,27 @@ pub enum ScenarioError {
     },
 }
 
+/// The largest TOML file (scenario, parameters, sidecar) read: the real ones are a few KiB,
+/// so anything near this is a wrong file, refused before it is read into memory.
+pub const MAX_TOML_BYTES: u64 = 1 << 20;
+
+/// Reads a TOML file of at most [`MAX_TOML_BYTES`]; the error says what went wrong (the
+/// caller adds the path).
+pub fn read_toml_text(path: &Path) -> Result<String, String> {
+    let size = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
+    if size > MAX_TOML_BYTES {
+        return Err(format!(
+            "file is {size} bytes, larger than the {MAX_TOML_BYTES}-byte limit for a TOML file"
+        ));
+    }
+    std::fs::read_to_string(path).map_err(|e| e.to_string())
+}
+
 /// Reads a scenario file; missing keys take their defaults.
 pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+    let text = read_toml_text(path).map_err(|message| ScenarioError::Io {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        message,
     })?;
     toml::from_str(&text).map_err(|e| ScenarioError::Parse {
         source_name: path.display().to_string(),

@@ -6,12 +6,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
     /// The file could not be read.
-    #[error("{path}: cannot read file")]
+    #[error("{}: cannot read file: {error}", shown(path))]
     Io {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not well-formed XML.
     #[error("{path}:{line}:{column}: malformed XML: {message}")]
@@ -104,5 +104,14 @@ impl std::fmt::Display for InvalidValue {
             self.value,
             self.expected
         )
+    }
+}
+
+/// A path for a message: an empty one is shown as `""` so that the message still says which.
+fn shown(path: &std::path::Path) -> String {
+    if path.as_os_str().is_empty() {
+        "\"\" (an empty file name)".into()
+    } else {
+        path.display().to_string()
     }
 }

@@ -30,9 +30,9 @@ impl UrdfModel {
     /// Reads, parses and validates a URDF file.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref().to_path_buf();
-        let io = |source| SimError::Io {
+        let io = |error| SimError::Io {
             path: path.clone(),
-            source,
+            error,
         };
         let size = std::fs::metadata(&path).map_err(io)?.len();
         if size > MAX_URDF_BYTES {
@@ -478,7 +478,16 @@ impl UrdfModel {
                 .map(|v| (&v.geometry, &v.origin))
                 .chain(l.collision.iter().map(|c| (&c.geometry, &c.origin)))
             {
-                if !finite3(&v.1.xyz) || !finite3(&v.1.rpy) || !geometry_is_valid(v.0) {
+                if !finite3(&v.1.xyz) || !finite3(&v.1.rpy) {
+                    return Err(self.invalid(
+                        "link",
+                        &l.name,
+                        "visual|collision origin",
+                        format!("xyz {:?} rpy {:?}", v.1.xyz.0, v.1.rpy.0),
+                        "finite numbers",
+                    ));
+                }
+                if !geometry_is_valid(v.0) {
                     return Err(self.invalid(
                         "link",
                         &l.name,

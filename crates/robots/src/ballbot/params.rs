@@ -129,7 +129,8 @@ pub struct BallbotParams {
 impl BallbotParams {
     /// Reads and checks the file; errors name the file, and the key with its valid range.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = crate::scenario::read_toml_text(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         let p: Self = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         p.validate()
             .map_err(|e| format!("{}: {e}", path.display()))?;
@@ -138,27 +139,41 @@ impl BallbotParams {
 
     /// Checks every value; the error names the key and the expected range.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+        // Ranges wide enough for any table-top ballbot and narrow enough that the generated
+        // robot stays a valid rigid-body model (no inertia that underflows, no roller
+        // thrown metres off its wheel).
+        let range = |name: &str, v: f64, lo: f64, hi: f64, unit: &str| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(format!("{name} = {v}: expected a finite number > 0"))
+                Err(format!(
+                    "{name} = {v}: expected {lo} <= {name} <= {hi} {unit}"
+                ))
             }
         };
         let b = &self.ball;
-        pos("ball.radius", b.radius)?;
-        pos("ball.mass", b.mass)?;
-        pos("ball.inertia_factor", b.inertia_factor)?;
+        range("ball.radius", b.radius, 0.01, 2.0, "m")?;
+        range("ball.mass", b.mass, 1e-3, 100.0, "kg")?;
+        range("ball.inertia_factor", b.inertia_factor, 0.1, 1.0, "")?;
         let w = &self.wheel;
-        pos("wheel.radius", w.radius)?;
+        range("wheel.radius", w.radius, 5e-3, 0.5, "m")?;
         if !(w.contact_zenith_deg > 5.0 && w.contact_zenith_deg < 85.0) {
             return Err(format!(
                 "wheel.contact_zenith_deg = {}: expected 5 < zenith < 85",
                 w.contact_zenith_deg
             ));
         }
-        pos("wheel.hub_mass", w.hub_mass)?;
-        pos("wheel.hub_inertia", w.hub_inertia)?;
+        range(
+            "wheel.first_azimuth_deg",
+            w.first_azimuth_deg,
+            -360.0,
+            360.0,
+            "deg",
+        )?;
+        range("wheel.roller_visual[0]", w.roller_visual[0], 1e-4, 0.5, "m")?;
+        range("wheel.roller_visual[1]", w.roller_visual[1], 1e-4, 0.5, "m")?;
+        range("wheel.hub_mass", w.hub_mass, 1e-4, 10.0, "kg")?;
+        range("wheel.hub_inertia", w.hub_inertia, 1e-9, 1.0, "kg m^2")?;
         if !(1..=4).contains(&w.rows) {
             return Err(format!("wheel.rows = {}: expected 1..=4", w.rows));
         }
@@ -168,75 +183,96 @@ impl BallbotParams {
                 w.rollers_per_row
             ));
         }
-        pos("wheel.roller_mass", w.roller_mass)?;
-        pos("wheel.roller_inertia", w.roller_inertia)?;
-        pos("wheel.roller_sphere_radius", w.roller_sphere_radius)?;
-        if w.roller_sphere_radius > w.radius {
-            return Err(format!(
-                "wheel.roller_sphere_radius = {}: expected at most wheel.radius = {}",
-                w.roller_sphere_radius, w.radius
-            ));
-        }
-        if !(w.row_spacing.is_finite() && w.row_spacing >= 0.0) {
-            return Err(format!(
-                "wheel.row_spacing = {}: expected a finite number >= 0",
-                w.row_spacing
-            ));
-        }
+        range("wheel.roller_mass", w.roller_mass, 1e-5, 1.0, "kg")?;
+        range(
+            "wheel.roller_inertia",
+            w.roller_inertia,
+            1e-12,
+            1e-2,
+            "kg m^2",
+        )?;
+        range(
+            "wheel.roller_sphere_radius",
+            w.roller_sphere_radius,
+            1e-4,
+            w.radius,
+            "m (at most wheel.radius)",
+        )?;
+        range(
+            "wheel.row_spacing",
+            w.row_spacing,
+            0.0,
+            w.radius,
+            "m (at most wheel.radius)",
+        )?;
         let body = &self.body;
-        pos("body.plate_radius", body.plate_radius)?;
-        pos("body.plate_thickness", body.plate_thickness)?;
-        pos("body.plate_density", body.plate_density)?;
-        pos("body.rod_diameter", body.rod_diameter)?;
-        pos("body.rod_density", body.rod_density)?;
-        if !(body.plate_heights[0] > 0.0 && body.plate_heights[1] > body.plate_heights[0]) {
+        range("body.plate_radius", body.plate_radius, 0.01, 2.0, "m")?;
+        range("body.plate_thickness", body.plate_thickness, 1e-3, 0.2, "m")?;
+        range(
+            "body.plate_density",
+            body.plate_density,
+            10.0,
+            2e4,
+            "kg/m^3",
+        )?;
+        range("body.rod_diameter", body.rod_diameter, 1e-3, 0.2, "m")?;
+        range("body.rod_density", body.rod_density, 10.0, 2e4, "kg/m^3")?;
+        let [lower, upper] = body.plate_heights;
+        if !(lower > 0.0 && upper > lower && upper <= 10.0) {
             return Err(format!(
-                "body.plate_heights = {:?}: expected 0 < lower < upper",
+                "body.plate_heights = {:?}: expected 0 < lower < upper <= 10 m",
                 body.plate_heights
             ));
         }
-        for (name, v) in [
-            ("body.motor_mass", body.motor_mass),
-            ("body.electronics_mass", body.electronics_mass),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} = {v}: expected a finite number >= 0"));
-            }
-        }
+        range("body.motor_mass", body.motor_mass, 0.0, 10.0, "kg")?;
+        range(
+            "body.electronics_mass",
+            body.electronics_mass,
+            0.0,
+            100.0,
+            "kg",
+        )?;
         let m = &self.motor;
-        pos("motor.resistance", m.resistance)?;
-        pos("motor.inductance", m.inductance)?;
-        pos("motor.motor_constant", m.motor_constant)?;
-        pos("motor.gear_ratio", m.gear_ratio)?;
-        pos("motor.rotor_inertia", m.rotor_inertia)?;
-        pos("motor.supply_voltage", m.supply_voltage)?;
+        range("motor.resistance", m.resistance, 1e-3, 1e3, "ohm")?;
+        range("motor.inductance", m.inductance, 1e-7, 1.0, "H")?;
+        range(
+            "motor.motor_constant",
+            m.motor_constant,
+            1e-4,
+            10.0,
+            "V s/rad",
+        )?;
+        range("motor.gear_ratio", m.gear_ratio, 0.1, 1e4, "")?;
+        range(
+            "motor.rotor_inertia",
+            m.rotor_inertia,
+            1e-10,
+            1e-2,
+            "kg m^2",
+        )?;
+        range("motor.supply_voltage", m.supply_voltage, 0.1, 1e3, "V")?;
         if !(m.gear_efficiency > 0.0 && m.gear_efficiency <= 1.0) {
             return Err(format!(
                 "motor.gear_efficiency = {}: expected 0 < efficiency <= 1",
                 m.gear_efficiency
             ));
         }
-        if !(m.encoder_cpr.is_finite() && m.encoder_cpr >= 0.0) {
-            return Err(format!(
-                "motor.encoder_cpr = {}: expected a finite number >= 0",
-                m.encoder_cpr
-            ));
-        }
+        range(
+            "motor.encoder_cpr",
+            m.encoder_cpr,
+            0.0,
+            1e6,
+            "counts per turn",
+        )?;
         let s = &self.speed_loop;
-        for (name, v) in [
-            ("speed_loop.p", s.p),
-            ("speed_loop.i", s.i),
-            ("speed_loop.d", s.d),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} = {v}: expected a finite number >= 0"));
-            }
-        }
-        pos("speed_loop.n", s.n)?;
-        pos("speed_loop.period", s.period)?;
-        if !(self.friction.is_finite() && self.friction > 0.0) {
+        range("speed_loop.p", s.p, 0.0, 1e4, "V per rad/s")?;
+        range("speed_loop.i", s.i, 0.0, 1e4, "V per rad")?;
+        range("speed_loop.d", s.d, 0.0, 1e4, "V s per rad/s")?;
+        range("speed_loop.n", s.n, 1.0, 1e7, "rad/s")?;
+        range("speed_loop.period", s.period, 1e-5, 1.0, "s")?;
+        if !(self.friction.is_finite() && self.friction > 0.0 && self.friction <= 10.0) {
             return Err(format!(
-                "friction = {}: expected a finite number > 0",
+                "friction = {}: expected 0 < friction <= 10",
                 self.friction
             ));
         }

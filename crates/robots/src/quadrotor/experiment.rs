@@ -257,6 +257,32 @@ impl QuadrotorExperiment {
             "|height| <= 100 m",
         )?;
         check(
+            fin(s.gravity) && (0.0..=100.0).contains(&s.gravity),
+            "gravity",
+            s.gravity,
+            "0 <= gravity <= 100 m/s^2",
+        )?;
+        for (key, v) in [("eight_a", s.eight_a), ("eight_b", s.eight_b)] {
+            check(
+                fin(v) && v.abs() <= 100.0,
+                key,
+                v,
+                "a half-axis |value| <= 100 m",
+            )?;
+        }
+        check(
+            fin(s.latency) && (0.0..=1.0).contains(&s.latency),
+            "latency",
+            s.latency,
+            "0 <= latency <= 1 s",
+        )?;
+        check(
+            fin(s.ghost_offset) && s.ghost_offset.abs() <= 100.0,
+            "ghost_offset",
+            s.ghost_offset,
+            "|ghost_offset| <= 100 m",
+        )?;
+        check(
             fin(s.eight_rate) && s.eight_rate > 0.0 && s.eight_rate <= 10.0,
             "eight_rate",
             s.eight_rate,
