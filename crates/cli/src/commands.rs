@@ -37,7 +37,8 @@ pub fn dispatch(cmd: Command) -> Result<()> {
             robot,
             scenario,
             json,
-        } => bench(&robot, &scenario, json),
+            repeat,
+        } => bench(&robot, &scenario, json, repeat),
         Command::GenerateUrdf { params, out } => generate_urdf(&params, &out),
     }
 }
@@ -442,13 +443,37 @@ fn linearize(name: &str, source: &str, json: bool, args: &ScenarioArgs) -> Resul
     Ok(())
 }
 
-fn bench(name: &str, args: &ScenarioArgs, json: bool) -> Result<()> {
+fn bench(name: &str, args: &ScenarioArgs, json: bool, repeat: usize) -> Result<()> {
     let robot = robot(name)?;
+    if !(1..=100).contains(&repeat) {
+        bail!("--repeat {repeat}: expected 1..=100");
+    }
     let sc = build_scenario(robot.as_ref(), args)?;
-    let b = robot.bench(&sc)?;
+    // Wall-clock figures on a shared machine scatter by tens of percent from run to run:
+    // the median of several runs is the figure to quote, the spread says how far to trust it.
+    let mut runs = (0..repeat)
+        .map(|_| robot.bench(&sc))
+        .collect::<Result<Vec<_>, _>>()?;
+    runs.sort_by(|a, b| a.steps_per_second.total_cmp(&b.steps_per_second));
+    let rates: Vec<f64> = runs.iter().map(|r| r.steps_per_second).collect();
+    let b = runs.swap_remove(repeat / 2);
     if json {
-        say(&serde_json::to_string_pretty(&b)?);
+        if repeat == 1 {
+            say(&serde_json::to_string_pretty(&b)?);
+        } else {
+            say(&serde_json::to_string_pretty(&serde_json::json!({
+                "median_run": b,
+                "steps_per_second_of_each_run": rates,
+            }))?);
+        }
     } else {
+        if repeat > 1 {
+            let list: Vec<String> = rates.iter().map(|r| format!("{r:.0}")).collect();
+            say(&format!(
+                "{repeat} runs, closed-loop physics steps/s (slowest to fastest): {}; the median run follows",
+                list.join(", ")
+            ));
+        }
         let per_step = b.physics_us_per_step + b.controller_us_per_step;
         let share = b.recording_us_per_step / (per_step + b.recording_us_per_step);
         say(&format!(

@@ -131,7 +131,7 @@ enum Command {
     },
     /// Steps per second, real-time factor, time per step in physics, controller, recording.
     #[command(
-        after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60"
+        after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60\n  twinlab bench ballbot --duration 20 --repeat 5"
     )]
     Bench {
         /// Robot name.
@@ -141,6 +141,10 @@ enum Command {
         /// JSON output.
         #[arg(long)]
         json: bool,
+        /// Run the benchmark this many times and report the median run (and every run's
+        /// steps/s): wall-clock figures on a shared machine scatter from run to run.
+        #[arg(long, default_value_t = 1)]
+        repeat: usize,
     },
 }
 

@@ -36,6 +36,11 @@ pub struct WorldOptions {
     /// (full coordinates) instead of multibody joints: splits one large multibody into
     /// several small ones, whose cost grows steeply with their DOF count.
     pub impulse_joint_prefix: Option<&'static str>,
+    /// Distance (m) within which the engine makes speculative contacts ahead of touching
+    /// (Rapier's `normalized_prediction_distance`, 0.02 m by default). Bodies that move
+    /// millimetres per step need far less; every speculative contact on a multibody link
+    /// costs a solve with its mass matrix.
+    pub prediction_distance: f64,
 }
 
 impl Default for WorldOptions {
@@ -51,6 +56,7 @@ impl Default for WorldOptions {
             ground: false,
             joint_armature: 0.0,
             impulse_joint_prefix: None,
+            prediction_distance: 0.02,
         }
     }
 }
@@ -74,6 +80,15 @@ impl WorldOptions {
             return Err(format!(
                 "root_position = {:?}: expected finite numbers",
                 self.root_position
+            ));
+        }
+        if !(self.prediction_distance.is_finite()
+            && self.prediction_distance > 0.0
+            && self.prediction_distance <= 0.1)
+        {
+            return Err(format!(
+                "prediction_distance = {}: expected 0 < distance <= 0.1 m",
+                self.prediction_distance
             ));
         }
         if !(self.joint_armature.is_finite() && self.joint_armature >= 0.0) {
@@ -205,6 +220,9 @@ impl MultibodyWorld {
         };
         physics.integration_parameters.dt = options.dt as Real;
         physics.integration_parameters.num_solver_iterations = options.substeps;
+        physics
+            .integration_parameters
+            .normalized_prediction_distance = options.prediction_distance as Real;
         // One Coulomb friction constraint per contact point: the default "simplified"
         // model adds a twist constraint that would stop a wheel from steering in place.
         physics.integration_parameters.friction_model = FrictionModel::Coulomb;

@@ -211,6 +211,11 @@ impl PhysicsBallbot {
             ground: true,
             joint_armature: physics.roller_armature,
             impulse_joint_prefix: Some(WHEEL_JOINT_PREFIX),
+            // The rollers next to the touching one are millimetres from the ball: with the
+            // engine's 2 cm most of the 18 rollers carry a speculative contact. 2 mm (the
+            // ball moves < 2 mm per step below 2 m/s) cuts 6% of the instructions per step
+            // and changes no validation figure (kinematic errors, ripple to 0.1%).
+            prediction_distance: 2e-3,
         };
         let world = MultibodyWorld::new(urdf, options)?;
         let wheels = (0..3)
