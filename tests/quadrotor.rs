@@ -187,6 +187,20 @@ fn the_cascade_recovers_from_ten_random_initial_states() {
         // Bound: within 1 cm and 1 cm/s of hover after 8 s (the slowest closed-loop pole of
         // the position loop, kp = 10, kd = 4, decays as e^{-2t}: 1e-7 of a 1 m error by 8 s).
         assert!(err < 0.01 && speed < 0.01, "start {k} did not recover: {x}");
+        // Quaternions stay unit in both plants through the tumble (states 6..10): Rapier
+        // renormalises its own, the model integrates exactly (204); 1e-6 is far above the
+        // f32 engine's rounding (~1e-7) and far below any visible distortion.
+        for (who, traj) in [("physics", &run.physics), ("model", &run.model)] {
+            let worst = traj
+                .x
+                .iter()
+                .map(|x| (x.rows(6, 4).norm() - 1.0).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                worst < 1e-6,
+                "start {k}: {who} quaternion norm off by {worst:e}"
+            );
+        }
     }
 }
 
