@@ -224,25 +224,18 @@ fn bad_ballbot_parameter_files_name_the_file_and_key() {
 #[test]
 fn bad_ballbot_scenarios_name_the_key_and_range() {
     use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
-    let base = BallbotScenario::default();
-    for (assignment, key) in [
-        ("dt=0", "`dt`"),
-        ("duration=1e9", "`duration`"),
-        ("balance_period=0.0015", "`control_period`"),
-        ("r=0", "`q / r`"),
-        ("initial.lean_x=2", "initial.lean_x"),
-        ("max_speed=nan", "`max_speed`"),
-    ] {
-        let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
-        let msg = match BallbotExperiment::new(sc) {
-            Ok(_) => panic!("{assignment} was accepted"),
-            Err(e) => e.to_string(),
-        };
-        assert!(
-            msg.contains(key) && msg.contains("expected"),
-            "{assignment}: `{msg}`"
-        );
-    }
+    refuse_overrides(
+        &BallbotScenario::default(),
+        &[
+            ("dt=0", "`dt`"),
+            ("duration=1e9", "`duration`"),
+            ("balance_period=0.0015", "`control_period`"),
+            ("r=0", "`q / r`"),
+            ("initial.lean_x=2", "initial.lean_x"),
+            ("max_speed=nan", "`max_speed`"),
+        ],
+        BallbotExperiment::new,
+    );
 }
 
 #[test]
@@ -301,24 +294,42 @@ fn bad_quadrotor_sidecars_name_the_file_and_key() {
 
 #[test]
 fn bad_quadrotor_scenarios_name_the_key_and_range() {
-    use twinlab::robots::quadrotor::experiment::{QuadrotorExperiment, QuadrotorScenario};
-    let base = QuadrotorScenario::default();
-    for (assignment, key) in [
-        ("dt=0", "`dt`"),
-        ("duration=1e9", "`duration`"),
-        ("gravity=nan", "`gravity`"),
-        ("latency=-0.01", "`latency`"),
-        ("eight_rate=0", "`eight_rate`"),
-        ("eight_a=inf", "`eight_a`"),
-        ("initial.rpy=[0,0,1e3]", "initial.*"),
-        ("waypoints=[]", "`waypoints`"),
-    ] {
-        let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
-        let sc = QuadrotorScenario {
-            mission: twinlab::robots::quadrotor::experiment::MissionKind::Waypoints,
-            ..sc
-        };
-        let msg = match QuadrotorExperiment::new(sc) {
+    use twinlab::robots::quadrotor::experiment::{
+        MissionKind, QuadrotorExperiment, QuadrotorScenario,
+    };
+    // A waypoint mission, so that an empty waypoint list is an error too.
+    let base = QuadrotorScenario {
+        mission: MissionKind::Waypoints,
+        ..Default::default()
+    };
+    refuse_overrides(
+        &base,
+        &[
+            ("dt=0", "`dt`"),
+            ("duration=1e9", "`duration`"),
+            ("gravity=nan", "`gravity`"),
+            ("latency=-0.01", "`latency`"),
+            ("eight_rate=0", "`eight_rate`"),
+            ("eight_a=inf", "`eight_a`"),
+            ("initial.rpy=[0,0,1e3]", "initial.*"),
+            ("waypoints=[]", "`waypoints`"),
+        ],
+        QuadrotorExperiment::new,
+    );
+}
+
+/// Each `(assignment, key)`: `base` with the override applied is refused by `build` with a
+/// message naming `key` and what is expected.
+fn refuse_overrides<S, T, E: std::fmt::Display>(
+    base: &S,
+    cases: &[(&str, &str)],
+    build: impl Fn(S) -> Result<T, E>,
+) where
+    S: serde::Serialize + serde::de::DeserializeOwned,
+{
+    for (assignment, key) in cases {
+        let sc = apply_override(base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
+        let msg = match build(sc) {
             Ok(_) => panic!("{assignment} was accepted"),
             Err(e) => e.to_string(),
         };
