@@ -146,9 +146,11 @@ impl BallbotParams {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(format!(
-                    "{name} = {v}: expected {lo} <= {name} <= {hi} {unit}"
-                ))
+                Err(
+                    format!("{name} = {v}: expected {lo} <= {name} <= {hi} {unit}")
+                        .trim_end()
+                        .to_string(),
+                )
             }
         };
         let b = &self.ball;

@@ -213,8 +213,10 @@ impl PhysicsBallbot {
             impulse_joint_prefix: Some(WHEEL_JOINT_PREFIX),
             // The rollers next to the touching one are millimetres from the ball: with the
             // engine's 2 cm most of the 18 rollers carry a speculative contact. 2 mm (the
-            // ball moves < 2 mm per step below 2 m/s) cuts 6% of the instructions per step
-            // and changes no validation figure (kinematic errors, ripple to 0.1%).
+            // ball moves < 2 mm per step below 2 m/s) cuts 6% of the instructions per step;
+            // kinematic errors and ripple stay within 0.1%, while figures dominated by the
+            // rollers' ~0.01 rad lean jitter (the last 0.01 rad crossing, the edge point of
+            // the yaw sweep) move with it (README, "The ballbot").
             prediction_distance: 2e-3,
         };
         let world = MultibodyWorld::new(urdf, options)?;
