@@ -166,13 +166,13 @@ fn where_the_planar_model_stops_holding() {
     let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.05, 0.1, 0.15, 0.2, 0.3]).unwrap();
     for s in &sweeps {
         println!(
-            "{}: model error > 10% from {:?} rad, largest recovered {:?} rad",
-            s.name, s.model_breaks_at, s.largest_recovered
+            "{}: error > 10% from {:?} rad with drives, {:?} rad with ideal wheels; floor {:.4} rad; largest recovered {:?} rad",
+            s.name, s.model_breaks_at, s.ideal_model_breaks_at, s.floor, s.largest_recovered
         );
         for p in &s.points {
             println!(
-                "  tilt {:.2}: model error {:.3}, recovered {}",
-                p.tilt, p.model_error, p.recovered
+                "  tilt {:.2}: error {:.3} with drives, {:.3} ideal, recovered {}",
+                p.tilt, p.model_error, p.ideal_model_error, p.recovered
             );
         }
     }
@@ -182,19 +182,34 @@ fn where_the_planar_model_stops_holding() {
     assert!(sweeps
         .iter()
         .all(|s| s.points.last().map(|p| !p.recovered).unwrap_or(true)));
-    // While it recovers, the planar model follows the physics' lean within 30% of the
-    // tilt in one plane from 0.1 rad up (below, the lean's absolute jitter of ~0.01 rad
-    // from the discrete rollers is 20% and more of the tilt and dominates the ratio: at
-    // 0.05 rad it measures 0.30–0.32 depending on engine settings that change no other
-    // figure, e.g. the contact prediction distance); it never holds within 10%: the
-    // wheels track only ~80% of their speed references (the thesis's P = 4, I = 0.5) and
-    // the model assumes the ball accelerates exactly as commanded.
-    for p in sweeps[0]
-        .points
-        .iter()
-        .filter(|p| p.recovered && p.tilt >= 0.1)
-    {
-        assert!(p.model_error < 0.3, "{p:?}");
+    // Where the physics recovers from 0.1 rad up without spin (the floor, the rollers'
+    // jitter of ~0.01 rad, is below a tenth of these tilts' response), the model with the
+    // speed loops, motors and the wheels' inertia follows the physics' lean closer than the
+    // model with ideal wheels (measured 0.10–0.17 against 0.19–0.32), within 20% of the
+    // tilt; the ideal model assumes the ball accelerates exactly as commanded while the
+    // wheels track only ~80% of their references (the thesis's P = 4, I = 0.5).
+    for s in sweeps.iter().filter(|s| !s.name.contains("yaw")) {
+        for p in s.points.iter().filter(|p| p.recovered && p.tilt >= 0.1) {
+            assert!(p.model_error < 0.2, "{}: {p:?}", s.name);
+            assert!(p.model_error < p.ideal_model_error, "{}: {p:?}", s.name);
+        }
     }
-    assert!(sweeps.iter().all(|s| s.model_breaks_at == Some(0.02)));
+    // Below, the floor dominates: at 0.02 rad the absolute difference is within twice the
+    // difference from upright, whichever the model. The floor is the rollers' jitter
+    // (measured 0.007–0.010 rad) and, while driving, the models' own error on the path's
+    // accelerations (0.033 rad).
+    for s in &sweeps {
+        let p = &s.points[0];
+        assert!(
+            s.floor > 0.0 && s.floor < 0.05,
+            "{}: floor {}",
+            s.name,
+            s.floor
+        );
+        assert!(
+            p.model_error * p.tilt < 2.0 * s.floor + 1e-3,
+            "{}: {p:?}",
+            s.name
+        );
+    }
 }

@@ -124,17 +124,25 @@ impl Dynamics for AccelerationDriven {
     }
 }
 
-/// The planar ballbot with the ball's and the body's rotational inertia and the wheels'
-/// torque as the input (derived here by Lagrange, as in ETH's Rezero report): the ball
-/// (mass m_b, inertia I_b, radius r) rolls without slip, the body (mass m_p, inertia I_p
-/// about its centre of mass, at L from the ball centre) leans by θ, and the motors put a
-/// torque τ on the ball and −τ on the body. Linearised at upright, with `θ_t = −θ` the
-/// thesis's sign:
+/// The planar ballbot with the ball's, the body's and the wheels' rotational inertia and
+/// the wheels' torque as the input (derived here by Lagrange, as in ETH's Rezero report):
+/// the ball (mass m_b, inertia I_b, radius r) rolls without slip, the body (mass m_p,
+/// inertia I_p about its centre of mass, at L from the ball centre) leans by θ (towards +x
+/// in the XZ plane), the wheels spin relative to the body at `s_i = β_i q̇`, q̇ = ẋ/r − θ̇
+/// the ball's rate relative to the body (β_i = M_i·e, M the wheel matrix of 3.28, e the
+/// plane's axis), about axles a_i with `a_i·e = α_i`, and the motors put a torque τ on the
+/// ball and −τ on the body (generalised forces τ/r on x and −τ on θ). A wheel of axial
+/// inertia I_a turns at `α_i θ̇ + s_i` in all; the body's inertia I_p holds its `α_i θ̇`
+/// part, which leaves `½ I_w q̇² + C q̇ θ̇` with `I_w = I_a Σ β_i²`, `C = I_a Σ α_i β_i`:
 ///
 /// ```text
-/// (m_b + I_b/r² + m_p) ẍ + m_p L θ̈ = τ / r
-/// m_p L ẍ + (m_p L² + I_p) θ̈ − m_p g L θ = −τ
+/// m11 ẍ + m12 θ̈ − m_p L sin θ θ̇² = τ / r,       m11 = m_b + I_b/r² + m_p + I_w/r²
+/// m12 ẍ + m22 θ̈ − m_p g L sin θ  = −τ,          m12 = m_p L cos θ + (C − I_w)/r
+///                                                m22 = m_p L² + I_p + I_w − 2C
 /// ```
+///
+/// As a [`Dynamics`] the state is `[θ_t, θ̇_t, x, ẋ]` with the thesis's sign `θ_t = −θ`
+/// and the input `[τ]` (N·m).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct InertialPlanar {
     /// Ball mass (kg).
@@ -151,15 +159,34 @@ pub struct InertialPlanar {
     pub length: f64,
     /// Gravity (m/s²).
     pub gravity: f64,
+    /// The wheels' inertia on the ball's rate relative to the body, `I_w` above (kg·m²);
+    /// 0 (with `wheel_coupling` 0) leaves the wheels' spin out.
+    pub wheel_inertia: f64,
+    /// The wheels' coupling of that rate with the lean rate, `C` above (kg·m²).
+    pub wheel_coupling: f64,
 }
 
 impl InertialPlanar {
-    /// `A`, `B` at upright for state `[θ_t, θ̇_t, x, ẋ]` (thesis sign) and input τ (N·m).
+    /// The mass matrix at lean θ: `[[m11, m12], [m12, m22]]` for `[ẍ, θ̈]`.
+    fn mass_matrix<T: Scalar>(&self, th: T) -> (f64, T, f64) {
+        let (r, mp, l, iw, c) = (
+            self.ball_radius,
+            self.body_mass,
+            self.length,
+            self.wheel_inertia,
+            self.wheel_coupling,
+        );
+        let m11 = self.ball_mass + self.ball_inertia / (r * r) + mp + iw / (r * r);
+        let m12 = th.cos() * (mp * l) + T::from((c - iw) / r);
+        let m22 = mp * l * l + self.body_inertia + iw - 2.0 * c;
+        (m11, m12, m22)
+    }
+
+    /// `A`, `B` at upright for state `[θ_t, θ̇_t, x, ẋ]` (thesis sign) and input τ (N·m),
+    /// in closed form.
     pub fn upright_linearization(&self) -> Linearization {
         let (r, mp, l, g) = (self.ball_radius, self.body_mass, self.length, self.gravity);
-        let m11 = self.ball_mass + self.ball_inertia / (r * r) + mp;
-        let m12 = mp * l;
-        let m22 = mp * l * l + self.body_inertia;
+        let (m11, m12, m22) = self.mass_matrix(0.0);
         let det = m11 * m22 - m12 * m12;
         // [ẍ, θ̈] = M⁻¹ ([0, m_p g L θ] + [τ/r, −τ]), θ the lean (= −θ_t).
         let inv = [[m22 / det, -m12 / det], [-m12 / det, m11 / det]];
@@ -175,6 +202,31 @@ impl InertialPlanar {
         b[(1, 0)] = -g_tau[1];
         b[(3, 0)] = g_tau[0];
         Linearization { a, b }
+    }
+}
+
+impl Dynamics for InertialPlanar {
+    fn state_dim(&self) -> usize {
+        4
+    }
+    fn input_dim(&self) -> usize {
+        1
+    }
+    fn eval<T: Scalar>(&self, x: &[T], u: &[T], dx: &mut [T]) {
+        let (r, mp, l, g) = (self.ball_radius, self.body_mass, self.length, self.gravity);
+        // The lean θ = −θ_t and its rate.
+        let (th, th_dot) = (-x[0], -x[1]);
+        let (m11, m12, m22) = self.mass_matrix(th);
+        let s = th.sin();
+        let f1 = u[0] * (1.0 / r) + s * th_dot * th_dot * (mp * l);
+        let f2 = -u[0] + s * (mp * g * l);
+        let det = -(m12 * m12) + m11 * m22;
+        let x_dd = (f1 * m22 - m12 * f2) / det;
+        let th_dd = (f2 * m11 - m12 * f1) / det;
+        dx[0] = x[1];
+        dx[1] = -th_dd;
+        dx[2] = x[3];
+        dx[3] = x_dd;
     }
 }
 
@@ -265,5 +317,67 @@ mod tests {
             .unwrap();
         assert_eq!(f2.rows(0, 4), f2.rows(4, 4));
         assert!((TwoPlanes::total_tilt(0.1, 0.0) - 0.1).abs() < 1e-12);
+    }
+
+    fn rezero_like(wheel_inertia: f64) -> InertialPlanar {
+        // A wheel pair with β = −2.2 α: C = I_w / (−2.2).
+        InertialPlanar {
+            ball_mass: 0.2,
+            ball_inertia: 2.0 / 3.0 * 0.2 * 0.11 * 0.11,
+            ball_radius: 0.11,
+            body_mass: 4.45,
+            body_inertia: 0.5,
+            length: 0.46,
+            gravity: 9.81,
+            wheel_inertia,
+            wheel_coupling: -wheel_inertia / 2.2,
+        }
+    }
+
+    #[test]
+    fn the_inertial_models_closed_form_linearisation_is_its_exact_jacobian() {
+        for iw in [0.0, 3e-3] {
+            let m = rezero_like(iw);
+            let lin = jacobians::<_, 5>(&m, &DVector::zeros(4), &DVector::zeros(1)).unwrap();
+            let cf = m.upright_linearization();
+            assert!((&lin.a - &cf.a).amax() < 1e-9, "{iw}");
+            assert!((&lin.b - &cf.b).amax() < 1e-9, "{iw}");
+        }
+        // The wheels' inertia slows the lean: it resists the relative rolling a fall needs.
+        let (bare, wheeled) = (
+            rezero_like(0.0).upright_linearization(),
+            rezero_like(3e-3).upright_linearization(),
+        );
+        assert!(wheeled.a[(1, 0)] < bare.a[(1, 0)]);
+    }
+
+    #[test]
+    fn the_inertial_model_conserves_its_energy_without_torque() {
+        // T = ½ m11 ẋ² + m12(θ) ẋ θ̇ + ½ m22 θ̇², V = m_p g L cos θ (the wheel terms expand
+        // `½ I_w q̇² + C q̇ θ̇` with q̇ = ẋ/r − θ̇ into m11, m12, m22): the equations come from
+        // this Lagrangian, so with τ = 0 a fine RK4 run keeps T + V, from 0.3 rad to a fall
+        // of more than a radian.
+        let m = rezero_like(3e-3);
+        let energy = |x: &DVector<f64>| {
+            let (th, thd, xd) = (-x[0], -x[1], x[3]);
+            let (m11, m12, m22) = m.mass_matrix(th);
+            0.5 * m11 * xd * xd
+                + m12 * xd * thd
+                + 0.5 * m22 * thd * thd
+                + m.body_mass * m.gravity * m.length * th.cos()
+        };
+        let mut x = DVector::from_vec(vec![-0.3, 0.2, 0.0, 0.1]);
+        let u = DVector::zeros(1);
+        let e0 = energy(&x);
+        for _ in 0..600 {
+            x = crate::integrate::rk4_step(&m, &x, &u, 1e-3).unwrap();
+        }
+        assert!(x[0].abs() > 1.0, "it falls: {}", x[0]);
+        assert!(
+            (energy(&x) - e0).abs() < 1e-8 * e0.abs(),
+            "{} {}",
+            energy(&x),
+            e0
+        );
     }
 }

@@ -7,11 +7,12 @@ use super::controller::{
     THESIS_R,
 };
 use super::generator::BALL;
+use super::inertia::inertial_planars;
 use super::kinematics::OmniKinematics;
-use super::model::ModelBallbot;
+use super::model::{ModelBallbot, ModelMechanics};
 use super::params::BallbotParams;
 use super::path::{PathPoint, PathReference, PathSegment};
-use super::plant::{BallbotPhysics, PhysicsBallbot, STATES};
+use super::plant::{speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, STATES};
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing};
 use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
@@ -120,6 +121,19 @@ pub struct BallbotScenario {
     pub push: Push,
     /// Where the model's ghost is drawn, relative to its own position (m).
     pub ghost_offset: [f64; 2],
+    /// Which planar model runs beside the physics.
+    pub model: ModelKind,
+}
+
+/// The planar model beside the physics (see [`super::model`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// The speed loops, DC motors and the planar models with the ball's, body's and
+    /// wheels' inertia, driven by the wheel-speed references.
+    Drives,
+    /// Ideal wheels: the planar model of the design's mode driven by `a_ref`.
+    Ideal,
 }
 
 impl Default for BallbotScenario {
@@ -162,6 +176,7 @@ impl Default for BallbotScenario {
             ],
             push: Push::default(),
             ghost_offset: [0.0, -0.8],
+            model: ModelKind::Drives,
         }
     }
 }
@@ -414,26 +429,39 @@ impl BallbotExperiment {
         c
     }
 
-    /// The planar model plant with the URDF's constants: the thesis's force-driven model
-    /// when `a_ref` goes through it (`mode = model`), else the acceleration-driven one.
-    pub fn model(&self) -> ModelBallbot {
+    /// The model plant with the URDF's constants, of the scenario's kind: with drives, or
+    /// with ideal wheels — then the thesis's force-driven model when `a_ref` goes through
+    /// it (`mode = model`), else the acceleration-driven one.
+    pub fn model(&self) -> Result<ModelBallbot, BallbotError> {
         let s = &self.scenario;
-        let planar = match s.mode {
-            ReferenceMode::Model => Planar::Thesis(self.planar),
-            ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
-                length: self.planar.length,
-                gravity: s.gravity,
+        let mechanics = match s.model {
+            ModelKind::Drives => {
+                let loop_every = speed_loop_steps(&self.params, s.dt);
+                ModelMechanics::Drives {
+                    planes: inertial_planars(self)?,
+                    drives: (0..3)
+                        .map(|_| Drive::new(&self.params, s.dt * loop_every as f64))
+                        .collect(),
+                    loop_every,
+                }
+            }
+            ModelKind::Ideal => ModelBallbot::ideal(match s.mode {
+                ReferenceMode::Model => Planar::Thesis(self.planar),
+                ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
+                    length: self.planar.length,
+                    gravity: s.gravity,
+                }),
             }),
         };
         let mut m = ModelBallbot::new(
-            planar,
+            mechanics,
             OmniKinematics::new(&self.params),
             [s.initial.lean_x, s.initial.lean_y],
             s.dt,
             self.urdf.clone(),
         );
         m.offset = Vector3::new(s.ghost_offset[0], s.ghost_offset[1], 0.0);
-        m
+        Ok(m)
     }
 
     /// Runs physics and model, recording if asked.
@@ -449,7 +477,7 @@ impl BallbotExperiment {
                 },
                 Member {
                     label: "model".into(),
-                    plant: Box::new(self.model()),
+                    plant: Box::new(self.model()?),
                     controller: Box::new(self.controller()),
                     trajectory: Trajectory::default(),
                 },

@@ -4,6 +4,7 @@
 pub mod controller;
 pub mod experiment;
 pub mod generator;
+pub mod inertia;
 pub mod kinematics;
 pub mod lab;
 pub mod model;

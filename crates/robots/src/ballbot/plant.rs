@@ -103,6 +103,30 @@ pub struct Drive {
     pub last: [f64; 3],
 }
 
+impl Drive {
+    /// A driver at rest whose PID runs every `loop_period` seconds.
+    pub fn new(params: &BallbotParams, loop_period: f64) -> Self {
+        Self {
+            reference: 0.0,
+            pid: speed_pid(params, loop_period),
+            motor: DcMotor::new(params.motor.clone()),
+            last: [0.0; 3],
+        }
+    }
+
+    /// One physics step of `dt`: when `update`, the PID reads `measured` (rad/s) and sets
+    /// the voltage; the motor then runs at the wheel's `true_speed`. Returns the torque.
+    pub fn step(&mut self, measured: f64, true_speed: f64, update: bool, dt: f64) -> f64 {
+        if update {
+            let volts = self.pid.update(self.reference - measured);
+            self.motor.set_voltage(volts);
+        }
+        let m = self.motor.step(true_speed, dt);
+        self.last = [self.motor.voltage(), m.current, m.torque];
+        m.torque
+    }
+}
+
 /// The PID of the speed loop from the parameter file, limited to the supply.
 pub fn speed_pid(params: &BallbotParams, dt: f64) -> Pid {
     let s = &params.speed_loop;
@@ -118,6 +142,12 @@ pub fn speed_pid(params: &BallbotParams, dt: f64) -> Pid {
         },
         dt,
     )
+}
+
+/// Physics steps per speed-loop update: the loop's period rounded to whole steps, at
+/// least one.
+pub fn speed_loop_steps(params: &BallbotParams, dt: f64) -> u64 {
+    ((params.speed_loop.period / dt).round() as u64).max(1)
 }
 
 /// Quantised wheel angles and the speeds they give over one step.
@@ -223,17 +253,9 @@ impl PhysicsBallbot {
         let wheels = (0..3)
             .map(|i| world.joint(&wheel_joint(i)))
             .collect::<Result<Vec<_>, _>>()?;
-        let params_period = params.speed_loop.period;
+        let loop_every = speed_loop_steps(&params, physics.dt);
         let drives = (0..3)
-            .map(|_| Drive {
-                reference: 0.0,
-                pid: speed_pid(
-                    &params,
-                    physics.dt * ((params_period / physics.dt).round()).max(1.0),
-                ),
-                motor: DcMotor::new(params.motor.clone()),
-                last: [0.0; 3],
-            })
+            .map(|_| Drive::new(&params, physics.dt * loop_every as f64))
             .collect();
         let encoder = (params.motor.encoder_cpr > 0.0).then(|| Encoder {
             resolution: std::f64::consts::TAU
@@ -252,7 +274,7 @@ impl PhysicsBallbot {
             encoder,
             dt: physics.dt,
             push: None,
-            loop_every: ((params_period / physics.dt).round() as u64).max(1),
+            loop_every,
             steps: 0,
             direct: None,
         })
@@ -396,14 +418,8 @@ impl Plant for PhysicsBallbot {
             return;
         }
         for i in 0..3 {
-            let d = &mut self.drives[i];
-            if update {
-                let volts = d.pid.update(d.reference - measured[i]);
-                d.motor.set_voltage(volts);
-            }
-            let m = d.motor.step(true_speeds[i], self.dt);
-            d.last = [d.motor.voltage(), m.current, m.torque];
-            self.world.set_effort(&self.wheels[i], m.torque);
+            let torque = self.drives[i].step(measured[i], true_speeds[i], update, self.dt);
+            self.world.set_effort(&self.wheels[i], torque);
         }
         self.world.step();
         if let Some(e) = &mut self.encoder {

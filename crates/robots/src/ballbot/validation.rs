@@ -3,16 +3,18 @@
 //! motor's exact response, the physics' own linearisation against the planar models, and
 //! sweeps of where the decoupled planar model stops holding.
 
-use super::experiment::{BallbotError, BallbotExperiment, BallbotInitial, BallbotScenario, Push};
+use super::experiment::{
+    BallbotError, BallbotExperiment, BallbotInitial, BallbotScenario, ModelKind, Push,
+};
 use super::generator::{BALL, BODY};
+use super::inertia::{inertial_planars, wheel_inertia};
 use super::motor::DcMotor;
 use super::path::PathSegment;
 use super::plant::{speed_pid, PhysicsBallbot};
 use crate::lab::{Column, Figure, ReportSection};
 use crate::twin::Plant;
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
-use twinlab_models::ballbot::InertialPlanar;
 use twinlab_models::Linearization;
 use twinlab_sim::rapier3d::prelude::RigidBodyType;
 
@@ -136,22 +138,6 @@ pub fn speed_step(
     Ok(out)
 }
 
-/// The wheel's inertia about its axle from the URDF: hub (with the reflected rotor) and
-/// every roller (its own inertia plus m d² from the axle).
-pub fn wheel_inertia(exp: &BallbotExperiment) -> f64 {
-    let w = &exp.params.wheel;
-    let axial =
-        w.hub_inertia + exp.params.motor.rotor_inertia * exp.params.motor.gear_ratio.powi(2);
-    let mut total = axial;
-    for r in 0..w.rows {
-        for k in 0..w.rollers_per_row {
-            let (c, _, _) = super::generator::roller_geometry(&exp.params, r, k);
-            total += w.roller_inertia + w.roller_mass * (c.y * c.y + c.z * c.z);
-        }
-    }
-    total
-}
-
 /// The physics' linearisation next to the models'.
 #[derive(Clone, Debug)]
 pub struct PhysicsLinearisation {
@@ -163,60 +149,6 @@ pub struct PhysicsLinearisation {
     /// The thesis's model (URDF constants) with its force input expressed as the torque:
     /// `F = (m_p + m_c) a_ref = τ / r_b`.
     pub thesis: Linearization,
-}
-
-/// The body's inertia about its centre of mass about y (everything but the ball), from the
-/// URDF at zero joint angles.
-fn body_inertia_y(exp: &BallbotExperiment) -> Result<f64, BallbotError> {
-    let poses = twinlab_sim::kinematics::forward_kinematics(
-        &exp.urdf,
-        nalgebra::Isometry3::identity(),
-        |_| None,
-    );
-    let mut parts = Vec::new();
-    for (name, pose) in &poses {
-        if name == BALL {
-            continue;
-        }
-        let link = exp.urdf.link(name, "the ballbot's body inertia")?;
-        let i = &link.inertial;
-        let local = Matrix3::new(
-            i.inertia.ixx,
-            i.inertia.ixy,
-            i.inertia.ixz,
-            i.inertia.ixy,
-            i.inertia.iyy,
-            i.inertia.iyz,
-            i.inertia.ixz,
-            i.inertia.iyz,
-            i.inertia.izz,
-        );
-        let frame = pose
-            * nalgebra::Isometry3::from_parts(
-                nalgebra::Translation3::from(Vector3::from(i.origin.xyz.0)),
-                nalgebra::UnitQuaternion::from_euler_angles(
-                    i.origin.rpy.0[0],
-                    i.origin.rpy.0[1],
-                    i.origin.rpy.0[2],
-                ),
-            );
-        let r = frame.rotation.to_rotation_matrix();
-        parts.push((
-            i.mass.value,
-            frame.translation.vector,
-            r * local * r.transpose(),
-        ));
-    }
-    let mass: f64 = parts.iter().map(|p| p.0).sum();
-    let com = parts.iter().map(|p| p.1 * p.0).sum::<Vector3<f64>>() / mass;
-    let total: Matrix3<f64> = parts
-        .iter()
-        .map(|(m, c, i)| {
-            let d = c - com;
-            i + *m * (Matrix3::identity() * d.norm_squared() - d * d.transpose())
-        })
-        .sum();
-    Ok(total[(1, 1)])
 }
 
 fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
@@ -278,16 +210,8 @@ pub fn physics_linearization(
     }
     let p = &exp.planar;
     let ball = &exp.params.ball;
-    let inertial = InertialPlanar {
-        ball_mass: ball.mass,
-        ball_inertia: ball.inertia_factor * ball.mass * ball.radius * ball.radius,
-        ball_radius: ball.radius,
-        body_mass: p.body_mass,
-        body_inertia: body_inertia_y(exp)?,
-        length: p.length,
-        gravity: exp.scenario.gravity,
-    }
-    .upright_linearization();
+    let [inertial_xz, _] = inertial_planars(exp)?;
+    let inertial = inertial_xz.upright_linearization();
     let mut thesis = p.upright_linearization();
     let per_torque = 1.0 / ((p.body_mass + p.ball_mass) * ball.radius);
     thesis.b *= per_torque;
@@ -303,8 +227,11 @@ pub fn physics_linearization(
 pub struct TiltPoint {
     /// Initial tilt (rad).
     pub tilt: f64,
-    /// Largest |lean_model − lean_physics| over the first 3 s, over the initial tilt.
+    /// Largest |lean_model − lean_physics| over the first 3 s, over the initial tilt: the
+    /// model with drives ([`ModelKind::Drives`]).
     pub model_error: f64,
+    /// The same for the model with ideal wheels ([`ModelKind::Ideal`]).
+    pub ideal_model_error: f64,
     /// Whether the physics ended upright (both leans < 0.02 rad after 8 s) without falling
     /// (a lean beyond 1 rad) on the way.
     pub recovered: bool,
@@ -317,16 +244,46 @@ pub struct TiltSweep {
     pub name: String,
     /// Points.
     pub points: Vec<TiltPoint>,
-    /// First tilt where the model error passes 10%.
+    /// The same case from upright (tilt 0): the largest lean difference (rad) between the
+    /// physics and the model with drives — the floor the discrete rollers' jitter sets;
+    /// the relative error cannot pass below 10% at tilts under ten times this.
+    pub floor: f64,
+    /// First tilt where the model with drives' error passes 10%.
     pub model_breaks_at: Option<f64>,
+    /// First tilt where the ideal-wheels model's error passes 10%.
+    pub ideal_model_breaks_at: Option<f64>,
     /// Largest tilt recovered.
     pub largest_recovered: Option<f64>,
 }
 
+/// One closed-loop run of a sweep: the largest lean difference over the first 3 s (rad)
+/// and whether the physics recovered; `None` when the run failed (diverged).
+fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, BallbotError> {
+    let exp = BallbotExperiment::new(s)?;
+    let Ok(run) = exp.run(None) else {
+        return Ok(None);
+    };
+    let n = run.physics.x.len().min(run.model.x.len());
+    let e = (0..n)
+        .filter(|&k| run.physics.t[k] <= 3.0)
+        .map(|k| {
+            let (p, m) = (&run.physics.x[k], &run.model.x[k]);
+            ((p[0] - m[0]).powi(2) + (p[4] - m[4]).powi(2)).sqrt()
+        })
+        .fold(0.0, f64::max);
+    // Upright at the end and never fallen on the way (a robot upside down has small
+    // sines: judge by the angles themselves).
+    let lean = |x: &DVector<f64>| x[0].abs().max(x[4].abs());
+    let fell = run.physics.x.iter().any(|x| lean(x) > 1.0);
+    let last = run.physics.x.last().map(lean).unwrap_or(f64::NAN);
+    Ok(Some((e, !fell && last < 0.02)))
+}
+
 /// Validation 3: closed-loop runs from a tilt (one plane; both planes; both with a yaw
-/// rate of 1 rad/s; one plane while driving 2.5 m in 5 s), physics against the planar model
-/// under its own controller. Metric: largest |lean_model − lean_physics| over the first
-/// 3 s divided by the initial tilt.
+/// rate of 1 rad/s; one plane while driving 2.5 m in 5 s), physics against each planar
+/// model (with drives, with ideal wheels) under its own controller. Metric: largest
+/// |lean_model − lean_physics| over the first 3 s divided by the initial tilt (both leans
+/// together when both planes start tilted: `√2 tilt`).
 pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, BallbotError> {
     type Case = (&'static str, fn(f64) -> BallbotInitial, bool);
     let cases: [Case; 4] = [
@@ -370,59 +327,49 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
     ];
     let mut out = Vec::new();
     for (name, init, driving) in cases {
-        let mut points = Vec::new();
-        for &t in tilts {
-            let path = if driving {
+        let scenario = |t: f64, model: ModelKind| BallbotScenario {
+            duration: 8.0,
+            initial: init(t),
+            path: if driving {
                 vec![PathSegment::Move {
                     by: [3.0, 0.0],
                     duration: 6.0,
                 }]
             } else {
                 vec![]
+            },
+            push: Push {
+                time: -1.0,
+                ..Default::default()
+            },
+            record_period: base.balance_period,
+            model,
+            ..base.clone()
+        };
+        let floor = sweep_run(scenario(0.0, ModelKind::Drives))?
+            .map(|r| r.0)
+            .unwrap_or(f64::INFINITY);
+        let mut points = Vec::new();
+        for &t in tilts {
+            let scale = t * if init(t).lean_y != 0.0 {
+                2f64.sqrt()
+            } else {
+                1.0
             };
-            let s = BallbotScenario {
-                duration: 8.0,
-                initial: init(t),
-                path,
-                push: Push {
-                    time: -1.0,
-                    ..Default::default()
-                },
-                record_period: base.balance_period,
-                ..base.clone()
-            };
-            let exp = BallbotExperiment::new(s)?;
-            let (err, recovered) = match exp.run(None) {
-                Ok(run) => {
-                    let n = run.physics.x.len().min(run.model.x.len());
-                    let e = (0..n)
-                        .filter(|&k| run.physics.t[k] <= 3.0)
-                        .map(|k| {
-                            let (p, m) = (&run.physics.x[k], &run.model.x[k]);
-                            ((p[0] - m[0]).powi(2) + (p[4] - m[4]).powi(2)).sqrt()
-                        })
-                        .fold(0.0, f64::max);
-                    let scale = t * if exp.scenario.initial.lean_y != 0.0 {
-                        2f64.sqrt()
-                    } else {
-                        1.0
-                    };
-                    // Upright at the end and never fallen on the way (a robot upside down
-                    // has small sines: judge by the angles themselves).
-                    let lean = |x: &DVector<f64>| x[0].abs().max(x[4].abs());
-                    let fell = run.physics.x.iter().any(|x| lean(x) > 1.0);
-                    let last = run.physics.x.last().map(lean).unwrap_or(f64::NAN);
-                    (e / scale, !fell && last < 0.02)
-                }
-                Err(_) => (f64::INFINITY, false),
-            };
+            let drives = sweep_run(scenario(t, ModelKind::Drives))?;
+            let ideal = sweep_run(scenario(t, ModelKind::Ideal))?;
+            let relative = |r: Option<(f64, bool)>| r.map(|r| r.0 / scale).unwrap_or(f64::INFINITY);
             points.push(TiltPoint {
                 tilt: t,
-                model_error: err,
-                recovered,
+                model_error: relative(drives),
+                ideal_model_error: relative(ideal),
+                recovered: drives.map(|r| r.1).unwrap_or(false),
             });
         }
-        let model_breaks_at = points.iter().find(|p| p.model_error > 0.1).map(|p| p.tilt);
+        let first_over =
+            |error: fn(&TiltPoint) -> f64| points.iter().find(|p| error(p) > 0.1).map(|p| p.tilt);
+        let model_breaks_at = first_over(|p| p.model_error);
+        let ideal_model_breaks_at = first_over(|p| p.ideal_model_error);
         let largest_recovered = points
             .iter()
             .take_while(|p| p.recovered)
@@ -431,7 +378,9 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
         out.push(TiltSweep {
             name: name.into(),
             points,
+            floor,
             model_breaks_at,
+            ideal_model_breaks_at,
             largest_recovered,
         });
     }
@@ -493,32 +442,61 @@ pub fn report() -> Result<ReportSection, BallbotError> {
     }
     let tilts = [0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4];
     let sweeps = tilt_sweeps(&exp.scenario, &tilts)?;
-    md.push_str("\nWhere the decoupled planar model stops holding (closed loop, physics vs the planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt):\n\n| case | model error > 10% from | largest tilt recovered (12 V supply) |\n|---|---|---|\n");
+    md.push_str("\nWhere the decoupled planar models stop holding (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the ideal one makes the ball accelerate as commanded; floor = the same difference from upright, set by the rollers' jitter):\n\n| case | with drives: error > 10% from | ideal wheels: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n");
+    let from = |t: Option<f64>| {
+        t.map(|t| format!("{t:.2} rad"))
+            .unwrap_or_else(|| "not within 0.4 rad".into())
+    };
     for s in &sweeps {
         md.push_str(&format!(
-            "| {} | {} | {} |\n",
+            "| {} | {} | {} | {:.4} | {} |\n",
             s.name,
-            s.model_breaks_at
-                .map(|t| format!("{t:.2} rad"))
-                .unwrap_or_else(|| "not within 0.4 rad".into()),
+            from(s.model_breaks_at),
+            from(s.ideal_model_breaks_at),
+            s.floor,
             s.largest_recovered
                 .map(|t| format!("{t:.2} rad"))
                 .unwrap_or_else(|| "none".into())
         ));
     }
+    md.push_str("\nErrors per tilt (with drives / ideal wheels):\n\n| tilt (rad) |");
+    for s in &sweeps {
+        md.push_str(&format!(" {} |", s.name));
+    }
+    md.push_str(&format!("\n|---|{}\n", "---|".repeat(sweeps.len())));
+    for (k, t) in tilts.iter().enumerate() {
+        md.push_str(&format!("| {t:.2} |"));
+        for s in &sweeps {
+            let p = &s.points[k];
+            md.push_str(&format!(
+                " {:.3} / {:.3} |",
+                p.model_error, p.ideal_model_error
+            ));
+        }
+        md.push('\n');
+    }
     let figures = vec![Figure::Lines {
         name: "ballbot_model_error".into(),
-        title: "ballbot: planar model vs physics".into(),
+        title: "ballbot: planar models vs physics".into(),
         x_label: "initial tilt (rad)".into(),
         y_label: "largest lean difference / tilt".into(),
         x: tilts.to_vec(),
         series: sweeps
             .iter()
-            .map(|s| {
-                (
-                    s.name.clone(),
-                    s.points.iter().map(|p| p.model_error.min(100.0)).collect(),
-                )
+            .flat_map(|s| {
+                [
+                    (
+                        format!("{} (drives)", s.name),
+                        s.points.iter().map(|p| p.model_error.min(100.0)).collect(),
+                    ),
+                    (
+                        format!("{} (ideal)", s.name),
+                        s.points
+                            .iter()
+                            .map(|p| p.ideal_model_error.min(100.0))
+                            .collect(),
+                    ),
+                ]
             })
             .collect(),
         log_y: true,
@@ -530,9 +508,17 @@ pub fn report() -> Result<ReportSection, BallbotError> {
             name: "tilt".into(),
             values: tilts.to_vec(),
         })
-        .chain(sweeps.iter().map(|s| Column {
-            name: s.name.clone(),
-            values: s.points.iter().map(|p| p.model_error).collect(),
+        .chain(sweeps.iter().flat_map(|s| {
+            [
+                Column {
+                    name: format!("{} (drives)", s.name),
+                    values: s.points.iter().map(|p| p.model_error).collect(),
+                },
+                Column {
+                    name: format!("{} (ideal)", s.name),
+                    values: s.points.iter().map(|p| p.ideal_model_error).collect(),
+                },
+            ]
         }))
         .collect(),
     )];
