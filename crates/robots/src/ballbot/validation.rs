@@ -442,7 +442,7 @@ pub fn report() -> Result<ReportSection, BallbotError> {
     }
     let tilts = [0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4];
     let sweeps = tilt_sweeps(&exp.scenario, &tilts)?;
-    md.push_str("\nWhere the decoupled planar models stop holding (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the ideal one makes the ball accelerate as commanded; floor = the same difference from upright, set by the rollers' jitter):\n\n| case | with drives: error > 10% from | ideal wheels: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n");
+    md.push_str("\nWhere the decoupled planar models stop holding (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the ideal one makes the ball accelerate as commanded; floor = the same difference from upright: the rollers' jitter, and while driving also the models' error on the path's accelerations):\n\n| case | with drives: error > 10% from | ideal wheels: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n");
     let from = |t: Option<f64>| {
         t.map(|t| format!("{t:.2} rad"))
             .unwrap_or_else(|| "not within 0.4 rad".into())
