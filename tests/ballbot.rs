@@ -46,15 +46,12 @@ fn omniwheel_kinematics_match_the_physics() {
     )
     .unwrap();
     for r in &rows {
-        println!(
-            "ω_b {:?}: measured {:.3?}, from wheel speeds {:.3?}; kinematic error {:.1}%, tracking {:.1}%, ripple {:.1}%",
-            r.command, r.measured, r.from_wheels,
-            100.0 * r.kinematic_error, 100.0 * r.tracking_error, 100.0 * r.ripple
-        );
-        // Tolerance: each roller's contact sphere puts the contact up to 2.5 mm inside the
-        // rim (a 5% change of r_w) between rollers, and the rollers' spin lets the contact
-        // creep: rolling about a horizontal axis agrees within 6%, spin about the vertical
-        // (every wheel at once, the contacts 45° from the spin axis) within 15%.
+        print_row(r);
+        // Tolerance: with the engine's default soft contacts (30 Hz) the ball sinks ~5 mm
+        // into the rollers, which moves the contacts to a ~48° zenith and lets them slip a
+        // few percent along the rollers' locked direction (measured below and in
+        // `stiffer_contacts_close_the_spin_error`): rolling about a horizontal axis agrees
+        // within 6%, spin about the vertical (every wheel driving at once) within 15%.
         let tol = if r.command[2] != 0.0 { 0.15 } else { 0.06 };
         assert!(r.kinematic_error < tol, "{r:?}");
         // The direction is right: the measured rate is within 10° of the commanded one.
@@ -63,6 +60,47 @@ fn omniwheel_kinematics_match_the_physics() {
             nalgebra::Vector3::from(r.command),
         );
         assert!(m.angle(&c) < 10f64.to_radians(), "{r:?}");
+    }
+}
+
+fn print_row(r: &twinlab::robots::ballbot::validation::KinematicsRow) {
+    let c = &r.contacts;
+    println!(
+        "ω_b {:?}: measured {:.3?}, from wheel speeds {:.3?}; kinematic error {:.1}%, tracking {:.1}%, ripple {:.1}%; contacts {:.2}/step, {:.2} mm deep, zenith {:.1}°, slip {:.1}%",
+        r.command, r.measured, r.from_wheels,
+        100.0 * r.kinematic_error, 100.0 * r.tracking_error, 100.0 * r.ripple,
+        c.per_step, 1e3 * c.depth, c.zenith_deg, 100.0 * c.drive_slip
+    );
+}
+
+#[test]
+fn stiffer_contacts_close_the_spin_error() {
+    // Where the spin error comes from: the same commands with contacts that push
+    // penetrations out at 100 Hz instead of the engine's 30 Hz. The ball then sits ~1 mm
+    // deep instead of ~5 mm, the contacts return to the design's 45° zenith, and spin
+    // about the vertical agrees with (3.28) within 5% (horizontal rolling within 3%) —
+    // the kinematics is right; the soft contacts' geometry and slip were the error.
+    let commands = [[2.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
+    let soft = kinematics(&experiment(), &commands, 3.0).unwrap();
+    let stiff_exp = BallbotExperiment::new(BallbotScenario {
+        contact_frequency: 100.0,
+        ..Default::default()
+    })
+    .unwrap();
+    let stiff = kinematics(&stiff_exp, &commands, 3.0).unwrap();
+    let zenith = stiff_exp.params.wheel.contact_zenith_deg;
+    for (a, b) in soft.iter().zip(&stiff) {
+        print_row(a);
+        print_row(b);
+        assert!(
+            a.contacts.depth > 3e-3 && b.contacts.depth < 1.5e-3,
+            "{a:?} {b:?}"
+        );
+        assert!(a.contacts.zenith_deg > zenith + 2.0, "{a:?}");
+        assert!((b.contacts.zenith_deg - zenith).abs() < 1.5, "{b:?}");
+        assert!(b.kinematic_error < a.kinematic_error, "{a:?} {b:?}");
+        let tol = if b.command[2] != 0.0 { 0.05 } else { 0.03 };
+        assert!(b.kinematic_error < tol, "{b:?}");
     }
 }
 

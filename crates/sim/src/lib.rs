@@ -4,15 +4,18 @@
 //! - [`urdf`]: parse and validate a URDF file; errors name the file, line and field.
 //! - [`world`]: the Rapier world built from it ([`MultibodyWorld`]), joint access
 //!   ([`JointDof`]), stepping, cloning (for finite differences from a copy).
+//! - [`contacts`]: the contacts the engine solves, per link ([`ContactSample`]).
 
+pub mod contacts;
 pub mod error;
 pub mod kinematics;
 pub mod urdf;
 pub mod world;
 
+pub use contacts::ContactSample;
 pub use error::{InvalidValue, SimError};
 pub use urdf::UrdfModel;
-pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions};
+pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions, DEFAULT_CONTACT_SOFTNESS};
 
 /// The urdf-rs crate as rapier3d-urdf links it (one urdf-rs in the tree).
 pub use rapier3d_urdf::urdf_rs;

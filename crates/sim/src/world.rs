@@ -41,7 +41,15 @@ pub struct WorldOptions {
     /// millimetres per step need far less; every speculative contact on a multibody link
     /// costs a solve with its mass matrix.
     pub prediction_distance: f64,
+    /// Softness of contacts between moving bodies: the natural frequency (Hz) and damping
+    /// ratio with which the engine pushes a penetration out (Rapier's `contact_softness`,
+    /// 30 Hz and 10 by default); contacts with fixed bodies get twice the frequency, as
+    /// in Rapier. Softer contacts let bodies sink into each other under load.
+    pub contact_softness: [f64; 2],
 }
+
+/// Rapier's default contact softness: 30 Hz, damping ratio 10.
+pub const DEFAULT_CONTACT_SOFTNESS: [f64; 2] = [30.0, 10.0];
 
 impl Default for WorldOptions {
     fn default() -> Self {
@@ -57,6 +65,7 @@ impl Default for WorldOptions {
             joint_armature: 0.0,
             impulse_joint_prefix: None,
             prediction_distance: 0.02,
+            contact_softness: DEFAULT_CONTACT_SOFTNESS,
         }
     }
 }
@@ -89,6 +98,17 @@ impl WorldOptions {
             return Err(format!(
                 "prediction_distance = {}: expected 0 < distance <= 0.1 m",
                 self.prediction_distance
+            ));
+        }
+        let [frequency, damping] = self.contact_softness;
+        if !(frequency.is_finite() && frequency > 0.0 && frequency <= 1e4) {
+            return Err(format!(
+                "contact frequency = {frequency} Hz: expected 0 < frequency <= 10000"
+            ));
+        }
+        if !(damping.is_finite() && damping > 0.0 && damping <= 1e3) {
+            return Err(format!(
+                "contact damping ratio = {damping}: expected 0 < ratio <= 1000"
             ));
         }
         if !(self.joint_armature.is_finite() && self.joint_armature >= 0.0) {
@@ -226,6 +246,12 @@ impl MultibodyWorld {
         // One Coulomb friction constraint per contact point: the default "simplified"
         // model adds a twist constraint that would stop a wheel from steering in place.
         physics.integration_parameters.friction_model = FrictionModel::Coulomb;
+        let [frequency, damping] = options.contact_softness.map(|v| v as Real);
+        let softness = &mut physics.integration_parameters;
+        softness.contact_softness.natural_frequency = frequency;
+        softness.contact_softness.damping_ratio = damping;
+        softness.static_contact_softness.natural_frequency = 2.0 * frequency;
+        softness.static_contact_softness.damping_ratio = damping;
         if options.ground {
             let ground = physics
                 .bodies
@@ -391,6 +417,11 @@ impl MultibodyWorld {
             time: 0.0,
             steps: 0,
         })
+    }
+
+    /// The links and their bodies, in URDF order.
+    pub(crate) fn links(&self) -> &[(String, RigidBodyHandle)] {
+        &self.links
     }
 
     /// The URDF this world was built from.

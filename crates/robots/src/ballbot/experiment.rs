@@ -24,7 +24,7 @@ use twinlab_control::LqrDesign;
 use twinlab_models::ballbot::{AccelerationDriven, Planar, PlanarBallbot};
 use twinlab_models::Linearization;
 use twinlab_record::{RecordError, Recorder};
-use twinlab_sim::UrdfModel;
+use twinlab_sim::{UrdfModel, DEFAULT_CONTACT_SOFTNESS};
 
 /// Everything that can stop a ballbot experiment.
 pub type BallbotError = crate::error::RobotError;
@@ -93,6 +93,11 @@ pub struct BallbotScenario {
     pub substeps: usize,
     /// Armature on the roller joints (kg·m²).
     pub roller_armature: f64,
+    /// Natural frequency (Hz) with which the engine pushes contact penetrations out
+    /// (Rapier's 30 by default; the floor's is twice this).
+    pub contact_frequency: f64,
+    /// Damping ratio of that push (Rapier's 10 by default).
+    pub contact_damping: f64,
     /// Gravity (m/s²).
     pub gravity: f64,
     /// Balance (LQ) period (s); the speed loop runs every physics step.
@@ -145,6 +150,8 @@ impl Default for BallbotScenario {
             dt: 1e-3,
             substeps: 1,
             roller_armature: 1e-5,
+            contact_frequency: DEFAULT_CONTACT_SOFTNESS[0],
+            contact_damping: DEFAULT_CONTACT_SOFTNESS[1],
             gravity: 9.81,
             balance_period: 0.01,
             record_period: 0.02,
@@ -328,6 +335,20 @@ impl BallbotExperiment {
             "a finite number >= 0",
         )?;
         check(
+            s.contact_frequency.is_finite()
+                && s.contact_frequency > 0.0
+                && s.contact_frequency <= 1e4,
+            "contact_frequency",
+            s.contact_frequency,
+            "0 < frequency <= 10000 Hz",
+        )?;
+        check(
+            s.contact_damping.is_finite() && s.contact_damping > 0.0 && s.contact_damping <= 1e3,
+            "contact_damping",
+            s.contact_damping,
+            "0 < damping ratio <= 1000",
+        )?;
+        check(
             s.max_speed.is_finite() && s.max_speed > 0.0,
             "max_speed",
             s.max_speed,
@@ -383,18 +404,25 @@ impl BallbotExperiment {
         }
     }
 
+    /// The engine settings the scenario asks for.
+    pub fn physics_settings(&self) -> BallbotPhysics {
+        let s = &self.scenario;
+        BallbotPhysics {
+            dt: s.dt,
+            substeps: s.substeps,
+            roller_armature: s.roller_armature,
+            gravity: s.gravity,
+            contact_softness: [s.contact_frequency, s.contact_damping],
+        }
+    }
+
     /// The physics plant, tilted as the scenario says.
     pub fn physics(&self) -> Result<PhysicsBallbot, BallbotError> {
         let s = &self.scenario;
         let mut p = PhysicsBallbot::new(
             self.urdf.clone(),
             self.params.clone(),
-            BallbotPhysics {
-                dt: s.dt,
-                substeps: s.substeps,
-                roller_armature: s.roller_armature,
-                gravity: s.gravity,
-            },
+            self.physics_settings(),
         )?;
         p.tilt(s.initial.lean_x, s.initial.lean_y, s.initial.yaw);
         if s.push.time >= 0.0 {

@@ -25,7 +25,9 @@ use crate::twin::{LinkPoses, Plant};
 use nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use twinlab_control::{Pid, PidGains};
-use twinlab_sim::{JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions};
+use twinlab_sim::{
+    JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions, DEFAULT_CONTACT_SOFTNESS,
+};
 
 /// Names of the measured state's components.
 pub const STATES: [&str; 16] = [
@@ -58,6 +60,9 @@ pub struct BallbotPhysics {
     pub roller_armature: f64,
     /// Gravity (m/s²).
     pub gravity: f64,
+    /// Contact softness: natural frequency (Hz) and damping ratio (see
+    /// [`WorldOptions::contact_softness`]).
+    pub contact_softness: [f64; 2],
 }
 
 impl Default for BallbotPhysics {
@@ -67,6 +72,7 @@ impl Default for BallbotPhysics {
             substeps: 1,
             roller_armature: 1e-5,
             gravity: 9.81,
+            contact_softness: DEFAULT_CONTACT_SOFTNESS,
         }
     }
 }
@@ -248,6 +254,7 @@ impl PhysicsBallbot {
             // rollers' ~0.01 rad lean jitter (the last 0.01 rad crossing, the edge point of
             // the yaw sweep) move with it (README, "The ballbot").
             prediction_distance: 2e-3,
+            contact_softness: physics.contact_softness,
         };
         let world = MultibodyWorld::new(urdf, options)?;
         let wheels = (0..3)

@@ -34,6 +34,85 @@ pub struct KinematicsRow {
     /// RMS over the samples of |measured − from wheels| over the mean rate: the ripple of
     /// the discrete rollers (the speed loop's own oscillation is in both and cancels).
     pub ripple: f64,
+    /// The ball–roller contacts over the same half: how many touch per step, how deep
+    /// (mean penetration, m), where (mean zenith angle of the contact normal, degrees;
+    /// the design's is `contact_zenith_deg`) and how much they slip along the rollers'
+    /// locked direction (Σ slip / Σ |roller drive speed| there, signed: < 0 the ball's
+    /// surface lags the roller's).
+    pub contacts: ContactStats,
+}
+
+/// What the ball–roller contacts did over a run (see [`KinematicsRow::contacts`]).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct ContactStats {
+    /// Touching ball–roller contact points per step.
+    pub per_step: f64,
+    /// Mean penetration (m).
+    pub depth: f64,
+    /// Mean zenith angle of the contact normal (degrees).
+    pub zenith_deg: f64,
+    /// Slip along the rollers' locked direction over the drive speed there.
+    pub drive_slip: f64,
+}
+
+/// Accumulates [`ContactStats`] step by step.
+#[derive(Default)]
+struct ContactTally {
+    steps: f64,
+    count: f64,
+    depth: f64,
+    zenith: f64,
+    slip: f64,
+    drive: f64,
+}
+
+impl ContactTally {
+    /// Adds the ball's contacts with the rollers of this step.
+    fn add(&mut self, p: &PhysicsBallbot) {
+        self.steps += 1.0;
+        let Some(c) = p.world.link_center_of_mass(BALL).map(Vector3::from) else {
+            return;
+        };
+        let v = p.world.link_velocity(BALL).map(|v| v.0).unwrap_or([0.0; 3]);
+        let (v, w) = (Vector3::from(v), p.ball_rate());
+        let attitude = p.body_attitude();
+        for s in p.world.contacts(BALL, 0.0) {
+            let Some(wheel) = s.other.as_deref().and_then(roller_wheel) else {
+                continue;
+            };
+            let axle = attitude * p.kinematics.axles[wheel];
+            let locked = axle.cross(&s.normal).normalize();
+            let ball_point = v + w.cross(&(s.point - c));
+            let roller_point = ball_point - s.relative_velocity;
+            self.count += 1.0;
+            self.depth += s.depth;
+            self.zenith += s.normal.z.clamp(-1.0, 1.0).acos().to_degrees();
+            let drive = (roller_point - v).dot(&locked);
+            self.slip += s.relative_velocity.dot(&locked) * drive.signum();
+            self.drive += drive.abs();
+        }
+    }
+
+    fn stats(&self) -> ContactStats {
+        let n = self.count.max(1.0);
+        ContactStats {
+            per_step: self.count / self.steps.max(1.0),
+            depth: self.depth / n,
+            zenith_deg: self.zenith / n,
+            drive_slip: self.slip / self.drive.max(1e-12),
+        }
+    }
+}
+
+/// The wheel (0-based) a roller link belongs to (`roller_<wheel>_<row>_<k>`).
+fn roller_wheel(link: &str) -> Option<usize> {
+    let wheel: usize = link
+        .strip_prefix("roller_")?
+        .split('_')
+        .next()?
+        .parse()
+        .ok()?;
+    wheel.checked_sub(1).filter(|w| *w < 3)
 }
 
 /// Validation 1: with the body held upright (rotations locked; it may translate), the
@@ -45,7 +124,8 @@ pub fn kinematics(
 ) -> Result<Vec<KinematicsRow>, BallbotError> {
     let mut rows = Vec::new();
     for c in commands {
-        let mut p = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+        let mut p =
+            PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), exp.physics_settings())?;
         let h = p
             .world
             .link_handle(BODY)
@@ -57,9 +137,11 @@ pub fn kinematics(
         p.set_input(&DVector::from_row_slice(&w));
         let n = (seconds / exp.scenario.dt).round() as usize;
         let (mut sum, mut pred, mut mismatch) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+        let mut tally = ContactTally::default();
         for k in 0..n {
             p.step();
             if k >= n / 2 {
+                tally.add(&p);
                 let r = p.ball_rate();
                 let from = p.kinematics.ball_rate(&p.wheel_speeds());
                 sum += r;
@@ -77,19 +159,10 @@ pub fn kinematics(
             kinematic_error: (measured - from_wheels).norm() / from_wheels.norm().max(1e-9),
             tracking_error: (measured - cv).norm() / cv.norm().max(1e-9),
             ripple: (mismatch / m).sqrt() / measured.norm().max(1e-9),
+            contacts: tally.stats(),
         });
     }
     Ok(rows)
-}
-
-fn physics_of(exp: &BallbotExperiment) -> super::plant::BallbotPhysics {
-    let s = &exp.scenario;
-    super::plant::BallbotPhysics {
-        dt: s.dt,
-        substeps: s.substeps,
-        roller_armature: s.roller_armature,
-        gravity: s.gravity,
-    }
 }
 
 /// Validation 4: a speed step on a free wheel (the ball moved away, the body fixed): the
@@ -103,7 +176,7 @@ pub fn speed_step(
     step_to: f64,
     seconds: f64,
 ) -> Result<Vec<(f64, f64, f64)>, BallbotError> {
-    let mut p = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+    let mut p = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), exp.physics_settings())?;
     p.world.move_links(
         |n| n == BALL,
         &nalgebra::Isometry3::translation(5.0, 0.0, 0.0),
@@ -167,7 +240,8 @@ pub fn physics_linearization(
     tilt: f64,
 ) -> Result<PhysicsLinearisation, BallbotError> {
     let dt = exp.scenario.dt;
-    let mut base = PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), physics_of(exp))?;
+    let mut base =
+        PhysicsBallbot::new(exp.urdf.clone(), exp.params.clone(), exp.physics_settings())?;
     base.set_direct_torques(Some([0.0; 3]));
     // Let the contacts settle (the ball sinks into the floor's soft contact) holding the body.
     let h = base
@@ -401,17 +475,21 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         ],
         3.0,
     )?;
-    let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple |\n|---|---|---|---|---|---|\n");
+    let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s; contacts: ball–roller points per step, mean penetration, mean contact zenith, slip along the rollers' locked direction):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple | contacts | penetration (mm) | zenith (°) | slip |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let f3 = |v: [f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
     for r in &kin {
         md.push_str(&format!(
-            "| {} | {} | {} | {:.1}% | {:.1}% | {:.1}% |\n",
+            "| {} | {} | {} | {:.1}% | {:.1}% | {:.1}% | {:.2} | {:.2} | {:.1} | {:.1}% |\n",
             f3(r.command),
             f3(r.measured),
             f3(r.from_wheels),
             100.0 * r.kinematic_error,
             100.0 * r.tracking_error,
-            100.0 * r.ripple
+            100.0 * r.ripple,
+            r.contacts.per_step,
+            1e3 * r.contacts.depth,
+            r.contacts.zenith_deg,
+            100.0 * r.contacts.drive_slip
         ));
     }
     let step = speed_step(&exp, 5.0, 1.0)?;

@@ -1,0 +1,82 @@
+//! The contacts the engine is solving, read back per link with names and velocities, for
+//! diagnostics such as how deep a wheel sinks into the ball and how much it slips.
+
+use crate::world::MultibodyWorld;
+use nalgebra::Vector3;
+use rapier3d::prelude::*;
+
+/// One touching contact point of a link, as the engine solves it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactSample {
+    /// The other link; `None` for the ground or any body not from the URDF.
+    pub other: Option<String>,
+    /// The contact point (world), midway between the two surfaces.
+    pub point: Vector3<f64>,
+    /// Unit normal out of this link, towards the other.
+    pub normal: Vector3<f64>,
+    /// Penetration depth (m; > 0 where the surfaces overlap).
+    pub depth: f64,
+    /// Velocity of this link's material point minus the other's, at the point (m/s).
+    pub relative_velocity: Vector3<f64>,
+}
+
+fn na(v: Vector) -> Vector3<f64> {
+    Vector3::new(v.x as f64, v.y as f64, v.z as f64)
+}
+
+impl MultibodyWorld {
+    /// The touching contacts (surfaces overlapping or within `gap` metres) of every
+    /// collider of `link`; empty for an unknown link.
+    pub fn contacts(&self, link: &str, gap: f64) -> Vec<ContactSample> {
+        let links = self.links();
+        let Some((_, handle)) = links.iter().find(|(n, _)| n == link) else {
+            return Vec::new();
+        };
+        let p = &self.physics;
+        let Some(body) = p.bodies.get(*handle) else {
+            return Vec::new();
+        };
+        let name_of = |h: Option<RigidBodyHandle>| {
+            h.and_then(|h| links.iter().find(|(_, b)| *b == h))
+                .map(|(n, _)| n.clone())
+        };
+        let mut out = Vec::new();
+        for &collider in body.colliders() {
+            for pair in p.narrow_phase.contact_pairs_with(collider) {
+                let (Some(c1), Some(c2)) = (
+                    p.colliders.get(pair.collider1),
+                    p.colliders.get(pair.collider2),
+                ) else {
+                    continue;
+                };
+                let ours_first = pair.collider1 == collider;
+                let other_body = if ours_first { c2.parent() } else { c1.parent() };
+                let other = other_body.and_then(|h| p.bodies.get(h));
+                for m in pair.manifolds() {
+                    let n = na(m.data.normal);
+                    let normal = if ours_first { n } else { -n };
+                    for pt in &m.points {
+                        if pt.dist as f64 > gap {
+                            continue;
+                        }
+                        let a = na(c1.position().transform_point(pt.local_p1));
+                        let b = na(c2.position().transform_point(pt.local_p2));
+                        let point = (a + b) * 0.5;
+                        let at = Vector::new(point.x as Real, point.y as Real, point.z as Real);
+                        let theirs = other
+                            .map(|o| na(o.velocity_at_point(at)))
+                            .unwrap_or_else(Vector3::zeros);
+                        out.push(ContactSample {
+                            other: name_of(other_body),
+                            point,
+                            normal,
+                            depth: -(pt.dist as f64),
+                            relative_velocity: na(body.velocity_at_point(at)) - theirs,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+}
