@@ -46,6 +46,11 @@ pub struct WorldOptions {
     /// 30 Hz and 10 by default); contacts with fixed bodies get twice the frequency, as
     /// in Rapier. Softer contacts let bodies sink into each other under load.
     pub contact_softness: [f64; 2],
+    /// Reuse a contact pair's contacts on steps where the pair barely moved (Rapier's
+    /// `contact_recycling`, on by default): the recycled contact points ride rigidly with
+    /// both bodies instead of sliding over their surfaces, which for rolling contacts is
+    /// an approximation of its own.
+    pub contact_recycling: bool,
 }
 
 /// Rapier's default contact softness: 30 Hz, damping ratio 10.
@@ -66,6 +71,7 @@ impl Default for WorldOptions {
             impulse_joint_prefix: None,
             prediction_distance: 0.02,
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
+            contact_recycling: true,
         }
     }
 }
@@ -252,6 +258,7 @@ impl MultibodyWorld {
         softness.contact_softness.damping_ratio = damping;
         softness.static_contact_softness.natural_frequency = 2.0 * frequency;
         softness.static_contact_softness.damping_ratio = damping;
+        softness.contact_recycling = options.contact_recycling;
         if options.ground {
             let ground = physics
                 .bodies

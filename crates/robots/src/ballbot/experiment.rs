@@ -98,6 +98,8 @@ pub struct BallbotScenario {
     pub contact_frequency: f64,
     /// Damping ratio of that push (Rapier's 10 by default).
     pub contact_damping: f64,
+    /// Let the engine reuse contacts of pairs that barely moved (Rapier's default).
+    pub contact_recycling: bool,
     /// Gravity (m/s²).
     pub gravity: f64,
     /// Balance (LQ) period (s); the speed loop runs every physics step.
@@ -152,6 +154,7 @@ impl Default for BallbotScenario {
             roller_armature: 1e-5,
             contact_frequency: DEFAULT_CONTACT_SOFTNESS[0],
             contact_damping: DEFAULT_CONTACT_SOFTNESS[1],
+            contact_recycling: true,
             gravity: 9.81,
             balance_period: 0.01,
             record_period: 0.02,
@@ -413,6 +416,7 @@ impl BallbotExperiment {
             roller_armature: s.roller_armature,
             gravity: s.gravity,
             contact_softness: [s.contact_frequency, s.contact_damping],
+            contact_recycling: s.contact_recycling,
         }
     }
 

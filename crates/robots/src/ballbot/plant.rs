@@ -63,6 +63,8 @@ pub struct BallbotPhysics {
     /// Contact softness: natural frequency (Hz) and damping ratio (see
     /// [`WorldOptions::contact_softness`]).
     pub contact_softness: [f64; 2],
+    /// Contact recycling (see [`WorldOptions::contact_recycling`]).
+    pub contact_recycling: bool,
 }
 
 impl Default for BallbotPhysics {
@@ -73,6 +75,7 @@ impl Default for BallbotPhysics {
             roller_armature: 1e-5,
             gravity: 9.81,
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
+            contact_recycling: true,
         }
     }
 }
@@ -255,6 +258,7 @@ impl PhysicsBallbot {
             // the yaw sweep) move with it (README, "The ballbot").
             prediction_distance: 2e-3,
             contact_softness: physics.contact_softness,
+            contact_recycling: physics.contact_recycling,
         };
         let world = MultibodyWorld::new(urdf, options)?;
         let wheels = (0..3)
