@@ -4,7 +4,7 @@
 //! `cargo test --release --test ballbot -- --nocapture`.
 
 use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
-use twinlab::robots::ballbot::generator::urdf;
+use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, WheelKind};
 use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
     kinematics, physics_linearization, speed_step, tilt_sweeps,
@@ -24,8 +24,21 @@ fn the_committed_urdf_is_the_generators_output() {
     );
     // The analytic models read their constants from it: body (everything but the ball)
     // mass and COM height, the ball's mass.
+    let ideal = std::fs::read_to_string(twinlab::robots::asset("ballbot_ideal.urdf")).unwrap();
+    assert!(
+        ideal == ideal_urdf(&p),
+        "assets/ballbot_ideal.urdf differs from the generator's output: run `twinlab generate-urdf --ideal --out assets/ballbot_ideal.urdf`"
+    );
     let exp = experiment();
     println!("planar parameters from the URDF: {:?}", exp.planar);
+    // The ideal variant is the same robot: same masses and COM height.
+    let ideal_exp = BallbotExperiment::new(BallbotScenario {
+        wheels: WheelKind::Ideal,
+        ..Default::default()
+    })
+    .unwrap();
+    assert!((ideal_exp.planar.body_mass - exp.planar.body_mass).abs() < 1e-9);
+    assert!((ideal_exp.planar.length - exp.planar.length).abs() < 1e-9);
     assert!((exp.planar.ball_mass - p.ball.mass).abs() < 1e-12);
     assert!(exp.planar.length > 0.3 && exp.planar.length < 0.6);
 }
@@ -204,13 +217,13 @@ fn where_the_planar_model_stops_holding() {
     let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.05, 0.1, 0.15, 0.2, 0.3]).unwrap();
     for s in &sweeps {
         println!(
-            "{}: error > 10% from {:?} rad with drives, {:?} rad with ideal wheels; floor {:.4} rad; largest recovered {:?} rad",
-            s.name, s.model_breaks_at, s.ideal_model_breaks_at, s.floor, s.largest_recovered
+            "{}: error > 10% from {:?} rad with drives, {:?} rad with commanded acceleration; floor {:.4} rad; largest recovered {:?} rad",
+            s.name, s.model_breaks_at, s.commanded_model_breaks_at, s.floor, s.largest_recovered
         );
         for p in &s.points {
             println!(
-                "  tilt {:.2}: error {:.3} with drives, {:.3} ideal, recovered {}",
-                p.tilt, p.model_error, p.ideal_model_error, p.recovered
+                "  tilt {:.2}: error {:.3} with drives, {:.3} commanded, recovered {}",
+                p.tilt, p.model_error, p.commanded_model_error, p.recovered
             );
         }
     }
@@ -223,13 +236,13 @@ fn where_the_planar_model_stops_holding() {
     // Where the physics recovers from 0.1 rad up without spin (the floor, the rollers'
     // jitter of ~0.01 rad, is below a tenth of these tilts' response), the model with the
     // speed loops, motors and the wheels' inertia follows the physics' lean closer than the
-    // model with ideal wheels (measured 0.10–0.17 against 0.19–0.32), within 20% of the
+    // model whose ball accelerates as commanded (measured 0.10–0.17 against 0.19–0.32), within 20% of the
     // tilt; the ideal model assumes the ball accelerates exactly as commanded while the
     // wheels track only ~80% of their references (the thesis's P = 4, I = 0.5).
     for s in sweeps.iter().filter(|s| !s.name.contains("yaw")) {
         for p in s.points.iter().filter(|p| p.recovered && p.tilt >= 0.1) {
             assert!(p.model_error < 0.2, "{}: {p:?}", s.name);
-            assert!(p.model_error < p.ideal_model_error, "{}: {p:?}", s.name);
+            assert!(p.model_error < p.commanded_model_error, "{}: {p:?}", s.name);
         }
     }
     // Below, the floor dominates: at 0.02 rad the absolute difference is within twice the
@@ -250,4 +263,95 @@ fn where_the_planar_model_stops_holding() {
             s.name
         );
     }
+}
+
+#[test]
+fn the_ideal_omniwheel_plant_matches_the_kinematics_and_the_model_with_inertia() {
+    // The comparison plant: no rollers, each rim held on the ball by the engine-side
+    // ideal-omniwheel constraint (no slip along the rolling direction, free along the
+    // axle). Two independent checks against it:
+    let exp = BallbotExperiment::new(BallbotScenario {
+        wheels: WheelKind::Ideal,
+        ..Default::default()
+    })
+    .unwrap();
+    // 1. The omniwheel kinematics (3.28) — exact for an ideal omniwheel, so what remains is
+    //    the solver's residual (8 substeps; measured 0.2%): within 1%.
+    let rows = kinematics(
+        &exp,
+        &[[2.0, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, -1.0, 1.0]],
+        3.0,
+    )
+    .unwrap();
+    for r in &rows {
+        print_row(r);
+        assert!(r.kinematic_error < 0.01, "{r:?}");
+        assert_eq!(
+            r.contacts.per_step, 0.0,
+            "no roller contacts in the ideal plant"
+        );
+    }
+    // 2. The physics' own linearisation against the planar model with the ball's, body's
+    //    and wheels' inertia (derived independently, by Lagrange): every entry within 5%
+    //    (measured 0.3–1.6%) — where the jointed rollers' physics is 14–30% away.
+    let lin = physics_linearization(&exp, 0.02).unwrap();
+    for (name, i, is_b) in [
+        ("A[θ̈, θ]", 1, false),
+        ("A[ẍ, θ]", 3, false),
+        ("B[θ̈]", 1, true),
+        ("B[ẍ]", 3, true),
+    ] {
+        let pick =
+            |l: &twinlab::models::Linearization| if is_b { l.b[(i, 0)] } else { l.a[(i, 0)] };
+        let (p, m) = (pick(&lin.physics), pick(&lin.inertial));
+        println!("ideal omniwheel {name}: physics {p:.3}, model with inertia {m:.3}");
+        assert!(((p - m) / m).abs() < 0.05, "{name}: {p} vs {m}");
+    }
+    // And it balances from the thesis's 0.1 rad in both planes.
+    let run = exp.run(None).unwrap();
+    println!(
+        "ideal omniwheel: settled at {:?} s",
+        run.metrics.settle_time
+    );
+    assert!(run.metrics.settle_time.is_some_and(|t| t < 3.0));
+}
+
+#[test]
+fn with_ideal_omniwheels_the_planar_model_holds_until_the_planes_couple() {
+    // On the ideal-omniwheel plant (no rollers' jitter: floor ~1e-4 rad) the planar model
+    // with drives follows the physics within 3% of the tilt up to 0.2 rad — in one plane
+    // and in both (measured 0.7–1.9%) — and the decoupled planes break down when both lean
+    // far: past 10% at 0.25–0.3 rad in both planes (measured 10.2% at 0.25, 26% at 0.3)
+    // while one plane still holds (1.9% at 0.3). The model whose ball accelerates as
+    // commanded is off by ~17% at every tilt: the speed loop's lag, not the tilt, is what
+    // it misses.
+    let base = BallbotScenario {
+        wheels: WheelKind::Ideal,
+        ..Default::default()
+    };
+    let tilts = [0.05, 0.1, 0.2, 0.3];
+    let sweeps = tilt_sweeps(&base, &tilts).unwrap();
+    for s in &sweeps {
+        println!(
+            "ideal omniwheels, {}: drives > 10% from {:?}, commanded from {:?}; floor {:.5}; recovered up to {:?}",
+            s.name, s.model_breaks_at, s.commanded_model_breaks_at, s.floor, s.largest_recovered
+        );
+        for p in &s.points {
+            println!(
+                "  tilt {:.2}: {:.4} with drives, {:.4} commanded, recovered {}",
+                p.tilt, p.model_error, p.commanded_model_error, p.recovered
+            );
+        }
+    }
+    let (one, both) = (&sweeps[0], &sweeps[1]);
+    for s in [one, both] {
+        assert!(s.floor < 1e-3, "{}: floor {}", s.name, s.floor);
+        for p in s.points.iter().filter(|p| p.tilt <= 0.2) {
+            assert!(p.recovered && p.model_error < 0.03, "{}: {p:?}", s.name);
+            assert!(p.commanded_model_error > 0.1, "{}: {p:?}", s.name);
+        }
+    }
+    assert!(one.points[3].model_error < 0.05, "{:?}", one.points[3]);
+    assert!(both.points[3].model_error > 0.1, "{:?}", both.points[3]);
+    assert_eq!(both.model_breaks_at, Some(0.3));
 }

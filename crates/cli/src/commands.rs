@@ -39,7 +39,7 @@ pub fn dispatch(cmd: Command) -> Result<()> {
             json,
             repeat,
         } => bench(&robot, &scenario, json, repeat),
-        Command::GenerateUrdf { params, out } => generate_urdf(&params, &out),
+        Command::GenerateUrdf { params, out, ideal } => generate_urdf(&params, &out, ideal),
     }
 }
 
@@ -505,10 +505,14 @@ fn bench(name: &str, args: &ScenarioArgs, json: bool, repeat: usize) -> Result<(
     Ok(())
 }
 
-fn generate_urdf(params: &std::path::Path, out: &std::path::Path) -> Result<()> {
+fn generate_urdf(params: &std::path::Path, out: &std::path::Path, ideal: bool) -> Result<()> {
     let p = twinlab_robots::ballbot::params::BallbotParams::load(params)
         .map_err(|e| anyhow::anyhow!(e))?;
-    let text = twinlab_robots::ballbot::generator::urdf(&p);
+    let text = if ideal {
+        twinlab_robots::ballbot::generator::ideal_urdf(&p)
+    } else {
+        twinlab_robots::ballbot::generator::urdf(&p)
+    };
     if out == std::path::Path::new("-") {
         print!("{text}");
     } else {

@@ -119,7 +119,7 @@ enum Command {
     /// this output; a test checks it).
     #[command(
         name = "generate-urdf",
-        after_help = "Examples:\n  twinlab generate-urdf\n  twinlab generate-urdf --params my_ballbot.toml --out my_ballbot.urdf"
+        after_help = "Examples:\n  twinlab generate-urdf\n  twinlab generate-urdf --ideal --out assets/ballbot_ideal.urdf\n  twinlab generate-urdf --params my_ballbot.toml --out my_ballbot.urdf"
     )]
     GenerateUrdf {
         /// Parameter file.
@@ -128,6 +128,10 @@ enum Command {
         /// URDF to write (`-` for standard output).
         #[arg(long, default_value = "assets/ballbot.urdf")]
         out: PathBuf,
+        /// The ideal-omniwheel variant: no rollers, their mass in the hubs (for
+        /// `--set wheels="ideal"`).
+        #[arg(long)]
+        ideal: bool,
     },
     /// Steps per second, real-time factor, time per step in physics, controller, recording.
     #[command(

@@ -5,10 +5,12 @@
 //! - [`world`]: the Rapier world built from it ([`MultibodyWorld`]), joint access
 //!   ([`JointDof`]), stepping, cloning (for finite differences from a copy).
 //! - [`contacts`]: the contacts the engine solves, per link ([`ContactSample`]).
+//! - [`omniwheel`]: an ideal omniwheel as an engine constraint.
 
 pub mod contacts;
 pub mod error;
 pub mod kinematics;
+pub mod omniwheel;
 pub mod urdf;
 pub mod world;
 

@@ -193,6 +193,8 @@ pub struct MultibodyWorld {
     wrenches: Vec<(RigidBodyHandle, Vector, Vector)>,
     time: f64,
     steps: u64,
+    /// Ideal-omniwheel constraints, moved to their contact points before every step.
+    pub(crate) omniwheels: Vec<crate::omniwheel::Omniwheel>,
 }
 
 fn glam3(v: Vector3<f64>) -> Vector {
@@ -423,6 +425,7 @@ impl MultibodyWorld {
             wrenches: Vec::new(),
             time: 0.0,
             steps: 0,
+            omniwheels: Vec::new(),
         })
     }
 
@@ -779,6 +782,7 @@ impl MultibodyWorld {
     /// Advances one step of `dt`.
     pub fn step(&mut self) {
         self.apply_efforts();
+        self.place_omniwheels();
         self.physics.step();
         self.steps += 1;
         self.time = self.steps as f64 * self.options.dt;
@@ -856,6 +860,7 @@ impl MultibodyWorld {
             wrenches: self.wrenches.clone(),
             time: self.time,
             steps: self.steps,
+            omniwheels: self.omniwheels.clone(),
         }
     }
 }

@@ -6,6 +6,7 @@ use super::controller::{
     design, kinematic_linearization, BallbotController, Design, ReferenceMode, YawGains, THESIS_Q,
     THESIS_R,
 };
+use super::generator::WheelKind;
 use super::generator::BALL;
 use super::inertia::inertial_planars;
 use super::kinematics::OmniKinematics;
@@ -100,6 +101,11 @@ pub struct BallbotScenario {
     pub contact_damping: f64,
     /// Let the engine reuse contacts of pairs that barely moved (Rapier's default).
     pub contact_recycling: bool,
+    /// The omniwheels: jointed rollers (`urdf`) or the ideal-omniwheel constraint
+    /// (`ideal_urdf`, the same robot without rollers).
+    pub wheels: WheelKind,
+    /// The URDF used when `wheels = "ideal"`.
+    pub ideal_urdf: PathBuf,
     /// Gravity (m/s²).
     pub gravity: f64,
     /// Balance (LQ) period (s); the speed loop runs every physics step.
@@ -139,8 +145,9 @@ pub enum ModelKind {
     /// The speed loops, DC motors and the planar models with the ball's, body's and
     /// wheels' inertia, driven by the wheel-speed references.
     Drives,
-    /// Ideal wheels: the planar model of the design's mode driven by `a_ref`.
-    Ideal,
+    /// The ball accelerates as commanded: the planar model of the design's mode driven
+    /// by `a_ref` (the thesis's assumption of wheels that track their references).
+    Commanded,
 }
 
 impl Default for BallbotScenario {
@@ -155,6 +162,8 @@ impl Default for BallbotScenario {
             contact_frequency: DEFAULT_CONTACT_SOFTNESS[0],
             contact_damping: DEFAULT_CONTACT_SOFTNESS[1],
             contact_recycling: true,
+            wheels: WheelKind::Rollers,
+            ideal_urdf: crate::asset("ballbot_ideal.urdf"),
             gravity: 9.81,
             balance_period: 0.01,
             record_period: 0.02,
@@ -372,7 +381,10 @@ impl BallbotExperiment {
             )?;
         }
         let params = BallbotParams::load(&s.params).map_err(BallbotError::Config)?;
-        let urdf = Arc::new(UrdfModel::load(&s.urdf)?);
+        let urdf = Arc::new(UrdfModel::load(match s.wheels {
+            WheelKind::Rollers => &s.urdf,
+            WheelKind::Ideal => &s.ideal_urdf,
+        })?);
         let planar = planar_from_urdf(&urdf, s.gravity)?;
         let design_model = match s.design {
             Design::Thesis => {
@@ -417,6 +429,7 @@ impl BallbotExperiment {
             gravity: s.gravity,
             contact_softness: [s.contact_frequency, s.contact_damping],
             contact_recycling: s.contact_recycling,
+            wheels: s.wheels,
         }
     }
 
@@ -462,7 +475,7 @@ impl BallbotExperiment {
     }
 
     /// The model plant with the URDF's constants, of the scenario's kind: with drives, or
-    /// with ideal wheels — then the thesis's force-driven model when `a_ref` goes through
+    /// with the commanded acceleration — then the thesis's force-driven model when `a_ref` goes through
     /// it (`mode = model`), else the acceleration-driven one.
     pub fn model(&self) -> Result<ModelBallbot, BallbotError> {
         let s = &self.scenario;
@@ -477,7 +490,7 @@ impl BallbotExperiment {
                     loop_every,
                 }
             }
-            ModelKind::Ideal => ModelBallbot::ideal(match s.mode {
+            ModelKind::Commanded => ModelBallbot::commanded(match s.mode {
                 ReferenceMode::Model => Planar::Thesis(self.planar),
                 ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
                     length: self.planar.length,

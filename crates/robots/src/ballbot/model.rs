@@ -1,7 +1,7 @@
 //! The planar models as a plant beside the physics, in the physics' state layout and drawn
 //! as a ghost robot. Two kinds ([`ModelMechanics`]):
 //!
-//! - ideal wheels: the thesis's two decoupled planar ballbots (3.10), driven by the
+//! - commanded acceleration: the thesis's two decoupled planar ballbots (3.10), driven by the
 //!   controller's `a_ref` (the ball accelerates exactly as commanded);
 //! - with drives: the controller's three wheel-speed references go to the same speed PIDs
 //!   and DC motors as the physics' ([`Drive`]), and their torques turn the ball in the two
@@ -27,8 +27,9 @@ use twinlab_sim::UrdfModel;
 /// What moves the model's ball.
 #[derive(Clone, Debug)]
 pub enum ModelMechanics {
-    /// Ideal wheels: the planar model takes `a_ref` (input entries 3 and 4).
-    Ideal(TwoPlanes),
+    /// The ball accelerates as commanded: the planar model takes `a_ref` (input entries 3
+    /// and 4).
+    Commanded(TwoPlanes),
     /// Speed loops, motors and the planar models with inertia (input entries 0–2, the wheel
     /// speed references).
     Drives {
@@ -80,9 +81,9 @@ impl ModelBallbot {
         }
     }
 
-    /// The ideal-wheels model of `planar`.
-    pub fn ideal(planar: Planar) -> ModelMechanics {
-        ModelMechanics::Ideal(TwoPlanes(planar))
+    /// The commanded-acceleration model of `planar`.
+    pub fn commanded(planar: Planar) -> ModelMechanics {
+        ModelMechanics::Commanded(TwoPlanes(planar))
     }
 
     /// The planar state `[θ1, θ̇1, x1, ẋ1, θ2, θ̇2, x2, ẋ2]`.
@@ -101,7 +102,7 @@ impl ModelBallbot {
     /// The wheel speeds relative to the body (rad/s).
     fn wheel_speeds(&self) -> [f64; 3] {
         match self.mechanics {
-            ModelMechanics::Ideal(_) => self
+            ModelMechanics::Commanded(_) => self
                 .kinematics
                 .wheel_speeds(&self.kinematics.rolling_rate([self.x[3], self.x[7]], 0.0)),
             ModelMechanics::Drives { .. } => {
@@ -134,7 +135,7 @@ impl Plant for ModelBallbot {
     /// `a2_ref` in 3 and 4.
     fn set_input(&mut self, u: &DVector<f64>) {
         match &mut self.mechanics {
-            ModelMechanics::Ideal(_) if u.len() >= 5 => {
+            ModelMechanics::Commanded(_) if u.len() >= 5 => {
                 self.u = DVector::from_vec(vec![u[3], u[4]]);
             }
             ModelMechanics::Drives { drives, .. } => {
@@ -142,14 +143,14 @@ impl Plant for ModelBallbot {
                     d.reference = if r.is_finite() { *r } else { 0.0 };
                 }
             }
-            ModelMechanics::Ideal(_) => {}
+            ModelMechanics::Commanded(_) => {}
         }
     }
     fn step(&mut self) {
         let w = self.kinematics.rolling_rate([self.x[3], self.x[7]], 0.0);
         let relative = self.relative_ball_rate();
         let next = match &mut self.mechanics {
-            ModelMechanics::Ideal(model) => rk4_step(&*model, &self.x, &self.u, self.dt).ok(),
+            ModelMechanics::Commanded(model) => rk4_step(&*model, &self.x, &self.u, self.dt).ok(),
             ModelMechanics::Drives {
                 planes,
                 drives,
@@ -206,7 +207,7 @@ impl Plant for ModelBallbot {
                 ("current_2", drives[1].last[1]),
                 ("current_3", drives[2].last[1]),
             ],
-            ModelMechanics::Ideal(_) => vec![],
+            ModelMechanics::Commanded(_) => vec![],
         }
     }
 }

@@ -17,7 +17,7 @@
 //! axis in the XZ and YZ planes) and their rates, the ball's position and velocity, the
 //! heading, the wheel speeds (through the encoder when it has counts) and the body rates.
 
-use super::generator::{wheel_joint, wheel_link, BALL, BODY, WHEEL_JOINT_PREFIX};
+use super::generator::{wheel_joint, wheel_link, WheelKind, BALL, BODY, WHEEL_JOINT_PREFIX};
 use super::kinematics::OmniKinematics;
 use super::motor::DcMotor;
 use super::params::BallbotParams;
@@ -65,6 +65,9 @@ pub struct BallbotPhysics {
     pub contact_softness: [f64; 2],
     /// Contact recycling (see [`WorldOptions::contact_recycling`]).
     pub contact_recycling: bool,
+    /// Jointed rollers, or the ideal-omniwheel constraint (then the URDF must be the
+    /// variant without rollers, `generator::ideal_urdf`).
+    pub wheels: WheelKind,
 }
 
 impl Default for BallbotPhysics {
@@ -76,9 +79,13 @@ impl Default for BallbotPhysics {
             gravity: 9.81,
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
             contact_recycling: true,
+            wheels: WheelKind::Rollers,
         }
     }
 }
+
+/// Solver substeps the ideal-omniwheel plant uses at least.
+pub const IDEAL_SUBSTEPS: usize = 8;
 
 /// The physics ballbot.
 pub struct PhysicsBallbot {
@@ -241,7 +248,13 @@ impl PhysicsBallbot {
     ) -> Result<Self, SimError> {
         let options = WorldOptions {
             dt: physics.dt,
-            substeps: physics.substeps,
+            // The ideal omniwheels are impulse joints solved together with the axles and
+            // the floor contact: one solver pass leaves them slipping (measured in the
+            // kinematics validation: 19% at 1 substep, 0.9% at 4, 0.2% at 8).
+            substeps: match physics.wheels {
+                WheelKind::Rollers => physics.substeps,
+                WheelKind::Ideal => physics.substeps.max(IDEAL_SUBSTEPS),
+            },
             gravity: [0.0, 0.0, -physics.gravity],
             fixed_root: false,
             self_contacts: false,
@@ -260,7 +273,30 @@ impl PhysicsBallbot {
             contact_softness: physics.contact_softness,
             contact_recycling: physics.contact_recycling,
         };
-        let world = MultibodyWorld::new(urdf, options)?;
+        let has_rollers = urdf
+            .robot
+            .links
+            .iter()
+            .any(|l| l.name.starts_with("roller_"));
+        let mut world = MultibodyWorld::new(urdf, options)?;
+        if physics.wheels == WheelKind::Ideal {
+            if has_rollers {
+                return Err(SimError::Engine {
+                    path: world.urdf().path.clone(),
+                    message: "wheels = ideal needs the URDF without rollers (`twinlab generate-urdf --ideal`, assets/ballbot_ideal.urdf)".into(),
+                });
+            }
+            for i in 0..3 {
+                world.add_omniwheel(
+                    BALL,
+                    params.ball.radius,
+                    &wheel_link(i),
+                    params.wheel.radius,
+                    [0.0; 3],
+                    [1.0, 0.0, 0.0],
+                )?;
+            }
+        }
         let wheels = (0..3)
             .map(|i| world.joint(&wheel_joint(i)))
             .collect::<Result<Vec<_>, _>>()?;

@@ -6,7 +6,7 @@
 use super::experiment::{
     BallbotError, BallbotExperiment, BallbotInitial, BallbotScenario, ModelKind, Push,
 };
-use super::generator::{BALL, BODY};
+use super::generator::{WheelKind, BALL, BODY};
 use super::inertia::{inertial_planars, wheel_inertia};
 use super::motor::DcMotor;
 use super::path::PathSegment;
@@ -304,8 +304,9 @@ pub struct TiltPoint {
     /// Largest |lean_model − lean_physics| over the first 3 s, over the initial tilt: the
     /// model with drives ([`ModelKind::Drives`]).
     pub model_error: f64,
-    /// The same for the model with ideal wheels ([`ModelKind::Ideal`]).
-    pub ideal_model_error: f64,
+    /// The same for the model whose ball accelerates as commanded
+    /// ([`ModelKind::Commanded`]).
+    pub commanded_model_error: f64,
     /// Whether the physics ended upright (both leans < 0.02 rad after 8 s) without falling
     /// (a lean beyond 1 rad) on the way.
     pub recovered: bool,
@@ -324,8 +325,8 @@ pub struct TiltSweep {
     pub floor: f64,
     /// First tilt where the model with drives' error passes 10%.
     pub model_breaks_at: Option<f64>,
-    /// First tilt where the ideal-wheels model's error passes 10%.
-    pub ideal_model_breaks_at: Option<f64>,
+    /// First tilt where the commanded-acceleration model's error passes 10%.
+    pub commanded_model_breaks_at: Option<f64>,
     /// Largest tilt recovered.
     pub largest_recovered: Option<f64>,
 }
@@ -355,7 +356,8 @@ fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, BallbotError> {
 
 /// Validation 3: closed-loop runs from a tilt (one plane; both planes; both with a yaw
 /// rate of 1 rad/s; one plane while driving 2.5 m in 5 s), physics against each planar
-/// model (with drives, with ideal wheels) under its own controller. Metric: largest
+/// model (with drives; with the commanded acceleration) under its own controller, on the
+/// plant `base.wheels` says. Metric: largest
 /// |lean_model − lean_physics| over the first 3 s divided by the initial tilt (both leans
 /// together when both planes start tilted: `√2 tilt`).
 pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, BallbotError> {
@@ -431,19 +433,19 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
                 1.0
             };
             let drives = sweep_run(scenario(t, ModelKind::Drives))?;
-            let ideal = sweep_run(scenario(t, ModelKind::Ideal))?;
+            let commanded = sweep_run(scenario(t, ModelKind::Commanded))?;
             let relative = |r: Option<(f64, bool)>| r.map(|r| r.0 / scale).unwrap_or(f64::INFINITY);
             points.push(TiltPoint {
                 tilt: t,
                 model_error: relative(drives),
-                ideal_model_error: relative(ideal),
+                commanded_model_error: relative(commanded),
                 recovered: drives.map(|r| r.1).unwrap_or(false),
             });
         }
         let first_over =
             |error: fn(&TiltPoint) -> f64| points.iter().find(|p| error(p) > 0.1).map(|p| p.tilt);
         let model_breaks_at = first_over(|p| p.model_error);
-        let ideal_model_breaks_at = first_over(|p| p.ideal_model_error);
+        let commanded_model_breaks_at = first_over(|p| p.commanded_model_error);
         let largest_recovered = points
             .iter()
             .take_while(|p| p.recovered)
@@ -454,7 +456,7 @@ pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSwee
             points,
             floor,
             model_breaks_at,
-            ideal_model_breaks_at,
+            commanded_model_breaks_at,
             largest_recovered,
         });
     }
@@ -503,7 +505,12 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         worst, step.last().map(|s| s.1).unwrap_or(f64::NAN), step.last().map(|s| s.2).unwrap_or(f64::NAN)
     ));
     let lin = physics_linearization(&exp, 0.02)?;
-    md.push_str("\nPhysics linearisation (identified from the Rapier plant, XZ plane, state [θ, θ̇, x, ẋ] in the thesis's sign, input τ on the ball):\n\n| entry | physics | inertial planar model | thesis model (τ = F r_b) |\n|---|---|---|---|\n");
+    let ideal = BallbotExperiment::new(BallbotScenario {
+        wheels: WheelKind::Ideal,
+        ..exp.scenario.clone()
+    })?;
+    let ideal_lin = physics_linearization(&ideal, 0.02)?;
+    md.push_str("\nPhysics linearisation (identified from the Rapier plant, XZ plane, state [θ, θ̇, x, ẋ] in the thesis's sign, input τ on the ball), with jointed rollers and with ideal omniwheels (`wheels = \"ideal\"`):\n\n| entry | physics, rollers | physics, ideal omniwheels | planar model with inertia | thesis model (τ = F r_b) |\n|---|---|---|---|---|\n");
     for (name, i, j, is_b) in [
         ("A[θ̈, θ]", 1, 0, false),
         ("A[ẍ, θ]", 3, 0, false),
@@ -512,98 +519,141 @@ pub fn report() -> Result<ReportSection, BallbotError> {
     ] {
         let pick = |l: &Linearization| if is_b { l.b[(i, j)] } else { l.a[(i, j)] };
         md.push_str(&format!(
-            "| {name} | {:.3} | {:.3} | {:.3} |\n",
+            "| {name} | {:.3} | {:.3} | {:.3} | {:.3} |\n",
             pick(&lin.physics),
+            pick(&ideal_lin.physics),
             pick(&lin.inertial),
             pick(&lin.thesis)
         ));
     }
+    let ideal_kin = kinematics(
+        &ideal,
+        &[[2.0, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, -1.0, 1.0]],
+        3.0,
+    )?;
+    let worst = ideal_kin
+        .iter()
+        .map(|r| r.kinematic_error)
+        .fold(0.0, f64::max);
+    md.push_str(&format!(
+        "\nIdeal omniwheels, the same kinematics check (rolling about x, spin, both): largest kinematic error {:.2}%.\n",
+        100.0 * worst
+    ));
     let tilts = [0.02, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4];
-    let sweeps = tilt_sweeps(&exp.scenario, &tilts)?;
-    md.push_str("\nWhere the decoupled planar models stop holding (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the ideal one makes the ball accelerate as commanded; floor = the same difference from upright: the rollers' jitter, and while driving also the models' error on the path's accelerations):\n\n| case | with drives: error > 10% from | ideal wheels: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n");
-    let from = |t: Option<f64>| {
-        t.map(|t| format!("{t:.2} rad"))
-            .unwrap_or_else(|| "not within 0.4 rad".into())
-    };
-    for s in &sweeps {
-        md.push_str(&format!(
-            "| {} | {} | {} | {:.4} | {} |\n",
-            s.name,
-            from(s.model_breaks_at),
-            from(s.ideal_model_breaks_at),
-            s.floor,
-            s.largest_recovered
-                .map(|t| format!("{t:.2} rad"))
-                .unwrap_or_else(|| "none".into())
-        ));
+    let mut figures = Vec::new();
+    let mut tables = Vec::new();
+    for (plant, wheels, file) in [
+        ("jointed rollers", WheelKind::Rollers, "ballbot_model_error"),
+        (
+            "ideal omniwheels",
+            WheelKind::Ideal,
+            "ballbot_model_error_ideal",
+        ),
+    ] {
+        let base = BallbotScenario {
+            wheels,
+            ..exp.scenario.clone()
+        };
+        let sweeps = tilt_sweeps(&base, &tilts)?;
+        sweep_markdown(&mut md, plant, &sweeps, &tilts);
+        let (figure, table) = sweep_figure(file, plant, &sweeps, &tilts);
+        figures.push(figure);
+        tables.push(table);
     }
-    md.push_str("\nErrors per tilt (with drives / ideal wheels):\n\n| tilt (rad) |");
-    for s in &sweeps {
-        md.push_str(&format!(" {} |", s.name));
-    }
-    md.push_str(&format!("\n|---|{}\n", "---|".repeat(sweeps.len())));
-    for (k, t) in tilts.iter().enumerate() {
-        md.push_str(&format!("| {t:.2} |"));
-        for s in &sweeps {
-            let p = &s.points[k];
-            md.push_str(&format!(
-                " {:.3} / {:.3} |",
-                p.model_error, p.ideal_model_error
-            ));
-        }
-        md.push('\n');
-    }
-    let figures = vec![Figure::Lines {
-        name: "ballbot_model_error".into(),
-        title: "ballbot: planar models vs physics".into(),
-        x_label: "initial tilt (rad)".into(),
-        y_label: "largest lean difference / tilt".into(),
-        x: tilts.to_vec(),
-        series: sweeps
-            .iter()
-            .flat_map(|s| {
-                [
-                    (
-                        format!("{} (drives)", s.name),
-                        s.points.iter().map(|p| p.model_error.min(100.0)).collect(),
-                    ),
-                    (
-                        format!("{} (ideal)", s.name),
-                        s.points
-                            .iter()
-                            .map(|p| p.ideal_model_error.min(100.0))
-                            .collect(),
-                    ),
-                ]
-            })
-            .collect(),
-        log_y: true,
-        thresholds: vec![("10%".into(), 0.1)],
-    }];
-    let tables = vec![(
-        "ballbot_model_error".into(),
-        std::iter::once(Column {
-            name: "tilt".into(),
-            values: tilts.to_vec(),
-        })
-        .chain(sweeps.iter().flat_map(|s| {
-            [
-                Column {
-                    name: format!("{} (drives)", s.name),
-                    values: s.points.iter().map(|p| p.model_error).collect(),
-                },
-                Column {
-                    name: format!("{} (ideal)", s.name),
-                    values: s.points.iter().map(|p| p.ideal_model_error).collect(),
-                },
-            ]
-        }))
-        .collect(),
-    )];
     Ok(ReportSection {
         title: "Ballbot".into(),
         markdown: md,
         figures,
         tables,
     })
+}
+
+/// The Markdown of one plant's sweeps: where each model passes 10%, the floor, the
+/// largest tilt recovered, and the errors per tilt.
+fn sweep_markdown(md: &mut String, plant: &str, sweeps: &[TiltSweep], tilts: &[f64]) {
+    md.push_str(&format!("\nWhere the decoupled planar models stop holding, physics with {plant} (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the other makes the ball accelerate as commanded; floor = the same difference from upright: the rollers' jitter, and while driving also the models' error on the path's accelerations):\n\n| case | with drives: error > 10% from | commanded acceleration: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n"));
+    let from = |t: Option<f64>| {
+        t.map(|t| format!("{t:.2} rad"))
+            .unwrap_or_else(|| format!("not within {:.2} rad", tilts.last().unwrap_or(&0.0)))
+    };
+    for s in sweeps {
+        md.push_str(&format!(
+            "| {} | {} | {} | {:.4} | {} |\n",
+            s.name,
+            from(s.model_breaks_at),
+            from(s.commanded_model_breaks_at),
+            s.floor,
+            s.largest_recovered
+                .map(|t| format!("{t:.2} rad"))
+                .unwrap_or_else(|| "none".into())
+        ));
+    }
+    md.push_str(&format!(
+        "\nErrors per tilt, {plant} (with drives / commanded acceleration):\n\n| tilt (rad) |"
+    ));
+    for s in sweeps {
+        md.push_str(&format!(" {} |", s.name));
+    }
+    md.push_str(&format!("\n|---|{}\n", "---|".repeat(sweeps.len())));
+    for (k, t) in tilts.iter().enumerate() {
+        md.push_str(&format!("| {t:.2} |"));
+        for s in sweeps {
+            let p = &s.points[k];
+            md.push_str(&format!(
+                " {:.3} / {:.3} |",
+                p.model_error, p.commanded_model_error
+            ));
+        }
+        md.push('\n');
+    }
+}
+
+/// One plant's sweeps as a figure and a table named `file`.
+fn sweep_figure(
+    file: &str,
+    plant: &str,
+    sweeps: &[TiltSweep],
+    tilts: &[f64],
+) -> (Figure, (String, Vec<Column>)) {
+    let series = |kind: &str, error: fn(&TiltPoint) -> f64| {
+        sweeps
+            .iter()
+            .map(|s| {
+                (
+                    format!("{} ({kind})", s.name),
+                    s.points.iter().map(error).collect::<Vec<_>>(),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let all: Vec<(String, Vec<f64>)> = series("drives", |p| p.model_error)
+        .into_iter()
+        .chain(series("commanded", |p| p.commanded_model_error))
+        .collect();
+    let figure = Figure::Lines {
+        name: file.into(),
+        title: format!("ballbot ({plant}): planar models vs physics"),
+        x_label: "initial tilt (rad)".into(),
+        y_label: "largest lean difference / tilt".into(),
+        x: tilts.to_vec(),
+        series: all
+            .iter()
+            .map(|(n, v)| (n.clone(), v.iter().map(|e| e.min(100.0)).collect()))
+            .collect(),
+        log_y: true,
+        thresholds: vec![("10%".into(), 0.1)],
+    };
+    let table = (
+        file.into(),
+        std::iter::once(Column {
+            name: "tilt".into(),
+            values: tilts.to_vec(),
+        })
+        .chain(
+            all.into_iter()
+                .map(|(name, values)| Column { name, values }),
+        )
+        .collect(),
+    );
+    (figure, table)
 }
