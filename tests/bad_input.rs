@@ -233,8 +233,26 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
             ("r=0", "`q / r`"),
             ("initial.lean_x=2", "initial.lean_x"),
             ("max_speed=nan", "`max_speed`"),
+            ("contact_frequency=-1", "`contact_frequency`"),
+            ("contact_damping=inf", "`contact_damping`"),
         ],
         BallbotExperiment::new,
+    );
+    // The ideal-omniwheel plant refuses a URDF that still has rollers, naming the file.
+    let exp = BallbotExperiment::new(BallbotScenario {
+        wheels: twinlab::robots::ballbot::generator::WheelKind::Ideal,
+        ideal_urdf: twinlab::robots::asset("ballbot.urdf"),
+        ..Default::default()
+    })
+    .unwrap();
+    let e = exp
+        .physics()
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        e.contains("ballbot.urdf") && e.contains("without rollers"),
+        "{e}"
     );
 }
 
