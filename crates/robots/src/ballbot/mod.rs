@@ -12,4 +12,5 @@ pub mod motor;
 pub mod params;
 pub mod path;
 pub mod plant;
+pub mod sweeps;
 pub mod validation;
