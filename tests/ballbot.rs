@@ -209,6 +209,24 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
         // of magnitude: it has no ball inertia and no reaction on the body.
         assert!((t / p).abs() > 5.0, "{name}");
     }
+    // Where the rollers' gap comes from: with contacts that push penetrations out at
+    // 100 Hz and are recomputed every step (no recycling) the lean row of the rollers'
+    // physics meets the model with inertia within 5% (measured 0.5% and 0.1%); the
+    // defaults' soft, recycled contacts make it 16–22% slower.
+    let exact = BallbotExperiment::new(BallbotScenario {
+        contact_frequency: 100.0,
+        contact_recycling: false,
+        ..Default::default()
+    })
+    .unwrap();
+    let e = physics_linearization(&exact, 0.02).unwrap();
+    for (name, p, m) in [
+        ("A[θ̈, θ]", e.physics.a[(1, 0)], e.inertial.a[(1, 0)]),
+        ("B[θ̈]", e.physics.b[(1, 0)], e.inertial.b[(1, 0)]),
+    ] {
+        println!("stiff, unrecycled contacts {name}: physics {p:.3}, model with inertia {m:.3}");
+        assert!(((p - m) / m).abs() < 0.05, "{name}: {p} vs {m}");
+    }
 }
 
 #[test]
