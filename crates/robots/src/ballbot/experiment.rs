@@ -597,11 +597,15 @@ impl BallbotExperiment {
                         rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
                     }
                 }
-                for (name, v) in &tel {
-                    if let Some(i) = name.strip_prefix("voltage_") {
-                        rec.scalar(&format!("motors/voltage/{i}"), *v)?;
-                    } else if let Some(i) = name.strip_prefix("current_") {
-                        rec.scalar(&format!("motors/current/{i}"), *v)?;
+                // The physics' motors, and the model's where it has drives (`model/<i>`).
+                let model_tel = tick.members[1].plant.telemetry();
+                for (prefix, tel) in [("", &tel), ("model/", &model_tel)] {
+                    for (name, v) in tel {
+                        if let Some(i) = name.strip_prefix("voltage_") {
+                            rec.scalar(&format!("motors/voltage/{prefix}{i}"), *v)?;
+                        } else if let Some(i) = name.strip_prefix("current_") {
+                            rec.scalar(&format!("motors/current/{prefix}{i}"), *v)?;
+                        }
                     }
                 }
                 Ok(())
