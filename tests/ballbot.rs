@@ -86,6 +86,21 @@ fn print_row(r: &twinlab::robots::ballbot::validation::KinematicsRow) {
     );
 }
 
+fn print_sweeps(plant: &str, sweeps: &[twinlab::robots::ballbot::sweeps::TiltSweep]) {
+    for s in sweeps {
+        println!(
+            "{plant}, {}: error > 10% from {:?} rad with drives, {:?} rad with commanded acceleration; floor {:.5} rad; largest recovered {:?} rad",
+            s.name, s.model_breaks_at, s.commanded_model_breaks_at, s.floor, s.largest_recovered
+        );
+        for p in &s.points {
+            println!(
+                "  tilt {:.2}: error {:.4} with drives, {:.4} commanded, recovered {}",
+                p.tilt, p.model_error, p.commanded_model_error, p.recovered
+            );
+        }
+    }
+}
+
 #[test]
 fn stiffer_contacts_close_the_spin_error() {
     // Where the spin error comes from: the same commands with contacts that push
@@ -233,18 +248,7 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
 fn where_the_planar_model_stops_holding() {
     let exp = experiment();
     let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.05, 0.1, 0.15, 0.2, 0.3]).unwrap();
-    for s in &sweeps {
-        println!(
-            "{}: error > 10% from {:?} rad with drives, {:?} rad with commanded acceleration; floor {:.4} rad; largest recovered {:?} rad",
-            s.name, s.model_breaks_at, s.commanded_model_breaks_at, s.floor, s.largest_recovered
-        );
-        for p in &s.points {
-            println!(
-                "  tilt {:.2}: error {:.3} with drives, {:.3} commanded, recovered {}",
-                p.tilt, p.model_error, p.commanded_model_error, p.recovered
-            );
-        }
-    }
+    print_sweeps("jointed rollers", &sweeps);
     // The controller recovers the thesis's 0.1 rad in both planes under the 12 V supply.
     assert!(sweeps[1].largest_recovered.unwrap_or(0.0) >= 0.1);
     // And it does not recover everything: at 0.3 rad no case does.
@@ -349,18 +353,7 @@ fn with_ideal_omniwheels_the_planar_model_holds_until_the_planes_couple() {
     };
     let tilts = [0.05, 0.1, 0.2, 0.3];
     let sweeps = tilt_sweeps(&base, &tilts).unwrap();
-    for s in &sweeps {
-        println!(
-            "ideal omniwheels, {}: drives > 10% from {:?}, commanded from {:?}; floor {:.5}; recovered up to {:?}",
-            s.name, s.model_breaks_at, s.commanded_model_breaks_at, s.floor, s.largest_recovered
-        );
-        for p in &s.points {
-            println!(
-                "  tilt {:.2}: {:.4} with drives, {:.4} commanded, recovered {}",
-                p.tilt, p.model_error, p.commanded_model_error, p.recovered
-            );
-        }
-    }
+    print_sweeps("ideal omniwheels", &sweeps);
     let (one, both) = (&sweeps[0], &sweeps[1]);
     for s in [one, both] {
         assert!(s.floor < 1e-3, "{}: floor {}", s.name, s.floor);
