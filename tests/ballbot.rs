@@ -4,7 +4,7 @@
 //! `cargo test --release --test ballbot -- --nocapture`.
 
 use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
-use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, WheelKind};
+use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, RollerShape, WheelKind};
 use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
     kinematics, physics_linearization, speed_step, tilt_sweeps,
@@ -130,6 +130,51 @@ fn stiffer_contacts_close_the_spin_error() {
         let tol = if b.command[2] != 0.0 { 0.05 } else { 0.03 };
         assert!(b.kinematic_error < tol, "{b:?}");
     }
+}
+
+#[test]
+fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
+    // The rollers' true barrel surface (`roller_shape = "barrel"`, solved in closed form
+    // by the contact hook) with contacts stiff enough (100 Hz) that the ball sits < 1 mm
+    // deep: the wheel then touches the ball on its rim at the design's 45°, so (3.28)
+    // should hold to the contacts' residual slip. Tolerance 2% (measured 0.1% rolling,
+    // 0.6% spin; the spheres leave 4% and 12% at 30 Hz, 1.8% and 3.4% at 100 Hz).
+    let barrel = BallbotScenario {
+        roller_shape: RollerShape::Barrel,
+        contact_frequency: 100.0,
+        ..Default::default()
+    };
+    let exp = BallbotExperiment::new(barrel.clone()).unwrap();
+    let zenith = exp.params.wheel.contact_zenith_deg;
+    let rows = kinematics(&exp, &[[2.0, 0.0, 0.0], [0.0, 0.0, 2.0]], 3.0).unwrap();
+    for r in &rows {
+        print_row(r);
+        assert!(r.kinematic_error < 0.02, "{r:?}");
+        assert!(r.contacts.depth < 1.5e-3, "{r:?}");
+        assert!((r.contacts.zenith_deg - zenith).abs() < 1.0, "{r:?}");
+    }
+    // Balance from 0.1 rad in both planes, holding position: the barrels leave no
+    // scallop for the lean to jitter on, so the tilt settles (measured 1.54 s, the ideal
+    // omniwheels' 1.47 s) and the planar model with drives follows the physics' lean to
+    // 0.0031 rad over the first 3 s (spheres: 0.0143). Bounds: 2.5 s and 0.006 rad.
+    let exp = BallbotExperiment::new(BallbotScenario {
+        path: vec![twinlab::robots::ballbot::path::PathSegment::Hold { duration: 6.0 }],
+        push: twinlab::robots::ballbot::experiment::Push {
+            time: -1.0,
+            ..Default::default()
+        },
+        duration: 6.0,
+        ..barrel
+    })
+    .unwrap();
+    let m = exp.run(None).unwrap().metrics;
+    println!(
+        "barrels at 100 Hz: settled at {:?} s, lean model - physics {:.4} rad, final tilt {:.4} rad",
+        m.settle_time, m.model_vs_physics_tilt, m.final_tilt
+    );
+    assert!(m.settle_time.is_some_and(|t| t < 2.5), "{m:?}");
+    assert!(m.model_vs_physics_tilt < 0.006, "{m:?}");
+    assert!(m.final_tilt < 0.01, "{m:?}");
 }
 
 #[test]

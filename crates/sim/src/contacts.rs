@@ -52,6 +52,46 @@ impl MultibodyWorld {
                 let ours_first = pair.collider1 == collider;
                 let other_body = if ours_first { c2.parent() } else { c1.parent() };
                 let other = other_body.and_then(|h| p.bodies.get(h));
+                let velocity_at = |point: Vector3<f64>| {
+                    let at = Vector::new(point.x as Real, point.y as Real, point.z as Real);
+                    let theirs = other
+                        .map(|o| na(o.velocity_at_point(at)))
+                        .unwrap_or_else(Vector3::zeros);
+                    na(body.velocity_at_point(at)) - theirs
+                };
+                // A registered roller surface: the contact the solver was given.
+                let other_collider = if ours_first {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let surface = self
+                    .roller_surface(collider)
+                    .map(|s| (s, collider, other_collider, 1.0))
+                    .or_else(|| {
+                        self.roller_surface(other_collider)
+                            .map(|s| (s, other_collider, collider, -1.0))
+                    });
+                if let Some((s, roller, ball, sign)) = surface {
+                    let solved = pair
+                        .manifolds()
+                        .iter()
+                        .any(|m| !m.data.solver_contacts.is_empty());
+                    if let Some(c) =
+                        crate::roller_surface::surface_contact(&p.colliders, s, roller, ball)
+                            .filter(|c| solved && c.gap <= gap)
+                    {
+                        let point = (c.on_roller.coords + c.on_ball.coords) * 0.5;
+                        out.push(ContactSample {
+                            other: name_of(other_body),
+                            point,
+                            normal: c.normal * sign,
+                            depth: -c.gap,
+                            relative_velocity: velocity_at(point),
+                        });
+                    }
+                    continue;
+                }
                 for m in pair.manifolds() {
                     let n = na(m.data.normal);
                     let normal = if ours_first { n } else { -n };
@@ -62,16 +102,12 @@ impl MultibodyWorld {
                         let a = na(c1.position().transform_point(pt.local_p1));
                         let b = na(c2.position().transform_point(pt.local_p2));
                         let point = (a + b) * 0.5;
-                        let at = Vector::new(point.x as Real, point.y as Real, point.z as Real);
-                        let theirs = other
-                            .map(|o| na(o.velocity_at_point(at)))
-                            .unwrap_or_else(Vector3::zeros);
                         out.push(ContactSample {
                             other: name_of(other_body),
                             point,
                             normal,
                             depth: -(pt.dist as f64),
-                            relative_velocity: na(body.velocity_at_point(at)) - theirs,
+                            relative_velocity: velocity_at(point),
                         });
                     }
                 }

@@ -11,11 +11,13 @@ pub mod contacts;
 pub mod error;
 pub mod kinematics;
 pub mod omniwheel;
+pub mod roller_surface;
 pub mod urdf;
 pub mod world;
 
 pub use contacts::ContactSample;
 pub use error::{InvalidValue, SimError};
+pub use roller_surface::{RollerSurface, SurfaceContact};
 pub use urdf::UrdfModel;
 pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions, DEFAULT_CONTACT_SOFTNESS};
 

@@ -51,6 +51,10 @@ pub struct WorldOptions {
     /// both bodies instead of sliding over their surfaces, which for rolling contacts is
     /// an approximation of its own.
     pub contact_recycling: bool,
+    /// `(prefix, partner)`: colliders of links whose name starts with `prefix` touch only
+    /// the link `partner` and the ground — e.g. omniwheel rollers, which otherwise overlap
+    /// each other and leave the engine dozens of pairs to filter out every step.
+    pub exclusive_contacts: Option<(&'static str, &'static str)>,
 }
 
 /// Rapier's default contact softness: 30 Hz, damping ratio 10.
@@ -72,6 +76,7 @@ impl Default for WorldOptions {
             prediction_distance: 0.02,
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
             contact_recycling: true,
+            exclusive_contacts: None,
         }
     }
 }
@@ -195,6 +200,31 @@ pub struct MultibodyWorld {
     steps: u64,
     /// Ideal-omniwheel constraints, moved to their contact points before every step.
     pub(crate) omniwheels: Vec<crate::omniwheel::Omniwheel>,
+    /// Roller contact surfaces, applied by a contact-modification hook every step.
+    pub(crate) roller_surfaces: crate::roller_surface::RollerSurfaces,
+}
+
+/// The collision groups [`WorldOptions::exclusive_contacts`] gives link `name`'s colliders
+/// (`None`: the engine's default, everything with everything). The partner and the ground
+/// keep group 1, the exclusive links are group 2 and test only group 1, every other link
+/// leaves group 1.
+fn exclusive_groups(options: &WorldOptions, name: &str) -> Option<InteractionGroups> {
+    let (prefix, partner) = options.exclusive_contacts?;
+    if name == partner {
+        None
+    } else if name.starts_with(prefix) {
+        Some(InteractionGroups::new(
+            Group::GROUP_2,
+            Group::GROUP_1,
+            InteractionTestMode::And,
+        ))
+    } else {
+        Some(InteractionGroups::new(
+            Group::ALL.difference(Group::GROUP_1),
+            Group::ALL,
+            InteractionTestMode::And,
+        ))
+    }
 }
 
 fn glam3(v: Vector3<f64>) -> Vector {
@@ -277,9 +307,14 @@ impl MultibodyWorld {
         let link_bodies: Vec<RigidBodyHandle> = robot
             .links
             .into_iter()
-            .map(|link| {
+            .zip(&link_index)
+            .map(|(link, &li)| {
                 let body = physics.bodies.insert(link.body);
-                for co in link.colliders {
+                let groups = exclusive_groups(&options, &urdf.robot.links[li].name);
+                for mut co in link.colliders {
+                    if let Some(g) = groups {
+                        co.collider.set_collision_groups(g);
+                    }
                     physics
                         .colliders
                         .insert_with_parent(co.collider, body, &mut physics.bodies);
@@ -426,6 +461,7 @@ impl MultibodyWorld {
             time: 0.0,
             steps: 0,
             omniwheels: Vec::new(),
+            roller_surfaces: Default::default(),
         })
     }
 
@@ -783,7 +819,15 @@ impl MultibodyWorld {
     pub fn step(&mut self) {
         self.apply_efforts();
         self.place_omniwheels();
-        self.physics.step();
+        if self.roller_surfaces.is_empty() {
+            self.physics.step();
+        } else {
+            let hooks = crate::roller_surface::SurfaceHooks(
+                &self.roller_surfaces,
+                self.options.prediction_distance,
+            );
+            self.physics.step_with_events(&hooks, &());
+        }
         self.steps += 1;
         self.time = self.steps as f64 * self.options.dt;
     }
@@ -861,6 +905,7 @@ impl MultibodyWorld {
             time: self.time,
             steps: self.steps,
             omniwheels: self.omniwheels.clone(),
+            roller_surfaces: self.roller_surfaces.clone(),
         }
     }
 }

@@ -6,8 +6,8 @@ use super::controller::{
     design, kinematic_linearization, BallbotController, Design, ReferenceMode, YawGains, THESIS_Q,
     THESIS_R,
 };
-use super::generator::WheelKind;
 use super::generator::BALL;
+use super::generator::{RollerShape, WheelKind};
 use super::inertia::inertial_planars;
 use super::kinematics::OmniKinematics;
 use super::model::{ModelBallbot, ModelMechanics};
@@ -106,6 +106,9 @@ pub struct BallbotScenario {
     pub wheels: WheelKind,
     /// The URDF used when `wheels = "ideal"`.
     pub ideal_urdf: PathBuf,
+    /// The rollers' contact surface: `barrel` (on the rim throughout) or `sphere` (the
+    /// URDF-only approximation, scalloped between the rollers' middles).
+    pub roller_shape: RollerShape,
     /// Gravity (m/s²).
     pub gravity: f64,
     /// Balance (LQ) period (s); the speed loop runs every physics step.
@@ -164,6 +167,7 @@ impl Default for BallbotScenario {
             contact_recycling: true,
             wheels: WheelKind::Rollers,
             ideal_urdf: crate::asset("ballbot_ideal.urdf"),
+            roller_shape: RollerShape::Sphere,
             gravity: 9.81,
             balance_period: 0.01,
             record_period: 0.02,
@@ -430,6 +434,7 @@ impl BallbotExperiment {
             contact_softness: [s.contact_frequency, s.contact_damping],
             contact_recycling: s.contact_recycling,
             wheels: s.wheels,
+            roller_shape: s.roller_shape,
         }
     }
 

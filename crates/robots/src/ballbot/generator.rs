@@ -18,6 +18,7 @@
 use super::params::BallbotParams;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use std::fmt::Write;
+use twinlab_sim::RollerSurface;
 
 /// Names used in the URDF.
 pub const BODY: &str = "body";
@@ -27,6 +28,11 @@ pub const BALL: &str = "ball";
 /// The wheel link of wheel `i` (0-based).
 pub fn wheel_link(i: usize) -> String {
     format!("wheel_{}", i + 1)
+}
+
+/// The link (and joint) of roller `k` of row `r` on wheel `i` (all 0-based).
+pub fn roller_link(i: usize, r: usize, k: usize) -> String {
+    format!("roller_{}_{}_{}", i + 1, r + 1, k + 1)
 }
 
 /// The wheel joint (the motor axle) of wheel `i` (0-based).
@@ -200,6 +206,73 @@ pub fn roller_geometry(p: &BallbotParams, r: usize, k: usize) -> (Vector3<f64>, 
     (centre, phi, rho)
 }
 
+/// How far (degrees of wheel turn) each roller's barrel reaches past the half-pitch at
+/// which the next roller, in the other row, takes over: the two overlap by twice this, so
+/// the ball is always touched and the hand-over is shared rather than abrupt.
+pub const ROLLER_OVERLAP_DEG: f64 = 2.0;
+
+/// The contact surface of the rollers.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollerShape {
+    /// A sphere about the roller's centre, the URDF's collision (`roller_sphere_radius`):
+    /// on the rim only at the roller's middle, a scalloped envelope in between.
+    #[default]
+    Sphere,
+    /// A barrel: the rim's arc revolved about the roller's axis, so that every roller's
+    /// surface lies on the wheel's rim and the ball is touched at one radius throughout
+    /// (solved by [`twinlab_sim::RollerSurface`]'s contact hook; URDF cannot describe it).
+    Barrel,
+}
+
+/// The contact surface of roller `k` of row `r` in its link's frame (see
+/// [`twinlab_sim::RollerSurface`]): a barrel whose profile circle is centred on the far
+/// side of the axle, so that it touches the ball (centred `r_b + r_w` from the axle in
+/// the wheel's mid-plane) at every wheel angle within its span, or the sphere.
+pub fn roller_surface(p: &BallbotParams, r: usize, k: usize, shape: RollerShape) -> RollerSurface {
+    let w = &p.wheel;
+    let (c, phi, rho) = roller_geometry(p, r, k);
+    let radial = Vector3::new(0.0, phi.sin(), phi.cos());
+    let axis = Vector3::x().cross(&radial);
+    match shape {
+        RollerShape::Sphere => RollerSurface {
+            axis,
+            profile_offset: 0.0,
+            profile_radius: rho,
+            half_length: 1.0,
+        },
+        RollerShape::Barrel => {
+            let offset = (c.y * c.y + c.z * c.z).sqrt();
+            let reach = p.ball.radius + w.radius - offset;
+            let radius = (reach * reach + c.x * c.x).sqrt() + offset - p.ball.radius;
+            let half_turn = std::f64::consts::PI / (w.rows * w.rollers_per_row) as f64
+                + ROLLER_OVERLAP_DEG.to_radians();
+            RollerSurface {
+                axis,
+                profile_offset: offset,
+                profile_radius: radius,
+                half_length: radius * half_turn.sin(),
+            }
+        }
+    }
+}
+
+/// Radius of a sphere about each roller's centre that contains its barrel (and the URDF's
+/// sphere): the collider that stands in for the barrel in the engine's collision search.
+pub fn roller_bound_radius(p: &BallbotParams) -> f64 {
+    let mut bound: f64 = 0.0;
+    for r in 0..p.wheel.rows {
+        let (_, _, rho) = roller_geometry(p, r, 0);
+        let s = roller_surface(p, r, 0, RollerShape::Barrel);
+        let (a, big) = (s.profile_offset, s.profile_radius);
+        let cos_end = (1.0 - (s.half_length / big).powi(2)).sqrt();
+        let barrel = (a * a + big * big - 2.0 * a * big * cos_end).sqrt();
+        bound = bound.max(barrel).max(rho);
+    }
+    // Half a millimetre of margin: the bound may touch first, never the surface.
+    bound + 5e-4
+}
+
 /// How the generated wheels touch the ball.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -340,7 +413,7 @@ fn write_urdf(p: &BallbotParams, kind: WheelKind) -> String {
                 let (c, phi, rho) = roller_geometry(p, r, k);
                 let radial = Vector3::new(0.0, phi.sin(), phi.cos());
                 let tangent = Vector3::x().cross(&radial);
-                let name = format!("roller_{}_{}_{}", i + 1, r + 1, k + 1);
+                let name = roller_link(i, r, k);
                 let _ = writeln!(
                     out,
                     "  <joint name=\"{name}\" type=\"continuous\">\n    <parent link=\"{}\"/>\n    <child link=\"{name}\"/>\n    <origin xyz=\"{}\" rpy=\"0 0 0\"/>\n    <axis xyz=\"{}\"/>\n    <dynamics damping=\"0\" friction=\"0\"/>\n  </joint>",

@@ -17,7 +17,10 @@
 //! axis in the XZ and YZ planes) and their rates, the ball's position and velocity, the
 //! heading, the wheel speeds (through the encoder when it has counts) and the body rates.
 
-use super::generator::{wheel_joint, wheel_link, WheelKind, BALL, BODY, WHEEL_JOINT_PREFIX};
+use super::generator::{
+    roller_bound_radius, roller_link, roller_surface, wheel_joint, wheel_link, RollerShape,
+    WheelKind, BALL, BODY, WHEEL_JOINT_PREFIX,
+};
 use super::kinematics::OmniKinematics;
 use super::motor::DcMotor;
 use super::params::BallbotParams;
@@ -68,6 +71,8 @@ pub struct BallbotPhysics {
     /// Jointed rollers, or the ideal-omniwheel constraint (then the URDF must be the
     /// variant without rollers, `generator::ideal_urdf`).
     pub wheels: WheelKind,
+    /// The rollers' contact surface.
+    pub roller_shape: RollerShape,
 }
 
 impl Default for BallbotPhysics {
@@ -80,6 +85,7 @@ impl Default for BallbotPhysics {
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
             contact_recycling: true,
             wheels: WheelKind::Rollers,
+            roller_shape: RollerShape::Sphere,
         }
     }
 }
@@ -272,6 +278,10 @@ impl PhysicsBallbot {
             prediction_distance: 2e-3,
             contact_softness: physics.contact_softness,
             contact_recycling: physics.contact_recycling,
+            // Rollers touch only the ball (and the floor when the robot lies on it): the
+            // six rollers of a wheel overlap each other, 45 pairs the engine would filter
+            // out every step (3% of the instructions).
+            exclusive_contacts: Some(("roller_", BALL)),
         };
         let has_rollers = urdf
             .robot
@@ -279,6 +289,17 @@ impl PhysicsBallbot {
             .iter()
             .any(|l| l.name.starts_with("roller_"));
         let mut world = MultibodyWorld::new(urdf, options)?;
+        if has_rollers && physics.roller_shape == RollerShape::Barrel {
+            let bound = roller_bound_radius(&params);
+            for i in 0..3 {
+                for r in 0..params.wheel.rows {
+                    for k in 0..params.wheel.rollers_per_row {
+                        let surface = roller_surface(&params, r, k, RollerShape::Barrel);
+                        world.set_roller_surface(&roller_link(i, r, k), surface, bound)?;
+                    }
+                }
+            }
+        }
         if physics.wheels == WheelKind::Ideal {
             if has_rollers {
                 return Err(SimError::Engine {
