@@ -235,8 +235,17 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
             ("max_speed=nan", "`max_speed`"),
             ("contact_frequency=-1", "`contact_frequency`"),
             ("contact_damping=inf", "`contact_damping`"),
+            ("floor_patch_radius=-0.01", "`floor_patch_radius`"),
         ],
         BallbotExperiment::new,
+    );
+    // An unknown roller shape is refused while the override is read, naming the choices.
+    let e = apply_override(&BallbotScenario::default(), "roller_shape=\"cube\"")
+        .expect_err("roller_shape = cube refused")
+        .to_string();
+    assert!(
+        e.contains("roller_shape") && e.contains("`barrel` or `sphere`"),
+        "{e}"
     );
     // The ideal-omniwheel plant refuses a URDF that still has rollers, naming the file.
     let exp = BallbotExperiment::new(BallbotScenario {

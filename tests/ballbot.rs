@@ -60,13 +60,11 @@ fn omniwheel_kinematics_match_the_physics() {
     .unwrap();
     for r in &rows {
         print_row(r);
-        // Tolerance: with the engine's default soft contacts (30 Hz) the ball sinks ~5 mm
-        // into the rollers, which moves the contacts to a ~48° zenith and lets them slip a
-        // few percent along the rollers' locked direction (measured below and in
-        // `stiffer_contacts_close_the_spin_error`): rolling about a horizontal axis agrees
-        // within 6%, spin about the vertical (every wheel driving at once) within 15%.
-        let tol = if r.command[2] != 0.0 { 0.15 } else { 0.06 };
-        assert!(r.kinematic_error < tol, "{r:?}");
+        // Tolerance 2%: the barrel rollers touch the ball on the rim at the design's 45°
+        // with 100 Hz contacts (0.7 mm deep), so (3.28) holds up to the contacts' residual
+        // slip (measured 0.1–0.6%). The sphere rollers with the engine's 30 Hz contacts
+        // miss it by 4% and 12% (`sphere_rollers_show_where_the_spin_error_comes_from`).
+        assert!(r.kinematic_error < 0.02, "{r:?}");
         // The direction is right: the measured rate is within 10° of the commanded one.
         let (m, c) = (
             nalgebra::Vector3::from(r.measured),
@@ -102,19 +100,24 @@ fn print_sweeps(plant: &str, sweeps: &[twinlab::robots::ballbot::sweeps::TiltSwe
 }
 
 #[test]
-fn stiffer_contacts_close_the_spin_error() {
-    // Where the spin error comes from: the same commands with contacts that push
-    // penetrations out at 100 Hz instead of the engine's 30 Hz. The ball then sits ~1 mm
-    // deep instead of ~5 mm, the contacts return to the design's 45° zenith, and spin
-    // about the vertical agrees with (3.28) within 5% (horizontal rolling within 3%) —
-    // the kinematics is right; the soft contacts' geometry and slip were the error.
+fn sphere_rollers_show_where_the_spin_error_comes_from() {
+    // The URDF's sphere rollers with the engine's 30 Hz contacts, then with 100 Hz. At 30
+    // Hz the ball sinks ~5 mm into the rollers, the contacts move to a ~48° zenith and
+    // spin misses (3.28) by ~12%; at 100 Hz the ball sits ~1 mm deep, the contacts return
+    // to the design's 45°, and spin agrees within 5% (horizontal rolling within 3%) — the
+    // kinematics is right; the soft contacts' geometry and slip were the error. (The
+    // barrels' scallop-free rim then takes it to 0.6%.)
     let commands = [[2.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
-    let soft = kinematics(&experiment(), &commands, 3.0).unwrap();
-    let stiff_exp = BallbotExperiment::new(BallbotScenario {
-        contact_frequency: 100.0,
-        ..Default::default()
-    })
-    .unwrap();
+    let sphere = |contact_frequency| {
+        BallbotExperiment::new(BallbotScenario {
+            roller_shape: RollerShape::Sphere,
+            contact_frequency,
+            ..Default::default()
+        })
+        .unwrap()
+    };
+    let soft = kinematics(&sphere(30.0), &commands, 3.0).unwrap();
+    let stiff_exp = sphere(100.0);
     let stiff = kinematics(&stiff_exp, &commands, 3.0).unwrap();
     let zenith = stiff_exp.params.wheel.contact_zenith_deg;
     for (a, b) in soft.iter().zip(&stiff) {
@@ -214,9 +217,9 @@ fn balances_from_the_theses_initial_tilt() {
         m.settle_time, m.max_tilt, m.final_error, m.final_tilt
     );
     let settle = m.settle_time.expect("settles");
-    // Stated time: 7 s (the lean's jitter of ~0.01 rad from the discrete rollers makes the
-    // last crossing of 0.01 rad late; the tilt is below 0.03 rad after 2 s).
-    assert!(settle < 7.0, "{settle}");
+    // Stated time: 2.5 s (measured 1.54 s; the sphere rollers' ~0.01 rad lean jitter on
+    // their scalloped rim made it 2.39 s, the ideal omniwheels 1.48 s).
+    assert!(settle < 2.5, "{settle}");
     let late = run
         .physics
         .t
@@ -226,7 +229,7 @@ fn balances_from_the_theses_initial_tilt() {
         .map(|(_, x)| x[0].abs().max(x[4].abs()))
         .fold(0.0, f64::max);
     println!("largest lean after 2 s: {late:.4} rad");
-    assert!(late < 0.03, "{late}");
+    assert!(late < 0.01, "{late}");
     assert!(m.final_tilt < 0.01 && m.final_error < 0.05, "{m:?}");
 }
 
@@ -262,30 +265,33 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
     ];
     for (name, p, i, t) in entries {
         println!("{name}: physics {p:.3}, inertial model {i:.3}, thesis model {t:.3}");
-        // Same signs, within a factor 2 of the model with the ball's and body's inertia —
-        // measured, not designed: the wheels, rollers and contacts add what it leaves out.
-        assert!(p * i > 0.0 && (p / i) > 0.5 && (p / i) < 2.0, "{name}");
+        // Within 10% of the model with the ball's, body's and wheels' inertia (measured
+        // 0.6%, 4.7%, 2.8%, 8.2%: the barrel rollers on 100 Hz contacts; the jointed
+        // rollers' own masses and the contacts' compliance are what the model leaves out).
+        assert!(
+            p * i > 0.0 && ((p - i) / i).abs() < 0.1,
+            "{name}: {p} vs {i}"
+        );
         // The thesis's model (a light cart pushed by an external force) is off by an order
         // of magnitude: it has no ball inertia and no reaction on the body.
         assert!((t / p).abs() > 5.0, "{name}");
     }
-    // Where the rollers' gap comes from: with contacts that push penetrations out at
-    // 100 Hz and are recomputed every step (no recycling) the lean row of the rollers'
-    // physics meets the model with inertia within 5% (measured 0.5% and 0.1%); the
-    // defaults' soft, recycled contacts make it 16–22% slower.
-    let exact = BallbotExperiment::new(BallbotScenario {
-        contact_frequency: 100.0,
-        contact_recycling: false,
+    // Where the gap of the URDF's sphere rollers on the engine's soft (30 Hz), recycled
+    // contacts came from: their lean row is 16–22% slower than the model (measured
+    // A[θ̈, θ] 24.9, B[θ̈] 5.8 against 29.7 and 6.9).
+    let spheres = BallbotExperiment::new(BallbotScenario {
+        roller_shape: RollerShape::Sphere,
+        contact_frequency: 30.0,
         ..Default::default()
     })
     .unwrap();
-    let e = physics_linearization(&exact, 0.02).unwrap();
+    let e = physics_linearization(&spheres, 0.02).unwrap();
     for (name, p, m) in [
         ("A[θ̈, θ]", e.physics.a[(1, 0)], e.inertial.a[(1, 0)]),
         ("B[θ̈]", e.physics.b[(1, 0)], e.inertial.b[(1, 0)]),
     ] {
-        println!("stiff, unrecycled contacts {name}: physics {p:.3}, model with inertia {m:.3}");
-        assert!(((p - m) / m).abs() < 0.05, "{name}: {p} vs {m}");
+        println!("sphere rollers, 30 Hz {name}: physics {p:.3}, model with inertia {m:.3}");
+        assert!((m - p) / m > 0.1, "{name}: {p} vs {m}");
     }
 }
 
@@ -300,34 +306,34 @@ fn where_the_planar_model_stops_holding() {
     assert!(sweeps
         .iter()
         .all(|s| s.points.last().map(|p| !p.recovered).unwrap_or(true)));
-    // Where the physics recovers from 0.1 rad up without spin (the floor, the rollers'
-    // jitter of ~0.01 rad, is below a tenth of these tilts' response), the model with the
-    // speed loops, motors and the wheels' inertia follows the physics' lean closer than the
-    // model whose ball accelerates as commanded (measured 0.10–0.17 against 0.19–0.32), within 20% of the
-    // tilt; the ideal model assumes the ball accelerates exactly as commanded while the
-    // wheels track only ~80% of their references (the thesis's P = 4, I = 0.5).
-    for s in sweeps.iter().filter(|s| !s.name.contains("yaw")) {
-        for p in s.points.iter().filter(|p| p.recovered && p.tilt >= 0.1) {
-            assert!(p.model_error < 0.2, "{}: {p:?}", s.name);
+    // Wherever the physics recovers, the model with the speed loops, motors and the
+    // wheels' inertia follows the physics' lean within 10% of the tilt (measured 3.0–7.8%
+    // with the barrel rollers, up to 0.15 rad in one plane and 0.10 rad in both, with and
+    // without a 1 rad/s yaw rate; the sphere rollers with 30 Hz contacts were 10.5–17%
+    // off), and closer than the model whose ball accelerates as commanded (15–21%: it
+    // assumes the wheels track their references, which with the thesis's P = 4, I = 0.5
+    // they do to ~80%). The error passes 10% only where the physics no longer recovers.
+    // While driving, the smallest tilt sits on the floor of the models' own error on the
+    // path's accelerations (0.0034 rad): there within twice the floor.
+    for s in &sweeps {
+        let driving = s.name.contains("driving");
+        for p in s.points.iter().filter(|p| p.recovered) {
+            if driving && p.tilt < 0.05 {
+                assert!(
+                    p.model_error * p.tilt < 2.0 * s.floor + 1e-3,
+                    "{}: {p:?}",
+                    s.name
+                );
+                continue;
+            }
+            assert!(p.model_error < 0.1, "{}: {p:?}", s.name);
             assert!(p.model_error < p.commanded_model_error, "{}: {p:?}", s.name);
         }
-    }
-    // Below, the floor dominates: at 0.02 rad the absolute difference is within twice the
-    // difference from upright, whichever the model. The floor is the rollers' jitter
-    // (measured 0.007–0.010 rad) and, while driving, the models' own error on the path's
-    // accelerations (0.033 rad).
-    for s in &sweeps {
-        let p = &s.points[0];
         assert!(
-            s.floor > 0.0 && s.floor < 0.05,
+            s.floor > 0.0 && s.floor < 0.01,
             "{}: floor {}",
             s.name,
             s.floor
-        );
-        assert!(
-            p.model_error * p.tilt < 2.0 * s.floor + 1e-3,
-            "{}: {p:?}",
-            s.name
         );
     }
 }

@@ -12,6 +12,7 @@ pub mod error;
 pub mod kinematics;
 pub mod omniwheel;
 pub mod roller_surface;
+pub mod torsional;
 pub mod urdf;
 pub mod world;
 

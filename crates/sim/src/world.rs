@@ -202,6 +202,8 @@ pub struct MultibodyWorld {
     pub(crate) omniwheels: Vec<crate::omniwheel::Omniwheel>,
     /// Roller contact surfaces, applied by a contact-modification hook every step.
     pub(crate) roller_surfaces: crate::roller_surface::RollerSurfaces,
+    /// Links whose contacts with fixed bodies get torsional friction.
+    pub(crate) torsional: Vec<crate::torsional::TorsionalFriction>,
 }
 
 /// The collision groups [`WorldOptions::exclusive_contacts`] gives link `name`'s colliders
@@ -462,6 +464,7 @@ impl MultibodyWorld {
             steps: 0,
             omniwheels: Vec::new(),
             roller_surfaces: Default::default(),
+            torsional: Vec::new(),
         })
     }
 
@@ -795,6 +798,13 @@ impl MultibodyWorld {
                 b.add_torque(*t, false);
             }
         }
+        if !self.torsional.is_empty() {
+            for (h, t) in self.torsional_torques() {
+                if let Some(b) = self.physics.bodies.get_mut(h) {
+                    b.add_torque(t, false);
+                }
+            }
+        }
         for k in 0..self.efforts.len() {
             // No clone of the joint (its name is a String): this runs every step.
             let (j, e) = (&self.efforts[k].0, self.efforts[k].1);
@@ -906,6 +916,7 @@ impl MultibodyWorld {
             steps: self.steps,
             omniwheels: self.omniwheels.clone(),
             roller_surfaces: self.roller_surfaces.clone(),
+            torsional: self.torsional.clone(),
         }
     }
 }

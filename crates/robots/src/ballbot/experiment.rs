@@ -13,7 +13,10 @@ use super::kinematics::OmniKinematics;
 use super::model::{ModelBallbot, ModelMechanics};
 use super::params::BallbotParams;
 use super::path::{PathPoint, PathReference, PathSegment};
-use super::plant::{speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, STATES};
+use super::plant::{
+    speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, CONTACT_SOFTNESS, FLOOR_PATCH_RADIUS,
+    STATES,
+};
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing};
 use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
@@ -25,7 +28,7 @@ use twinlab_control::LqrDesign;
 use twinlab_models::ballbot::{AccelerationDriven, Planar, PlanarBallbot};
 use twinlab_models::Linearization;
 use twinlab_record::{RecordError, Recorder};
-use twinlab_sim::{UrdfModel, DEFAULT_CONTACT_SOFTNESS};
+use twinlab_sim::UrdfModel;
 
 /// Everything that can stop a ballbot experiment.
 pub type BallbotError = crate::error::RobotError;
@@ -95,7 +98,7 @@ pub struct BallbotScenario {
     /// Armature on the roller joints (kg·m²).
     pub roller_armature: f64,
     /// Natural frequency (Hz) with which the engine pushes contact penetrations out
-    /// (Rapier's 30 by default; the floor's is twice this).
+    /// (100 by default, `plant::CONTACT_SOFTNESS`; Rapier's 30; the floor's is twice this).
     pub contact_frequency: f64,
     /// Damping ratio of that push (Rapier's 10 by default).
     pub contact_damping: f64,
@@ -109,6 +112,9 @@ pub struct BallbotScenario {
     /// The rollers' contact surface: `barrel` (on the rim throughout) or `sphere` (the
     /// URDF-only approximation, scalloped between the rollers' middles).
     pub roller_shape: RollerShape,
+    /// Radius (m) of the ball's contact patch on the floor: torsional friction up to
+    /// ⅔ μ N a about the floor normal (0: the engine's point contact, which has none).
+    pub floor_patch_radius: f64,
     /// Gravity (m/s²).
     pub gravity: f64,
     /// Balance (LQ) period (s); the speed loop runs every physics step.
@@ -162,12 +168,13 @@ impl Default for BallbotScenario {
             dt: 1e-3,
             substeps: 1,
             roller_armature: 1e-5,
-            contact_frequency: DEFAULT_CONTACT_SOFTNESS[0],
-            contact_damping: DEFAULT_CONTACT_SOFTNESS[1],
+            contact_frequency: CONTACT_SOFTNESS[0],
+            contact_damping: CONTACT_SOFTNESS[1],
             contact_recycling: true,
             wheels: WheelKind::Rollers,
             ideal_urdf: crate::asset("ballbot_ideal.urdf"),
-            roller_shape: RollerShape::Sphere,
+            roller_shape: RollerShape::Barrel,
+            floor_patch_radius: FLOOR_PATCH_RADIUS,
             gravity: 9.81,
             balance_period: 0.01,
             record_period: 0.02,
@@ -345,6 +352,14 @@ impl BallbotExperiment {
             s.record_period,
         )?;
         check(
+            s.floor_patch_radius.is_finite()
+                && s.floor_patch_radius >= 0.0
+                && s.floor_patch_radius < 0.1,
+            "floor_patch_radius",
+            s.floor_patch_radius,
+            "a radius in metres, >= 0 and < 0.1",
+        )?;
+        check(
             s.roller_armature.is_finite() && s.roller_armature >= 0.0,
             "roller_armature",
             s.roller_armature,
@@ -435,6 +450,7 @@ impl BallbotExperiment {
             contact_recycling: s.contact_recycling,
             wheels: s.wheels,
             roller_shape: s.roller_shape,
+            floor_patch_radius: s.floor_patch_radius,
         }
     }
 

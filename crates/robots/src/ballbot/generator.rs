@@ -215,14 +215,14 @@ pub const ROLLER_OVERLAP_DEG: f64 = 2.0;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum RollerShape {
-    /// A sphere about the roller's centre, the URDF's collision (`roller_sphere_radius`):
-    /// on the rim only at the roller's middle, a scalloped envelope in between.
-    #[default]
-    Sphere,
     /// A barrel: the rim's arc revolved about the roller's axis, so that every roller's
     /// surface lies on the wheel's rim and the ball is touched at one radius throughout
     /// (solved by [`twinlab_sim::RollerSurface`]'s contact hook; URDF cannot describe it).
+    #[default]
     Barrel,
+    /// A sphere about the roller's centre, the URDF's collision (`roller_sphere_radius`):
+    /// on the rim only at the roller's middle, a scalloped envelope in between.
+    Sphere,
 }
 
 /// The contact surface of roller `k` of row `r` in its link's frame (see

@@ -28,9 +28,7 @@ use crate::twin::{LinkPoses, Plant};
 use nalgebra::{DVector, Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use twinlab_control::{Pid, PidGains};
-use twinlab_sim::{
-    JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions, DEFAULT_CONTACT_SOFTNESS,
-};
+use twinlab_sim::{JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions};
 
 /// Names of the measured state's components.
 pub const STATES: [&str; 16] = [
@@ -51,6 +49,17 @@ pub const STATES: [&str; 16] = [
     "body_rate_y",
     "body_rate_z",
 ];
+
+/// The ballbot's contact softness (natural frequency Hz, damping ratio): 100 Hz instead of
+/// Rapier's 30, at which the ball sinks 5–8 mm into the rollers, meets them at a 48° zenith
+/// instead of the design's 45° and turns 10–12% slower in spin than the wheels command
+/// (kinematics table, README); at 100 Hz it sits 0.7 mm deep. Damping ratio Rapier's 10.
+pub const CONTACT_SOFTNESS: [f64; 2] = [100.0, 10.0];
+
+/// Radius (m) of the ball's contact patch on the floor, for its torsional friction: an
+/// inflated ball flattens to the area load / gauge pressure, ~46 N / 1 bar ≈ 4.6 cm², a
+/// 1.2 cm radius; 1 cm is taken (2 cm gives the same figures: the patch sticks).
+pub const FLOOR_PATCH_RADIUS: f64 = 0.01;
 
 /// How the physics is set up.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +82,9 @@ pub struct BallbotPhysics {
     pub wheels: WheelKind,
     /// The rollers' contact surface.
     pub roller_shape: RollerShape,
+    /// Radius (m) of the ball's contact patch on the floor, for torsional friction
+    /// (`MultibodyWorld::set_torsional_friction`); 0: a point contact, none.
+    pub floor_patch_radius: f64,
 }
 
 impl Default for BallbotPhysics {
@@ -82,10 +94,11 @@ impl Default for BallbotPhysics {
             substeps: 1,
             roller_armature: 1e-5,
             gravity: 9.81,
-            contact_softness: DEFAULT_CONTACT_SOFTNESS,
+            contact_softness: CONTACT_SOFTNESS,
             contact_recycling: true,
             wheels: WheelKind::Rollers,
-            roller_shape: RollerShape::Sphere,
+            roller_shape: RollerShape::Barrel,
+            floor_patch_radius: FLOOR_PATCH_RADIUS,
         }
     }
 }
@@ -300,6 +313,7 @@ impl PhysicsBallbot {
                 }
             }
         }
+        world.set_torsional_friction(BALL, physics.floor_patch_radius)?;
         if physics.wheels == WheelKind::Ideal {
             if has_rollers {
                 return Err(SimError::Engine {
