@@ -141,7 +141,7 @@ fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
     // by the contact hook) with contacts stiff enough (100 Hz) that the ball sits < 1 mm
     // deep: the wheel then touches the ball on its rim at the design's 45°, so (3.28)
     // should hold to the contacts' residual slip. Tolerance 2% (measured 0.1% rolling,
-    // 0.6% spin; the spheres leave 4% and 12% at 30 Hz, 1.8% and 3.4% at 100 Hz).
+    // 0.8% spin; the spheres leave 4% and 12% at 30 Hz, 1.8% and 3.4% at 100 Hz).
     let barrel = BallbotScenario {
         roller_shape: RollerShape::Barrel,
         contact_frequency: 100.0,
@@ -157,9 +157,9 @@ fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
         assert!((r.contacts.zenith_deg - zenith).abs() < 1.0, "{r:?}");
     }
     // Balance from 0.1 rad in both planes, holding position: the barrels leave no
-    // scallop for the lean to jitter on, so the tilt settles (measured 1.54 s, the ideal
-    // omniwheels' 1.47 s) and the planar model with drives follows the physics' lean to
-    // 0.0031 rad over the first 3 s (spheres: 0.0143). Bounds: 2.5 s and 0.006 rad.
+    // scallop for the lean to jitter on, so the tilt settles (measured 1.55 s, the ideal
+    // omniwheels' 1.48 s) and the planar model with drives follows the physics' lean to
+    // 0.0032 rad over the first 3 s (spheres: 0.0143). Bounds: 2.5 s and 0.006 rad.
     let exp = BallbotExperiment::new(BallbotScenario {
         path: vec![twinlab::robots::ballbot::path::PathSegment::Hold { duration: 6.0 }],
         push: twinlab::robots::ballbot::experiment::Push {
@@ -217,7 +217,7 @@ fn balances_from_the_theses_initial_tilt() {
         m.settle_time, m.max_tilt, m.final_error, m.final_tilt
     );
     let settle = m.settle_time.expect("settles");
-    // Stated time: 2.5 s (measured 1.54 s; the sphere rollers' ~0.01 rad lean jitter on
+    // Stated time: 2.5 s (measured 1.55 s; the sphere rollers' ~0.01 rad lean jitter on
     // their scalloped rim made it 2.39 s, the ideal omniwheels 1.48 s).
     assert!(settle < 2.5, "{settle}");
     let late = run
@@ -266,7 +266,7 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
     for (name, p, i, t) in entries {
         println!("{name}: physics {p:.3}, inertial model {i:.3}, thesis model {t:.3}");
         // Within 10% of the model with the ball's, body's and wheels' inertia (measured
-        // 0.6%, 4.7%, 2.8%, 8.2%: the barrel rollers on 100 Hz contacts; the jointed
+        // 0.1%, 5.3%, 3.1%, 8.1%: the barrel rollers on 100 Hz contacts; the jointed
         // rollers' own masses and the contacts' compliance are what the model leaves out).
         assert!(
             p * i > 0.0 && ((p - i) / i).abs() < 0.1,
@@ -307,14 +307,14 @@ fn where_the_planar_model_stops_holding() {
         .iter()
         .all(|s| s.points.last().map(|p| !p.recovered).unwrap_or(true)));
     // Wherever the physics recovers, the model with the speed loops, motors and the
-    // wheels' inertia follows the physics' lean within 10% of the tilt (measured 3.0–7.8%
+    // wheels' inertia follows the physics' lean within 10% of the tilt (measured 3.2–8.4%
     // with the barrel rollers, up to 0.15 rad in one plane and 0.10 rad in both, with and
     // without a 1 rad/s yaw rate; the sphere rollers with 30 Hz contacts were 10.5–17%
     // off), and closer than the model whose ball accelerates as commanded (15–21%: it
     // assumes the wheels track their references, which with the thesis's P = 4, I = 0.5
     // they do to ~80%). The error passes 10% only where the physics no longer recovers.
     // While driving, the smallest tilt sits on the floor of the models' own error on the
-    // path's accelerations (0.0034 rad): there within twice the floor.
+    // path's accelerations (0.0033 rad): there within twice the floor.
     for s in &sweeps {
         let driving = s.name.contains("driving");
         for p in s.points.iter().filter(|p| p.recovered) {

@@ -15,7 +15,7 @@ use super::params::BallbotParams;
 use super::path::{PathPoint, PathReference, PathSegment};
 use super::plant::{
     speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, CONTACT_SOFTNESS, FLOOR_PATCH_RADIUS,
-    STATES,
+    PHYSICS_STEP, STATES,
 };
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing};
@@ -165,7 +165,7 @@ impl Default for BallbotScenario {
             urdf: crate::asset("ballbot.urdf"),
             params: crate::asset("ballbot.toml"),
             duration: 0.0,
-            dt: 1e-3,
+            dt: PHYSICS_STEP,
             substeps: 1,
             roller_armature: 1e-5,
             contact_frequency: CONTACT_SOFTNESS[0],

@@ -61,6 +61,13 @@ pub const CONTACT_SOFTNESS: [f64; 2] = [100.0, 10.0];
 /// 1.2 cm radius; 1 cm is taken (2 cm gives the same figures: the patch sticks).
 pub const FLOOR_PATCH_RADIUS: f64 = 0.01;
 
+/// The ballbot's physics step (s): 1.25 ms, the step the contacts and the speed loop need.
+/// Against 0.5 ms every figure holds within 1.5% at 1.25 ms (kinematics, ripple, the
+/// identified linearisation, the example's settle time, path and push) and within 2.6% at
+/// 1/600 s; at 2 ms the speed loop, run every step, chatters (wheel-speed ripple 70–100%).
+/// README, "The ballbot"; `twinlab run ballbot --set dt=…`.
+pub const PHYSICS_STEP: f64 = 0.00125;
+
 /// How the physics is set up.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BallbotPhysics {
@@ -90,7 +97,7 @@ pub struct BallbotPhysics {
 impl Default for BallbotPhysics {
     fn default() -> Self {
         Self {
-            dt: 1e-3,
+            dt: PHYSICS_STEP,
             substeps: 1,
             roller_armature: 1e-5,
             gravity: 9.81,
