@@ -54,57 +54,52 @@ impl MultibodyWorld {
         Ok(())
     }
 
-    /// The torsional friction torques (world, N·m) for this step, one per registered link.
-    pub(crate) fn torsional_torques(&self) -> Vec<(RigidBodyHandle, Vector)> {
+    /// The torsional friction torque (world, N·m) on `t`'s link for this step.
+    pub(crate) fn torsional_torque(&self, t: &TorsionalFriction) -> Vector {
         let p = &self.physics;
         let dt = self.options().dt;
-        let mut out = Vec::new();
-        for t in &self.torsional {
-            let Some(body) = p.bodies.get(t.body) else {
-                continue;
-            };
-            let mut torque = Vector::ZERO;
-            for &collider in body.colliders() {
-                for pair in p.narrow_phase.contact_pairs_with(collider) {
-                    let other = if pair.collider1 == collider {
-                        pair.collider2
-                    } else {
-                        pair.collider1
-                    };
-                    let fixed = p
-                        .colliders
-                        .get(other)
-                        .and_then(|c| c.parent())
-                        .and_then(|h| p.bodies.get(h))
-                        .is_none_or(|b| b.is_fixed());
-                    if !fixed {
+        let mut torque = Vector::ZERO;
+        let Some(body) = p.bodies.get(t.body) else {
+            return torque;
+        };
+        for &collider in body.colliders() {
+            for pair in p.narrow_phase.contact_pairs_with(collider) {
+                let other = if pair.collider1 == collider {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let fixed = p
+                    .colliders
+                    .get(other)
+                    .and_then(|c| c.parent())
+                    .and_then(|h| p.bodies.get(h))
+                    .is_none_or(|b| b.is_fixed());
+                if !fixed {
+                    continue;
+                }
+                for m in pair.manifolds() {
+                    let impulse: Real = m.points.iter().map(|pt| pt.data.impulse).sum();
+                    if impulse <= 0.0 || m.data.solver_contacts.is_empty() {
                         continue;
                     }
-                    for m in pair.manifolds() {
-                        let impulse: Real = m.points.iter().map(|pt| pt.data.impulse).sum();
-                        if impulse <= 0.0 || m.data.solver_contacts.is_empty() {
-                            continue;
-                        }
-                        let normal = m.data.normal;
-                        let normal_force = impulse as f64 / dt;
-                        let bound =
-                            2.0 / 3.0 * m.data.friction as f64 * normal_force * t.patch_radius;
-                        // The body's inertia about the normal, from its world inverse inertia.
-                        let inv = body.mass_properties().effective_world_inv_inertia * normal;
-                        let inv_n = inv.dot(normal) as f64;
-                        if inv_n <= 0.0 {
-                            continue;
-                        }
-                        let slope = STICK_FRACTION * 2.0 / (inv_n * dt);
-                        let spin = body.angvel().dot(normal) as f64;
-                        let tau = (-slope * spin).clamp(-bound, bound);
-                        torque += normal * tau as Real;
+                    let normal = m.data.normal;
+                    let normal_force = impulse as f64 / dt;
+                    let bound = 2.0 / 3.0 * m.data.friction as f64 * normal_force * t.patch_radius;
+                    // The body's inertia about the normal, from its world inverse inertia.
+                    let inv = body.mass_properties().effective_world_inv_inertia * normal;
+                    let inv_n = inv.dot(normal) as f64;
+                    if inv_n <= 0.0 {
+                        continue;
                     }
+                    let slope = STICK_FRACTION * 2.0 / (inv_n * dt);
+                    let spin = body.angvel().dot(normal) as f64;
+                    let tau = (-slope * spin).clamp(-bound, bound);
+                    torque += normal * tau as Real;
                 }
             }
-            out.push((t.body, torque));
         }
-        out
+        torque
     }
 }
 

@@ -798,11 +798,12 @@ impl MultibodyWorld {
                 b.add_torque(*t, false);
             }
         }
-        if !self.torsional.is_empty() {
-            for (h, t) in self.torsional_torques() {
-                if let Some(b) = self.physics.bodies.get_mut(h) {
-                    b.add_torque(t, false);
-                }
+        // By index, without a buffer: this runs every step.
+        for k in 0..self.torsional.len() {
+            let t = self.torsional[k];
+            let torque = self.torsional_torque(&t);
+            if let Some(b) = self.physics.bodies.get_mut(t.body) {
+                b.add_torque(torque, false);
             }
         }
         for k in 0..self.efforts.len() {
