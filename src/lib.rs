@@ -4,6 +4,8 @@
 //! [`models`] (analytic models), [`control`] (LQR, PID), [`sim`] (Rapier from URDF),
 //! [`record`] (Rerun recordings) and [`robots`] (the robots, their plants and scenarios).
 
+#![warn(missing_docs)]
+
 pub use twinlab_control as control;
 pub use twinlab_models as models;
 pub use twinlab_record as record;

@@ -5,7 +5,9 @@ use twinlab::robots::cartpole::{CartPoleScenario, Experiment};
 use twinlab::robots::scenario::{apply_override, ScenarioError};
 
 fn mutated_urdf(dir: &tempfile::TempDir, name: &str, from: &str, to: &str) -> PathBuf {
-    let text = std::fs::read_to_string(twinlab::robots::asset("cartpole.urdf")).unwrap();
+    let text = twinlab::sim::assets::builtin_text("cartpole.urdf")
+        .unwrap()
+        .to_string();
     assert!(
         text.contains(from),
         "mutation anchor `{from}` not in the asset"
@@ -167,7 +169,9 @@ fn refuse_mutations<T>(
     cases: &[(&str, &str, &str)],
     load: impl Fn(&std::path::Path) -> Result<T, String>,
 ) {
-    let good = std::fs::read_to_string(twinlab::robots::asset(asset)).unwrap();
+    let good = twinlab::sim::assets::builtin_text(asset)
+        .unwrap()
+        .to_string();
     let dir = tempfile::tempdir().unwrap();
     for (i, (from, to, expect)) in cases.iter().enumerate() {
         assert!(good.contains(from), "{from}");
@@ -380,7 +384,12 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
         (&[], 2, "Usage"),
         (&["fly", "cartpole"], 2, "unrecognized subcommand"),
         (&["run"], 2, "<ROBOT>"),
-        (&["run", "nosuchrobot"], 1, "known robots: cartpole"),
+        (&["run", "nosuchrobot"], 2, "known robots: cartpole"),
+        (&["validate", "nosuchrobot"], 2, "known robots: cartpole"),
+        (&["bench", "cartpolee"], 2, "unknown robot `cartpolee`"),
+        // Inputs that never end: refused at the size limit by the bounded reader.
+        (&["run", "cartpole", "--scenario", "/dev/zero"], 1, "limit"),
+        (&["run", "cartpole", "--set", "urdf=/dev/zero"], 1, "limit"),
         (&["run", "cartpole", "--frobnicate"], 2, "--frobnicate"),
         (
             &["run", "cartpole", "--duration", "abc"],
@@ -475,7 +484,7 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
         ),
         (
             &["validate", "nosuchrobot", "--out", sweep_out],
-            1,
+            2,
             "unknown robot",
         ),
         (

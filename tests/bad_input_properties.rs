@@ -33,7 +33,9 @@ fn config(cases: u32) -> ProptestConfig {
 }
 
 fn asset_text() -> String {
-    std::fs::read_to_string(twinlab::robots::asset("cartpole.urdf")).unwrap()
+    twinlab::sim::assets::builtin_text("cartpole.urdf")
+        .unwrap()
+        .to_string()
 }
 
 /// Byte ranges of every number inside an attribute value of the URDF.
@@ -209,7 +211,7 @@ proptest! {
     #[test]
     fn ballbot_parameters_are_refused_or_make_a_valid_urdf(pick in any::<prop::sample::Index>(), value in any_number_text()) {
         use twinlab::robots::ballbot::{generator, params::BallbotParams};
-        let text = std::fs::read_to_string(twinlab::robots::asset("ballbot.toml")).unwrap();
+        let text = twinlab::sim::assets::builtin_text("ballbot.toml").unwrap().to_string();
         // Numbers after `=` or inside `[...]` on non-comment lines.
         let mut spans = Vec::new();
         let mut offset = 0;

@@ -17,14 +17,18 @@ fn experiment() -> BallbotExperiment {
 #[test]
 fn the_committed_urdf_is_the_generators_output() {
     let p = BallbotParams::load(&twinlab::robots::asset("ballbot.toml")).unwrap();
-    let committed = std::fs::read_to_string(twinlab::robots::asset("ballbot.urdf")).unwrap();
+    let committed = twinlab::sim::assets::builtin_text("ballbot.urdf")
+        .unwrap()
+        .to_string();
     assert!(
         committed == urdf(&p),
         "assets/ballbot.urdf differs from the generator's output: run `twinlab generate-urdf`"
     );
     // The analytic models read their constants from it: body (everything but the ball)
     // mass and COM height, the ball's mass.
-    let ideal = std::fs::read_to_string(twinlab::robots::asset("ballbot_ideal.urdf")).unwrap();
+    let ideal = twinlab::sim::assets::builtin_text("ballbot_ideal.urdf")
+        .unwrap()
+        .to_string();
     assert!(
         ideal == ideal_urdf(&p),
         "assets/ballbot_ideal.urdf differs from the generator's output: run `twinlab generate-urdf --ideal --out assets/ballbot_ideal.urdf`"

@@ -5,7 +5,9 @@ use twinlab::robots::cartpole::{CartPoleScenario, ControllerKind, Experiment, Pi
 
 fn run_physics(sc: CartPoleScenario) -> Vec<nalgebra::DVector<f64>> {
     let exp = Experiment::new(sc).unwrap();
-    let mut twin = exp.twin_of(&["physics"]).unwrap();
+    let mut twin = exp
+        .twin_of(&[twinlab::robots::twin::Role::Physics])
+        .unwrap();
     exp.run_twin(&mut twin).unwrap();
     twin.members.pop().unwrap().trajectory.x
 }

@@ -1,7 +1,7 @@
 //! Determinism: the same scenario (and seed) gives bit-identical state trajectories and the
 //! same recording, run after run (sweeps on 1 and 2 threads: tests/lab.rs).
 
-use twinlab::robots::lab::robot;
+use twinlab::robots::registry::robot;
 use twinlab::robots::scenario::apply_override_value;
 
 fn twice(name: &str, overrides: &[&str]) {

@@ -58,3 +58,65 @@ fn sigint_leaves_the_recording_and_csv_readable() {
 fn sigterm_does_too() {
     interrupt_a_long_run("-TERM");
 }
+
+/// A signal that arrives while twinlab is still opening its input (here a FIFO nobody
+/// writes to, where `open` blocks) ends the process at once: no simulation is running, so
+/// there is nothing to stop gracefully and nothing to lose.
+#[test]
+fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("scenario.toml");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(["run", "cartpole", "--scenario"])
+        .arg(&fifo)
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(800));
+    let started = Instant::now();
+    assert!(Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    let out = child.wait_with_output().unwrap();
+    let waited = started.elapsed().as_secs_f64();
+    println!("exited {waited:.3} s after SIGTERM with {:?}", out.status);
+    assert_eq!(out.status.code(), Some(130));
+    // "At once": well under the second a user would notice (it is milliseconds).
+    assert!(waited < 1.0, "{waited}");
+}
+
+/// A second Ctrl-C during a run ends the process at once, without waiting for the run to
+/// reach its next control tick and write its outputs.
+#[test]
+fn a_second_signal_during_a_run_exits_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(["run", "ballbot", "--duration", "3000"])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(1500));
+    let pid = child.id().to_string();
+    for _ in 0..2 {
+        assert!(Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success());
+    }
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    // The graceful path would have written the summary after the run; the second signal
+    // ended the process before that.
+    assert!(!dir.path().join("ballbot.summary.json").exists());
+}

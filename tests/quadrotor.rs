@@ -7,7 +7,7 @@ use twinlab::robots::quadrotor::cascade::hover;
 use twinlab::robots::quadrotor::{
     composite_body, Cascade, CascadeGains, PhysicsQuadrotor, QuadrotorConfig,
 };
-use twinlab::robots::twin::{Member, Saturation, Trajectory, Twin};
+use twinlab::robots::twin::{Member, Role, Saturation, Trajectory, Twin};
 use twinlab::sim::UrdfModel;
 
 fn load() -> (Arc<UrdfModel>, QuadrotorConfig) {
@@ -63,22 +63,17 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
     .unwrap();
     // The sidecar's battery sags; compensate it (eq. 65) so this test is about recovery.
     cascade.battery = Some(cfg.battery.clone());
-    let mut twin = Twin {
-        members: vec![Member {
-            label: "physics".into(),
-            plant: Box::new(plant),
-            controller: Box::new(cascade),
-            trajectory: Trajectory::default(),
-        }],
-        state_names: [
+    let mut twin = Twin::new(
+        vec![Member::new(
+            Role::Physics,
+            Box::new(plant),
+            Box::new(cascade),
+        )],
+        &[
             "px", "py", "pz", "vx", "vy", "vz", "qw", "qx", "qy", "qz", "wx", "wy", "wz",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
-        divergence_bound: 1e3,
-        keep_history: true,
-    };
+        ],
+        1e3,
+    );
     twin.run(
         6.0,
         1e-3,

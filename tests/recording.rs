@@ -111,21 +111,19 @@ impl twinlab::robots::Plant for Exploding {
 
 #[test]
 fn a_diverging_run_names_the_step_and_quantity_and_keeps_its_recording() {
-    use twinlab::robots::twin::{Member, Saturation, Trajectory, Twin, TwinError};
+    use twinlab::robots::twin::{Member, Role, Saturation, Twin, TwinError};
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("diverged.rrd");
     let rec = Recorder::create("twinlab_test", &path).unwrap();
-    let mut twin = Twin {
-        members: vec![Member {
-            label: "toy".into(),
-            plant: Box::new(Exploding { x: 1.0, steps: 0 }),
-            controller: Box::new(twinlab::control::ConstantInput(nalgebra::DVector::zeros(1))),
-            trajectory: Trajectory::default(),
-        }],
-        state_names: vec!["height".into()],
-        divergence_bound: 1e6,
-        keep_history: true,
-    };
+    let mut twin = Twin::new(
+        vec![Member::new(
+            Role::Model("toy"),
+            Box::new(Exploding { x: 1.0, steps: 0 }),
+            Box::new(twinlab::control::ConstantInput(nalgebra::DVector::zeros(1))),
+        )],
+        &["height"],
+        1e6,
+    );
     let err = twin
         .run(
             10.0,

@@ -5,10 +5,10 @@ use crate::{Command, ScenarioArgs};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use twinlab_robots::lab::{self, Column, LabRobot, LinearizationSource};
+use twinlab_robots::lab::{Column, LabRobot, LinearizationSource, Registry};
 use twinlab_robots::scenario::{apply_override_value, valid_keys};
 
-pub fn dispatch(cmd: Command) -> Result<()> {
+pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
     match cmd {
         Command::Run {
             robot,
@@ -17,8 +17,15 @@ pub fn dispatch(cmd: Command) -> Result<()> {
             csv,
             json,
             list_keys,
-        } => run(&robot, &scenario, out, csv, json, list_keys),
-        Command::Validate { robot, out } => validate(&robot, &out),
+        } => run(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &scenario,
+            out,
+            csv,
+            json,
+            list_keys,
+        ),
+        Command::Validate { robot, out } => validate(registry, &robot, &out),
         Command::Sweep {
             robot,
             over,
@@ -26,25 +33,38 @@ pub fn dispatch(cmd: Command) -> Result<()> {
             scenario,
             out,
             threads,
-        } => sweep(&robot, &over, steps, &scenario, &out, threads),
+        } => sweep(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &over,
+            steps,
+            &scenario,
+            &out,
+            threads,
+        ),
         Command::Linearize {
             robot,
             source,
             json,
             scenario,
-        } => linearize(&robot, &source, json, &scenario),
+        } => linearize(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &source,
+            json,
+            &scenario,
+        ),
         Command::Bench {
             robot,
             scenario,
             json,
             repeat,
-        } => bench(&robot, &scenario, json, repeat),
+        } => bench(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &scenario,
+            json,
+            repeat,
+        ),
         Command::GenerateUrdf { params, out, ideal } => generate_urdf(&params, &out, ideal),
     }
-}
-
-fn robot(name: &str) -> Result<Box<dyn LabRobot>> {
-    lab::robot(name).map_err(|e| anyhow!(e))
 }
 
 /// Default scenario, then the file, then `--duration`, then every `--set`; validated.
@@ -84,21 +104,22 @@ fn flat(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
 }
 
 fn run(
-    name: &str,
+    robot: &dyn LabRobot,
     args: &ScenarioArgs,
     out: Option<PathBuf>,
     csv: Option<PathBuf>,
     json: bool,
     list_keys: bool,
 ) -> Result<()> {
-    let robot = robot(name)?;
+    let name = robot.name();
     if list_keys {
         let mut lines = Vec::new();
         flat("", &robot.default_scenario(), &mut lines);
         say(&lines.join("\n"));
         return Ok(());
     }
-    let sc = build_scenario(robot.as_ref(), args)?;
+    let sc = build_scenario(robot, args)?;
+    let _scope = twinlab_robots::twin::simulating();
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
     let result = robot.run(&sc, Some(&out))?;
     let summary = out.with_extension("summary.json");
@@ -124,17 +145,18 @@ fn run(
     Ok(())
 }
 
-fn validate(which: &str, out: &Path) -> Result<()> {
-    let robots: Vec<Box<dyn LabRobot>> = if which == "all" {
-        lab::robots()
+fn validate(registry: &Registry, which: &str, out: &Path) -> Result<()> {
+    let robots: Vec<&dyn LabRobot> = if which == "all" {
+        registry.robots().iter().map(|r| r.as_ref()).collect()
     } else {
-        vec![robot(which)?]
+        vec![registry.get(which).map_err(|e| anyhow!(e))?]
     };
+    let _scope = twinlab_robots::twin::simulating();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut index = format!(
-        "# twinlab validation report\n\nMade by `twinlab validate {which} --out {}` (twinlab {}). Every run is deterministic — fixed steps, no random numbers — so running the command again gives the same numbers. Parameters are each robot's default scenario (listed per section) and its URDF in `assets/`.\n\n",
+        "# twinlab validation report\n\nMade by `twinlab validate {which} --out {}` ({}). Every run is deterministic — fixed steps, and the only random numbers (the quadrotor's sensor noise and random initial states) come from fixed seeds — so running the command again gives the same numbers. Parameters are each robot's default scenario (listed per section) and its built-in assets.\n\n",
         out.display(),
-        env!("CARGO_PKG_VERSION")
+        twinlab_robots::provenance::markdown()
     );
     let index_path = out.join("index.md");
     for r in &robots {
@@ -217,21 +239,21 @@ fn parse_axis(spec: &str, steps: usize) -> Result<Axis> {
 }
 
 fn sweep(
-    name: &str,
+    robot: &dyn LabRobot,
     over: &[String],
     steps: usize,
     args: &ScenarioArgs,
     out: &Path,
     threads: Option<usize>,
 ) -> Result<()> {
-    let robot = robot(name)?;
+    let name = robot.name();
     if let Some(n) = threads.filter(|n| !(1..=1024).contains(n)) {
         bail!("--threads {n}: expected 1..=1024 (or leave it out for all cores)");
     }
     if over.is_empty() || over.len() > 2 {
         bail!("--over: give one or two axes");
     }
-    let base = build_scenario(robot.as_ref(), args)?;
+    let base = build_scenario(robot, args)?;
     let axes: Vec<Axis> = over
         .iter()
         .map(|s| parse_axis(s, steps))
@@ -267,6 +289,7 @@ fn sweep(
             Ok(v)
         })
         .collect::<Result<_>>()?;
+    let _scope = twinlab_robots::twin::simulating();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
@@ -371,18 +394,13 @@ fn sweep(
     Ok(())
 }
 
-fn linearize(name: &str, source: &str, json: bool, args: &ScenarioArgs) -> Result<()> {
-    let robot = robot(name)?;
-    let sc = build_scenario(robot.as_ref(), args)?;
+fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs) -> Result<()> {
+    let sc = build_scenario(robot, args)?;
     let sources: Vec<LinearizationSource> = match source {
         "analytic" => vec![LinearizationSource::Analytic],
         "seed" => vec![LinearizationSource::Seed],
         "physics" => vec![LinearizationSource::Physics],
-        _ => vec![
-            LinearizationSource::Analytic,
-            LinearizationSource::Seed,
-            LinearizationSource::Physics,
-        ],
+        _ => robot.linearization_sources(),
     };
     let outs = sources
         .iter()
@@ -443,12 +461,11 @@ fn linearize(name: &str, source: &str, json: bool, args: &ScenarioArgs) -> Resul
     Ok(())
 }
 
-fn bench(name: &str, args: &ScenarioArgs, json: bool, repeat: usize) -> Result<()> {
-    let robot = robot(name)?;
+fn bench(robot: &dyn LabRobot, args: &ScenarioArgs, json: bool, repeat: usize) -> Result<()> {
     if !(1..=100).contains(&repeat) {
         bail!("--repeat {repeat}: expected 1..=100");
     }
-    let sc = build_scenario(robot.as_ref(), args)?;
+    let sc = build_scenario(robot, args)?;
     // Wall-clock figures on a shared machine scatter by tens of percent from run to run:
     // the median of several runs is the figure to quote, the spread says how far to trust it.
     let mut runs = (0..repeat)

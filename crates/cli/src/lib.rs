@@ -1,17 +1,21 @@
 //! The `twinlab` command-line lab.
 //!
-//! `twinlab run | validate | sweep | linearize | bench` over every robot the project has
-//! (see `twinlab_robots::lab::robots`). Scenarios are TOML; any key can be set with
+//! `twinlab run | validate | sweep | linearize | bench` over every robot of a
+//! [`Registry`]: the built-in ones ([`twinlab_robots::registry::builtin`]) and any a
+//! downstream crate adds ([`main_with_registry`]). Scenarios are TOML; any key can be set with
 //! `--set key=value`; an unknown key or a value out of range is rejected with the valid
 //! keys or the expected range.
+
+#![warn(missing_docs)]
 
 mod commands;
 mod output;
 pub mod svg;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+pub use twinlab_robots::lab::Registry;
 
 /// Scenario selection shared by the subcommands that run one.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -34,7 +38,7 @@ pub struct ScenarioArgs {
     about = "Digital twins of textbook robots: Rapier physics vs the textbook models"
 )]
 #[command(
-    after_help = "Robots: cartpole, particle, vehicle, quadrotor, ballbot.\n\nExamples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
+    after_help = "Examples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -152,14 +156,53 @@ enum Command {
     },
 }
 
-/// Runs the command line `args` (including the program name); errors are printed. Ctrl-C
-/// (SIGINT) or SIGTERM stops a running simulation at its next control tick: what was
-/// computed is written as usual (recording, summary, CSV, report), the command says it was
-/// interrupted and exits with code 130.
+/// The robot a command names, if it names one (`validate` may say `all`).
+fn named_robot(cmd: &Command) -> Option<&str> {
+    match cmd {
+        Command::Run { robot, .. }
+        | Command::Sweep { robot, .. }
+        | Command::Linearize { robot, .. }
+        | Command::Bench { robot, .. } => Some(robot.as_str()),
+        Command::Validate { robot, .. } => Some(robot.as_str()).filter(|r| *r != "all"),
+        Command::GenerateUrdf { .. } => None,
+    }
+}
+
+/// The command line's grammar with the registry's robots in its help.
+fn grammar(registry: &Registry) -> clap::Command {
+    let list: Vec<String> = registry
+        .robots()
+        .iter()
+        .map(|r| format!("  {:<10} {}", r.name(), r.describe()))
+        .collect();
+    let cmd = Cli::command();
+    let examples = cmd
+        .get_after_help()
+        .map(|s| s.to_string())
+        .unwrap_or_default();
+    cmd.after_help(format!("Robots:\n{}\n\n{examples}", list.join("\n")))
+}
+
+/// Runs the command line `args` (including the program name) over the built-in robots.
+/// See [`main_with_registry`].
 pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
+    main_with_registry(args, &twinlab_robots::registry::builtin())
+}
+
+/// Runs the command line `args` (including the program name) over the robots of
+/// `registry`; errors are printed. A usage error (an unknown flag, subcommand or robot)
+/// exits with 2. Ctrl-C (SIGINT) or SIGTERM stops a running simulation at its next control
+/// tick: what was computed is written as usual (recording, summary, CSV, report), the
+/// command says it was interrupted and exits with code 130. A signal outside a simulation
+/// (while a file is still being opened) or a second signal ends the process at once (130).
+pub fn main_with_registry(args: impl IntoIterator<Item = String>, registry: &Registry) -> ExitCode {
     // A second handler cannot be installed (e.g. in tests calling this twice): ignore.
-    let _ = ctrlc::set_handler(twinlab_robots::twin::request_interrupt);
-    let cli = match Cli::try_parse_from(args) {
+    let _ = ctrlc::set_handler(twinlab_robots::twin::on_signal);
+    let mut grammar = grammar(registry);
+    let cli = match grammar
+        .try_get_matches_from_mut(args)
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(c) => c,
         Err(e) => {
             let _ = e.print();
@@ -170,7 +213,14 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
             };
         }
     };
-    let result = commands::dispatch(cli.command);
+    if let Some(name) = named_robot(&cli.command) {
+        if let Err(message) = registry.get(name) {
+            let e = grammar.error(clap::error::ErrorKind::InvalidValue, message);
+            let _ = e.print();
+            return ExitCode::from(2);
+        }
+    }
+    let result = commands::dispatch(cli.command, registry);
     if twinlab_robots::twin::interrupt_requested() {
         if let Err(e) = &result {
             eprintln!("error: {e:#}");
@@ -200,4 +250,32 @@ pub fn example_main(robot: &str) -> ExitCode {
     let mut args: Vec<String> = vec!["twinlab".into(), "run".into(), robot.into()];
     args.extend(std::env::args().skip(1));
     main_with(args)
+}
+
+/// The lab for one robot of `registry`, as a downstream example uses it: the process's
+/// arguments are a lab command without the robot's name (`-- validate --out report/`,
+/// `-- linearize --json`, `-- bench`, `-- sweep --over …`), or `run`'s flags alone (no
+/// arguments: `run`).
+pub fn robot_main(registry: &Registry, robot: &str) -> ExitCode {
+    main_with_registry(robot_args(robot, std::env::args().skip(1)), registry)
+}
+
+/// The full command line [`robot_main`] runs for `args` (after the program name).
+pub fn robot_args(robot: &str, args: impl IntoIterator<Item = String>) -> Vec<String> {
+    const TAKES_A_ROBOT: [&str; 5] = ["run", "validate", "sweep", "linearize", "bench"];
+    let mut args: Vec<String> = args.into_iter().collect();
+    let mut out: Vec<String> = vec!["twinlab".into()];
+    match args.first().map(String::as_str) {
+        Some(sub) if TAKES_A_ROBOT.contains(&sub) => {
+            out.push(args.remove(0));
+            out.push(robot.into());
+        }
+        Some("help" | "--help" | "-h" | "--version" | "-V") => {}
+        _ => {
+            out.push("run".into());
+            out.push(robot.into());
+        }
+    }
+    out.extend(args);
+    out
 }

@@ -3,6 +3,24 @@
 use nalgebra::{DMatrix, DVector};
 
 /// A discrete-time controller: called once per control period with the measured state.
+///
+/// ```
+/// use nalgebra::DVector;
+/// use twinlab_control::Controller;
+///
+/// /// Bang-bang on the first state component.
+/// struct BangBang(f64);
+///
+/// impl Controller for BangBang {
+///     fn control(&mut self, _t: f64, x: &DVector<f64>) -> DVector<f64> {
+///         DVector::from_element(1, -self.0 * x[0].signum())
+///     }
+///     fn name(&self) -> &str { "bang-bang" }
+/// }
+///
+/// let mut c = BangBang(2.0);
+/// assert_eq!(c.control(0.0, &DVector::from_vec(vec![0.3, 0.0]))[0], -2.0);
+/// ```
 pub trait Controller {
     /// The input to apply from time `t` until the next call (before saturation).
     fn control(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64>;

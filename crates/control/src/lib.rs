@@ -5,6 +5,8 @@
 //! - [`lqr`]: LQR designs built on them, and zero-order-hold discretisation.
 //! - [`pid`]: a PID with filtered derivative, anti-windup and output limits.
 
+#![warn(missing_docs)]
+
 pub mod controller;
 pub mod lqr;
 pub mod pid;

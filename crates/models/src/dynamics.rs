@@ -32,6 +32,29 @@ pub enum ModelError {
 ///
 /// `eval` is generic over the scalar so that dual numbers flow through it: one
 /// implementation gives values and exact derivatives.
+///
+/// ```
+/// use nalgebra::DVector;
+/// use twinlab_models::{linearize::jacobians, Dynamics, Scalar};
+///
+/// /// A torque-driven pendulum, angle from hanging down: θ̈ = −(g/l) sin θ + u/(m l²).
+/// struct Pendulum { g: f64, l: f64, m: f64 }
+///
+/// impl Dynamics for Pendulum {
+///     fn state_dim(&self) -> usize { 2 }
+///     fn input_dim(&self) -> usize { 1 }
+///     fn eval<T: Scalar>(&self, x: &[T], u: &[T], dx: &mut [T]) {
+///         dx[0] = x[1];
+///         dx[1] = x[0].sin() * (-self.g / self.l) + u[0] / (self.m * self.l * self.l);
+///     }
+/// }
+///
+/// let p = Pendulum { g: 9.81, l: 0.5, m: 2.0 };
+/// // Upright (θ = π): the exact Jacobian has ∂θ̈/∂θ = +g/l, the unstable equilibrium.
+/// let lin = jacobians::<_, 3>(&p, &DVector::from_vec(vec![std::f64::consts::PI, 0.0]), &DVector::zeros(1)).unwrap();
+/// assert!((lin.a[(1, 0)] - 9.81 / 0.5).abs() < 1e-12);
+/// assert!((lin.b[(1, 0)] - 1.0 / (2.0 * 0.25)).abs() < 1e-12);
+/// ```
 pub trait Dynamics {
     /// Number of states.
     fn state_dim(&self) -> usize;

@@ -5,6 +5,8 @@
 //! Jacobians by forward-mode automatic differentiation ([`linearize`]) and the fixed-step
 //! RK4 integration ([`integrate`]).
 
+#![warn(missing_docs)]
+
 pub mod ballbot;
 pub mod cartpole;
 pub mod drone2d;
@@ -16,6 +18,6 @@ pub mod particle;
 pub mod quadrotor;
 pub mod vehicle;
 
-pub use dynamics::{Dynamics, ModelError};
+pub use dynamics::{Dynamics, ModelError, Scalar};
 pub use linear::LinearModel;
 pub use linearize::Linearization;

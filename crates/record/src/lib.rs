@@ -8,6 +8,8 @@
 //! flushes it. [`read_back`] decodes a recording and counts rows per entity, for tests and
 //! for users who want to check a file without the viewer.
 
+#![warn(missing_docs)]
+
 mod readback;
 mod recorder;
 mod shapes;

@@ -58,7 +58,7 @@ pub struct Recorder {
 
 impl Recorder {
     /// Creates (truncates) the file at `path` and starts a recording for `app_id`.
-    pub fn create(app_id: &'static str, path: impl AsRef<Path>) -> Result<Self, RecordError> {
+    pub fn create(app_id: &str, path: impl AsRef<Path>) -> Result<Self, RecordError> {
         let path = path.as_ref().to_path_buf();
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| RecordError::Create {
@@ -66,12 +66,13 @@ impl Recorder {
                 message: e.to_string(),
             })?;
         }
-        let rec = rerun::RecordingStreamBuilder::new(app_id)
-            .save(&path)
-            .map_err(|e| RecordError::Create {
-                path: path.clone(),
-                message: e.to_string(),
-            })?;
+        let rec =
+            rerun::RecordingStreamBuilder::new(re_log_types::ApplicationId::new_or_unknown(app_id))
+                .save(&path)
+                .map_err(|e| RecordError::Create {
+                    path: path.clone(),
+                    message: e.to_string(),
+                })?;
         Ok(Self {
             rec,
             path,
@@ -222,6 +223,14 @@ impl Recorder {
             .map_err(|e| self.err(e))
     }
 
+    /// Declares `path` (the world) right-handed with z up, so the viewer's camera and grid
+    /// match the URDF's frames.
+    pub fn z_up(&self, path: &str) -> Result<(), RecordError> {
+        self.rec
+            .log_static(path, &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())
+            .map_err(|e| self.err(e))
+    }
+
     /// Logs a Markdown document (static), e.g. the run's summary.
     pub fn markdown(&self, path: &str, text: &str) -> Result<(), RecordError> {
         self.rec
@@ -261,18 +270,36 @@ impl Drop for Recorder {
     }
 }
 
-/// A blueprint with a 3D view of `world` on the left and one time-series plot per
-/// `(title, entity-path prefix)` stacked on the right.
-pub fn standard_blueprint(plots: &[(&str, &str)]) -> rerun::blueprint::Blueprint {
+/// The default layout: on the left a 3D view of `world` (and, with `follow`, a second 3D
+/// view whose origin is that moving entity, so the camera rides with the robot); on the
+/// right one time-series plot per `(title, entity-path prefix)`, stacked when there are few
+/// and in a two-column grid when there are more than four, so that each stays readable.
+pub fn standard_blueprint(
+    plots: &[(&str, &str)],
+    follow: Option<&str>,
+) -> rerun::blueprint::Blueprint {
     use rerun::blueprint::{
-        Blueprint, ContainerLike, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
+        Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, TimeSeriesView, Vertical,
     };
     let views: Vec<ContainerLike> = plots
         .iter()
         .map(|(title, origin)| TimeSeriesView::new(*title).with_origin(*origin).into())
         .collect();
-    Blueprint::new(Horizontal::new([
-        Spatial3DView::new("robot").with_origin("world").into(),
-        Vertical::new(views).into(),
-    ]))
+    let plots: ContainerLike = if views.len() > 4 {
+        Grid::new(views).with_grid_columns(2).into()
+    } else {
+        Vertical::new(views).into()
+    };
+    let overview: ContainerLike = Spatial3DView::new("robot").with_origin("world").into();
+    let scene: ContainerLike = match follow {
+        Some(entity) => Vertical::new([
+            overview,
+            Spatial3DView::new("following the robot")
+                .with_origin(entity)
+                .into(),
+        ])
+        .into(),
+        None => overview,
+    };
+    Blueprint::new(Horizontal::new([scene, plots]).with_column_shares([0.45, 0.55]))
 }

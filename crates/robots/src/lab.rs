@@ -47,6 +47,17 @@ pub enum LinearizationSource {
     Physics,
 }
 
+impl LinearizationSource {
+    /// Its name on the command line.
+    pub fn name(&self) -> &'static str {
+        match self {
+            LinearizationSource::Analytic => "analytic",
+            LinearizationSource::Seed => "seed",
+            LinearizationSource::Physics => "physics",
+        }
+    }
+}
+
 /// A linearisation and the design on it.
 #[derive(Clone, Debug, Serialize)]
 pub struct LinearizationOutput {
@@ -154,6 +165,14 @@ pub trait LabRobot: Sync {
     fn run(&self, scenario: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError>;
     /// Runs a scenario without recording and returns named figures of merit (for sweeps).
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
+    /// The linearisation sources this robot has (`linearize --source all` uses these).
+    fn linearization_sources(&self) -> Vec<LinearizationSource> {
+        vec![
+            LinearizationSource::Analytic,
+            LinearizationSource::Seed,
+            LinearizationSource::Physics,
+        ]
+    }
     /// The linearisation of `source` at the scenario's operating point.
     fn linearize(
         &self,
@@ -193,25 +212,55 @@ pub fn lab_err(robot: &'static str) -> impl Fn(&dyn std::fmt::Display) -> LabErr
     }
 }
 
-/// Every robot the lab knows.
-pub fn robots() -> Vec<Box<dyn LabRobot>> {
-    vec![
-        Box::new(crate::cartpole::lab::CartPoleLab),
-        Box::new(crate::particle::lab::ParticleLab),
-        Box::new(crate::vehicle::lab::VehicleLab),
-        Box::new(crate::quadrotor::lab::QuadrotorLab),
-        Box::new(crate::ballbot::lab::BallbotLab),
-    ]
+/// The robots a lab knows, in the order help texts and `validate all` list them. The
+/// built-in robots are [`crate::registry::builtin`]; a downstream crate adds its own with
+/// [`Registry::with`] and hands the registry to the command line.
+#[derive(Default)]
+pub struct Registry {
+    robots: Vec<Box<dyn LabRobot>>,
 }
 
-/// The robot called `name`, or an error listing the known ones.
-pub fn robot(name: &str) -> Result<Box<dyn LabRobot>, String> {
-    let all = robots();
-    let names: Vec<&str> = all.iter().map(|r| r.name()).collect();
-    let list = names.join(", ");
-    all.into_iter()
-        .find(|r| r.name() == name)
-        .ok_or_else(|| format!("unknown robot `{name}`; known robots: {list}"))
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// The registry with `robot` added at the end (a robot of the same name is replaced).
+    pub fn with(mut self, robot: Box<dyn LabRobot>) -> Self {
+        self.robots.retain(|r| r.name() != robot.name());
+        self.robots.push(robot);
+        self
+    }
+    /// Every robot, in order.
+    pub fn robots(&self) -> &[Box<dyn LabRobot>] {
+        &self.robots
+    }
+    /// Every robot's name, in order.
+    pub fn names(&self) -> Vec<&'static str> {
+        self.robots.iter().map(|r| r.name()).collect()
+    }
+    /// The registry's robot called `name`, taken out of it, or an error listing the known
+    /// ones.
+    pub fn take(mut self, name: &str) -> Result<Box<dyn LabRobot>, String> {
+        let err = self.get(name).err();
+        match self.robots.iter().position(|r| r.name() == name) {
+            Some(i) => Ok(self.robots.swap_remove(i)),
+            None => Err(err.unwrap_or_default()),
+        }
+    }
+    /// The robot called `name`, or an error listing the known ones.
+    pub fn get(&self, name: &str) -> Result<&dyn LabRobot, String> {
+        self.robots
+            .iter()
+            .find(|r| r.name() == name)
+            .map(|r| r.as_ref())
+            .ok_or_else(|| {
+                format!(
+                    "unknown robot `{name}`; known robots: {}",
+                    self.names().join(", ")
+                )
+            })
+    }
 }
 
 /// Matrix rows for JSON.
@@ -354,7 +403,7 @@ impl Drop for ScratchRecording {
 /// the run fails so that what was logged stays readable; errors name `robot`.
 pub fn record_run<T, E: std::fmt::Display>(
     robot: &'static str,
-    app_id: &'static str,
+    app_id: &str,
     rrd: Option<&Path>,
     run: impl FnOnce(Option<&twinlab_record::Recorder>) -> Result<T, E>,
 ) -> Result<T, LabError> {

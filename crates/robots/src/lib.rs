@@ -4,6 +4,8 @@
 //! nonlinear model, its linearisation) driven in lockstep from the same initial state, each
 //! by its own instance of the same controller, with the same input saturation.
 
+#![warn(missing_docs)]
+
 pub mod ballbot;
 pub mod cartpole;
 pub mod error;
@@ -12,18 +14,19 @@ pub mod lab;
 pub mod linearize;
 pub mod metrics;
 pub mod particle;
+pub mod provenance;
 pub mod quadrotor;
 pub mod recording;
+pub mod registry;
+pub mod robot;
 pub mod scenario;
 pub mod twin;
 pub mod vehicle;
 
 pub use twin::{Plant, Trajectory, Twin, TwinError, TwinTimings};
 
-/// Path of a built-in asset (`assets/<name>` of this repository).
+/// The path naming built-in asset `name` (`builtin:<name>`, a file of the repository's
+/// `assets/` folder built into the library): what every default scenario loads.
 pub fn asset(name: &str) -> std::path::PathBuf {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../assets")
-        .join(name);
-    p.canonicalize().unwrap_or(p)
+    twinlab_sim::assets::builtin(name)
 }

@@ -50,11 +50,15 @@ pub struct TwinRecording<'a> {
     /// More time-series views `(title, entity-path prefix)` for signals the robot logs
     /// itself.
     pub extra_views: &'a [(&'static str, &'static str)],
+    /// An entity a second 3D view follows (for a robot that travels far, e.g. the
+    /// quadrotor's `world/physics/base_link`).
+    pub follow: Option<&'static str>,
 }
 
 impl TwinRecording<'_> {
     /// Logs shapes, series styles and the blueprint.
     pub fn setup(&self, rec: &Recorder) -> Result<(), RecordError> {
+        rec.z_up("world")?;
         rec.log_robot_shapes("world/physics", self.urdf, VisualStyle::Solid)?;
         if self.labels.iter().any(|l| l == "model") {
             rec.log_robot_shapes("world/model", self.urdf, VisualStyle::Ghost(GHOST))?;
@@ -67,7 +71,7 @@ impl TwinRecording<'_> {
         }
         let mut plots: Vec<(&str, &str)> = self.plots.iter().map(|p| (p.title, p.path)).collect();
         plots.extend(self.extra_views.iter().copied());
-        rec.send_blueprint(standard_blueprint(&plots))
+        rec.send_blueprint(standard_blueprint(&plots, self.follow))
     }
 
     /// Logs one tick: every plot's sample for every member, and the link poses of the

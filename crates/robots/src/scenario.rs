@@ -50,16 +50,11 @@ pub enum ScenarioError {
 /// so anything near this is a wrong file, refused before it is read into memory.
 pub const MAX_TOML_BYTES: u64 = 1 << 20;
 
-/// Reads a TOML file of at most [`MAX_TOML_BYTES`]; the error says what went wrong (the
+/// Reads a TOML file (or a built-in asset, `builtin:<name>`) of at most [`MAX_TOML_BYTES`],
+/// through a bounded reader; the error says what went wrong (the
 /// caller adds the path).
 pub fn read_toml_text(path: &Path) -> Result<String, String> {
-    let size = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
-    if size > MAX_TOML_BYTES {
-        return Err(format!(
-            "file is {size} bytes, larger than the {MAX_TOML_BYTES}-byte limit for a TOML file"
-        ));
-    }
-    std::fs::read_to_string(path).map_err(|e| e.to_string())
+    twinlab_sim::assets::read_text(path, MAX_TOML_BYTES).map_err(|e| e.to_string())
 }
 
 /// Reads a scenario file; missing keys take their defaults.

@@ -10,7 +10,25 @@ pub type LinkPoses = Vec<(String, Isometry3<f64>)>;
 /// Maps a model state to link poses (for drawing an analytic model's robot).
 pub type PoseFn = Box<dyn Fn(&DVector<f64>) -> LinkPoses>;
 
-/// A simulated plant stepped at a fixed physics rate.
+/// A simulated plant stepped at a fixed physics rate: the Rapier physics and every analytic
+/// model are plants, so one loop ([`Twin::run`]) drives them all.
+///
+/// ```
+/// use nalgebra::{DMatrix, DVector};
+/// use twinlab_control::StateFeedback;
+/// use twinlab_models::particle::Particle;
+/// use twinlab_robots::twin::{Member, ModelPlant, Role, Saturation, Twin};
+///
+/// // A 1 kg double integrator integrated by RK4 at 1 ms, under PD control to x = 0.
+/// let plant = ModelPlant::new(Particle::new(1.0).unwrap(), DVector::from_vec(vec![1.0, 0.0]),
+///     1e-3, Box::new(|_| Vec::new()));
+/// let pd = StateFeedback::regulator(DMatrix::from_row_slice(1, 2, &[10.0, 5.0]), "PD");
+/// let mut twin = Twin::new(vec![Member::new(Role::Model("model"), Box::new(plant), Box::new(pd))],
+///     &["position", "velocity"], 1e6);
+/// twin.run(10.0, 1e-3, 10, &Saturation(DVector::from_element(1, 100.0)), |_| Ok(())).unwrap();
+/// let end = twin.members[0].trajectory.x.last().unwrap()[0];
+/// assert!(end.abs() < 1e-3, "settled at {end}");
+/// ```
 pub trait Plant {
     /// The state the controller sees.
     fn state(&self) -> DVector<f64>;
@@ -41,6 +59,7 @@ pub struct ModelPlant<M: Dynamics> {
     dt: f64,
     steps: u64,
     poses: PoseFn,
+    integration_fault: Option<String>,
 }
 
 impl<M: Dynamics> ModelPlant<M> {
@@ -54,6 +73,7 @@ impl<M: Dynamics> ModelPlant<M> {
             dt,
             steps: 0,
             poses,
+            integration_fault: None,
         }
     }
 }
@@ -66,11 +86,15 @@ impl<M: Dynamics> Plant for ModelPlant<M> {
         self.u.copy_from(u);
     }
     fn step(&mut self) {
-        // Dimensions were fixed at construction; a mismatch cannot arise here.
-        if let Ok(next) = rk4_step(&self.model, &self.x, &self.u, self.dt) {
-            self.x = next;
+        // The clock advances whatever happens; a failed step is a fault, not a freeze.
+        match rk4_step(&self.model, &self.x, &self.u, self.dt) {
+            Ok(next) => self.x = next,
+            Err(e) => self.integration_fault = Some(format!("model integration failed: {e}")),
         }
         self.steps += 1;
+    }
+    fn fault(&self) -> Option<String> {
+        self.integration_fault.clone()
     }
     fn time(&self) -> f64 {
         self.steps as f64 * self.dt
@@ -136,9 +160,39 @@ pub enum TwinError {
     Observer(String),
 }
 
+/// What a plant stands for in a twin: the engine, an analytic model, or a linearisation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Role {
+    /// The Rapier multibody: the reference every model is compared with.
+    Physics,
+    /// An analytic (nonlinear) model, by name (`model` for a robot's main one).
+    Model(&'static str),
+    /// The linearisation of the main model at its operating point.
+    Linear,
+}
+
+impl Role {
+    /// The label in plots, CSV columns and reports: `physics`, the model's name, `linear`.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Role::Physics => "physics",
+            Role::Model(name) => name,
+            Role::Linear => "linear",
+        }
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.label())
+    }
+}
+
 /// One plant of a twin run with its own controller instance.
 pub struct Member {
-    /// Label in plots and reports (`physics`, `model`, `linear`).
+    /// What the plant stands for.
+    pub role: Role,
+    /// Label in plots and reports (the role's label).
     pub label: String,
     /// The plant.
     pub plant: Box<dyn Plant>,
@@ -146,6 +200,19 @@ pub struct Member {
     pub controller: Box<dyn Controller>,
     /// What it did.
     pub trajectory: Trajectory,
+}
+
+impl Member {
+    /// A member with an empty trajectory, labelled by its role.
+    pub fn new(role: Role, plant: Box<dyn Plant>, controller: Box<dyn Controller>) -> Self {
+        Self {
+            role,
+            label: role.label().to_string(),
+            plant,
+            controller,
+            trajectory: Trajectory::default(),
+        }
+    }
 }
 
 /// Symmetric saturation of each input: `|u_i| ≤ limit_i`.
@@ -166,6 +233,36 @@ impl Saturation {
 }
 
 static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+static SIMULATING: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// Marks a stretch of work during which an interruption is graceful (see [`on_signal`]);
+/// dropping it ends the stretch. [`Twin::run`] holds one, and so does a command line around
+/// its simulations and the writing of their results.
+pub struct SimulationScope(());
+
+impl Drop for SimulationScope {
+    fn drop(&mut self) {
+        SIMULATING.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// Starts a [`SimulationScope`].
+pub fn simulating() -> SimulationScope {
+    SIMULATING.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    SimulationScope(())
+}
+
+/// The signal handler's policy (Ctrl-C, SIGTERM), the usual convention: during a
+/// simulation the first signal asks every running twin to stop at its next control tick
+/// (what was computed is written); a second signal, or one outside any simulation (e.g.
+/// while blocked opening a FIFO), ends the process at once with exit code 130.
+pub fn on_signal() {
+    let second = INTERRUPT.swap(true, std::sync::atomic::Ordering::SeqCst);
+    if second || SIMULATING.load(std::sync::atomic::Ordering::SeqCst) == 0 {
+        std::process::exit(130);
+    }
+}
 
 /// Asks every running twin to stop at its next control tick (e.g. from a SIGINT handler):
 /// the run returns what it has so far as a normal, shorter run, so recordings, CSV and
@@ -225,6 +322,18 @@ pub struct Tick<'a> {
 }
 
 impl Twin {
+    /// A twin of `members` (in order; the first is the one benchmarks time) that keeps
+    /// every tick's samples; `state_names` name the state in divergence messages, and any
+    /// state component beyond `divergence_bound` in magnitude stops the run.
+    pub fn new(members: Vec<Member>, state_names: &[&str], divergence_bound: f64) -> Self {
+        Self {
+            members,
+            state_names: state_names.iter().map(|s| s.to_string()).collect(),
+            divergence_bound,
+            keep_history: true,
+        }
+    }
+
     /// Runs every member for `duration` seconds: at each control tick (every
     /// `physics_steps_per_control` physics steps) each controller reads its plant's state,
     /// the input is saturated, applied, and the plants step. `observe` is called at every
@@ -238,6 +347,7 @@ impl Twin {
         mut observe: impl FnMut(&Tick) -> Result<(), String>,
     ) -> Result<TwinTimings, TwinError> {
         use std::time::Instant;
+        let _scope = simulating();
         let mut timings = TwinTimings::default();
         let control_dt = physics_dt * physics_steps_per_control as f64;
         let ticks = (duration / control_dt).round() as usize;
@@ -306,7 +416,7 @@ impl Twin {
                     m.plant.step();
                 }
                 let spent = t0.elapsed().as_secs_f64();
-                if m.label == "physics" {
+                if m.role == Role::Physics {
                     timings.physics += spent;
                     timings.physics_steps += physics_steps_per_control as u64;
                 } else {

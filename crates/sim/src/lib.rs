@@ -7,8 +7,12 @@
 //! - [`contacts`]: the contacts the engine solves, per link ([`ContactSample`]).
 //! - [`omniwheel`]: an ideal omniwheel as an engine constraint.
 
+#![warn(missing_docs)]
+
+pub mod assets;
 pub mod contacts;
 pub mod error;
+pub mod extension;
 pub mod kinematics;
 pub mod omniwheel;
 pub mod roller_surface;
@@ -18,7 +22,11 @@ pub mod world;
 
 pub use contacts::ContactSample;
 pub use error::{InvalidValue, SimError};
+pub use extension::EngineExtension;
+pub use omniwheel::Omniwheel;
+pub use roller_surface::RollerSurfaces;
 pub use roller_surface::{RollerSurface, SurfaceContact};
+pub use torsional::TorsionalFriction;
 pub use urdf::UrdfModel;
 pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions, DEFAULT_CONTACT_SOFTNESS};
 

@@ -9,13 +9,14 @@
 //! press on the ball).
 
 use crate::error::SimError;
+use crate::extension::EngineExtension;
 use crate::world::MultibodyWorld;
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
-/// One ideal-omniwheel constraint.
+/// One ideal-omniwheel constraint (an [`EngineExtension`]).
 #[derive(Clone, Debug)]
-pub(crate) struct Omniwheel {
+pub struct Omniwheel {
     sphere: RigidBodyHandle,
     wheel: RigidBodyHandle,
     sphere_radius: f64,
@@ -97,7 +98,7 @@ impl MultibodyWorld {
             .contacts_enabled(false)
             .build();
         let joint = self.physics.impulse_joints.insert(s, w, joint, true);
-        self.omniwheels.push(Omniwheel {
+        let omniwheel = Omniwheel {
             sphere: s,
             wheel: w,
             sphere_radius,
@@ -105,27 +106,46 @@ impl MultibodyWorld {
             centre: Vector3::from(centre),
             axle: Vector3::from(axle),
             joint,
-        });
-        self.place_omniwheels();
+        };
+        omniwheel.place(&mut self.physics);
+        self.add_extension(Box::new(omniwheel));
         Ok(())
     }
+}
 
-    /// Moves every ideal omniwheel's joint frames to the current contact point.
-    pub(crate) fn place_omniwheels(&mut self) {
-        for o in &self.omniwheels {
-            let (Some(s), Some(w)) = (
-                self.physics.bodies.get(o.sphere),
-                self.physics.bodies.get(o.wheel),
-            ) else {
-                continue;
-            };
-            let Some((f1, f2)) = o.frames(&to_iso(s.position()), &to_iso(w.position())) else {
-                continue;
-            };
-            if let Some(j) = self.physics.impulse_joints.get_mut(o.joint, false) {
-                j.data.set_local_frame1(f1);
-                j.data.set_local_frame2(f2);
-            }
+impl Omniwheel {
+    /// Moves the joint's frames to the current contact point.
+    fn place(&self, physics: &mut PhysicsWorld) {
+        let (Some(s), Some(w)) = (
+            physics.bodies.get(self.sphere),
+            physics.bodies.get(self.wheel),
+        ) else {
+            return;
+        };
+        let Some((f1, f2)) = self.frames(&to_iso(s.position()), &to_iso(w.position())) else {
+            return;
+        };
+        if let Some(j) = physics.impulse_joints.get_mut(self.joint, false) {
+            j.data.set_local_frame1(f1);
+            j.data.set_local_frame2(f2);
         }
+    }
+}
+
+impl EngineExtension for Omniwheel {
+    fn name(&self) -> &'static str {
+        "ideal omniwheel"
+    }
+    fn before_step(&mut self, physics: &mut PhysicsWorld) {
+        self.place(physics);
+    }
+    fn clone_box(&self) -> Box<dyn EngineExtension> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
     }
 }

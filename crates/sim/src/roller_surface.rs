@@ -16,6 +16,7 @@
 //! body that the contact force spins; only the contact geometry is computed here.
 
 use crate::error::SimError;
+use crate::extension::EngineExtension;
 use crate::world::MultibodyWorld;
 use nalgebra::{Point3, Vector3};
 use rapier3d::prelude::*;
@@ -135,8 +136,14 @@ fn glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x as Real, v.y as Real, v.z as Real)
 }
 
-/// The registered roller surfaces, by the roller collider that bounds each.
-pub(crate) type RollerSurfaces = HashMap<ColliderHandle, RollerSurface>;
+/// The registered roller surfaces, by the roller collider that bounds each: one
+/// [`EngineExtension`] whose contact hook solves every registered pair.
+#[derive(Clone, Debug, Default)]
+pub struct RollerSurfaces {
+    surfaces: HashMap<ColliderHandle, RollerSurface>,
+    /// Contacts with a larger gap are dropped (the world's prediction distance, m).
+    prediction_distance: f64,
+}
 
 /// The contact of collider `roller` (registered with `surface`) and the ball collider
 /// `ball`; `None` if `ball` is not a ball or the contact falls beyond the roller.
@@ -155,22 +162,27 @@ pub(crate) fn surface_contact(
     surface.contact(&origin, &axis, &centre, radius)
 }
 
-/// The hook that replaces bounding-collider contacts by the registered surfaces'.
-pub(crate) struct SurfaceHooks<'a>(pub(crate) &'a RollerSurfaces, pub(crate) f64);
-
-impl PhysicsHooks for SurfaceHooks<'_> {
+impl EngineExtension for RollerSurfaces {
+    fn name(&self) -> &'static str {
+        "roller surfaces"
+    }
+    fn modifies_contacts(&self) -> bool {
+        !self.surfaces.is_empty()
+    }
+    /// Replaces a bounding collider's contact by its registered surface's.
     fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
         let (c1, c2) = (context.collider1, context.collider2);
-        let (roller_first, surface, roller, ball) = match (self.0.get(&c1), self.0.get(&c2)) {
-            (Some(s), _) => (true, s, c1, c2),
-            (None, Some(s)) => (false, s, c2, c1),
-            (None, None) => return,
-        };
+        let (roller_first, surface, roller, ball) =
+            match (self.surfaces.get(&c1), self.surfaces.get(&c2)) {
+                (Some(s), _) => (true, s, c1, c2),
+                (None, Some(s)) => (false, s, c2, c1),
+                (None, None) => return,
+            };
         let contact = surface_contact(context.colliders, surface, roller, ball);
         let Some(rigid) = context.rigid_mut() else {
             return;
         };
-        let Some(c) = contact.filter(|c| c.gap < self.1) else {
+        let Some(c) = contact.filter(|c| c.gap < self.prediction_distance) else {
             rigid.solver_contacts.clear();
             return;
         };
@@ -188,6 +200,15 @@ impl PhysicsHooks for SurfaceHooks<'_> {
         sc.anchor1 = glam(&p1.coords);
         sc.anchor2 = glam(&p2.coords);
         sc.dist = c.gap as Real;
+    }
+    fn clone_box(&self) -> Box<dyn EngineExtension> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
     }
 }
 
@@ -224,14 +245,32 @@ impl MultibodyWorld {
                 co.set_position_wrt_parent(Pose::IDENTITY);
                 co.set_active_hooks(co.active_hooks() | ActiveHooks::MODIFY_SOLVER_CONTACTS);
             }
-            self.roller_surfaces.insert(c, surface);
+            self.register_roller_surface(c, surface);
         }
         Ok(())
     }
 
+    /// Registers `surface` for `collider` in the roller-surface extension, added on first use.
+    fn register_roller_surface(&mut self, collider: ColliderHandle, surface: RollerSurface) {
+        let prediction_distance = self.options().prediction_distance;
+        match self.extension_mut::<RollerSurfaces>() {
+            Some(r) => {
+                r.surfaces.insert(collider, surface);
+            }
+            None => {
+                let mut r = RollerSurfaces {
+                    surfaces: HashMap::new(),
+                    prediction_distance,
+                };
+                r.surfaces.insert(collider, surface);
+                self.add_extension(Box::new(r));
+            }
+        }
+    }
+
     /// The registered surface of a collider, if any.
     pub(crate) fn roller_surface(&self, collider: ColliderHandle) -> Option<&RollerSurface> {
-        self.roller_surfaces.get(&collider)
+        self.extension::<RollerSurfaces>()?.surfaces.get(&collider)
     }
 }
 

@@ -12,15 +12,17 @@
 //! for the link's own inertia about the normal.
 
 use crate::error::SimError;
+use crate::extension::EngineExtension;
 use crate::world::MultibodyWorld;
 use rapier3d::prelude::*;
 
-/// One link whose contacts with fixed bodies get torsional friction.
+/// One link whose contacts with fixed bodies get torsional friction (an
+/// [`EngineExtension`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct TorsionalFriction {
-    pub(crate) body: RigidBodyHandle,
+pub struct TorsionalFriction {
+    body: RigidBodyHandle,
     /// Contact patch radius (m).
-    pub(crate) patch_radius: f64,
+    patch_radius: f64,
 }
 
 /// Fraction of the explicit stability limit (`c dt / I < 2`) used as the stick slope.
@@ -46,18 +48,43 @@ impl MultibodyWorld {
         let body = self
             .link_handle(link)
             .ok_or_else(|| err("no such link".into()))?;
-        self.torsional.retain(|t| t.body != body);
+        self.remove_extensions(|e| {
+            e.as_any()
+                .downcast_ref::<TorsionalFriction>()
+                .is_some_and(|t| t.body == body)
+        });
         if patch_radius > 0.0 {
-            self.torsional
-                .push(TorsionalFriction { body, patch_radius });
+            self.add_extension(Box::new(TorsionalFriction { body, patch_radius }));
         }
         Ok(())
     }
+}
 
-    /// The torsional friction torque (world, N·m) on `t`'s link for this step.
-    pub(crate) fn torsional_torque(&self, t: &TorsionalFriction) -> Vector {
-        let p = &self.physics;
-        let dt = self.options().dt;
+impl EngineExtension for TorsionalFriction {
+    fn name(&self) -> &'static str {
+        "torsional friction"
+    }
+    fn apply_forces(&self, physics: &mut PhysicsWorld, dt: f64) {
+        let torque = self.torque(physics, dt);
+        if let Some(b) = physics.bodies.get_mut(self.body) {
+            b.add_torque(torque, false);
+        }
+    }
+    fn clone_box(&self) -> Box<dyn EngineExtension> {
+        Box::new(*self)
+    }
+    fn as_any(&self) -> &dyn std::any::Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+        self
+    }
+}
+
+impl TorsionalFriction {
+    /// The torsional friction torque (world, N·m) on the link for this step.
+    fn torque(&self, p: &PhysicsWorld, dt: f64) -> Vector {
+        let t = self;
         let mut torque = Vector::ZERO;
         let Some(body) = p.bodies.get(t.body) else {
             return torque;

@@ -27,23 +27,23 @@ pub struct UrdfModel {
 }
 
 impl UrdfModel {
-    /// Reads, parses and validates a URDF file.
+    /// Reads (a file, or a built-in asset named `builtin:<name>`), parses and validates a
+    /// URDF document.
     pub fn load(path: impl AsRef<Path>) -> Result<Self, SimError> {
         let path = path.as_ref().to_path_buf();
-        let io = |error| SimError::Io {
-            path: path.clone(),
-            error,
-        };
-        let size = std::fs::metadata(&path).map_err(io)?.len();
-        if size > MAX_URDF_BYTES {
-            return Err(SimError::Urdf {
-                path,
-                message: format!(
-                    "file is {size} bytes, larger than the {MAX_URDF_BYTES}-byte limit"
-                ),
-            });
-        }
-        let text = std::fs::read_to_string(&path).map_err(io)?;
+        let text = crate::assets::read_text(&path, MAX_URDF_BYTES).map_err(|error| {
+            if error.kind() == std::io::ErrorKind::InvalidData {
+                SimError::Urdf {
+                    path: path.clone(),
+                    message: error.to_string(),
+                }
+            } else {
+                SimError::Io {
+                    path: path.clone(),
+                    error,
+                }
+            }
+        })?;
         Self::parse(&text, path)
     }
 

@@ -1,6 +1,7 @@
 //! A Rapier multibody world built from a validated URDF.
 
 use crate::error::SimError;
+use crate::extension::{EngineExtension, ExtensionHooks};
 use crate::urdf::UrdfModel;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
@@ -198,12 +199,9 @@ pub struct MultibodyWorld {
     wrenches: Vec<(RigidBodyHandle, Vector, Vector)>,
     time: f64,
     steps: u64,
-    /// Ideal-omniwheel constraints, moved to their contact points before every step.
-    pub(crate) omniwheels: Vec<crate::omniwheel::Omniwheel>,
-    /// Roller contact surfaces, applied by a contact-modification hook every step.
-    pub(crate) roller_surfaces: crate::roller_surface::RollerSurfaces,
-    /// Links whose contacts with fixed bodies get torsional friction.
-    pub(crate) torsional: Vec<crate::torsional::TorsionalFriction>,
+    /// Physics the engine lacks (omniwheel constraints, contact surfaces, torsional
+    /// friction), stepped and duplicated without the world naming any.
+    extensions: Vec<Box<dyn EngineExtension>>,
 }
 
 /// The collision groups [`WorldOptions::exclusive_contacts`] gives link `name`'s colliders
@@ -462,9 +460,7 @@ impl MultibodyWorld {
             wrenches: Vec::new(),
             time: 0.0,
             steps: 0,
-            omniwheels: Vec::new(),
-            roller_surfaces: Default::default(),
-            torsional: Vec::new(),
+            extensions: Vec::new(),
         })
     }
 
@@ -798,13 +794,8 @@ impl MultibodyWorld {
                 b.add_torque(*t, false);
             }
         }
-        // By index, without a buffer: this runs every step.
-        for k in 0..self.torsional.len() {
-            let t = self.torsional[k];
-            let torque = self.torsional_torque(&t);
-            if let Some(b) = self.physics.bodies.get_mut(t.body) {
-                b.add_torque(torque, false);
-            }
+        for e in &self.extensions {
+            e.apply_forces(&mut self.physics, self.options.dt);
         }
         for k in 0..self.efforts.len() {
             // No clone of the joint (its name is a String): this runs every step.
@@ -826,18 +817,46 @@ impl MultibodyWorld {
         }
     }
 
+    /// Adds an engine extension; it acts from the next step on, after those added before.
+    pub fn add_extension(&mut self, extension: Box<dyn EngineExtension>) {
+        self.extensions.push(extension);
+    }
+
+    /// The extensions, in the order they act.
+    pub fn extensions(&self) -> &[Box<dyn EngineExtension>] {
+        &self.extensions
+    }
+
+    /// The first extension of type `E`, if any.
+    pub fn extension<E: EngineExtension>(&self) -> Option<&E> {
+        self.extensions
+            .iter()
+            .find_map(|e| e.as_any().downcast_ref())
+    }
+
+    /// The first extension of type `E`, mutably, if any.
+    pub fn extension_mut<E: EngineExtension>(&mut self) -> Option<&mut E> {
+        self.extensions
+            .iter_mut()
+            .find_map(|e| e.as_any_mut().downcast_mut())
+    }
+
+    /// Removes every extension for which `remove` is true.
+    pub fn remove_extensions(&mut self, remove: impl Fn(&dyn EngineExtension) -> bool) {
+        self.extensions.retain(|e| !remove(e.as_ref()));
+    }
+
     /// Advances one step of `dt`.
     pub fn step(&mut self) {
         self.apply_efforts();
-        self.place_omniwheels();
-        if self.roller_surfaces.is_empty() {
-            self.physics.step();
-        } else {
-            let hooks = crate::roller_surface::SurfaceHooks(
-                &self.roller_surfaces,
-                self.options.prediction_distance,
-            );
+        for e in self.extensions.iter_mut() {
+            e.before_step(&mut self.physics);
+        }
+        if self.extensions.iter().any(|e| e.modifies_contacts()) {
+            let hooks = ExtensionHooks(&self.extensions);
             self.physics.step_with_events(&hooks, &());
+        } else {
+            self.physics.step();
         }
         self.steps += 1;
         self.time = self.steps as f64 * self.options.dt;
@@ -915,9 +934,7 @@ impl MultibodyWorld {
             wrenches: self.wrenches.clone(),
             time: self.time,
             steps: self.steps,
-            omniwheels: self.omniwheels.clone(),
-            roller_surfaces: self.roller_surfaces.clone(),
-            torsional: self.torsional.clone(),
+            extensions: self.extensions.iter().map(|e| e.clone_box()).collect(),
         }
     }
 }

@@ -19,7 +19,7 @@ use super::plant::{
 };
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing};
-use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -162,8 +162,8 @@ pub enum ModelKind {
 impl Default for BallbotScenario {
     fn default() -> Self {
         Self {
-            urdf: crate::asset("ballbot.urdf"),
-            params: crate::asset("ballbot.toml"),
+            urdf: twinlab_sim::assets::builtin("ballbot.urdf"),
+            params: twinlab_sim::assets::builtin("ballbot.toml"),
             duration: 0.0,
             dt: PHYSICS_STEP,
             substeps: 1,
@@ -172,7 +172,7 @@ impl Default for BallbotScenario {
             contact_damping: CONTACT_SOFTNESS[1],
             contact_recycling: true,
             wheels: WheelKind::Rollers,
-            ideal_urdf: crate::asset("ballbot_ideal.urdf"),
+            ideal_urdf: twinlab_sim::assets::builtin("ballbot_ideal.urdf"),
             roller_shape: RollerShape::Barrel,
             floor_patch_radius: FLOOR_PATCH_RADIUS,
             gravity: 9.81,
@@ -530,28 +530,27 @@ impl BallbotExperiment {
         Ok(m)
     }
 
+    /// The physics under its controller and, with `with_model`, the model under its own.
+    pub fn twin(&self, with_model: bool) -> Result<Twin, BallbotError> {
+        let mut members = vec![Member::new(
+            Role::Physics,
+            Box::new(self.physics()?),
+            Box::new(self.controller()),
+        )];
+        if with_model {
+            members.push(Member::new(
+                Role::Model("model"),
+                Box::new(self.model()?),
+                Box::new(self.controller()),
+            ));
+        }
+        Ok(Twin::new(members, &STATES, 1e3))
+    }
+
     /// Runs physics and model, recording if asked.
     pub fn run(&self, recorder: Option<&Recorder>) -> Result<BallbotRun, BallbotError> {
         let s = &self.scenario;
-        let mut twin = Twin {
-            members: vec![
-                Member {
-                    label: "physics".into(),
-                    plant: Box::new(self.physics()?),
-                    controller: Box::new(self.controller()),
-                    trajectory: Trajectory::default(),
-                },
-                Member {
-                    label: "model".into(),
-                    plant: Box::new(self.model()?),
-                    controller: Box::new(self.controller()),
-                    trajectory: Trajectory::default(),
-                },
-            ],
-            state_names: STATES.iter().map(|s| s.to_string()).collect(),
-            divergence_bound: 1e3,
-            keep_history: true,
-        };
+        let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
             urdf: &self.urdf,
@@ -561,6 +560,7 @@ impl BallbotExperiment {
                 ("motor voltages (V)", "motors/voltage"),
                 ("motor currents (A)", "motors/current"),
             ],
+            follow: None,
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
@@ -742,4 +742,19 @@ impl BallbotExperiment {
             model_vs_physics_tilt: first3,
         }
     }
+}
+
+/// The run's summary as Markdown (printed by `run` and stored in the recording).
+pub fn summary_markdown(exp: &BallbotExperiment, m: &BallbotMetrics) -> String {
+    let k = &exp.lq.k;
+    format!(
+        "# ballbot: {:?} design, {:?} reference, from lean ({}, {}) rad\n\nplanar parameters from the URDF: body {:.3} kg, ball {:.3} kg, L = {:.3} m\n\nLQ gain per plane [θ, θ̇, x, ẋ] (thesis sign of θ): [{:.3}, {:.3}, {:.3}, {:.3}]\n\n| quantity | value |\n|---|---|\n| settled (total tilt < 0.01 rad) at | {} |\n| largest tilt | {:.4} rad |\n| ball drift before the path | {:.4} m |\n| path RMS / largest error | {:.4} / {:.4} m |\n| after the push: largest tilt, excursion | {:.4} rad, {:.4} m |\n| final tilt, distance from reference | {:.4} rad, {:.4} m |\n| largest heading error | {:.4} rad |\n| largest motor voltage, time at the supply limit | {:.2} V, {:.2}% |\n| lean model ({:?}) − physics, first 3 s | {:.4} rad |\n",
+        exp.scenario.design, exp.scenario.mode, exp.scenario.initial.lean_x, exp.scenario.initial.lean_y,
+        exp.planar.body_mass, exp.planar.ball_mass, exp.planar.length,
+        k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)],
+        m.settle_time.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "never".into()),
+        m.max_tilt, m.drift_before_path, m.path_rms_error, m.path_max_error,
+        m.push_max_tilt, m.push_excursion, m.final_tilt, m.final_error, m.max_heading_error,
+        m.max_voltage, 100.0 * m.saturated_fraction, exp.scenario.model, m.model_vs_physics_tilt,
+    )
 }

@@ -54,6 +54,8 @@ pub struct ModelBallbot {
     urdf: Arc<UrdfModel>,
     /// Where the ghost is drawn relative to the model's position (m).
     pub offset: Vector3<f64>,
+    /// Set when integration failed: the run stops with it at the next control tick.
+    integration_fault: Option<String>,
 }
 
 impl ModelBallbot {
@@ -78,6 +80,7 @@ impl ModelBallbot {
             steps: 0,
             urdf,
             offset: Vector3::zeros(),
+            integration_fault: None,
         }
     }
 
@@ -150,7 +153,7 @@ impl Plant for ModelBallbot {
         let w = self.kinematics.rolling_rate([self.x[3], self.x[7]], 0.0);
         let relative = self.relative_ball_rate();
         let next = match &mut self.mechanics {
-            ModelMechanics::Commanded(model) => rk4_step(&*model, &self.x, &self.u, self.dt).ok(),
+            ModelMechanics::Commanded(model) => rk4_step(&*model, &self.x, &self.u, self.dt),
             ModelMechanics::Drives {
                 planes,
                 drives,
@@ -169,17 +172,29 @@ impl Plant for ModelBallbot {
                     let tau = DVector::from_element(1, on_ball.dot(&PLANE_AXES[k]));
                     match rk4_step(plane, &xk, &tau, self.dt) {
                         Ok(v) => next.rows_mut(o, 4).copy_from(&v),
-                        Err(_) => return,
+                        Err(e) => {
+                            self.integration_fault = Some(format!("model integration failed: {e}"));
+                            self.steps += 1;
+                            return;
+                        }
                     }
                 }
-                Some(next)
+                Ok(next)
             }
         };
-        if let Some(next) = next {
-            self.ball_attitude = UnitQuaternion::from_scaled_axis(w * self.dt) * self.ball_attitude;
-            self.x = next;
-        }
+        // The clock advances whatever happens; a failed step is a fault, not a freeze.
         self.steps += 1;
+        match next {
+            Ok(next) => {
+                self.ball_attitude =
+                    UnitQuaternion::from_scaled_axis(w * self.dt) * self.ball_attitude;
+                self.x = next;
+            }
+            Err(e) => self.integration_fault = Some(format!("model integration failed: {e}")),
+        }
+    }
+    fn fault(&self) -> Option<String> {
+        self.integration_fault.clone()
     }
     fn time(&self) -> f64 {
         self.steps as f64 * self.dt

@@ -7,7 +7,10 @@ use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinError, TwinTimings};
+use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinError, TwinTimings};
+
+/// The role of the analytic nonlinear model.
+pub const MODEL: Role = Role::Model("model");
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::Serialize;
 use std::sync::Arc;
@@ -125,6 +128,8 @@ pub struct RunResult {
     pub linear: Option<Trajectory>,
     /// The summary.
     pub summary: Summary,
+    /// Wall-clock timings.
+    pub timings: TwinTimings,
 }
 
 /// Rows of a matrix, for JSON.
@@ -230,59 +235,46 @@ impl Experiment {
         )?)
     }
 
-    fn model_member<M: twinlab_models::Dynamics + 'static>(&self, label: &str, model: M) -> Member {
+    fn model_member<M: twinlab_models::Dynamics + 'static>(&self, role: Role, model: M) -> Member {
         let urdf = self.urdf.clone();
         let root = Isometry3::from_parts(
             Translation3::new(0.0, self.scenario.ghost_offset, 0.0),
             Default::default(),
         );
-        Member {
-            label: label.to_string(),
-            plant: Box::new(ModelPlant::new(
-                model,
-                self.initial_state(),
-                self.scenario.dt,
-                Box::new(move |x| model_link_poses(&urdf, root, x)),
-            )),
-            controller: self.controller(),
-            trajectory: Trajectory::default(),
-        }
+        let plant = ModelPlant::new(
+            model,
+            self.initial_state(),
+            self.scenario.dt,
+            Box::new(move |x| model_link_poses(&urdf, root, x)),
+        );
+        Member::new(role, Box::new(plant), self.controller())
     }
 
-    /// One member of the twin: `physics`, `model` (nonlinear) or `linear`.
-    pub fn member(&self, which: &str) -> Result<Member, CartPoleError> {
-        Ok(match which {
-            "physics" => Member {
-                label: "physics".into(),
-                plant: Box::new(self.physics_plant()?),
-                controller: self.controller(),
-                trajectory: Trajectory::default(),
-            },
-            "model" => self.model_member("model", self.model),
-            _ => self.model_member("linear", self.linear.clone()),
+    /// One member of the twin: the physics, the nonlinear model or the linear model.
+    pub fn member(&self, role: Role) -> Result<Member, CartPoleError> {
+        Ok(match role {
+            Role::Physics => Member::new(role, Box::new(self.physics_plant()?), self.controller()),
+            Role::Model(_) => self.model_member(role, self.model),
+            Role::Linear => self.model_member(role, self.linear.clone()),
         })
     }
 
     /// A twin of the given members, in order.
-    pub fn twin_of(&self, which: &[&str]) -> Result<Twin, CartPoleError> {
-        Ok(Twin {
-            members: which
-                .iter()
-                .map(|w| self.member(w))
-                .collect::<Result<_, _>>()?,
-            state_names: STATE_NAMES.iter().map(|s| s.to_string()).collect(),
-            // Far beyond anything a cart on a 10 m rail does: only a blow-up gets there.
-            divergence_bound: 1e4,
-            keep_history: true,
-        })
+    pub fn twin_of(&self, roles: &[Role]) -> Result<Twin, CartPoleError> {
+        let members = roles
+            .iter()
+            .map(|r| self.member(*r))
+            .collect::<Result<_, _>>()?;
+        // Far beyond anything a cart on a 10 m rail does: only a blow-up gets there.
+        Ok(Twin::new(members, &STATE_NAMES, 1e4))
     }
 
     /// The twin: physics, nonlinear model and (optionally) the linear model.
     pub fn twin(&self, with_linear: bool) -> Result<Twin, CartPoleError> {
         if with_linear {
-            self.twin_of(&["physics", "model", "linear"])
+            self.twin_of(&[Role::Physics, MODEL, Role::Linear])
         } else {
-            self.twin_of(&["physics", "model"])
+            self.twin_of(&[Role::Physics, MODEL])
         }
     }
 
@@ -310,13 +302,14 @@ impl Experiment {
             urdf: &self.urdf,
             labels: twin.members.iter().map(|m| m.label.clone()).collect(),
             extra_views: &[],
+            follow: None,
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
         }
         let every = self.scenario.control_ticks_per_record();
         let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
-        twin.run(
+        let timings = twin.run(
             self.scenario.duration,
             self.scenario.dt,
             self.scenario.physics_steps_per_control(),
@@ -341,6 +334,7 @@ impl Experiment {
             model,
             linear,
             summary,
+            timings,
         })
     }
 

@@ -1,84 +1,29 @@
-//! The cart-pole in the `twinlab` lab: run, evaluate (sweeps), linearize, validate, bench.
+//! The cart-pole as a [`Robot`]: what the lab needs to run, sweep, linearise, validate and
+//! bench it.
 
-use super::experiment::{rows, summary_markdown, CartPoleError, Experiment};
+use super::experiment::{rows, summary_markdown, CartPoleError, Experiment, RunResult, MODEL};
 use super::scenario::CartPoleScenario;
-use super::sweep::{
-    evaluate, first_angle_exceeding, linearisation_sweep, recoverable_angle, sweep_table, SweepRow,
-    SweepSettings,
-};
-use super::{physics_cartpole, STATE_NAMES};
-use crate::lab::{
-    lab_err, trajectory_columns, typed, untyped, BenchOutput, Column, Figure, LabError, LabRobot,
-    LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
-};
-use crate::linearize::physics_jacobians;
+use super::sweep::{evaluate, SweepRow, SweepSettings};
+use super::validation::{physics_linearization, report, seed_linearization};
+use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
+use crate::robot::{Robot, Signal, Summary, Timing};
+use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector};
-use std::path::Path;
 use twinlab_control::LqrDesign;
-use twinlab_models::cartpole::{seed_accelerations, CartPole};
 use twinlab_models::Linearization;
 
-const NAME: &str = "cartpole";
-
-/// The cart-pole's lab entry.
-pub struct CartPoleLab;
-
-fn scenario(v: &toml::Value) -> Result<CartPoleScenario, LabError> {
-    let s: CartPoleScenario = typed(NAME, v)?;
-    s.validate().map_err(|e| lab_err(NAME)(&e))?;
-    Ok(s)
-}
-
-fn err(e: CartPoleError) -> LabError {
-    lab_err(NAME)(&e)
-}
+/// The cart-pole robot.
+pub struct CartPole;
 
 /// LQR with the scenario's weights on any `(A, B)`.
-fn design(lin: &Linearization, sc: &CartPoleScenario) -> Result<LqrDesign, LabError> {
+fn design(lin: &Linearization, sc: &CartPoleScenario) -> Result<LqrDesign, CartPoleError> {
     let q = DMatrix::from_diagonal(&DVector::from_row_slice(&sc.lqr.q));
     let r = DMatrix::from_element(1, 1, sc.lqr.r);
-    let d = if sc.lqr.discrete {
-        LqrDesign::discrete(&lin.a, &lin.b, &q, &r, sc.control_period)
+    Ok(if sc.lqr.discrete {
+        LqrDesign::discrete(&lin.a, &lin.b, &q, &r, sc.control_period)?
     } else {
-        LqrDesign::continuous(&lin.a, &lin.b, &q, &r)
-    };
-    d.map_err(|e| lab_err(NAME)(&e))
-}
-
-/// The upright linearisation of the seed's own equation (5.8, corrected), by central
-/// differences in the seed's coordinates mapped to ours (`θ = π/2 − q2`).
-pub fn seed_linearization(exp: &Experiment) -> Linearization {
-    let p = exp.params;
-    let f = |x: &[f64; 4], u: f64| {
-        let [q1dd, q2dd] =
-            seed_accelerations(&p, std::f64::consts::FRAC_PI_2 - x[1], -x[3], u, 0.0);
-        [x[2], x[3], q1dd, -q2dd]
-    };
-    let h = 1e-6;
-    let mut a = DMatrix::zeros(4, 4);
-    let mut b = DMatrix::zeros(4, 1);
-    for j in 0..4 {
-        let (mut xp, mut xm) = ([0.0; 4], [0.0; 4]);
-        xp[j] = h;
-        xm[j] = -h;
-        let (fp, fm) = (f(&xp, 0.0), f(&xm, 0.0));
-        for i in 0..4 {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
-    }
-    let (fp, fm) = (f(&[0.0; 4], h), f(&[0.0; 4], -h));
-    for i in 0..4 {
-        b[(i, 0)] = (fp[i] - fm[i]) / (2.0 * h);
-    }
-    Linearization { a, b }
-}
-
-/// The Rapier plant's upright linearisation.
-pub fn physics_linearization(exp: &Experiment) -> Result<Linearization, LabError> {
-    let (x0, u0) = CartPole::upright();
-    let plant = physics_cartpole(exp.urdf.clone(), exp.world_options(), &x0)
-        .map_err(|e| lab_err(NAME)(&e))?;
-    Ok(physics_jacobians(&plant, &x0, &u0, 1e-2, 1e-1))
+        LqrDesign::continuous(&lin.a, &lin.b, &q, &r)?
+    })
 }
 
 fn row_metrics(r: &SweepRow) -> Vec<(String, f64)> {
@@ -92,333 +37,121 @@ fn row_metrics(r: &SweepRow) -> Vec<(String, f64)> {
     ]
 }
 
-/// Least-squares slope of log(y) against log(x).
-fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
-    let pts: Vec<(f64, f64)> = x
-        .iter()
-        .zip(y)
-        .filter(|(a, b)| **a > 0.0 && **b > 0.0)
-        .map(|(a, b)| (a.ln(), b.ln()))
-        .collect();
-    let n = pts.len() as f64;
-    let (mx, my) = (
-        pts.iter().map(|p| p.0).sum::<f64>() / n,
-        pts.iter().map(|p| p.1).sum::<f64>() / n,
-    );
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
-    sxy / sxx
-}
+impl Robot for CartPole {
+    type Scenario = CartPoleScenario;
+    type Experiment = Experiment;
+    type Run = RunResult;
+    type Error = CartPoleError;
 
-impl LabRobot for CartPoleLab {
     fn name(&self) -> &'static str {
-        NAME
+        "cartpole"
     }
     fn describe(&self) -> &'static str {
-        "cart-pole (seed 000 §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models"
+        "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models"
     }
-    fn default_scenario(&self) -> toml::Value {
-        untyped(NAME, &CartPoleScenario::default())
-            .unwrap_or(toml::Value::Table(Default::default()))
+    fn states(&self) -> &'static [Signal] {
+        const SIGNALS: &[Signal] = &[
+            Signal::new("cart_position", "m"),
+            Signal::new("pole_angle", "rad"),
+            Signal::new("cart_velocity", "m/s"),
+            Signal::new("pole_rate", "rad/s"),
+        ];
+        SIGNALS
     }
-    fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError> {
-        crate::scenario::parse_value::<CartPoleScenario>(text, source_name)
-            .map_err(|e| lab_err(NAME)(&e))
+    fn inputs(&self) -> &'static [Signal] {
+        const SIGNALS: &[Signal] = &[Signal::new("force", "N")];
+        SIGNALS
     }
-    fn check_scenario(&self, v: &toml::Value) -> Result<(), LabError> {
-        scenario(v).map(|_| ())
+    fn build(&self, scenario: CartPoleScenario) -> Result<Experiment, CartPoleError> {
+        Experiment::new(scenario)
     }
-    fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
-        let exp = Experiment::new(scenario(v)?).map_err(err)?;
-        let result =
-            crate::lab::record_run(NAME, "twinlab_cartpole", rrd, |rec| exp.run(rec, true))?;
-        let mut series =
-            trajectory_columns("physics", &result.physics, &STATE_NAMES, &["force"], true);
-        series.extend(trajectory_columns(
-            "model",
-            &result.model,
-            &STATE_NAMES,
-            &["force"],
-            false,
-        ));
-        if let Some(lin) = &result.linear {
-            series.extend(trajectory_columns(
-                "linear",
-                lin,
-                &STATE_NAMES,
-                &["force"],
-                false,
-            ));
+    fn timing(&self, exp: &Experiment) -> Timing {
+        let s = &exp.scenario;
+        Timing {
+            dt: s.dt,
+            substeps: s.substeps,
+            control_period: s.control_period,
+            record_period: s.record_period,
+            duration: s.duration,
         }
-        Ok(RunOutput {
-            markdown: summary_markdown(&result.summary),
-            json: serde_json::to_value(&result.summary).map_err(|e| lab_err(NAME)(&e))?,
-            series,
+    }
+    fn input_limits(&self, exp: &Experiment) -> Vec<f64> {
+        vec![exp.scenario.force_limit]
+    }
+    fn assets(&self, exp: &Experiment) -> Vec<std::path::PathBuf> {
+        vec![exp.scenario.urdf.clone()]
+    }
+    fn physics_twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
+        exp.twin_of(&[Role::Physics])
+    }
+    fn run(
+        &self,
+        exp: &Experiment,
+        recorder: Option<&twinlab_record::Recorder>,
+    ) -> Result<RunResult, CartPoleError> {
+        exp.run(recorder, true)
+    }
+    fn trajectories<'a>(&self, run: &'a RunResult) -> Vec<(Role, &'a Trajectory)> {
+        let mut out = vec![(Role::Physics, &run.physics), (MODEL, &run.model)];
+        out.extend(run.linear.iter().map(|l| (Role::Linear, l)));
+        out
+    }
+    fn timings(&self, run: &RunResult) -> TwinTimings {
+        run.timings
+    }
+    fn summary(&self, _exp: &Experiment, run: &RunResult) -> Result<Summary, CartPoleError> {
+        Ok(Summary {
+            markdown: summary_markdown(&run.summary),
+            json: serde_json::to_value(&run.summary)
+                .map_err(|e| CartPoleError::Config(e.to_string()))?,
         })
     }
-    fn evaluate(&self, v: &toml::Value) -> Result<Vec<(String, f64)>, LabError> {
-        let sc = scenario(v)?;
+    fn metrics(&self, _exp: &Experiment, _run: &RunResult) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+    /// The sweep's metrics: each plant run on its own (a model diverging does not stop
+    /// the physics), the models' errors over the first 3 s and the recovery verdicts.
+    fn evaluate(&self, exp: &Experiment) -> Result<Vec<(String, f64)>, CartPoleError> {
+        let sc = &exp.scenario;
         let s = SweepSettings {
             recovery_time: sc.duration,
             horizon: sc.duration.min(3.0),
             ..Default::default()
         };
-        Ok(row_metrics(&evaluate(&sc, &s).map_err(err)?))
+        Ok(row_metrics(&evaluate(sc, &s)?))
     }
     fn linearize(
         &self,
-        v: &toml::Value,
+        exp: &Experiment,
         source: LinearizationSource,
-    ) -> Result<LinearizationOutput, LabError> {
-        let sc = scenario(v)?;
-        let exp = Experiment::new(sc.clone()).map_err(err)?;
-        let (name, lin) = match source {
-            LinearizationSource::Analytic => (
-                "analytic",
-                Linearization {
-                    a: exp.linear.a.clone(),
-                    b: exp.linear.b.clone(),
-                },
-            ),
-            LinearizationSource::Seed => ("seed", seed_linearization(&exp)),
-            LinearizationSource::Physics => ("physics", physics_linearization(&exp)?),
+    ) -> Result<Option<LinearizationOutput>, CartPoleError> {
+        let lin = match source {
+            LinearizationSource::Analytic => Linearization {
+                a: exp.linear.a.clone(),
+                b: exp.linear.b.clone(),
+            },
+            LinearizationSource::Seed => seed_linearization(exp),
+            LinearizationSource::Physics => physics_linearization(exp)?,
         };
-        let d = design(&lin, &sc)?;
-        Ok(LinearizationOutput {
-            source: name,
-            states: STATE_NAMES.iter().map(|s| s.to_string()).collect(),
+        let d = design(&lin, &exp.scenario)?;
+        Ok(Some(LinearizationOutput {
+            source: source.name(),
+            states: self.states().iter().map(|s| s.name.to_string()).collect(),
             inputs: vec!["force".into()],
             a: rows(&lin.a),
             b: rows(&lin.b),
             k: Some(rows(&d.k)),
             closed_loop_poles: Some(d.continuous_poles().iter().map(|c| [c.re, c.im]).collect()),
-        })
+        }))
     }
-    fn validate(&self) -> Result<ReportSection, LabError> {
-        let sc = CartPoleScenario::default();
-        let s = SweepSettings::default();
-        let angles: Vec<f64> = (1..=50).map(|a| a as f64).collect();
-        let sweep = linearisation_sweep(&sc, &angles, &s).map_err(err)?;
-        let strong = CartPoleScenario {
-            force_limit: 2.0 * sc.force_limit,
-            ..sc.clone()
-        };
-        let rec_weak = recoverable_angle(&sc, &s, 1.0, 89.0, 0.1).map_err(err)?;
-        let rec_strong = recoverable_angle(&strong, &s, 1.0, 89.0, 0.1).map_err(err)?;
-        let exp = Experiment::new(sc.clone()).map_err(err)?;
-        let phys = physics_linearization(&exp)?;
-        let seed = seed_linearization(&exp);
-        let da = (&phys.a - &exp.linear.a).amax();
-        let db = (&phys.b - &exp.linear.b).amax();
-        let dseed = (&seed.a - &exp.linear.a)
-            .amax()
-            .max((&seed.b - &exp.linear.b).amax());
-        // Fit where the linearisation error dominates the engine's integration floor (the
-        // nonlinear model's error, ~0.03%) and the closed loop is far from its limit.
-        let small: Vec<&SweepRow> = sweep
-            .iter()
-            .filter(|r| (10.0..=25.0).contains(&r.angle_deg))
-            .collect();
-        let slope = log_log_slope(
-            &small.iter().map(|r| r.angle_deg).collect::<Vec<_>>(),
-            &small.iter().map(|r| r.linear_error).collect::<Vec<_>>(),
-        );
-        let deg = |v: Option<f64>| {
-            v.map(|a| format!("{a:.1}°"))
-                .unwrap_or_else(|| "beyond the sweep".into())
-        };
-        let yn = |b: bool| if b { "yes" } else { "no" };
-        let mut md = String::new();
-        md.push_str(&format!(
-            "Operating point: upright, `x = 0`. Deviation: the initial pole angle θ0, swept 1°–50°. Metric: `max_t |θ_model(t) − θ_physics(t)| / θ0` over the first {} s, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s period) and the same ±{} N force limit. A plant recovers when |θ| < 0.01 rad and |p| < 0.05 m at {} s without tipping past 90° or leaving the rail.\n\n",
-            s.horizon, sc.lqr.q, sc.lqr.r, sc.control_period, sc.force_limit, s.recovery_time
-        ));
-        md.push_str("| model | error > 5% from | > 10% from | > 25% from | LQR still stabilises the physics at the 10% angle |\n|---|---|---|---|---|\n");
-        for (label, pick) in [
-            ("linear (upright linearisation)", 0usize),
-            ("nonlinear (seed 000 §5.2)", 1),
-        ] {
-            let first = |t: f64| {
-                sweep
-                    .iter()
-                    .find(|r| {
-                        (if pick == 0 {
-                            r.linear_error
-                        } else {
-                            r.model_error
-                        }) > t
-                    })
-                    .map(|r| r.angle_deg)
-            };
-            let at10 = first(0.10)
-                .and_then(|a| sweep.iter().find(|r| r.angle_deg == a))
-                .map(|r| yn(r.physics_recovered))
-                .unwrap_or("—");
-            md.push_str(&format!(
-                "| {label} | {} | {} | {} | {at10} |\n",
-                deg(first(0.05)),
-                deg(first(0.10)),
-                deg(first(0.25))
-            ));
-        }
-        md.push_str(&format!(
-            "\nLargest initial angle from which the LQR recovers the physics: {} at {} N, {} at {} N.\n\n",
-            deg(rec_weak),
-            sc.force_limit,
-            deg(rec_strong),
-            strong.force_limit
-        ));
-        md.push_str("Findings:\n\n");
-        md.push_str(&format!(
-            "- The linear model's relative error grows as θ0^{slope:.2} between 10° and 25° (least-squares slope on log–log axes). The linearisation replaces sin θ by θ and cos θ by 1 and drops the centripetal term m ℓ θ̇² sin θ: terms of third order in the deviation, so the relative error is expected to grow about as θ0²; it steepens further as the force limit starts to bind. It passes 10% at {}. See `cartpole_error.svg`.\n",
-            deg(first_angle_exceeding(&sweep, 0.10))
-        ));
-        let worst_model = sweep
-            .iter()
-            .filter(|r| r.physics_recovered)
-            .map(|r| r.model_error)
-            .fold(0.0, f64::max);
-        md.push_str(&format!(
-            "- Wherever the physics recovers, the nonlinear model stays within {:.2}% of it: the remaining gap is the engine's first-order integration (it halves with each doubling of substeps, see `tests/cartpole_dynamics.rs`), not a modelling assumption.\n",
-            100.0 * worst_model
-        ));
-        md.push_str(&format!(
-            "- The recoverable region is bounded by the force limit, not by the linearisation: beyond {} the cart cannot be accelerated fast enough under ±{} N, and doubling the limit moves the edge to {}. The linear model, which knows nothing of the geometry's nonlinearity, claims recovery from angles the physics cannot recover from. See `cartpole_recovery.svg`.\n",
-            deg(rec_weak),
-            sc.force_limit,
-            deg(rec_strong)
-        ));
-        md.push_str(&format!(
-            "- Linearisations side by side at upright: the engine's own (finite differences of Rapier) differs from the analytic Jacobian by at most {da:.2e} in A and {db:.2e} in B — the O(dt) bias of one-step differences; the seed's corrected equation 5.8 linearised numerically differs by {dseed:.1e} (round-off), i.e. the corrected seed and the project's model are the same model.\n\n"
-        ));
-        md.push_str(&sweep_table(&sweep));
-        let x: Vec<f64> = sweep.iter().map(|r| r.angle_deg).collect();
-        let figures = vec![
-            Figure::Lines {
-                name: "cartpole_error".into(),
-                title: "cart-pole: model prediction error vs initial angle".into(),
-                x_label: "initial pole angle θ0 (deg)".into(),
-                y_label: "max |Δθ| / θ0".into(),
-                x: x.clone(),
-                series: vec![
-                    (
-                        "linear model".into(),
-                        sweep.iter().map(|r| r.linear_error).collect(),
-                    ),
-                    (
-                        "nonlinear model".into(),
-                        sweep.iter().map(|r| r.model_error).collect(),
-                    ),
-                ],
-                log_y: true,
-                thresholds: vec![
-                    ("5%".into(), 0.05),
-                    ("10%".into(), 0.10),
-                    ("25%".into(), 0.25),
-                ],
-            },
-            Figure::Lines {
-                name: "cartpole_recovery".into(),
-                title: "cart-pole: recovered under LQR (1 = yes)".into(),
-                x_label: "initial pole angle θ0 (deg)".into(),
-                y_label: "recovered".into(),
-                x: x.clone(),
-                series: vec![
-                    (
-                        "physics".into(),
-                        sweep
-                            .iter()
-                            .map(|r| f64::from(u8::from(r.physics_recovered)))
-                            .collect(),
-                    ),
-                    (
-                        "nonlinear model".into(),
-                        sweep
-                            .iter()
-                            .map(|r| 0.97 * f64::from(u8::from(r.model_recovered)))
-                            .collect(),
-                    ),
-                    (
-                        "linear model".into(),
-                        sweep
-                            .iter()
-                            .map(|r| 0.94 * f64::from(u8::from(r.linear_recovered)))
-                            .collect(),
-                    ),
-                ],
-                log_y: false,
-                thresholds: vec![],
-            },
-        ];
-        let cols = |f: &dyn Fn(&SweepRow) -> f64, name: &str| Column {
-            name: name.into(),
-            values: sweep.iter().map(f).collect(),
-        };
-        let table = vec![
-            cols(&|r| r.angle_deg, "theta0_deg"),
-            cols(&|r| r.linear_error, "linear_error"),
-            cols(&|r| r.model_error, "model_error"),
-            cols(
-                &|r| f64::from(u8::from(r.physics_recovered)),
-                "physics_recovered",
-            ),
-            cols(
-                &|r| f64::from(u8::from(r.model_recovered)),
-                "model_recovered",
-            ),
-            cols(
-                &|r| f64::from(u8::from(r.linear_recovered)),
-                "linear_recovered",
-            ),
-        ];
-        Ok(ReportSection {
-            title: "Cart-pole".into(),
-            markdown: md,
-            figures,
-            tables: vec![("cartpole_sweep".into(), table)],
-        })
+    fn validate(&self) -> Result<ReportSection, CartPoleError> {
+        report()
     }
-    fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
-        let sc = scenario(v)?;
-        let exp = Experiment::new(sc.clone()).map_err(err)?;
-        let twin = exp.twin_of(&["physics"]).map_err(err)?;
-        let limits = crate::twin::Saturation(DVector::from_element(1, sc.force_limit));
-        let description = format!("cart-pole, physics + {:?} controller, dt = {} s, {} substeps, control every {} s, recording off", sc.controller, sc.dt, sc.substeps, sc.control_period);
-        crate::lab::bench_twin(
-            NAME,
-            description,
-            twin,
-            sc.duration,
-            sc.dt,
-            sc.physics_steps_per_control(),
-            &limits,
-            |rec| -> Result<crate::TwinTimings, LabError> {
-                // Recording cost: the same run logging to the scratch file.
-                let mut recorded = exp.twin_of(&["physics"]).map_err(err)?;
-                let layout = crate::recording::TwinRecording {
-                    plots: &super::experiment::PLOTS,
-                    urdf: &exp.urdf,
-                    labels: vec!["physics".into()],
-                    extra_views: &[],
-                };
-                layout.setup(rec).map_err(|e| lab_err(NAME)(&e))?;
-                let every = sc.control_ticks_per_record();
-                recorded
-                    .run(
-                        sc.duration,
-                        sc.dt,
-                        sc.physics_steps_per_control(),
-                        &limits,
-                        |tick| {
-                            if tick.step % every == 0 {
-                                layout.log_tick(rec, tick).map_err(|e| e.to_string())
-                            } else {
-                                Ok(())
-                            }
-                        },
-                    )
-                    .map_err(|e| lab_err(NAME)(&e))
-            },
+    fn bench_description(&self, exp: &Experiment) -> String {
+        let sc = &exp.scenario;
+        format!(
+            "cart-pole, physics + {:?} controller, dt = {} s, {} substeps, control every {} s, recording off",
+            sc.controller, sc.dt, sc.substeps, sc.control_period
         )
     }
 }

@@ -11,6 +11,8 @@ mod params;
 mod plants;
 mod scenario;
 mod sweep;
+mod validation;
+pub use validation::{physics_linearization, seed_linearization};
 
 pub use controllers::CascadedPid;
 pub use experiment::{

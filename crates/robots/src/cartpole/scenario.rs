@@ -159,7 +159,7 @@ pub struct CartPoleScenario {
 impl Default for CartPoleScenario {
     fn default() -> Self {
         Self {
-            urdf: crate::asset("cartpole.urdf"),
+            urdf: twinlab_sim::assets::builtin("cartpole.urdf"),
             duration: 10.0,
             dt: 1e-3,
             substeps: 1,

@@ -10,7 +10,7 @@
 use super::experiment::{CartPoleError, Experiment};
 use super::scenario::{CartPoleScenario, ControllerKind};
 use crate::metrics::{max_abs_difference, peak_abs};
-use crate::twin::{Trajectory, TwinError};
+use crate::twin::{Role, Trajectory, TwinError};
 use serde::Serialize;
 
 /// How the sweep is run.
@@ -51,7 +51,7 @@ pub struct SweepRow {
     pub linear_recovered: bool,
 }
 
-fn run_one(exp: &Experiment, which: &str) -> Result<(Trajectory, bool), CartPoleError> {
+fn run_one(exp: &Experiment, which: Role) -> Result<(Trajectory, bool), CartPoleError> {
     let mut twin = exp.twin_of(&[which])?;
     let diverged = match exp.run_twin(&mut twin) {
         Ok(_) => false,
@@ -101,9 +101,9 @@ pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, Ca
     let mut sc = sc.clone();
     sc.duration = s.recovery_time;
     let exp = Experiment::new(sc)?;
-    let (phys, phys_div) = run_one(&exp, "physics")?;
-    let (model, model_div) = run_one(&exp, "model")?;
-    let (lin, lin_div) = run_one(&exp, "linear")?;
+    let (phys, phys_div) = run_one(&exp, Role::Physics)?;
+    let (model, model_div) = run_one(&exp, super::experiment::MODEL)?;
+    let (lin, lin_div) = run_one(&exp, Role::Linear)?;
     let n = (s.horizon / exp.scenario.control_period).round() as usize + 1;
     let theta0 = exp.scenario.initial.theta.abs().max(1e-9);
     Ok(SweepRow {
@@ -135,7 +135,7 @@ pub fn physics_recovers(
     s: &SweepSettings,
 ) -> Result<bool, CartPoleError> {
     let exp = Experiment::new(scenario_at(base, angle_deg, s))?;
-    let (t, d) = run_one(&exp, "physics")?;
+    let (t, d) = run_one(&exp, Role::Physics)?;
     Ok(recovered(&t, d, s))
 }
 

@@ -3,12 +3,13 @@
 //! or the PD move from 0 to 1 (5.5).
 
 pub mod lab;
+mod validation;
 
 use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing, ScenarioError};
-use crate::twin::{Member, ModelPlant, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -73,7 +74,7 @@ pub struct ParticleScenario {
 impl Default for ParticleScenario {
     fn default() -> Self {
         Self {
-            urdf: crate::asset("particle.urdf"),
+            urdf: twinlab_sim::assets::builtin("particle.urdf"),
             duration: 5.0,
             dt: 1e-3,
             substeps: 4,
@@ -254,25 +255,14 @@ impl ParticleExperiment {
             s.dt,
             Box::new(move |x| forward_kinematics(&urdf, root, |n| (n == SLIDER).then_some(x[0]))),
         );
-        Ok(Twin {
-            members: vec![
-                Member {
-                    label: "physics".into(),
-                    plant: Box::new(physics),
-                    controller: self.controller(),
-                    trajectory: Trajectory::default(),
-                },
-                Member {
-                    label: "model".into(),
-                    plant: Box::new(model),
-                    controller: self.controller(),
-                    trajectory: Trajectory::default(),
-                },
+        Ok(Twin::new(
+            vec![
+                Member::new(Role::Physics, Box::new(physics), self.controller()),
+                Member::new(Role::Model("model"), Box::new(model), self.controller()),
             ],
-            state_names: vec!["position".into(), "velocity".into()],
-            divergence_bound: 1e4,
-            keep_history: true,
-        })
+            &["position", "velocity"],
+            1e4,
+        ))
     }
 
     /// The closed form at time `t`.
@@ -298,6 +288,7 @@ impl ParticleExperiment {
             urdf: &self.urdf,
             labels: vec!["physics".into(), "model".into(), "closed_form".into()],
             extra_views: &[],
+            follow: None,
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;

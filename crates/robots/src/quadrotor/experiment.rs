@@ -8,7 +8,7 @@ use super::plant::{quat, PhysicsQuadrotor, BASE};
 use super::trajectory::Mission;
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing};
-use crate::twin::{Member, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -114,8 +114,8 @@ pub struct QuadrotorScenario {
 impl Default for QuadrotorScenario {
     fn default() -> Self {
         Self {
-            urdf: crate::asset("quadrotor.urdf"),
-            config: crate::asset("quadrotor.toml"),
+            urdf: twinlab_sim::assets::builtin("quadrotor.urdf"),
+            config: twinlab_sim::assets::builtin("quadrotor.toml"),
             duration: 0.0,
             dt: 1e-3,
             control_period: 5e-3,
@@ -527,28 +527,27 @@ impl QuadrotorExperiment {
         })
     }
 
+    /// The physics under its cascade and, with `with_model`, the model under its own.
+    pub fn twin(&self, with_model: bool) -> Result<Twin, QuadrotorError> {
+        let mut members = vec![Member::new(
+            Role::Physics,
+            Box::new(self.physics()?),
+            self.controller()?,
+        )];
+        if with_model {
+            members.push(Member::new(
+                Role::Model("model"),
+                Box::new(self.model()),
+                self.controller()?,
+            ));
+        }
+        Ok(Twin::new(members, &STATES, 1e4))
+    }
+
     /// Runs physics and model under their own cascades, recording if asked.
     pub fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
         let s = &self.scenario;
-        let mut twin = Twin {
-            members: vec![
-                Member {
-                    label: "physics".into(),
-                    plant: Box::new(self.physics()?),
-                    controller: self.controller()?,
-                    trajectory: Trajectory::default(),
-                },
-                Member {
-                    label: "model".into(),
-                    plant: Box::new(self.model()),
-                    controller: self.controller()?,
-                    trajectory: Trajectory::default(),
-                },
-            ],
-            state_names: STATES.iter().map(|s| s.to_string()).collect(),
-            divergence_bound: 1e4,
-            keep_history: true,
-        };
+        let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
             urdf: &self.urdf,
@@ -558,6 +557,7 @@ impl QuadrotorExperiment {
                 ("position error (m)", "error"),
                 ("saturation flags", "saturation"),
             ],
+            follow: Some("world/physics/base_link"),
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
@@ -629,6 +629,20 @@ impl QuadrotorExperiment {
         let mut it = twin.members.into_iter().map(|m| m.trajectory);
         let physics = it.next().unwrap_or_default();
         let model = it.next().unwrap_or_default();
+        if let Some(rec) = recorder {
+            // The flown path as a trail beside the reference path.
+            let trail: Vec<[f32; 3]> = physics
+                .x
+                .iter()
+                .step_by(every)
+                .map(|x| [x[0] as f32, x[1] as f32, x[2] as f32])
+                .collect();
+            rec.static_path(
+                "world/flown_path",
+                &trail,
+                twinlab_record::Rgba([0.2, 0.45, 0.9, 1.0]),
+            )?;
+        }
         let err: Vec<f64> = physics
             .x
             .iter()

@@ -20,6 +20,8 @@ pub struct ModelQuadrotor {
     steps: u64,
     poses: PoseFn,
     power: Powertrain,
+    /// Set when integration failed: the run stops with it at the next control tick.
+    integration_fault: Option<String>,
 }
 
 impl ModelQuadrotor {
@@ -42,6 +44,7 @@ impl ModelQuadrotor {
             steps: 0,
             poses,
             power: Powertrain::new(alpha, dt, [hover; 4]),
+            integration_fault: None,
         }
     }
 }
@@ -87,8 +90,14 @@ impl Plant for ModelQuadrotor {
         let (eta, c) = self.mixer.forward(&produced);
         let u = DVector::from_vec(vec![c, eta[0], eta[1], eta[2]]);
         let body_state = self.x.rows(0, 13).into_owned();
-        let Ok(next) = rk4_step(&self.body, &body_state, &u, self.dt) else {
-            return;
+        // The clock advances whatever happens; a failed step is a fault, not a freeze.
+        self.steps += 1;
+        let next = match rk4_step(&self.body, &body_state, &u, self.dt) {
+            Ok(next) => next,
+            Err(e) => {
+                self.integration_fault = Some(format!("model integration failed: {e}"));
+                return;
+            }
         };
         let mid = [
             0.5 * (self.x[10] + next[10]),
@@ -100,7 +109,6 @@ impl Plant for ModelQuadrotor {
         for (slot, v) in self.x.iter_mut().skip(6).zip(q) {
             *slot = v;
         }
-        self.steps += 1;
     }
     fn time(&self) -> f64 {
         self.steps as f64 * self.dt
@@ -109,7 +117,9 @@ impl Plant for ModelQuadrotor {
         (self.poses)(&self.x)
     }
     fn fault(&self) -> Option<String> {
-        self.power.fault()
+        self.integration_fault
+            .clone()
+            .or_else(|| self.power.fault())
     }
 }
 

@@ -9,10 +9,13 @@
 
 use super::config::{DragSection, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
+use super::experiment::{MissionKind, QuadInitial, QuadrotorScenario};
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
 use crate::error::RobotError;
+use crate::lab::{Column, Figure, ReportSection};
 use crate::twin::Plant;
 use nalgebra::{DVector, Vector3};
+use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use twinlab_control::lqr::zoh;
 use twinlab_models::drone2d::PlanarDrone;
@@ -310,5 +313,220 @@ pub fn planar_tilt_sweep(exp: &QuadrotorExperiment) -> Result<Sweep, RobotError>
         name: "planar drone: tilt θ (rad)".into(),
         crossing_10: crossing(&points, 0.1),
         points,
+    })
+}
+
+// ---- the report section ----
+
+/// The seeded random initial states of the recovery check: tilt up to 60°, speed up to
+/// 3 m/s, body rates up to 1 rad/s.
+pub fn random_initial_states(n: usize, seed: u64) -> Vec<QuadInitial> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..n)
+        .map(|_| {
+            let tilt = rng.random_range(0.0..60f64.to_radians());
+            let dir = rng.random_range(0.0..std::f64::consts::TAU);
+            let speed = rng.random_range(0.0..3.0);
+            let (a, b) = (
+                rng.random_range(0.0..std::f64::consts::TAU),
+                rng.random_range(-1.0f64..1.0).acos(),
+            );
+            QuadInitial {
+                offset: [0.0; 3],
+                rpy: [
+                    tilt * dir.cos(),
+                    tilt * dir.sin(),
+                    rng.random_range(-1.0..1.0),
+                ],
+                velocity: [
+                    speed * b.sin() * a.cos(),
+                    speed * b.sin() * a.sin(),
+                    speed * b.cos(),
+                ],
+                body_rates: [
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                ],
+            }
+        })
+        .collect()
+}
+
+/// The sweeps as a markdown table: where each linearisation passes 10%.
+fn sweep_markdown(sweeps: &[Sweep]) -> String {
+    let mut md = String::from(
+        "Where the linearisations stop holding (open loop at hover thrust, 1 s; error = largest model − physics distance over the largest physics displacement, positions and Euler angles; figures `quadrotor_sweep_*`):\n\n| sweep | error at the smallest value | 10% crossed at |\n|---|---|---|\n",
+    );
+    for s in sweeps {
+        let first = s.points.first().map(|p| p.error()).unwrap_or(f64::NAN);
+        let crossing = s
+            .crossing_10
+            .map(|c| format!("{c:.3}"))
+            .unwrap_or_else(|| "not within the sweep".into());
+        md.push_str(&format!(
+            "| {} | {:.2}% | {} |\n",
+            s.name,
+            100.0 * first,
+            crossing
+        ));
+    }
+    md
+}
+
+/// The quadrotor's report section.
+pub fn report() -> Result<ReportSection, RobotError> {
+    let base = QuadrotorScenario::default();
+    let with = QuadrotorExperiment::new(base.clone())
+        .and_then(|e| e.run(None))?
+        .metrics;
+    let without = QuadrotorExperiment::new(QuadrotorScenario {
+        drag_compensation: false,
+        ..base.clone()
+    })
+    .and_then(|e| e.run(None))?
+    .metrics;
+    let tail = |comp: bool| -> Result<f64, RobotError> {
+        let sc = QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 60.0,
+            battery_compensation: comp,
+            ..base.clone()
+        };
+        let r = QuadrotorExperiment::new(sc).and_then(|e| e.run(None))?;
+        let n = r.physics.x.len();
+        let e: Vec<f64> = r.physics.x[n / 2..]
+            .iter()
+            .zip(&r.reference[n / 2..])
+            .map(|(x, p)| x[2] - p.z)
+            .collect();
+        Ok((e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt())
+    };
+    let (bat_with, bat_without) = (tail(true)?, tail(false)?);
+    let starts = random_initial_states(10, 2026);
+    let mut finals = Vec::new();
+    for init in &starts {
+        let sc = QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 8.0,
+            initial: init.clone(),
+            ..base.clone()
+        };
+        let run = QuadrotorExperiment::new(sc).and_then(|e| e.run(None))?;
+        let x = run
+            .physics
+            .x
+            .last()
+            .cloned()
+            .unwrap_or_else(|| DVector::zeros(13));
+        let r = run.reference.last().copied().unwrap_or_default();
+        finals.push((nalgebra::Vector3::new(x[0], x[1], x[2]) - r).norm());
+    }
+    let worst = finals.iter().copied().fold(0.0, f64::max);
+    let exp = QuadrotorExperiment::new(base.clone())?;
+    let mut sweeps = hover_sweeps(&exp)?;
+    sweeps.push(planar_tilt_sweep(&exp)?);
+    let mut md = sweep_markdown(&sweeps);
+    let noise = |on: bool| -> Result<f64, RobotError> {
+        let sc = QuadrotorScenario {
+            mission: MissionKind::Hover,
+            duration: 10.0,
+            sensor_noise: on,
+            ..base.clone()
+        };
+        QuadrotorExperiment::new(sc)
+            .and_then(|e| e.run(None))
+            .map(|r| r.metrics.rms_position_error)
+    };
+    let s = &exp.config.sensor;
+    md.push_str(&format!(
+            "\nSensor ({} m, {} m/s, {} rad, {} rad/s, seed {}): 10 s hover RMS position error {:.2e} m with noise, {:.2e} m on the true state.\n",
+            s.position, s.velocity, s.attitude, s.rate, s.seed, noise(true)?, noise(false)?
+        ));
+    let wp = QuadrotorExperiment::new(QuadrotorScenario {
+        mission: MissionKind::Waypoints,
+        ..base.clone()
+    })?;
+    let wp_run = wp.run(None)?.metrics;
+    let f = &wp_run.feasibility;
+    md.push_str(&format!(
+            "\nMinimum-snap path through {} waypoints at {} m/s mean: largest speed {:.2} m/s, collective thrust {:.2}–{:.2} m/s² (limits {:.2}–{:.2}), roll/pitch rate up to {:.2} rad/s (eq. 84; limit {}), {}; RMS position error {:.3} m.\n\n",
+            wp.scenario.waypoints.len(), wp.scenario.waypoint_speed, f.max_speed, f.thrust_range[0], f.thrust_range[1],
+            wp.feasibility_limits().thrust[0], wp.feasibility_limits().thrust[1], f.max_roll_pitch_rate,
+            wp.scenario.max_roll_pitch_rate,
+            match f.first_violation { None => "feasible".to_string(), Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})") },
+            wp_run.rms_position_error
+        ));
+    md.push_str(&format!(
+            "Figure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed 2026): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
+            with.max_reference_speed, QuadrotorExperiment::new(base.clone())?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
+            if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
+        ));
+    let mut figures: Vec<Figure> = sweeps
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Figure::Lines {
+            name: format!("quadrotor_sweep_{i}"),
+            title: format!("quadrotor linearisation error vs {}", s.name),
+            x_label: s.name.clone(),
+            y_label: "relative error over 1 s".into(),
+            x: s.points.iter().map(|p| p.value).collect(),
+            series: vec![
+                (
+                    "position e_p".into(),
+                    s.points.iter().map(|p| p.position_error).collect(),
+                ),
+                (
+                    "attitude e_att".into(),
+                    s.points.iter().map(|p| p.attitude_error).collect(),
+                ),
+            ],
+            log_y: true,
+            thresholds: vec![("10%".into(), 0.1)],
+        })
+        .collect();
+    figures.push(Figure::Lines {
+        name: "quadrotor_recovery".into(),
+        title: "quadrotor: final position error after recovery".into(),
+        x_label: "random initial state".into(),
+        y_label: "|p − p_ref| at 8 s (m)".into(),
+        x: (1..=finals.len()).map(|k| k as f64).collect(),
+        series: vec![("physics".into(), finals.clone())],
+        log_y: true,
+        thresholds: vec![],
+    });
+    Ok(ReportSection {
+        title: "Quadrotor".into(),
+        markdown: md,
+        figures,
+        tables: {
+            let mut t = vec![(
+                "quadrotor_recovery".into(),
+                vec![Column {
+                    name: "final_position_error".into(),
+                    values: finals,
+                }],
+            )];
+            for (i, s) in sweeps.iter().enumerate() {
+                t.push((
+                    format!("quadrotor_sweep_{i}"),
+                    vec![
+                        Column {
+                            name: "value".into(),
+                            values: s.points.iter().map(|p| p.value).collect(),
+                        },
+                        Column {
+                            name: "position_error".into(),
+                            values: s.points.iter().map(|p| p.position_error).collect(),
+                        },
+                        Column {
+                            name: "attitude_error".into(),
+                            values: s.points.iter().map(|p| p.attitude_error).collect(),
+                        },
+                    ],
+                ));
+            }
+            t
+        },
     })
 }

@@ -3,11 +3,13 @@
 //! bicycle of eq. 5.9 under the same commanded speed and steering angle.
 
 pub mod lab;
+mod validation;
+pub use validation::{SPEEDS, STEERS};
 
 use crate::recording::{PlotSpec, Quantity, TwinRecording};
 use crate::scenario::{check, check_timing, ScenarioError};
 use crate::twin::{
-    LinkPoses, Member, ModelPlant, Plant, Saturation, Trajectory, Twin, TwinTimings,
+    LinkPoses, Member, ModelPlant, Plant, Role, Saturation, Trajectory, Twin, TwinTimings,
 };
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
@@ -62,7 +64,7 @@ pub struct VehicleScenario {
 impl Default for VehicleScenario {
     fn default() -> Self {
         Self {
-            urdf: crate::asset("vehicle.urdf"),
+            urdf: twinlab_sim::assets::builtin("vehicle.urdf"),
             duration: 6.0,
             dt: 1e-3,
             substeps: 4,
@@ -439,25 +441,14 @@ impl VehicleExperiment {
                 forward_kinematics(&urdf, root, |_| None)
             }),
         );
-        Ok(Twin {
-            members: vec![
-                Member {
-                    label: "physics".into(),
-                    plant: Box::new(physics),
-                    controller: self.command(),
-                    trajectory: Trajectory::default(),
-                },
-                Member {
-                    label: "model".into(),
-                    plant: Box::new(model),
-                    controller: self.command(),
-                    trajectory: Trajectory::default(),
-                },
+        Ok(Twin::new(
+            vec![
+                Member::new(Role::Physics, Box::new(physics), self.command()),
+                Member::new(Role::Model("model"), Box::new(model), self.command()),
             ],
-            state_names: vec!["x".into(), "y".into(), "heading".into()],
-            divergence_bound: 1e4,
-            keep_history: true,
-        })
+            &["x", "y", "heading"],
+            1e4,
+        ))
     }
 
     /// Runs, recording if asked.
@@ -469,6 +460,7 @@ impl VehicleExperiment {
             urdf: &self.urdf,
             labels: vec!["physics".into(), "model".into()],
             extra_views: &[],
+            follow: Some("world/physics/chassis"),
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;

@@ -1,0 +1,377 @@
+//! The [`Robot`] trait: what a robot is, written once per robot, and [`Lab`], the one
+//! generic implementation that turns any `Robot` into a [`LabRobot`] with `run`,
+//! `evaluate` (sweeps), `linearize`, `validate` and `bench`, CSV columns, a summary JSON with
+//! provenance, and a recording that is finished even when the run fails.
+//!
+//! A robot's module keeps only what is its own: its scenario, plants, models, controller
+//! wiring, recording layout, metrics, linearisation sources and validation.
+//!
+//! ```
+//! use twinlab_robots::robot::{Lab, Robot, Signal, Summary, Timing};
+//! use twinlab_robots::lab::{LabRobot, ReportSection};
+//! use twinlab_robots::twin::{Member, ModelPlant, Role, Trajectory, Twin, Saturation};
+//! use twinlab_control::StateFeedback;
+//! use twinlab_models::particle::Particle;
+//! use nalgebra::{DMatrix, DVector};
+//!
+//! /// A 1 kg double integrator under PD control, with no engine at all (the model plays
+//! /// the physics' part): the smallest robot the lab can drive.
+//! struct Slider;
+//!
+//! #[derive(Clone, Default, serde::Serialize, serde::Deserialize)]
+//! #[serde(deny_unknown_fields)]
+//! struct SliderScenario { target: f64 }
+//!
+//! struct SliderRun(Trajectory, twinlab_robots::TwinTimings);
+//!
+//! impl Robot for Slider {
+//!     type Scenario = SliderScenario;
+//!     type Experiment = SliderScenario;
+//!     type Run = SliderRun;
+//!     type Error = String;
+//!     fn name(&self) -> &'static str { "slider" }
+//!     fn describe(&self) -> &'static str { "a double integrator" }
+//!     fn states(&self) -> &'static [Signal] {
+//!         const STATES: [Signal; 2] = [Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+//!         &STATES
+//!     }
+//!     fn inputs(&self) -> &'static [Signal] {
+//!         const INPUTS: [Signal; 1] = [Signal::new("force", "N")];
+//!         &INPUTS
+//!     }
+//!     fn build(&self, s: SliderScenario) -> Result<SliderScenario, String> {
+//!         if s.target.is_finite() { Ok(s) } else { Err("target: expected a finite number".into()) }
+//!     }
+//!     fn timing(&self, _: &SliderScenario) -> Timing {
+//!         Timing { dt: 0.01, substeps: 1, control_period: 0.01, record_period: 0.01, duration: 5.0 }
+//!     }
+//!     fn input_limits(&self, _: &SliderScenario) -> Vec<f64> { vec![10.0] }
+//!     fn physics_twin(&self, s: &SliderScenario) -> Result<Twin, String> {
+//!         let plant = ModelPlant::new(Particle::new(1.0).map_err(|e| e.to_string())?,
+//!             DVector::zeros(2), 0.01, Box::new(|_| Vec::new()));
+//!         let k = DMatrix::from_row_slice(1, 2, &[10.0, 5.0]);
+//!         let pd = StateFeedback { k, x_ref: DVector::from_vec(vec![s.target, 0.0]),
+//!             u_ref: DVector::zeros(1), label: "PD".into() };
+//!         Ok(Twin::new(vec![Member::new(Role::Physics, Box::new(plant), Box::new(pd))],
+//!             &["position", "velocity"], 1e6))
+//!     }
+//!     fn run(&self, s: &SliderScenario, _: Option<&twinlab_record::Recorder>) -> Result<SliderRun, String> {
+//!         let mut twin = self.physics_twin(s)?;
+//!         let t = self.timing(s);
+//!         let timings = twin.run(t.duration, t.dt, t.physics_steps_per_control(),
+//!             &Saturation(DVector::from_vec(self.input_limits(s))), |_| Ok(()))
+//!             .map_err(|e| e.to_string())?;
+//!         Ok(SliderRun(twin.members.remove(0).trajectory, timings))
+//!     }
+//!     fn trajectories<'a>(&self, r: &'a SliderRun) -> Vec<(Role, &'a Trajectory)> { vec![(Role::Physics, &r.0)] }
+//!     fn timings(&self, r: &SliderRun) -> twinlab_robots::TwinTimings { r.1 }
+//!     fn summary(&self, _: &SliderScenario, r: &SliderRun) -> Result<Summary, String> {
+//!         let end = r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN);
+//!         Ok(Summary { markdown: format!("final position {end:.4} m"), json: serde_json::json!({ "final": end }) })
+//!     }
+//!     fn metrics(&self, s: &SliderScenario, r: &SliderRun) -> Vec<(String, f64)> {
+//!         vec![("final_error".into(), (r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN) - s.target).abs())]
+//!     }
+//!     fn validate(&self) -> Result<ReportSection, String> { Err("no report".into()) }
+//! }
+//!
+//! let lab = Lab(Slider);
+//! let scenario = lab.parse_scenario("target = 0.5", "inline").unwrap();
+//! let metrics = lab.evaluate(&scenario).unwrap();
+//! assert!(metrics[0].1 < 1e-3, "the PD loop settles on the target");
+//! assert!(lab.parse_scenario("target = 'x'", "inline").is_err());
+//! ```
+
+use crate::lab::{
+    lab_err, trajectory_columns, typed, untyped, BenchOutput, Column, LabError, LabRobot,
+    LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
+};
+use crate::twin::{Role, Saturation, Trajectory, Twin, TwinTimings};
+use serde::{de::DeserializeOwned, Serialize};
+use std::path::Path;
+use twinlab_record::Recorder;
+
+/// A named signal with its unit (a state component or an input).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct Signal {
+    /// Name, as in CSV columns (`<plant>.<name>`).
+    pub name: &'static str,
+    /// SI unit (`m`, `rad/s`, `N`, `1` for dimensionless).
+    pub unit: &'static str,
+}
+
+impl Signal {
+    /// A signal.
+    pub const fn new(name: &'static str, unit: &'static str) -> Self {
+        Self { name, unit }
+    }
+}
+
+/// Signals from parallel arrays of names and units (for `const` tables).
+pub const fn signals<const N: usize>(
+    names: [&'static str; N],
+    units: [&'static str; N],
+) -> [Signal; N] {
+    let mut out = [Signal::new("", ""); N];
+    let mut i = 0;
+    while i < N {
+        out[i] = Signal::new(names[i], units[i]);
+        i += 1;
+    }
+    out
+}
+
+/// A robot's fixed-step timing.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Timing {
+    /// Physics step (s).
+    pub dt: f64,
+    /// Solver substeps per physics step.
+    pub substeps: usize,
+    /// Controller period (s), a whole multiple of `dt`.
+    pub control_period: f64,
+    /// Recording period (s), a whole multiple of `control_period`.
+    pub record_period: f64,
+    /// Simulated duration (s).
+    pub duration: f64,
+}
+
+impl Timing {
+    /// Physics steps per control tick.
+    pub fn physics_steps_per_control(&self) -> usize {
+        ((self.control_period / self.dt).round() as usize).max(1)
+    }
+    /// Control ticks per recorded sample.
+    pub fn control_ticks_per_record(&self) -> usize {
+        ((self.record_period / self.control_period).round() as usize).max(1)
+    }
+}
+
+/// A run's summary: Markdown for people, JSON for programs.
+pub struct Summary {
+    /// Printed by `run` and stored in the recording.
+    pub markdown: String,
+    /// Written next to the recording as `<name>.summary.json`.
+    pub json: serde_json::Value,
+}
+
+/// A robot, written once: its scenario, timing, signals, plants, run, summary, metrics,
+/// linearisations and validation. [`Lab`] derives every lab command from it.
+pub trait Robot: Send + Sync + 'static {
+    /// The scenario: serde with defaults for every key and `deny_unknown_fields`.
+    type Scenario: Serialize + DeserializeOwned + Default + Clone;
+    /// A scenario checked and prepared (URDF loaded, controller designed).
+    type Experiment;
+    /// What one run produced.
+    type Run;
+    /// Why building or running failed.
+    type Error: std::fmt::Display;
+
+    /// The name on the command line.
+    fn name(&self) -> &'static str;
+    /// One line about the robot, for help texts.
+    fn describe(&self) -> &'static str;
+    /// The controller's state vector, in order, with units.
+    fn states(&self) -> &'static [Signal];
+    /// The input vector, in order, with units.
+    fn inputs(&self) -> &'static [Signal];
+    /// Checks the scenario (ranges, files) and prepares the experiment.
+    fn build(&self, scenario: Self::Scenario) -> Result<Self::Experiment, Self::Error>;
+    /// The experiment's timing.
+    fn timing(&self, exp: &Self::Experiment) -> Timing;
+    /// Symmetric input limits `|u_i| ≤ limit_i` (infinite where the robot saturates
+    /// inside its own actuators).
+    fn input_limits(&self, exp: &Self::Experiment) -> Vec<f64>;
+    /// The files the experiment was built from (URDF, parameter files), named in the
+    /// summary with their content hash.
+    fn assets(&self, _exp: &Self::Experiment) -> Vec<std::path::PathBuf> {
+        Vec::new()
+    }
+    /// The physics plant alone under its controller (what `bench` times).
+    fn physics_twin(&self, exp: &Self::Experiment) -> Result<Twin, Self::Error>;
+    /// Runs every plant of the experiment, recording if a recorder is given (its layout
+    /// and every recorded tick; the lab also stores the summary document, at `summary`).
+    fn run(
+        &self,
+        exp: &Self::Experiment,
+        recorder: Option<&Recorder>,
+    ) -> Result<Self::Run, Self::Error>;
+    /// The plants' trajectories of a run, physics first.
+    fn trajectories<'a>(&self, run: &'a Self::Run) -> Vec<(Role, &'a Trajectory)>;
+    /// More time series of a run for the CSV (references, motor signals), same length.
+    fn extra_series(&self, _run: &Self::Run) -> Vec<Column> {
+        Vec::new()
+    }
+    /// Wall-clock timings of a run.
+    fn timings(&self, run: &Self::Run) -> TwinTimings;
+    /// The run's summary.
+    fn summary(&self, exp: &Self::Experiment, run: &Self::Run) -> Result<Summary, Self::Error>;
+    /// Named figures of merit of a run (the columns of a sweep).
+    fn metrics(&self, exp: &Self::Experiment, run: &Self::Run) -> Vec<(String, f64)>;
+    /// Figures of merit of a scenario, by default [`Robot::metrics`] of a run without
+    /// recording; a robot whose sweep metric needs more plants or runs overrides it.
+    fn evaluate(&self, exp: &Self::Experiment) -> Result<Vec<(String, f64)>, Self::Error> {
+        let run = self.run(exp, None)?;
+        Ok(self.metrics(exp, &run))
+    }
+    /// The linearisation sources the robot has, in the order `linearize` lists them.
+    fn linearization_sources(&self) -> Vec<LinearizationSource> {
+        vec![
+            LinearizationSource::Analytic,
+            LinearizationSource::Seed,
+            LinearizationSource::Physics,
+        ]
+    }
+    /// The linearisation from `source`, or `None` where the robot has no such source.
+    fn linearize(
+        &self,
+        _exp: &Self::Experiment,
+        _source: LinearizationSource,
+    ) -> Result<Option<LinearizationOutput>, Self::Error> {
+        Ok(None)
+    }
+    /// The robot's section of the validation report (deterministic).
+    fn validate(&self) -> Result<ReportSection, Self::Error>;
+    /// What `bench` ran, in one line.
+    fn bench_description(&self, exp: &Self::Experiment) -> String {
+        let t = self.timing(exp);
+        format!(
+            "{}, physics every {} s ({} substeps), control every {} s, recording off",
+            self.name(),
+            t.dt,
+            t.substeps,
+            t.control_period
+        )
+    }
+}
+
+/// Any [`Robot`] as a [`LabRobot`]: the one implementation of the lab commands.
+pub struct Lab<R>(pub R);
+
+impl<R: Robot> Lab<R> {
+    fn err(&self) -> impl Fn(&dyn std::fmt::Display) -> LabError {
+        lab_err(self.0.name())
+    }
+
+    fn experiment(&self, v: &toml::Value) -> Result<R::Experiment, LabError> {
+        let s: R::Scenario = typed(self.0.name(), v)?;
+        self.0.build(s).map_err(|e| self.err()(&e))
+    }
+
+    /// The summary JSON with the robot's signals and the run's provenance added.
+    fn summary_json(&self, exp: &R::Experiment, mut json: serde_json::Value) -> serde_json::Value {
+        if let serde_json::Value::Object(map) = &mut json {
+            map.entry("robot").or_insert_with(|| self.0.name().into());
+            map.insert(
+                "signals".into(),
+                serde_json::json!({ "states": self.0.states(), "inputs": self.0.inputs() }),
+            );
+            let assets: Vec<twinlab_sim::assets::AssetRef> = self
+                .0
+                .assets(exp)
+                .iter()
+                .map(|p| twinlab_sim::assets::AssetRef::of(p))
+                .collect();
+            let mut provenance = crate::provenance::json();
+            provenance["assets"] = serde_json::json!(assets);
+            map.insert("provenance".into(), provenance);
+        }
+        json
+    }
+}
+
+impl<R: Robot> LabRobot for Lab<R> {
+    fn name(&self) -> &'static str {
+        self.0.name()
+    }
+    fn describe(&self) -> &'static str {
+        self.0.describe()
+    }
+    fn default_scenario(&self) -> toml::Value {
+        untyped(self.0.name(), &R::Scenario::default())
+            .unwrap_or(toml::Value::Table(Default::default()))
+    }
+    fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError> {
+        crate::scenario::parse_value::<R::Scenario>(text, source_name).map_err(|e| self.err()(&e))
+    }
+    fn check_scenario(&self, v: &toml::Value) -> Result<(), LabError> {
+        self.experiment(v).map(|_| ())
+    }
+    fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
+        let exp = self.experiment(v)?;
+        let app_id = format!("twinlab_{}", self.0.name());
+        let run = crate::lab::record_run(self.0.name(), &app_id, rrd, |rec| {
+            let run = self.0.run(&exp, rec).map_err(|e| e.to_string())?;
+            let summary = self.0.summary(&exp, &run).map_err(|e| e.to_string())?;
+            if let Some(rec) = rec {
+                rec.markdown("summary", &summary.markdown)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok::<_, String>((run, summary))
+        })?;
+        let (run, summary) = run;
+        let states: Vec<&str> = self.0.states().iter().map(|s| s.name).collect();
+        let inputs: Vec<&str> = self.0.inputs().iter().map(|s| s.name).collect();
+        let mut series = Vec::new();
+        for (i, (role, t)) in self.0.trajectories(&run).into_iter().enumerate() {
+            series.extend(trajectory_columns(
+                role.label(),
+                t,
+                &states,
+                &inputs,
+                i == 0,
+            ));
+        }
+        series.extend(self.0.extra_series(&run));
+        Ok(RunOutput {
+            markdown: summary.markdown,
+            json: self.summary_json(&exp, summary.json),
+            series,
+        })
+    }
+    fn evaluate(&self, v: &toml::Value) -> Result<Vec<(String, f64)>, LabError> {
+        let exp = self.experiment(v)?;
+        self.0.evaluate(&exp).map_err(|e| self.err()(&e))
+    }
+    fn linearize(
+        &self,
+        v: &toml::Value,
+        source: LinearizationSource,
+    ) -> Result<LinearizationOutput, LabError> {
+        let exp = self.experiment(v)?;
+        self.0
+            .linearize(&exp, source)
+            .map_err(|e| self.err()(&e))?
+            .ok_or_else(|| LabError {
+                robot: self.0.name(),
+                message: format!("no `{}` linearisation for this robot", source.name()),
+            })
+    }
+    fn linearization_sources(&self) -> Vec<LinearizationSource> {
+        self.0.linearization_sources()
+    }
+    fn validate(&self) -> Result<ReportSection, LabError> {
+        self.0.validate().map_err(|e| self.err()(&e))
+    }
+    fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
+        let exp = self.experiment(v)?;
+        let timing = self.0.timing(&exp);
+        let twin = self.0.physics_twin(&exp).map_err(|e| self.err()(&e))?;
+        let limits = Saturation(nalgebra::DVector::from_vec(self.0.input_limits(&exp)));
+        crate::lab::bench_twin(
+            self.0.name(),
+            self.0.bench_description(&exp),
+            twin,
+            timing.duration,
+            timing.dt,
+            timing.physics_steps_per_control(),
+            &limits,
+            |rec| {
+                self.0
+                    .run(&exp, Some(rec))
+                    .map(|r| self.0.timings(&r))
+                    .map_err(|e| e.to_string())
+            },
+        )
+    }
+}
