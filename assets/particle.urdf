@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  twinlab particle (seed 000 section 5.1): a 1 kg sphere (r = 0.1 m, I = 2/5 m r^2 = 0.004 kg m^2)
+  twinlab particle (course notes "Dynamical systems in robotics", section 5.1): a 1 kg sphere (r = 0.1 m, I = 2/5 m r^2 = 0.004 kg m^2)
   on a frictionless prismatic joint along +x, fixed rail, no damping, no contacts.
   The analytic model reads the mass from this file.
 -->

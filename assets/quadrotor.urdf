@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  twinlab quadrotor (seed 002). Mass, arm length and inertia as the rpg_quadrotor_control
+  twinlab quadrotor (after Faessler and Fontana, "Theory and Math Behind RPG Quadrotor Control"). Mass, arm length and inertia as the rpg_quadrotor_control
   defaults: total mass 0.73 kg, arm l = 0.17 m, total inertia diag(0.007, 0.007, 0.012) kg m^2
   (base_link 0.69 kg plus four 0.01 kg rotor discs on fixed joints at (+-l/sqrt2, +-l/sqrt2, 0);
   the base inertia is the total minus the rotors' parallel-axis and own terms).

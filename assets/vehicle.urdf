@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  twinlab vehicle (seed 000 section 5.3): a 1:10-scale car for the kinematic bicycle model.
+  twinlab vehicle (course notes "Dynamical systems in robotics", section 5.3): a 1:10-scale car for the kinematic bicycle model.
   Wheelbase L = 0.40 m, track 0.30 m, wheel radius 0.05 m. The chassis frame is the centre of
   the rear axle (the kinematic model's reference point); the chassis COM sits mid-wheelbase
   at axle height. Chassis 2.0 kg (box 0.5 x 0.25 x 0.08 m inertia), wheels 0.1 kg each

@@ -532,22 +532,24 @@ impl Robot for AcrobotRobot {
             .take_while(|(_, r)| **r > 0.5)
             .last()
             .map(|(a, _)| *a);
-        let within = |limit: f64| {
-            angles
-                .iter()
-                .zip(&table[1])
-                .take_while(|(a, _)| Some(**a) <= recovered)
-                .all(|(_, e)| *e < limit)
-        };
+        // The nonlinear model's worst error over the runs the physics recovers from.
+        let worst = angles
+            .iter()
+            .zip(&table[1])
+            .take_while(|(a, _)| Some(**a) <= recovered)
+            .map(|(_, e)| *e)
+            .fold(0.0, f64::max);
+        let at_smallest = table[1].first().copied().unwrap_or(f64::NAN);
         let swing = table[3].first().zip(angles.first()).map(|(q, a)| q / a);
         let s = Scenario::default();
         let markdown = format!(
-            "Deviation: the initial shoulder angle from upright (elbow 0), swept 0.005–0.15 rad. Metric: the largest joint-angle difference between model and physics over {} s, divided by the largest joint angle the physics reaches, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s) and the same ±{} N·m elbow torque limit. The physics recovers when both joints are within 0.01 rad of upright at the end.\n\n| model | error > 5% from | > 10% from | > 25% from |\n|---|---|---|---|\n| linear (upright) | {} | {} | {} |\n\nLargest initial shoulder angle from which the LQR recovers the physics: {}.\n\nFindings:\n\n- The LQR recovers the shoulder by swinging the elbow through {:.0}× the initial shoulder angle, so the upright linearisation is left far sooner than the initial angle suggests: the linear model's error passes 10% from {}.\n- Wherever the physics recovers, the nonlinear manipulator equation stays {} of the physics: the two are the same dynamics, and the remaining gap is the engine's first-order integration. See `acrobot_error.svg`.\n",
+            "Deviation: the initial shoulder angle from upright (elbow 0), swept 0.005–0.15 rad. Metric: the largest joint-angle difference between model and physics over {} s, divided by the largest joint angle the physics reaches, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s) and the same ±{} N·m elbow torque limit. The physics recovers when both joints are within 0.01 rad of upright at the end.\n\n| model | error > 5% from | > 10% from | > 25% from |\n|---|---|---|---|\n| linear (upright) | {} | {} | {} |\n\nLargest initial shoulder angle from which the LQR recovers the physics: {}.\n\nFindings:\n\n- The LQR recovers the shoulder by swinging the elbow through {:.0}× the initial shoulder angle, so the upright linearisation is left far sooner than the initial angle suggests: the linear model's error passes 10% from {}.\n- The nonlinear manipulator equation follows the physics within {:.3}% at the smallest angle and within {:.1}% wherever the physics recovers, the worst at the edge of recovery, where the swing is largest and most sensitive: the two are the same dynamics, and the gap is the engine's first-order integration. See `acrobot_error.svg`.\n",
             s.duration, s.q, s.r, s.control_period, s.torque_limit,
             first(0.05), first(0.10), first(0.25),
             recovered.map(|a| format!("{a:.3} rad")).unwrap_or_else(|| "none in the sweep".into()),
             swing.unwrap_or(f64::NAN), first(0.10),
-            if within(0.02) { "within 2%" } else { "not within 2%" }
+            100.0 * at_smallest,
+            100.0 * worst
         );
         let names = [
             "shoulder0_rad",

@@ -1,4 +1,4 @@
-//! The ballbot twin (seed 001): `cargo run --release --example ballbot -- --help`.
+//! The ballbot twin (the thesis): `cargo run --release --example ballbot -- --help`.
 //!
 //! Starts leaning 0.1 rad in both planes, balances, drives 1 m out and back and a circle,
 //! rejects a push; the Rapier ballbot (three omniwheels with jointed rollers on a free ball)

@@ -1,4 +1,4 @@
-//! The quadrotor twin (seed 002): `cargo run --release --example quadrotor -- --help`.
+//! The quadrotor twin (the RPG document): `cargo run --release --example quadrotor -- --help`.
 //!
 //! Takes off, hovers, flies a fast figure-eight (over 5 m/s, where rotor drag matters) and
 //! lands, the Rapier quadrotor and the analytic model each flown by the RPG cascade. Writes

@@ -1,4 +1,4 @@
-//! The vehicle twin (seed 000 §5.3): `cargo run --release --example vehicle -- --help`.
+//! The vehicle twin (the course notes §5.3): `cargo run --release --example vehicle -- --help`.
 //!
 //! A Rapier car (driven rear wheels, Ackermann-steered front wheels, Coulomb tyre
 //! friction) driving a circle at the commanded speed and steering angle, beside the

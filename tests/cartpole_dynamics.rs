@@ -1,5 +1,5 @@
 //! Validation 1–2 of the cart-pole: Rapier's multibody dynamics against the analytic
-//! equations of seed 000 §5.2 (corrected).
+//! equations of the course notes §5.2 (corrected).
 
 use nalgebra::{DVector, Isometry3};
 use rand::{Rng, SeedableRng};

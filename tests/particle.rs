@@ -1,4 +1,4 @@
-//! The particle (seed 000 §5.1): Rapier's prismatic joint against the closed forms.
+//! The particle (the course notes §5.1): Rapier's prismatic joint against the closed forms.
 
 use twinlab::robots::particle::{ParticleExperiment, ParticleMode, ParticleScenario};
 

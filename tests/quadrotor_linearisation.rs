@@ -1,5 +1,5 @@
 //! Quadrotor validations 2 and 3: the 12-state hover linearisation and the planar drone of
-//! seed 000 against the Rapier plant, and where each stops holding. Numbers print with
+//! the course notes against the Rapier plant, and where each stops holding. Numbers print with
 //! `cargo test --release --test quadrotor_linearisation -- --nocapture`.
 
 use nalgebra::DVector;

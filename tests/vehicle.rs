@@ -1,4 +1,4 @@
-//! The kinematic vehicle (seed 000 §5.3) against the Rapier car.
+//! The kinematic vehicle (the course notes §5.3) against the Rapier car.
 
 use twinlab::robots::vehicle::{VehicleExperiment, VehicleScenario};
 

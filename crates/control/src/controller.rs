@@ -69,7 +69,7 @@ impl Controller for StateFeedback {
     }
 }
 
-/// A constant input, e.g. the constant force of seed 000 eq. 5.3.
+/// A constant input, e.g. the constant force of the course notes eq. 5.3.
 #[derive(Clone, Debug)]
 pub struct ConstantInput(pub DVector<f64>);
 

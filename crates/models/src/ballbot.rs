@@ -1,4 +1,4 @@
-//! The ballbot's planar model of seed 001 §3.1: a pendulum (the body, point mass `m_p` at
+//! The ballbot's planar model of the thesis §3.1: a pendulum (the body, point mass `m_p` at
 //! distance `L` from the ball centre) on a cart (the ball, mass `m_c`) pushed by the
 //! actuating force `F_act = (m_p + m_c) a_ref`:
 //!

@@ -1,4 +1,4 @@
-//! The inverted pendulum on a cart, seed 000 §5.2 (NOTES.md, equations 5.6–5.8 corrected).
+//! The inverted pendulum on a cart, the course notes §5.2 (equations 5.6–5.8, with the typos of 5.7–5.8 corrected).
 //!
 //! State `x = [p, θ, ṗ, θ̇]`: cart position along +x, pole tilt from upright (positive
 //! when the pole leans towards +x), and their rates. Input `u = [F]`: horizontal force on

@@ -1,4 +1,4 @@
-//! The planar (2D) drone of seed 000 §5.4 (eqs. 5.18–5.30) and its hover linearisation
+//! The planar (2D) drone of the course notes §5.4 (eqs. 5.18–5.30) and its hover linearisation
 //! (5.43–5.48).
 //!
 //! State `[x, y, θ, ẋ, ẏ, θ̇]` (y up, θ counter-clockwise), input `u1 = F1 + F2` (total

@@ -1,4 +1,4 @@
-//! The particle of seed 000 §5.1: `p̈ = u/m` (5.1), state `x = [p, v]`, input `[u]` (5.2).
+//! The particle of the course notes §5.1: `p̈ = u/m` (5.1), state `x = [p, v]`, input `[u]` (5.2).
 //!
 //! Closed forms: under a constant force (5.3–5.4) and under the PD law
 //! `u = −kP (p − p*) − kD v` (5.5), whose closed loop `m p̈ + kD ṗ + kP (p − p*) = 0` is a

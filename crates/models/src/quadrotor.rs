@@ -1,4 +1,4 @@
-//! The quadrotor as a rigid body with quaternion attitude (seed 002 §7.3.3, eqs. 188–194,
+//! The quadrotor as a rigid body with quaternion attitude (the RPG document §7.3.3, eqs. 188–194,
 //! with the rotor drag of eq. 8) and the exact zero-order quaternion integration of
 //! Appendix B (eq. 204).
 //!

@@ -1,4 +1,4 @@
-//! The kinematic vehicle of seed 000 §5.3 (eq. 5.9): a bicycle model of the rear-axle
+//! The kinematic vehicle of the course notes §5.3 (eq. 5.9): a bicycle model of the rear-axle
 //! centre `(px, py)` and heading `θ`, input `u = (v, φ)` (speed, front steering angle):
 //! `ṗx = v cos θ`, `ṗy = v sin θ`, `θ̇ = (v / L) tan φ`. No lateral slip: the wheels roll
 //! exactly where they point.

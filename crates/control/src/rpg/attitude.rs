@@ -1,4 +1,4 @@
-//! The quaternion attitude controller (seed 002 §4.2.1, eqs. 57–59).
+//! The quaternion attitude controller (the RPG document §4.2.1, eqs. 57–59).
 
 use nalgebra::{UnitQuaternion, Vector3};
 

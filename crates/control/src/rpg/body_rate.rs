@@ -1,4 +1,4 @@
-//! The body-rate LQR (seed 002 §4.2.2, eqs. 60–63).
+//! The body-rate LQR (the RPG document §4.2.2, eqs. 60–63).
 //!
 //! The gain is not typed in: it is the LQR of the linearised body-rate/torque system (60)
 //! with the motor time constant α_mot, computed by the project's CARE solver.

@@ -1,4 +1,4 @@
-//! Trajectory feasibility (seed 002 §5.1, eqs. 66–84): from a desired state — velocity,
+//! Trajectory feasibility (the RPG document §5.1, eqs. 66–84): from a desired state — velocity,
 //! acceleration and jerk — the speed (67), the mass-normalised collective thrust
 //! `c = ‖a − g‖` (68) and the roll/pitch rate norm the jerk demands (84), checked against
 //! the vehicle's limits.

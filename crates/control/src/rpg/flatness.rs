@@ -1,4 +1,4 @@
-//! Reference inputs from the flat outputs with rotor drag (seed 002 §4.1.1, eqs. 14–46) and
+//! Reference inputs from the flat outputs with rotor drag (the RPG document §4.1.1, eqs. 14–46) and
 //! the singular cases of Appendix A.
 //!
 //! Given position derivatives up to snap and the heading with its two derivatives, computes

@@ -1,4 +1,4 @@
-//! Thrust mixing (seed 002 §4.2.3, eqs. 1, 2, 64) and saturation with input priorities
+//! Thrust mixing (the RPG document §4.2.3, eqs. 1, 2, 64) and saturation with input priorities
 //! (§4.2.4, Algorithm 1).
 //!
 //! Rotor layout in the `x` configuration: by eq. 1, with

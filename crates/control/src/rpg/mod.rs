@@ -1,4 +1,4 @@
-//! The RPG quadrotor control cascade of seed 002 ("Theory and Math Behind RPG Quadrotor
+//! The RPG quadrotor control cascade of the RPG document ("Theory and Math Behind RPG Quadrotor
 //! Control", Faessler & Fontana 2018), module by module:
 //!
 //! - [`rotor`]: single-rotor thrust and drag-torque polynomials of the motor command

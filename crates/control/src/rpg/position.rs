@@ -1,4 +1,4 @@
-//! The high-level position controller (seed 002 §4.1.2, eqs. 47–56) and battery voltage
+//! The high-level position controller (the RPG document §4.1.2, eqs. 47–56) and battery voltage
 //! compensation (§4.4, eq. 65).
 
 use super::flatness::ReferenceInputs;

@@ -1,5 +1,5 @@
 //! Single-rotor model: thrust and drag torque as quadratic polynomials of the motor command
-//! `u ∈ [−1, 1]` (seed 002 eqs. 3–4), and κ(f) = τ(u(f)) / f (eq. 5).
+//! `u ∈ [−1, 1]` (the RPG document eqs. 3–4), and κ(f) = τ(u(f)) / f (eq. 5).
 
 use serde::{Deserialize, Serialize};
 

@@ -1,4 +1,4 @@
-//! The ballbot's controller, the thesis's chain (seed 001 ch. 4): an LQ gain per plane on
+//! The ballbot's controller, the thesis's chain (the thesis ch. 4): an LQ gain per plane on
 //! `[θ, θ̇, x − x_ref, ẋ − ẋ_ref]` gives the reference acceleration `a_ref`; its integral
 //! plus the path's velocity is the ball's velocity reference; the kinematics (3.29–3.35)
 //! turn that and the yaw loop's spin into wheel-speed references for the motor drivers'
@@ -216,7 +216,7 @@ mod tests {
 
     #[test]
     fn the_thesis_design_reproduces_its_gain_5_3() {
-        // Seed 001 eq. 5.3: 23.0 on the tilt, about 2.0 on the position and velocity terms,
+        // The thesis eq. 5.3: 23.0 on the tilt, about 2.0 on the position and velocity terms,
         // from Q = diag(250, 1, 50, 1), R = 20, m_c 0.2, m_p 3.5, L 0.5, g 9.806 — with the
         // model linearised here from (3.8)–(3.9) and the project's CARE solver.
         let d = design(

@@ -49,7 +49,7 @@ pub struct BallbotInitial {
 
 impl Default for BallbotInitial {
     fn default() -> Self {
-        // Seed 001 §5.2.2: 0.1 rad in both planes.
+        // The thesis §5.2.2: 0.1 rad in both planes.
         Self {
             lean_x: 0.1,
             lean_y: 0.1,

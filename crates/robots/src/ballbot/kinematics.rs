@@ -1,4 +1,4 @@
-//! Omniwheel–ball kinematics (seed 001 §3.2): wheel speeds from the ball's angular velocity
+//! Omniwheel–ball kinematics (the thesis §3.2): wheel speeds from the ball's angular velocity
 //! relative to the body (3.27–3.29), the ball's rolling rate from its velocity (3.30–3.33)
 //! and the tilt correction (3.35–3.37).
 //!

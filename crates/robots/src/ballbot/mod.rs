@@ -1,4 +1,4 @@
-//! The ballbot twin (seed 001): a body on a ball, driven by three omniwheels whose jointed
+//! The ballbot twin (the thesis): a body on a ball, driven by three omniwheels whose jointed
 //! rollers touch the ball, in Rapier; the thesis's planar models beside it.
 
 pub mod controller;

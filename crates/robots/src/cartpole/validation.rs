@@ -110,7 +110,7 @@ pub fn report() -> Result<ReportSection, CartPoleError> {
     md.push_str("| model | error > 5% from | > 10% from | > 25% from | LQR still stabilises the physics at the 10% angle |\n|---|---|---|---|---|\n");
     for (label, pick) in [
         ("linear (upright linearisation)", 0usize),
-        ("nonlinear (seed 000 §5.2)", 1),
+        ("nonlinear (the course notes §5.2)", 1),
     ] {
         let first = |t: f64| {
             sweep

@@ -1,4 +1,4 @@
-//! The particle twin (seed 000 §5.1): a mass on a frictionless prismatic joint in Rapier
+//! The particle twin (the course notes §5.1): a mass on a frictionless prismatic joint in Rapier
 //! against the double integrator and its closed forms, under a constant force (5.3–5.4)
 //! or the PD move from 0 to 1 (5.5).
 
@@ -263,6 +263,19 @@ impl ParticleExperiment {
             &["position", "velocity"],
             1e4,
         ))
+    }
+
+    /// The slider's travel from its origin to the rail's end (m): the smaller magnitude of
+    /// the URDF joint's limits, infinite without limits.
+    pub fn rail_limit(&self) -> f64 {
+        self.urdf
+            .robot
+            .joints
+            .iter()
+            .find(|j| j.name == SLIDER)
+            .map(|j| j.limit.lower.abs().min(j.limit.upper.abs()))
+            .filter(|l| *l > 0.0)
+            .unwrap_or(f64::INFINITY)
     }
 
     /// The closed form at time `t`.

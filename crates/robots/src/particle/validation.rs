@@ -45,9 +45,37 @@ pub fn report() -> Result<ReportSection, ParticleError> {
         };
         cf.push(closed_form_error(sc)?);
     }
-    let worst = pd.iter().chain(&cf).fold(0.0f64, |m, v| m.max(*v));
+    // The slider's travel (the URDF's joint limit): the double integrator has no rail ends,
+    // so a motion that reaches one leaves the model by construction.
+    let exp = ParticleExperiment::new(ParticleScenario::default())?;
+    let rail = exp.rail_limit();
+    let travel = |mode: ParticleMode, a: f64| match mode {
+        ParticleMode::Pd => a,
+        ParticleMode::ConstantForce => 0.5 * a / exp.model.mass * 3.0 * 3.0,
+    };
+    let on_rail = |mode: ParticleMode, i: usize| travel(mode, amplitudes[i]) < rail;
+    let worst = (0..amplitudes.len())
+        .flat_map(|i| {
+            [
+                on_rail(ParticleMode::Pd, i).then_some(pd[i]),
+                on_rail(ParticleMode::ConstantForce, i).then_some(cf[i]),
+            ]
+        })
+        .flatten()
+        .fold(0.0f64, f64::max);
+    let off_rail: Vec<String> = (0..amplitudes.len())
+        .filter(|&i| !on_rail(ParticleMode::ConstantForce, i))
+        .map(|i| {
+            format!(
+                "{} N (the closed form travels {:.0} m, past the rail's end at {rail} m: error {:.1}%)",
+                amplitudes[i],
+                travel(ParticleMode::ConstantForce, amplitudes[i]),
+                100.0 * cf[i]
+            )
+        })
+        .collect();
     let mut md = String::from(
-            "Deviation: the size of the motion — the PD move's target (from 0) or the constant force over 3 s. Metric: `max_t |p_physics(t) − p_closed_form(t)|` divided by the size of the motion. The model is linear and exact, so there is no operating point to leave.\n\n| size | PD move: error | constant force: error |\n|---|---|---|\n",
+            "Deviation: the size of the motion — the PD move's target (from 0) or the constant force over 3 s. Metric: `max_t |p_physics(t) − p_closed_form(t)|` divided by the size of the motion. The model is linear and exact, so there is no operating point to leave; the one thing it lacks is the end of the slider's rail.\n\n| size | PD move: error | constant force: error |\n|---|---|---|\n",
         );
     for (i, a) in amplitudes.iter().enumerate() {
         md.push_str(&format!(
@@ -57,8 +85,9 @@ pub fn report() -> Result<ReportSection, ParticleError> {
         ));
     }
     md.push_str(&format!(
-            "\nFindings:\n\n- The error stays at {:.2}% or below for every size: it never reaches 5%, 10% or 25%. The double integrator is exact for a frictionless prismatic joint; what remains is the engine's first-order integration (½·a·h·t for a constant force) and the PD's 1 kHz zero-order hold, both independent of the size of the motion — the relative error is flat, as `particle_error.svg` shows.\n- The PD controller (kP = 10, kD = 5) designed on the model stabilises the physics at every size; the closed loop is linear, so stability does not depend on the deviation.\n",
-            100.0 * worst
+            "\nFindings:\n\n- Wherever the motion stays on the rail the error is {:.2}% or below: it never reaches 5%, 10% or 25%. The double integrator is exact for a frictionless prismatic joint; what remains is the engine's first-order integration (½·a·h·t for a constant force) and the PD's 1 kHz zero-order hold, both independent of the size of the motion — the relative error is flat, as `particle_error.svg` shows.\n- The model stops holding only where the mass reaches the joint's limit, which the double integrator does not have: {}.\n- The PD controller (kP = 10, kD = 5) designed on the model stabilises the physics at every size; the closed loop is linear, so stability does not depend on the deviation.\n",
+            100.0 * worst,
+            if off_rail.is_empty() { "no motion of the sweep gets there".to_string() } else { off_rail.join("; ") }
         ));
     let figures = vec![Figure::Lines {
         name: "particle_error".into(),

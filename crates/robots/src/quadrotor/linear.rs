@@ -2,8 +2,8 @@
 //! state `[p, v, roll, pitch, yaw, ω]` (world position and velocity of the centre of mass,
 //! ZYX Euler angles, body rates), input the four rotor thrusts `f1…f4` (N).
 //!
-//! - [`closed_form`]: the textbook small-angle model at hover (seed 000 §5.4's 3D drone
-//!   with the rotor drag of seed 002 eqs. 8, 10): `v̇x = g θ − dx vx`, `v̇y = −g φ − dy vy`,
+//! - [`closed_form`]: the textbook small-angle model at hover (the course notes §5.4's 3D drone
+//!   with the rotor drag of the RPG document eqs. 8, 10): `v̇x = g θ − dx vx`, `v̇y = −g φ − dy vy`,
 //!   `v̇z = Σδf/m − dz vz`, angle rates = ω, `ω̇ = J⁻¹ (η − A v − B ω)` with `η` the rotor
 //!   moments and the slope of the drag torque κ(f)·f;
 //! - [`analytic`]: exact Jacobians (automatic differentiation) of the quaternion model

@@ -1,10 +1,10 @@
-//! The quadrotor twin (seed 002): a free rigid body in Rapier driven by four rotors with
+//! The quadrotor twin (the RPG document): a free rigid body in Rapier driven by four rotors with
 //! first-order motor dynamics, thrust-dependent drag torque κ(f) and rotor drag, flown by the
 //! RPG cascade (position → attitude → body-rate LQR → iterative mixer with prioritised
 //! saturation).
 //!
 //! Validation against the analytic models (quaternion model, 12-state hover linearisation,
-//! the planar 2D drone of seed 000) lives in [`linear`] and `tests/quadrotor*.rs`.
+//! the planar 2D drone of the course notes) lives in [`linear`] and `tests/quadrotor*.rs`.
 
 pub mod cascade;
 pub mod config;

@@ -1,4 +1,4 @@
-//! The analytic quadrotor (seed 002 §7.3.3) as a plant beside the Rapier one: the same
+//! The analytic quadrotor (the RPG document §7.3.3) as a plant beside the Rapier one: the same
 //! motor dynamics (eq. 6) and allocation with κ(f) (eqs. 1, 2, 5), the rigid-body model
 //! (188–194, with rotor drag 8) integrated by RK4 for position, velocity and rates and by
 //! the exact zero-order quaternion update (204) with the step's mid-point rates.

@@ -313,7 +313,7 @@ impl Mission {
         ]))
     }
 
-    /// What the mission asks of the vehicle (seed 002 eqs. 67–84), sampled every 10 ms.
+    /// What the mission asks of the vehicle (the RPG document eqs. 67–84), sampled every 10 ms.
     pub fn feasibility(
         &self,
         gravity: f64,

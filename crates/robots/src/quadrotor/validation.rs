@@ -1,6 +1,6 @@
 //! Where the quadrotor's linearisations stop holding: open-loop runs of the Rapier plant at
 //! hover thrust from perturbed states, beside the 12-state hover linearisation and the
-//! planar drone of seed 000 (both its nonlinear equations and its hover A, B).
+//! planar drone of the course notes (both its nonlinear equations and its hover A, B).
 //!
 //! Error metric (stated once, used everywhere): over a horizon `T`, the largest distance
 //! between the model's and the physics' positions divided by the largest displacement of
@@ -204,7 +204,7 @@ pub fn without_rotor_drag(config: &QuadrotorConfig) -> QuadrotorConfig {
     c
 }
 
-/// The planar drone of seed 000 with the quadrotor's parameters, in the x–z plane: mass,
+/// The planar drone of the course notes with the quadrotor's parameters, in the x–z plane: mass,
 /// `I = Jy`, arm = the rotors' x offset; `F2` = the front pair (rotors 1, 2, +x),
 /// `F1` = the back pair (rotors 3, 4).
 pub fn planar_drone(exp: &QuadrotorExperiment) -> PlanarDrone {

@@ -1,4 +1,4 @@
-//! The vehicle twin (seed 000 §5.3): a Rapier car — chassis, two driven rear wheels, two
+//! The vehicle twin (the course notes §5.3): a Rapier car — chassis, two driven rear wheels, two
 //! steered front wheels, tyre contacts with Coulomb friction — against the kinematic
 //! bicycle of eq. 5.9 under the same commanded speed and steering angle.
 
