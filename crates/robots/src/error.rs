@@ -31,4 +31,7 @@ pub enum RobotError {
     /// The recording failed.
     #[error(transparent)]
     Record(#[from] RecordError),
+    /// A summary could not be written as JSON.
+    #[error("summary JSON: {0}")]
+    Json(#[from] serde_json::Error),
 }

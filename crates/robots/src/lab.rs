@@ -77,6 +77,29 @@ pub struct LinearizationOutput {
     pub closed_loop_poles: Option<Vec<[f64; 2]>>,
 }
 
+impl LinearizationOutput {
+    /// The output for `source`: `(A, B)` with its state and input names, and the LQR design
+    /// on it, if any (its gain and its closed-loop poles as continuous-time poles).
+    pub fn new(
+        source: LinearizationSource,
+        states: &[&str],
+        inputs: &[&str],
+        lin: &twinlab_models::Linearization,
+        design: Option<&twinlab_control::LqrDesign>,
+    ) -> Self {
+        Self {
+            source: source.name(),
+            states: states.iter().map(|s| s.to_string()).collect(),
+            inputs: inputs.iter().map(|s| s.to_string()).collect(),
+            a: rows(&lin.a),
+            b: rows(&lin.b),
+            k: design.map(|d| rows(&d.k)),
+            closed_loop_poles: design
+                .map(|d| d.continuous_poles().iter().map(|c| [c.re, c.im]).collect()),
+        }
+    }
+}
+
 /// A figure for the report, produced as data (the lab draws it).
 #[derive(Clone, Debug)]
 pub enum Figure {

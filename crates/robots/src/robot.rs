@@ -137,6 +137,22 @@ pub struct Timing {
 }
 
 impl Timing {
+    /// A timing: physics step, substeps, control and record periods, duration.
+    pub const fn new(
+        dt: f64,
+        substeps: usize,
+        control_period: f64,
+        record_period: f64,
+        duration: f64,
+    ) -> Self {
+        Self {
+            dt,
+            substeps,
+            control_period,
+            record_period,
+            duration,
+        }
+    }
     /// Physics steps per control tick.
     pub fn physics_steps_per_control(&self) -> usize {
         ((self.control_period / self.dt).round() as usize).max(1)

@@ -210,6 +210,37 @@ impl Controller for BallbotController {
     }
 }
 
+/// The designs a summary lists: name, model, linearisation, gain.
+pub fn design_table(
+    exp: &super::experiment::BallbotExperiment,
+) -> Result<serde_json::Value, crate::error::RobotError> {
+    let s = &exp.scenario;
+    let mut out = serde_json::Map::new();
+    for (name, lin) in [
+        (
+            "thesis",
+            twinlab_models::ballbot::PlanarBallbot::thesis().upright_linearization(),
+        ),
+        ("urdf", exp.planar.upright_linearization()),
+        (
+            "kinematic",
+            kinematic_linearization(exp.planar.length, s.gravity),
+        ),
+    ] {
+        let d = design(&lin, s.q, s.r)?;
+        let poles: Vec<[f64; 2]> = d
+            .closed_loop_eigenvalues
+            .iter()
+            .map(|c| [c.re, c.im])
+            .collect();
+        out.insert(
+            name.into(),
+            serde_json::json!({ "a": crate::lab::rows(&lin.a), "b": crate::lab::rows(&lin.b), "k": crate::lab::rows(&d.k), "closed_loop_poles": poles }),
+        );
+    }
+    Ok(serde_json::Value::Object(out))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -339,6 +339,35 @@ pub struct BallbotExperiment {
     pub path: PathReference,
 }
 
+impl BallbotRun {
+    /// The motor voltages and currents and the path reference, as CSV columns.
+    pub fn extra_columns(&self) -> Vec<crate::lab::Column> {
+        use crate::lab::Column;
+        let run = self;
+        let motors = [
+            "voltage_1",
+            "voltage_2",
+            "voltage_3",
+            "current_1",
+            "current_2",
+            "current_3",
+        ];
+        let mut out: Vec<Column> = motors
+            .iter()
+            .enumerate()
+            .map(|(i, name)| Column {
+                name: format!("physics.{name}"),
+                values: run.motors.iter().map(|m| m[i]).collect(),
+            })
+            .collect();
+        out.extend(["x", "y"].iter().enumerate().map(|(i, axis)| Column {
+            name: format!("reference.{axis}"),
+            values: run.reference.iter().map(|r| r.position[i]).collect(),
+        }));
+        out
+    }
+}
+
 impl BallbotExperiment {
     /// Validates, loads and designs.
     pub fn new(scenario: BallbotScenario) -> Result<Self, BallbotError> {
@@ -757,4 +786,23 @@ pub fn summary_markdown(exp: &BallbotExperiment, m: &BallbotMetrics) -> String {
         m.push_max_tilt, m.push_excursion, m.final_tilt, m.final_error, m.max_heading_error,
         m.max_voltage, 100.0 * m.saturated_fraction, exp.scenario.model, m.model_vs_physics_tilt,
     )
+}
+
+/// The run's summary: Markdown and JSON.
+pub fn summary(
+    exp: &BallbotExperiment,
+    run: &BallbotRun,
+) -> Result<crate::robot::Summary, BallbotError> {
+    let json = serde_json::json!({
+        "robot": "ballbot",
+        "scenario": serde_json::to_value(&exp.scenario)?,
+        "planar_parameters": {"body_mass": exp.planar.body_mass, "ball_mass": exp.planar.ball_mass, "length": exp.planar.length},
+        "design_in_use": {"a": crate::lab::rows(&exp.design_model.1.a), "b": crate::lab::rows(&exp.design_model.1.b), "k": crate::lab::rows(&exp.lq.k)},
+        "designs": super::controller::design_table(exp)?,
+        "metrics": serde_json::to_value(&run.metrics)?,
+    });
+    Ok(crate::robot::Summary {
+        markdown: super::experiment::summary_markdown(exp, &run.metrics),
+        json,
+    })
 }

@@ -1,10 +1,10 @@
 //! The ballbot as a [`Robot`].
 
-use super::controller::{design, kinematic_linearization};
-use super::experiment::{BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
+use super::controller::design;
+use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
 use super::plant::STATES;
 use super::validation;
-use crate::lab::{rows, Column, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use nalgebra::DVector;
@@ -13,36 +13,6 @@ use twinlab_models::linearize::jacobians;
 
 /// The ballbot robot.
 pub struct Ballbot;
-
-fn json_err(e: serde_json::Error) -> BallbotError {
-    BallbotError::Config(e.to_string())
-}
-
-/// The designs a summary lists: name, model, linearisation, gain.
-fn designs(exp: &BallbotExperiment) -> Result<serde_json::Value, BallbotError> {
-    let s = &exp.scenario;
-    let mut out = serde_json::Map::new();
-    for (name, lin) in [
-        ("thesis", PlanarBallbot::thesis().upright_linearization()),
-        ("urdf", exp.planar.upright_linearization()),
-        (
-            "kinematic",
-            kinematic_linearization(exp.planar.length, s.gravity),
-        ),
-    ] {
-        let d = design(&lin, s.q, s.r)?;
-        let poles: Vec<[f64; 2]> = d
-            .closed_loop_eigenvalues
-            .iter()
-            .map(|c| [c.re, c.im])
-            .collect();
-        out.insert(
-            name.into(),
-            serde_json::json!({ "a": rows(&lin.a), "b": rows(&lin.b), "k": rows(&d.k), "closed_loop_poles": poles }),
-        );
-    }
-    Ok(serde_json::Value::Object(out))
-}
 
 impl Robot for Ballbot {
     type Scenario = BallbotScenario;
@@ -81,13 +51,7 @@ impl Robot for Ballbot {
         let s = &exp.scenario;
         // The controller runs every physics step (the speed loop) and decimates its
         // balance loop itself.
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.dt,
-            record_period: s.record_period,
-            duration: exp.duration(),
-        }
+        Timing::new(s.dt, s.substeps, s.dt, s.record_period, exp.duration())
     }
     fn input_limits(&self, _exp: &BallbotExperiment) -> Vec<f64> {
         // The motors' supply limits the drive inside the plant.
@@ -114,44 +78,13 @@ impl Robot for Ballbot {
         ]
     }
     fn extra_series(&self, run: &BallbotRun) -> Vec<Column> {
-        let motors = [
-            "voltage_1",
-            "voltage_2",
-            "voltage_3",
-            "current_1",
-            "current_2",
-            "current_3",
-        ];
-        let mut out: Vec<Column> = motors
-            .iter()
-            .enumerate()
-            .map(|(i, name)| Column {
-                name: format!("physics.{name}"),
-                values: run.motors.iter().map(|m| m[i]).collect(),
-            })
-            .collect();
-        out.extend(["x", "y"].iter().enumerate().map(|(i, axis)| Column {
-            name: format!("reference.{axis}"),
-            values: run.reference.iter().map(|r| r.position[i]).collect(),
-        }));
-        out
+        run.extra_columns()
     }
     fn timings(&self, run: &BallbotRun) -> TwinTimings {
         run.timings
     }
     fn summary(&self, exp: &BallbotExperiment, run: &BallbotRun) -> Result<Summary, BallbotError> {
-        let json = serde_json::json!({
-            "robot": self.name(),
-            "scenario": serde_json::to_value(&exp.scenario).map_err(json_err)?,
-            "planar_parameters": {"body_mass": exp.planar.body_mass, "ball_mass": exp.planar.ball_mass, "length": exp.planar.length},
-            "design_in_use": {"a": rows(&exp.design_model.1.a), "b": rows(&exp.design_model.1.b), "k": rows(&exp.lq.k)},
-            "designs": designs(exp)?,
-            "metrics": serde_json::to_value(&run.metrics).map_err(json_err)?,
-        });
-        Ok(Summary {
-            markdown: super::experiment::summary_markdown(exp, &run.metrics),
-            json,
-        })
+        summary(exp, run)
     }
     fn metrics(&self, _exp: &BallbotExperiment, run: &BallbotRun) -> Vec<(String, f64)> {
         let m = &run.metrics;
@@ -181,22 +114,14 @@ impl Robot for Ballbot {
         let d = (source != LinearizationSource::Physics)
             .then(|| design(&lin, exp.scenario.q, exp.scenario.r))
             .transpose()?;
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: ["theta", "theta_dot", "x", "x_dot"]
-                .map(String::from)
-                .to_vec(),
-            inputs: vec![input.into()],
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: d.as_ref().map(|d| rows(&d.k)),
-            closed_loop_poles: d.map(|d| {
-                d.closed_loop_eigenvalues
-                    .iter()
-                    .map(|c| [c.re, c.im])
-                    .collect()
-            }),
-        }))
+        let states = ["theta", "theta_dot", "x", "x_dot"];
+        Ok(Some(LinearizationOutput::new(
+            source,
+            &states,
+            &[input],
+            &lin,
+            d.as_ref(),
+        )))
     }
     fn validate(&self) -> Result<ReportSection, BallbotError> {
         validation::report()

@@ -198,6 +198,22 @@ impl Experiment {
         })
     }
 
+    /// An LQR with the scenario's weights and period on any `(A, B)` (e.g. another
+    /// source's linearisation).
+    pub fn design_on(
+        &self,
+        lin: &twinlab_models::Linearization,
+    ) -> Result<LqrDesign, CartPoleError> {
+        let sc = &self.scenario;
+        let q = DMatrix::from_diagonal(&DVector::from_row_slice(&sc.lqr.q));
+        let r = DMatrix::from_element(1, 1, sc.lqr.r);
+        Ok(if sc.lqr.discrete {
+            LqrDesign::discrete(&lin.a, &lin.b, &q, &r, sc.control_period)?
+        } else {
+            LqrDesign::continuous(&lin.a, &lin.b, &q, &r)?
+        })
+    }
+
     /// The initial state of the scenario.
     pub fn initial_state(&self) -> DVector<f64> {
         let i = &self.scenario.initial;

@@ -1,41 +1,17 @@
 //! The cart-pole as a [`Robot`]: what the lab needs to run, sweep, linearise, validate and
 //! bench it.
 
-use super::experiment::{rows, summary_markdown, CartPoleError, Experiment, RunResult, MODEL};
+use super::experiment::{summary_markdown, CartPoleError, Experiment, RunResult, MODEL};
 use super::scenario::CartPoleScenario;
-use super::sweep::{evaluate, SweepRow, SweepSettings};
+use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
 use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
-use nalgebra::{DMatrix, DVector};
-use twinlab_control::LqrDesign;
 use twinlab_models::Linearization;
 
 /// The cart-pole robot.
 pub struct CartPole;
-
-/// LQR with the scenario's weights on any `(A, B)`.
-fn design(lin: &Linearization, sc: &CartPoleScenario) -> Result<LqrDesign, CartPoleError> {
-    let q = DMatrix::from_diagonal(&DVector::from_row_slice(&sc.lqr.q));
-    let r = DMatrix::from_element(1, 1, sc.lqr.r);
-    Ok(if sc.lqr.discrete {
-        LqrDesign::discrete(&lin.a, &lin.b, &q, &r, sc.control_period)?
-    } else {
-        LqrDesign::continuous(&lin.a, &lin.b, &q, &r)?
-    })
-}
-
-fn row_metrics(r: &SweepRow) -> Vec<(String, f64)> {
-    let b = |v: bool| if v { 1.0 } else { 0.0 };
-    vec![
-        ("physics_recovered".into(), b(r.physics_recovered)),
-        ("model_recovered".into(), b(r.model_recovered)),
-        ("linear_recovered".into(), b(r.linear_recovered)),
-        ("linear_error".into(), r.linear_error),
-        ("model_error".into(), r.model_error),
-    ]
-}
 
 impl Robot for CartPole {
     type Scenario = CartPoleScenario;
@@ -67,13 +43,13 @@ impl Robot for CartPole {
     }
     fn timing(&self, exp: &Experiment) -> Timing {
         let s = &exp.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: s.duration,
-        }
+        Timing::new(
+            s.dt,
+            s.substeps,
+            s.control_period,
+            s.record_period,
+            s.duration,
+        )
     }
     fn input_limits(&self, exp: &Experiment) -> Vec<f64> {
         vec![exp.scenario.force_limit]
@@ -102,8 +78,7 @@ impl Robot for CartPole {
     fn summary(&self, _exp: &Experiment, run: &RunResult) -> Result<Summary, CartPoleError> {
         Ok(Summary {
             markdown: summary_markdown(&run.summary),
-            json: serde_json::to_value(&run.summary)
-                .map_err(|e| CartPoleError::Config(e.to_string()))?,
+            json: serde_json::to_value(&run.summary)?,
         })
     }
     fn metrics(&self, _exp: &Experiment, _run: &RunResult) -> Vec<(String, f64)> {
@@ -118,7 +93,7 @@ impl Robot for CartPole {
             horizon: sc.duration.min(3.0),
             ..Default::default()
         };
-        Ok(row_metrics(&evaluate(sc, &s)?))
+        Ok(evaluate(sc, &s)?.metrics())
     }
     fn linearize(
         &self,
@@ -133,16 +108,15 @@ impl Robot for CartPole {
             LinearizationSource::Seed => seed_linearization(exp),
             LinearizationSource::Physics => physics_linearization(exp)?,
         };
-        let d = design(&lin, &exp.scenario)?;
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: self.states().iter().map(|s| s.name.to_string()).collect(),
-            inputs: vec!["force".into()],
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: Some(rows(&d.k)),
-            closed_loop_poles: Some(d.continuous_poles().iter().map(|c| [c.re, c.im]).collect()),
-        }))
+        let d = exp.design_on(&lin)?;
+        let states: Vec<&str> = self.states().iter().map(|s| s.name).collect();
+        Ok(Some(LinearizationOutput::new(
+            source,
+            &states,
+            &["force"],
+            &lin,
+            Some(&d),
+        )))
     }
     fn validate(&self) -> Result<ReportSection, CartPoleError> {
         report()

@@ -51,6 +51,20 @@ pub struct SweepRow {
     pub linear_recovered: bool,
 }
 
+impl SweepRow {
+    /// The row as named figures of merit (recovery as 1 or 0), the columns of a sweep.
+    pub fn metrics(&self) -> Vec<(String, f64)> {
+        let b = |v: bool| if v { 1.0 } else { 0.0 };
+        vec![
+            ("physics_recovered".into(), b(self.physics_recovered)),
+            ("model_recovered".into(), b(self.model_recovered)),
+            ("linear_recovered".into(), b(self.linear_recovered)),
+            ("linear_error".into(), self.linear_error),
+            ("model_error".into(), self.model_error),
+        ]
+    }
+}
+
 fn run_one(exp: &Experiment, which: Role) -> Result<(Trajectory, bool), CartPoleError> {
     let mut twin = exp.twin_of(&[which])?;
     let diverged = match exp.run_twin(&mut twin) {

@@ -1,6 +1,6 @@
 //! The particle as a [`Robot`].
 
-use super::validation::{metrics, report};
+use super::validation::{metrics, report, summary};
 use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario, SLIDER};
 use crate::joint_plant::JointSpacePlant;
 use crate::lab::{rows, Column, LinearizationOutput, LinearizationSource, ReportSection};
@@ -39,13 +39,13 @@ impl Robot for Particle {
     }
     fn timing(&self, exp: &ParticleExperiment) -> Timing {
         let s = &exp.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: s.duration,
-        }
+        Timing::new(
+            s.dt,
+            s.substeps,
+            s.control_period,
+            s.record_period,
+            s.duration,
+        )
     }
     fn input_limits(&self, exp: &ParticleExperiment) -> Vec<f64> {
         vec![exp.scenario.force_limit]
@@ -86,24 +86,7 @@ impl Robot for Particle {
         exp: &ParticleExperiment,
         run: &ParticleRun,
     ) -> Result<Summary, ParticleError> {
-        let s = &exp.scenario;
-        let markdown = format!(
-            "# particle: {:?}, m = {} kg (from {})\n\n| quantity | value |\n|---|---|\n| largest position error vs the closed form | {:.3e} m |\n| largest position error vs the RK4 model | {:.3e} m |\n| final position (physics) | {:.6} m |\n",
-            s.mode,
-            exp.model.mass,
-            s.urdf.display(),
-            run.max_position_error,
-            run.max_model_error,
-            run.physics.x.last().map(|x| x[0]).unwrap_or(f64::NAN)
-        );
-        let json = serde_json::json!({
-            "robot": self.name(),
-            "scenario": serde_json::to_value(s).map_err(|e| ParticleError::Config(e.to_string()))?,
-            "mass": exp.model.mass,
-            "max_position_error_vs_closed_form": run.max_position_error,
-            "max_position_error_vs_model": run.max_model_error,
-        });
-        Ok(Summary { markdown, json })
+        summary(exp, run)
     }
     fn metrics(&self, exp: &ParticleExperiment, run: &ParticleRun) -> Vec<(String, f64)> {
         metrics(exp, run)
@@ -139,15 +122,11 @@ impl Robot for Particle {
             .iter()
             .map(|c| [c.re, c.im])
             .collect();
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: vec!["position".into(), "velocity".into()],
-            inputs: vec!["force".into()],
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: Some(rows(&k)),
-            closed_loop_poles: Some(poles),
-        }))
+        let mut out =
+            LinearizationOutput::new(source, &["position", "velocity"], &["force"], &lin, None);
+        out.k = Some(rows(&k));
+        out.closed_loop_poles = Some(poles);
+        Ok(Some(out))
     }
     fn validate(&self) -> Result<ReportSection, ParticleError> {
         report()

@@ -3,6 +3,7 @@
 
 use super::{ParticleError, ParticleExperiment, ParticleMode, ParticleRun, ParticleScenario};
 use crate::lab::{Column, Figure, ReportSection};
+use crate::robot::Summary;
 
 /// Relative errors of one run: against the closed form and against the RK4 model,
 /// divided by the size of the motion (the PD step or ½ a T²).
@@ -125,4 +126,26 @@ pub fn report() -> Result<ReportSection, ParticleError> {
         figures,
         tables,
     })
+}
+
+/// The run's summary: Markdown and JSON.
+pub fn summary(exp: &ParticleExperiment, run: &ParticleRun) -> Result<Summary, ParticleError> {
+    let s = &exp.scenario;
+    let markdown = format!(
+            "# particle: {:?}, m = {} kg (from {})\n\n| quantity | value |\n|---|---|\n| largest position error vs the closed form | {:.3e} m |\n| largest position error vs the RK4 model | {:.3e} m |\n| final position (physics) | {:.6} m |\n",
+            s.mode,
+            exp.model.mass,
+            s.urdf.display(),
+            run.max_position_error,
+            run.max_model_error,
+            run.physics.x.last().map(|x| x[0]).unwrap_or(f64::NAN)
+        );
+    let json = serde_json::json!({
+        "robot": "particle",
+        "scenario": serde_json::to_value(s)?,
+        "mass": exp.model.mass,
+        "max_position_error_vs_closed_form": run.max_position_error,
+        "max_position_error_vs_model": run.max_model_error,
+    });
+    Ok(Summary { markdown, json })
 }

@@ -4,7 +4,7 @@ use super::experiment::{QuadRun, QuadrotorExperiment, QuadrotorScenario, STATES}
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::validation::report;
 use crate::error::RobotError;
-use crate::lab::{rows, Column, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 
@@ -12,10 +12,6 @@ pub use super::validation::random_initial_states;
 
 /// The quadrotor robot.
 pub struct Quadrotor;
-
-fn json_err(e: serde_json::Error) -> RobotError {
-    RobotError::Config(e.to_string())
-}
 
 impl Robot for Quadrotor {
     type Scenario = QuadrotorScenario;
@@ -50,13 +46,7 @@ impl Robot for Quadrotor {
     }
     fn timing(&self, exp: &QuadrotorExperiment) -> Timing {
         let s = &exp.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: 1,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: exp.duration(),
-        }
+        Timing::new(s.dt, 1, s.control_period, s.record_period, exp.duration())
     }
     fn input_limits(&self, exp: &QuadrotorExperiment) -> Vec<f64> {
         vec![exp.config.rotor.thrust_limits[1]; 4]
@@ -105,9 +95,9 @@ impl Robot for Quadrotor {
         );
         let json = serde_json::json!({
             "robot": self.name(),
-            "scenario": serde_json::to_value(&exp.scenario).map_err(json_err)?,
+            "scenario": serde_json::to_value(&exp.scenario)?,
             "mass": exp.body.mass, "inertia": exp.body.inertia,
-            "metrics": serde_json::to_value(m).map_err(json_err)?,
+            "metrics": serde_json::to_value(m)?,
         });
         Ok(Summary { markdown, json })
     }
@@ -132,15 +122,13 @@ impl Robot for Quadrotor {
                 super::linear::physics(exp, exp.scenario.dt, 1e-3, 1e-2)?
             }
         };
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: HOVER_STATES.iter().map(|s| s.to_string()).collect(),
-            inputs: ROTOR_INPUTS.iter().map(|s| s.to_string()).collect(),
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: None,
-            closed_loop_poles: None,
-        }))
+        Ok(Some(LinearizationOutput::new(
+            source,
+            &HOVER_STATES,
+            &ROTOR_INPUTS,
+            &lin,
+            None,
+        )))
     }
     fn validate(&self) -> Result<ReportSection, RobotError> {
         report()

@@ -2,7 +2,7 @@
 
 use super::validation::report;
 use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleRun, VehicleScenario};
-use crate::lab::{rows, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use nalgebra::DVector;
@@ -24,10 +24,6 @@ fn metric_list(m: &VehicleMetrics) -> Vec<(String, f64)> {
         ("lateral_acceleration".into(), m.lateral_acceleration),
         ("max_path_error".into(), m.max_path_error),
     ]
-}
-
-fn json_err(e: serde_json::Error) -> VehicleError {
-    VehicleError::Config(e.to_string())
 }
 
 impl Robot for Vehicle {
@@ -59,13 +55,13 @@ impl Robot for Vehicle {
     }
     fn timing(&self, exp: &VehicleExperiment) -> Timing {
         let s = &exp.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: s.duration,
-        }
+        Timing::new(
+            s.dt,
+            s.substeps,
+            s.control_period,
+            s.record_period,
+            s.duration,
+        )
     }
     fn input_limits(&self, exp: &VehicleExperiment) -> Vec<f64> {
         vec![exp.scenario.max_speed, exp.geometry.max_steer]
@@ -105,10 +101,10 @@ impl Robot for Vehicle {
         );
         let json = serde_json::json!({
             "robot": self.name(),
-            "scenario": serde_json::to_value(s).map_err(json_err)?,
+            "scenario": serde_json::to_value(s)?,
             "wheelbase": exp.geometry.wheelbase,
             "max_steer": exp.geometry.max_steer,
-            "metrics": serde_json::to_value(m).map_err(json_err)?,
+            "metrics": serde_json::to_value(m)?,
         });
         Ok(Summary { markdown, json })
     }
@@ -131,15 +127,13 @@ impl Robot for Vehicle {
         let x0 = DVector::zeros(3);
         let u0 = DVector::from_vec(vec![exp.scenario.speed, 0.0]);
         let lin = finite_difference_jacobians(&exp.model, &x0, &u0, 1e-6)?;
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: vec!["x".into(), "y".into(), "heading".into()],
-            inputs: vec!["speed".into(), "steer".into()],
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: None,
-            closed_loop_poles: None,
-        }))
+        Ok(Some(LinearizationOutput::new(
+            source,
+            &["x", "y", "heading"],
+            &["speed", "steer"],
+            &lin,
+            None,
+        )))
     }
     fn validate(&self) -> Result<ReportSection, VehicleError> {
         report()
