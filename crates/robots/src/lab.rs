@@ -48,6 +48,12 @@ pub enum LinearizationSource {
 }
 
 impl LinearizationSource {
+    /// Every source, in the order `linearize --source all` lists them.
+    pub const ALL: [LinearizationSource; 3] = [
+        LinearizationSource::Analytic,
+        LinearizationSource::Seed,
+        LinearizationSource::Physics,
+    ];
     /// Its name on the command line.
     pub fn name(&self) -> &'static str {
         match self {
@@ -190,11 +196,7 @@ pub trait LabRobot: Sync {
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
     /// The linearisation sources this robot has (`linearize --source all` uses these).
     fn linearization_sources(&self) -> Vec<LinearizationSource> {
-        vec![
-            LinearizationSource::Analytic,
-            LinearizationSource::Seed,
-            LinearizationSource::Physics,
-        ]
+        LinearizationSource::ALL.to_vec()
     }
     /// The linearisation of `source` at the scenario's operating point.
     fn linearize(

@@ -232,11 +232,7 @@ pub trait Robot: Send + Sync + 'static {
     }
     /// The linearisation sources the robot has, in the order `linearize` lists them.
     fn linearization_sources(&self) -> Vec<LinearizationSource> {
-        vec![
-            LinearizationSource::Analytic,
-            LinearizationSource::Seed,
-            LinearizationSource::Physics,
-        ]
+        LinearizationSource::ALL.to_vec()
     }
     /// The linearisation from `source`, or `None` where the robot has no such source.
     fn linearize(

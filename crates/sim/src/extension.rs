@@ -11,8 +11,9 @@
 use rapier3d::prelude::*;
 use std::any::Any;
 
-/// One piece of physics added to the engine. Every method has a default that does nothing.
-pub trait EngineExtension: Send + Sync + 'static {
+/// One piece of physics added to the engine. Every method has a default that does nothing;
+/// a `Clone` type gets [`ExtensionObject`] (copying and typed access) for free.
+pub trait EngineExtension: ExtensionObject + Send + Sync + 'static {
     /// A short name, for listings and errors.
     fn name(&self) -> &'static str;
     /// Adds this step's forces and torques to the bodies (`dt` is the world's step).
@@ -27,6 +28,10 @@ pub trait EngineExtension: Send + Sync + 'static {
     /// Modifies the solver contacts of a pair whose colliders asked for it
     /// (`ActiveHooks::MODIFY_SOLVER_CONTACTS`).
     fn modify_solver_contacts(&self, _context: &mut ContactModificationContext) {}
+}
+
+/// What the world needs of an extension as an object: a copy and typed access.
+pub trait ExtensionObject {
     /// An independent copy, for [`MultibodyWorld::duplicate`](crate::MultibodyWorld::duplicate)
     /// (body, collider and joint handles stay valid in the copied world).
     fn clone_box(&self) -> Box<dyn EngineExtension>;
@@ -34,6 +39,18 @@ pub trait EngineExtension: Send + Sync + 'static {
     fn as_any(&self) -> &dyn Any;
     /// The extension as `Any`, mutably.
     fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl<T: EngineExtension + Clone> ExtensionObject for T {
+    fn clone_box(&self) -> Box<dyn EngineExtension> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
 }
 
 /// The contact hooks of a list of extensions, for one step.

@@ -139,13 +139,4 @@ impl EngineExtension for Omniwheel {
     fn before_step(&mut self, physics: &mut PhysicsWorld) {
         self.place(physics);
     }
-    fn clone_box(&self) -> Box<dyn EngineExtension> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
 }

@@ -201,15 +201,6 @@ impl EngineExtension for RollerSurfaces {
         sc.anchor2 = glam(&p2.coords);
         sc.dist = c.gap as Real;
     }
-    fn clone_box(&self) -> Box<dyn EngineExtension> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
 }
 
 impl MultibodyWorld {

@@ -70,15 +70,6 @@ impl EngineExtension for TorsionalFriction {
             b.add_torque(torque, false);
         }
     }
-    fn clone_box(&self) -> Box<dyn EngineExtension> {
-        Box::new(*self)
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
 }
 
 impl TorsionalFriction {
