@@ -164,3 +164,41 @@ fn linearize_sources_agree_for_the_cartpole() {
     assert!(diff(&physics.a, &analytic.a) < 0.05);
     assert!(diff(physics.k.as_ref().unwrap(), analytic.k.as_ref().unwrap()) < 0.5);
 }
+
+#[test]
+fn sweep_errors_are_finite_where_the_initial_angle_is_zero() {
+    // A sweep through θ0 = 0 over initial rates: the relative error divides by
+    // max(|θ0|, 0.01 rad), so these points give the largest angle difference over 0.01 rad
+    // instead of over zero.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("roa");
+    assert!(twinlab(&[
+        "sweep",
+        "cartpole",
+        "--over",
+        "initial.theta=0..0.3",
+        "--over",
+        "initial.theta_dot=-2..2",
+        "--steps",
+        "3",
+        "--out",
+        out.to_str().unwrap()
+    ]));
+    let text = read(&out.join("cartpole_sweep.csv"));
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let mut at_zero = 0;
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        if v[col("initial.theta")] == 0.0 {
+            at_zero += 1;
+            for m in ["linear_error", "model_error"] {
+                let e = v[col(m)];
+                println!("θ0 = 0, θ̇0 = {}: {m} = {e:.3}", v[col("initial.theta_dot")]);
+                assert!(e.is_finite() && e < 10.0, "{m} = {e}");
+            }
+        }
+    }
+    assert_eq!(at_zero, 3);
+}

@@ -407,16 +407,31 @@ fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs
         .map(|s| robot.linearize(&sc, *s))
         .collect::<Result<Vec<_>, _>>()?;
     let reference = &outs[0];
+    // Only sources with the same states and inputs are compared; otherwise the reason is
+    // given instead of numbers (e.g. the ballbot's physics takes a torque where its
+    // models take an acceleration reference).
     let diffs: Vec<serde_json::Value> = outs
         .iter()
         .skip(1)
         .map(|o| {
-            serde_json::json!({
-                "source": o.source, "against": reference.source,
+            if o.states != reference.states || o.inputs != reference.inputs {
+                return serde_json::json!({
+                    "source": o.source, "against": reference.source, "comparable": false,
+                    "why": format!(
+                        "different state or input: {:?} {:?} vs {:?} {:?}",
+                        o.states, o.inputs, reference.states, reference.inputs
+                    ),
+                });
+            }
+            let mut d = serde_json::json!({
+                "source": o.source, "against": reference.source, "comparable": true,
                 "max_abs_diff_a": max_diff(&o.a, &reference.a),
                 "max_abs_diff_b": max_diff(&o.b, &reference.b),
-                "max_abs_diff_k": match (&o.k, &reference.k) { (Some(a), Some(b)) => max_diff(a, b), _ => f64::NAN },
-            })
+            });
+            if let (Some(a), Some(b)) = (&o.k, &reference.k) {
+                d["max_abs_diff_k"] = serde_json::json!(max_diff(a, b));
+            }
+            d
         })
         .collect();
     if json {
@@ -449,14 +464,26 @@ fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs
         say("");
     }
     for d in &diffs {
-        say(&format!(
-            "{} vs {}: max |ΔA| = {:.3e}, max |ΔB| = {:.3e}, max |ΔK| = {:.3e}",
+        let (source, against) = (
             d["source"].as_str().unwrap_or(""),
             d["against"].as_str().unwrap_or(""),
+        );
+        if d["comparable"] == false {
+            say(&format!(
+                "{source} vs {against}: not compared, {}",
+                d["why"].as_str().unwrap_or("")
+            ));
+            continue;
+        }
+        let mut line = format!(
+            "{source} vs {against}: max |ΔA| = {:.3e}, max |ΔB| = {:.3e}",
             d["max_abs_diff_a"].as_f64().unwrap_or(f64::NAN),
             d["max_abs_diff_b"].as_f64().unwrap_or(f64::NAN),
-            d["max_abs_diff_k"].as_f64().unwrap_or(f64::NAN)
-        ));
+        );
+        if let Some(k) = d["max_abs_diff_k"].as_f64() {
+            line.push_str(&format!(", max |ΔK| = {k:.3e}"));
+        }
+        say(&line);
     }
     Ok(())
 }

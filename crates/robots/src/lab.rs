@@ -77,9 +77,12 @@ pub struct LinearizationOutput {
     pub a: Vec<Vec<f64>>,
     /// B (rows).
     pub b: Vec<Vec<f64>>,
-    /// LQR gain on this linearisation with the scenario's weights (rows), if it has one.
+    /// LQR gain on this linearisation with the scenario's weights (rows), if the robot's
+    /// controller is designed on one (left out of the JSON otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub k: Option<Vec<Vec<f64>>>,
     /// Closed-loop poles `[re, im]` of that design, if any.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub closed_loop_poles: Option<Vec<[f64; 2]>>,
 }
 

@@ -114,8 +114,13 @@ pub struct LqrJson {
     pub p: Vec<Vec<f64>>,
     /// Closed-loop eigenvalues `[re, im]` (z-plane for discrete designs).
     pub closed_loop_eigenvalues: Vec<[f64; 2]>,
-    /// The same as continuous-time poles `[re, im]` (s-plane).
-    pub continuous_poles: Vec<[f64; 2]>,
+    /// The closed-loop eigenvalues mapped to the s-plane, `ln(z) / T` for a discrete design
+    /// (the poles of the sampled loop, as continuous-time rates); equal to the eigenvalues
+    /// for a continuous one.
+    pub equivalent_continuous_poles: Vec<[f64; 2]>,
+    /// `eig(A − B K)` of the continuous model with this gain applied continuously (for a
+    /// discrete design this differs from the sampled loop's poles by the hold's effect).
+    pub continuous_feedback_poles: Vec<[f64; 2]>,
 }
 
 /// The result of a run.
@@ -224,6 +229,7 @@ impl Experiment {
     pub fn controller(&self) -> Box<dyn Controller> {
         match self.scenario.controller {
             ControllerKind::Lqr => Box::new(StateFeedback::regulator(self.lqr.k.clone(), "LQR")),
+            ControllerKind::None => Box::new(twinlab_control::ConstantInput(DVector::zeros(1))),
             ControllerKind::Pid => {
                 let (outer, inner) = self.scenario.pid.gains(self.scenario.force_limit);
                 Box::new(CascadedPid::new(outer, inner, self.scenario.control_period))
@@ -385,7 +391,14 @@ impl Experiment {
             k: rows(&self.lqr.k),
             p: rows(&self.lqr.p),
             closed_loop_eigenvalues: complex_pairs(&self.lqr.closed_loop_eigenvalues),
-            continuous_poles: complex_pairs(&self.lqr.continuous_poles()),
+            equivalent_continuous_poles: complex_pairs(&self.lqr.continuous_poles()),
+            continuous_feedback_poles: complex_pairs(
+                &(&self.linear.a - &self.linear.b * &self.lqr.k)
+                    .complex_eigenvalues()
+                    .iter()
+                    .copied()
+                    .collect::<Vec<_>>(),
+            ),
         });
         let p = &self.params;
         Summary {
@@ -428,6 +441,7 @@ pub fn summary_markdown(s: &Summary) -> String {
         match s.controller {
             ControllerKind::Lqr => "LQR",
             ControllerKind::Pid => "cascaded PID",
+            ControllerKind::None => "no controller (passive)",
         },
         s.scenario.initial.theta,
         s.scenario.urdf.display(),
@@ -444,11 +458,11 @@ pub fn summary_markdown(s: &Summary) -> String {
             LqrKind::Discrete { dt } => format!("discrete at {dt} s, DARE on the ZOH model"),
         };
         out.push_str(&format!(
-            "LQR ({kind}): u = −K x, K = [{}]\n\nclosed-loop poles (s-plane): ",
+            "LQR ({kind}): u = −K x, K = [{}]\n\nclosed-loop poles (s-plane, ln z / T of the sampled loop): ",
             k.join(", ")
         ));
         let poles: Vec<String> = l
-            .continuous_poles
+            .equivalent_continuous_poles
             .iter()
             .map(|[re, im]| format!("{re:.3}{im:+.3}i"))
             .collect();

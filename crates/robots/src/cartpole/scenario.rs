@@ -13,6 +13,9 @@ pub enum ControllerKind {
     Lqr,
     /// Cascaded PID (cart position → pole angle reference → force).
     Pid,
+    /// No controller: zero force, the passive plant (to check the engine against a
+    /// reference of the equations).
+    None,
 }
 
 /// Initial state.

@@ -2,8 +2,9 @@
 //!
 //! For each initial angle θ0 the physics, the nonlinear model and the linear model each
 //! run closed-loop under the same LQR and the same force limit. The prediction error of a
-//! model is `max_t |θ_model(t) − θ_physics(t)| / |θ0|` over the first `horizon` seconds:
-//! the largest pole-angle difference relative to the initial deviation. A plant
+//! model is `max_t |θ_model(t) − θ_physics(t)| / max(|θ0|, 0.01 rad)` over the first
+//! `horizon` seconds: the largest pole-angle difference relative to the initial deviation
+//! (with a floor, so that θ0 = 0 gives a finite number). A plant
 //! "recovers" when, by the end of `recovery_time`, |θ| < 0.01 rad and |p| < 0.05 m, having
 //! never tipped past |θ| = π/2 nor left the rail.
 
@@ -94,6 +95,11 @@ fn scenario_at(base: &CartPoleScenario, angle_deg: f64, s: &SweepSettings) -> Ca
     sc
 }
 
+/// The smallest initial angle the relative error divides by (rad, 0.57°): below it the
+/// error is the largest pole-angle difference over 0.01 rad, so a sweep through θ0 = 0
+/// (e.g. over initial rates) gives finite, comparable numbers.
+pub const ANGLE_FLOOR: f64 = 0.01;
+
 fn relative_error(
     model: &Trajectory,
     diverged: bool,
@@ -105,12 +111,13 @@ fn relative_error(
         return f64::INFINITY;
     }
     let n = n.min(model.t.len()).min(physics.t.len());
-    max_abs_difference(&model.component(1)[..n], &physics.component(1)[..n]) / theta0.abs()
+    max_abs_difference(&model.component(1)[..n], &physics.component(1)[..n])
+        / theta0.abs().max(ANGLE_FLOOR)
 }
 
 /// Runs the three plants from the scenario's initial state, each for `recovery_time`
 /// under the scenario's controller, and compares them over `horizon`. The relative error
-/// divides by |θ0| (by 1e-9 rad when θ0 = 0).
+/// divides by |θ0|, or by [`ANGLE_FLOOR`] when |θ0| is smaller.
 pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, CartPoleError> {
     let mut sc = sc.clone();
     sc.duration = s.recovery_time;
@@ -119,7 +126,7 @@ pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, Ca
     let (model, model_div) = run_one(&exp, super::experiment::MODEL)?;
     let (lin, lin_div) = run_one(&exp, Role::Linear)?;
     let n = (s.horizon / exp.scenario.control_period).round() as usize + 1;
-    let theta0 = exp.scenario.initial.theta.abs().max(1e-9);
+    let theta0 = exp.scenario.initial.theta;
     Ok(SweepRow {
         angle_deg: exp.scenario.initial.theta.to_degrees(),
         linear_error: relative_error(&lin, lin_div, &phys, n, theta0),

@@ -5,15 +5,19 @@ use super::{ParticleError, ParticleExperiment, ParticleMode, ParticleRun, Partic
 use crate::lab::{Column, Figure, ReportSection};
 use crate::robot::Summary;
 
+/// The smallest size of motion the relative errors divide by (m): a motion of nothing (a
+/// PD move to where the mass already is) gives the error over 1 mm instead of over zero.
+pub const SIZE_FLOOR: f64 = 1e-3;
+
 /// Relative errors of one run: against the closed form and against the RK4 model,
-/// divided by the size of the motion (the PD step or ½ a T²).
+/// divided by the size of the motion (the PD step or ½ a T²), at least [`SIZE_FLOOR`].
 pub fn metrics(exp: &ParticleExperiment, run: &ParticleRun) -> Vec<(String, f64)> {
     let s = &exp.scenario;
     let size = match s.mode {
         ParticleMode::Pd => (s.target - s.p0).abs(),
         ParticleMode::ConstantForce => (exp.closed_form(s.duration)[0] - s.p0).abs(),
     }
-    .max(1e-9);
+    .max(SIZE_FLOOR);
     vec![
         ("closed_form_error".into(), run.max_position_error / size),
         ("model_error".into(), run.max_model_error / size),
