@@ -1,9 +1,11 @@
 <?xml version="1.0"?>
 <!--
   twinlab quadrotor (after Faessler and Fontana, "Theory and Math Behind RPG Quadrotor Control"). Mass, arm length and inertia as the rpg_quadrotor_control
-  defaults: total mass 0.73 kg, arm l = 0.17 m, total inertia diag(0.007, 0.007, 0.012) kg m^2
-  (base_link 0.69 kg plus four 0.01 kg rotor discs on fixed joints at (+-l/sqrt2, +-l/sqrt2, 0);
-  the base inertia is the total minus the rotors' parallel-axis and own terms).
+  defaults: total mass 0.73 kg, arm l = 0.17 m, inertia diag(0.007, 0.007, 0.012) kg m^2 (the
+  composite about the COM is diag(0.0070151, 0.0070151, 0.0120000): the rotors' 2 cm height)
+  (base_link 0.69 kg plus four 0.01 kg rotor discs on fixed joints at (+-l/sqrt2, +-l/sqrt2,
+  0.02); the base inertia is the total minus the rotors' in-plane parallel-axis and own terms,
+  which leaves out their height).
   Rotor numbering and spin directions follow eq. (1): rotor 1 at (+,+), 2 at (+,-), 3 at (-,-),
   4 at (-,+); rotors 1 and 3 give +kappa f yaw torque, 2 and 4 -kappa f.
   What URDF cannot say (rotor polynomials, motor time constant, drag, battery, latency,

@@ -20,14 +20,19 @@ fn load() -> (Arc<UrdfModel>, QuadrotorConfig) {
 fn the_urdf_body_has_the_reference_mass_and_inertia() {
     let (urdf, _) = load();
     let (m, com, j) = composite_body(&urdf, "base_link").unwrap();
-    // NOTES.md reference values: 0.73 kg, diag(0.007, 0.007, 0.012) kg·m²; the rotors sit
-    // 2 cm above the base, which moves the COM 1.1 mm up and adds ~1.6e-5 to Jx, Jy.
+    // The rpg_quadrotor_control defaults are 0.73 kg and diag(0.007, 0.007, 0.012) kg·m²
+    // for the whole vehicle. The URDF's base was sized for them without the rotors' 2 cm
+    // height, which moves the COM 1.096 mm up and adds 1.5e-5 to Jx, Jy: the composite is
+    // diag(7.01512e-3, 7.01512e-3, 1.20000e-2), the value the documentation states. Computed
+    // here by hand (parallel axes) and checked against the composite to 1e-6.
+    let (base, rotor, arm, height) = (6.3815942e-3, 1.010146e-5, 0.120208, 0.02);
+    let com_z = 4.0 * 0.01 * height / 0.73;
+    let jxx = base + 4.0 * (rotor + 0.01 * (arm * arm + height * height)) - 0.73 * com_z * com_z;
     assert!((m - 0.73).abs() < 1e-9);
-    assert!(com.z > 0.0 && com.z < 2e-3 && com.x.abs() < 1e-12);
-    assert!(
-        (j[(0, 0)] - 0.007).abs() < 3e-5 && (j[(2, 2)] - 0.012).abs() < 1e-6,
-        "{j}"
-    );
+    assert!((com.z - com_z).abs() < 1e-9 && com.x.abs() < 1e-12);
+    assert!((j[(0, 0)] - jxx).abs() < 1e-9 && (j[(1, 1)] - jxx).abs() < 1e-9, "{j}");
+    assert!((j[(0, 0)] - 7.01512e-3).abs() < 1e-6, "the documented value: {j}");
+    assert!((j[(2, 2)] - 0.012).abs() < 1e-6, "{j}");
     assert!(j[(0, 1)].abs() < 1e-12);
 }
 
