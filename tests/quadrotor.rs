@@ -30,8 +30,14 @@ fn the_urdf_body_has_the_reference_mass_and_inertia() {
     let jxx = base + 4.0 * (rotor + 0.01 * (arm * arm + height * height)) - 0.73 * com_z * com_z;
     assert!((m - 0.73).abs() < 1e-9);
     assert!((com.z - com_z).abs() < 1e-9 && com.x.abs() < 1e-12);
-    assert!((j[(0, 0)] - jxx).abs() < 1e-9 && (j[(1, 1)] - jxx).abs() < 1e-9, "{j}");
-    assert!((j[(0, 0)] - 7.01512e-3).abs() < 1e-6, "the documented value: {j}");
+    assert!(
+        (j[(0, 0)] - jxx).abs() < 1e-9 && (j[(1, 1)] - jxx).abs() < 1e-9,
+        "{j}"
+    );
+    assert!(
+        (j[(0, 0)] - 7.01512e-3).abs() < 1e-6,
+        "the documented value: {j}"
+    );
     assert!((j[(2, 2)] - 0.012).abs() < 1e-6, "{j}");
     assert!(j[(0, 1)].abs() < 1e-12);
 }
