@@ -205,7 +205,7 @@ impl Default for BallbotScenario {
                 PathSegment::Hold { duration: 2.0 },
             ],
             push: Push::default(),
-            ghost_offset: [0.0, -0.8],
+            ghost_offset: [0.0, 0.8],
             model: ModelKind::Drives,
         }
     }
