@@ -81,10 +81,23 @@ impl Default for Push {
     }
 }
 
+/// What balances the ballbot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BallbotControllerKind {
+    /// The thesis's chain: LQ balance, wheel-speed references, speed loops.
+    #[default]
+    Lq,
+    /// No controller: zero wheel-speed references (the speed loops hold the wheels still).
+    None,
+}
+
 /// Everything that defines a ballbot run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BallbotScenario {
+    /// What balances it: `lq` or `none` (zero wheel-speed references).
+    pub controller: BallbotControllerKind,
     /// The generated URDF.
     pub urdf: PathBuf,
     /// The parameter file (motors, speed loop).
@@ -206,6 +219,7 @@ impl Default for BallbotScenario {
             ],
             push: Push::default(),
             ghost_offset: [0.0, 0.8],
+            controller: BallbotControllerKind::Lq,
             model: ModelKind::Drives,
         }
     }
@@ -506,6 +520,17 @@ impl BallbotExperiment {
     }
 
     /// A fresh controller.
+    /// The scenario's controller: [`Self::controller`], or zero input for `none`.
+    pub fn chosen_controller(&self) -> Box<dyn twinlab_control::Controller> {
+        match self.scenario.controller {
+            BallbotControllerKind::Lq => Box::new(self.controller()),
+            BallbotControllerKind::None => {
+                Box::new(twinlab_control::ConstantInput(DVector::zeros(5)))
+            }
+        }
+    }
+
+    /// The thesis's controller chain for this experiment.
     pub fn controller(&self) -> BallbotController {
         let s = &self.scenario;
         let k = &self.lq.k;
@@ -564,13 +589,13 @@ impl BallbotExperiment {
         let mut members = vec![Member::new(
             Role::Physics,
             Box::new(self.physics()?),
-            Box::new(self.controller()),
+            self.chosen_controller(),
         )];
         if with_model {
             members.push(Member::new(
                 Role::Model("model"),
                 Box::new(self.model()?),
-                Box::new(self.controller()),
+                self.chosen_controller(),
             ));
         }
         Ok(Twin::new(members, &STATES, 1e3))

@@ -33,6 +33,8 @@ pub enum ParticleMode {
     ConstantForce,
     /// `u = −kP (p − target) − kD v` (eq. 5.5).
     Pd,
+    /// No controller: zero force (the free particle keeps its initial velocity).
+    None,
 }
 
 /// Everything that defines a particle run.
@@ -221,6 +223,7 @@ impl ParticleExperiment {
             ParticleMode::ConstantForce => {
                 Box::new(ConstantInput(DVector::from_element(1, s.force)))
             }
+            ParticleMode::None => Box::new(ConstantInput(DVector::zeros(1))),
             ParticleMode::Pd => Box::new(StateFeedback {
                 k: DMatrix::from_row_slice(1, 2, &[s.kp, s.kd]),
                 x_ref: DVector::from_vec(vec![s.target, 0.0]),
@@ -289,6 +292,7 @@ impl ParticleExperiment {
                 t,
             ),
             ParticleMode::Pd => self.model.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t),
+            ParticleMode::None => self.model.constant_force(s.p0, s.v0, 0.0, t),
         }
     }
 

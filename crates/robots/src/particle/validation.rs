@@ -15,6 +15,7 @@ pub fn metrics(exp: &ParticleExperiment, run: &ParticleRun) -> Vec<(String, f64)
     let s = &exp.scenario;
     let size = match s.mode {
         ParticleMode::Pd => (s.target - s.p0).abs(),
+        ParticleMode::None => (exp.closed_form(s.duration)[0] - s.p0).abs(),
         ParticleMode::ConstantForce => (exp.closed_form(s.duration)[0] - s.p0).abs(),
     }
     .max(SIZE_FLOOR);
@@ -55,7 +56,7 @@ pub fn report() -> Result<ReportSection, ParticleError> {
     let exp = ParticleExperiment::new(ParticleScenario::default())?;
     let rail = exp.rail_limit();
     let travel = |mode: ParticleMode, a: f64| match mode {
-        ParticleMode::Pd => a,
+        ParticleMode::Pd | ParticleMode::None => a,
         ParticleMode::ConstantForce => 0.5 * a / exp.model.mass * 3.0 * 3.0,
     };
     let on_rail = |mode: ParticleMode, i: usize| travel(mode, amplitudes[i]) < rail;

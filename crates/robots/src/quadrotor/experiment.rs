@@ -56,10 +56,23 @@ impl Default for QuadInitial {
     }
 }
 
+/// What flies the quadrotor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum QuadController {
+    /// The RPG cascade.
+    #[default]
+    Cascade,
+    /// No controller: zero rotor thrust commands, the passive body.
+    None,
+}
+
 /// Everything that defines a quadrotor run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct QuadrotorScenario {
+    /// What flies it: `cascade` or `none` (zero thrust, the passive body).
+    pub controller: QuadController,
     /// The robot description.
     pub urdf: PathBuf,
     /// The sidecar (rotors, motors, drag).
@@ -141,6 +154,7 @@ impl Default for QuadrotorScenario {
             latency: 0.0,
             latency_compensation: true,
             sensor_noise: true,
+            controller: QuadController::Cascade,
             initial: QuadInitial::default(),
             ghost_offset: 0.0,
         }
@@ -519,6 +533,9 @@ impl QuadrotorExperiment {
 
     /// A fresh cascade reading the state through the sensor (when `sensor_noise` is on).
     pub fn controller(&self) -> Result<Box<dyn twinlab_control::Controller>, QuadrotorError> {
+        if self.scenario.controller == QuadController::None {
+            return Ok(Box::new(twinlab_control::ConstantInput(DVector::zeros(4))));
+        }
         let cascade: Box<dyn twinlab_control::Controller> = Box::new(self.cascade()?);
         Ok(if self.scenario.sensor_noise {
             super::sensor::measured(cascade, &self.config.sensor, self.scenario.control_period)

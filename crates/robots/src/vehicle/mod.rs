@@ -31,10 +31,23 @@ pub const STEER: [&str; 2] = ["front_left_steer", "front_right_steer"];
 /// Front wheel spin joints.
 pub const FRONT_WHEELS: [&str; 2] = ["front_left_wheel", "front_right_wheel"];
 
+/// What drives the vehicle.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VehicleController {
+    /// The command profile: the speed ramp and the constant steering angle.
+    #[default]
+    Command,
+    /// No controller: zero speed and steering commands.
+    None,
+}
+
 /// Everything that defines a vehicle run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleScenario {
+    /// What drives it: `command` or `none` (zero commands).
+    pub controller: VehicleController,
     /// The robot description (default: built-in `assets/vehicle.urdf`).
     pub urdf: PathBuf,
     /// Simulated duration (s).
@@ -72,6 +85,7 @@ impl Default for VehicleScenario {
             speed: 2.0,
             steer: 0.3,
             ramp_time: 1.0,
+            controller: VehicleController::Command,
             max_speed: 10.0,
             friction: 0.9,
             drive_torque_limit: 1.0,
@@ -417,6 +431,9 @@ impl VehicleExperiment {
 
     fn command(&self) -> Box<dyn Controller> {
         let s = &self.scenario;
+        if s.controller == VehicleController::None {
+            return Box::new(twinlab_control::ConstantInput(DVector::zeros(2)));
+        }
         Box::new(CommandProfile {
             speed: s.speed,
             steer: s.steer,
