@@ -93,30 +93,52 @@ fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
     assert!(waited < 1.0, "{waited}");
 }
 
-/// A second Ctrl-C during a run ends the process at once, without waiting for the run to
-/// reach its next control tick and write its outputs.
+/// A second Ctrl-C ends the process at once even when the graceful stop after the first is
+/// stuck: here it writes its CSV into a FIFO nobody reads, where `open` blocks for ever.
 #[test]
-fn a_second_signal_during_a_run_exits_at_once() {
+fn a_second_signal_exits_at_once_when_the_graceful_stop_is_stuck() {
     let dir = tempfile::tempdir().unwrap();
-    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args(["run", "ballbot", "--duration", "3000"])
+    let fifo = dir.path().join("series.csv");
+    assert!(Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(["run", "cartpole", "--duration", "3000", "--csv"])
+        .arg(&fifo)
         .current_dir(dir.path())
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    let pid = child.id().to_string();
-    for _ in 0..2 {
+    let signal = |pid: u32| {
         assert!(Command::new("kill")
-            .args(["-INT", &pid])
+            .args(["-INT", &pid.to_string()])
             .status()
             .unwrap()
-            .success());
-    }
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130));
-    // The graceful path would have written the summary after the run; the second signal
-    // ended the process before that.
-    assert!(!dir.path().join("ballbot.summary.json").exists());
+            .success())
+    };
+    std::thread::sleep(Duration::from_millis(1500));
+    signal(child.id());
+    // The run stops at its next tick and writes its outputs until it blocks on the FIFO.
+    std::thread::sleep(Duration::from_millis(700));
+    assert!(child.try_wait().unwrap().is_none(), "blocked on the FIFO");
+    let started = Instant::now();
+    signal(child.id());
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if started.elapsed() > Duration::from_secs(5) {
+            let _ = child.kill();
+            panic!("still running 5 s after the second signal");
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    println!(
+        "exited {:.3} s after the second signal",
+        started.elapsed().as_secs_f64()
+    );
+    assert_eq!(status.code(), Some(130));
 }
