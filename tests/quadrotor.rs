@@ -343,15 +343,7 @@ fn battery_compensation_holds_altitude_as_the_voltage_sags() {
     };
     let (with, without) = (run(true), run(false));
     // Altitude error over the last 30 s, when the battery has sagged most.
-    let tail_rms = |r: &twinlab::robots::quadrotor::experiment::QuadRun| {
-        let n = r.physics.x.len();
-        let e: Vec<f64> = r.physics.x[n / 2..]
-            .iter()
-            .zip(&r.reference[n / 2..])
-            .map(|(x, p)| x[2] - p.z)
-            .collect();
-        (e.iter().map(|v| v * v).sum::<f64>() / e.len() as f64).sqrt()
-    };
+    let tail_rms = |r: &twinlab::robots::quadrotor::experiment::QuadRun| r.late_altitude_rms();
     let v_end = with.physics.x.last().unwrap()[13];
     println!(
         "60 s hover, battery 12.6 → {v_end:.2} V: altitude RMS error over the last 30 s {:.2e} m with eq. 65, {:.2e} m without",

@@ -236,6 +236,19 @@ pub struct QuadRun {
     pub timings: TwinTimings,
 }
 
+impl QuadRun {
+    /// RMS altitude error against the reference over the second half of the run (m).
+    pub fn late_altitude_rms(&self) -> f64 {
+        let n = self.physics.x.len().min(self.reference.len());
+        let e: Vec<f64> = self.physics.x[n / 2..n]
+            .iter()
+            .zip(&self.reference[n / 2..n])
+            .map(|(x, p)| x[2] - p.z)
+            .collect();
+        (e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt()
+    }
+}
+
 /// A quadrotor experiment.
 pub struct QuadrotorExperiment {
     /// The scenario.

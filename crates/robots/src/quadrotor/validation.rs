@@ -393,14 +393,9 @@ pub fn report() -> Result<ReportSection, RobotError> {
             battery_compensation: comp,
             ..base.clone()
         };
-        let r = QuadrotorExperiment::new(sc).and_then(|e| e.run(None))?;
-        let n = r.physics.x.len();
-        let e: Vec<f64> = r.physics.x[n / 2..]
-            .iter()
-            .zip(&r.reference[n / 2..])
-            .map(|(x, p)| x[2] - p.z)
-            .collect();
-        Ok((e.iter().map(|v| v * v).sum::<f64>() / e.len().max(1) as f64).sqrt())
+        Ok(QuadrotorExperiment::new(sc)
+            .and_then(|e| e.run(None))?
+            .late_altitude_rms())
     };
     let (bat_with, bat_without) = (tail(true)?, tail(false)?);
     let starts = random_initial_states(10, 2026);
