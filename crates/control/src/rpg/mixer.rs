@@ -279,16 +279,76 @@ mod tests {
     }
 
     #[test]
-    fn assured_yaw_torque_is_kept_when_feasible() {
+    fn assured_yaw_torque_is_kept_when_stage_one_would_drop_it() {
+        // Low collective thrust (m c = 1.46 N) with a roll torque: a rotor hits f_min, and
+        // stage one alone keeps only 0.0037 N·m of the 0.1 N·m yaw asked for. With 0.02 N·m
+        // assured, the branch re-solves for exactly that yaw and the collective stage then
+        // lifts the thrust to keep every rotor above f_min.
         let assured = 0.02;
-        let m = config(assured);
-        let (torque, c) = ([0.02, 0.01, 0.5], 12.0);
+        let (torque, c) = ([0.1, 0.0, 0.1], 2.0);
         let free = config(0.0).mix(&torque, c);
-        let out = m.mix(&torque, c);
         assert!(
-            out.torque[2] + 1e-9 >= assured.min(free.torque[2].max(assured)),
-            "{out:?}"
+            free.yaw_saturated && free.torque[2] < 0.25 * assured,
+            "{free:?}"
         );
-        assert!(close(out.torque[0], torque[0], 1e-9) && close(out.torque[1], torque[1], 1e-9));
+        let out = config(assured).mix(&torque, c);
+        assert!(out.yaw_saturated && !out.clipped, "{out:?}");
+        // κ is taken at the stage-one thrusts, the achieved torque at the final ones: over
+        // these thrusts (0.1–1.2 N) κ(f) moves the yaw by 0.12%; 1% is the bound.
+        assert!(
+            (out.torque[2] - assured).abs() < 0.01 * assured,
+            "assured yaw kept: {out:?}"
+        );
+        assert!(close(out.torque[0], torque[0], 1e-9) && out.torque[1].abs() < 1e-9);
+        assert!(
+            out.thrust_saturated && out.collective > c,
+            "collective lifted: {out:?}"
+        );
+        assert!(out
+            .thrusts
+            .iter()
+            .all(|&f| (0.1 - 1e-9..=8.0 + 1e-9).contains(&f)));
+    }
+
+    /// Torques and collective thrust of rotor thrusts, from the X layout written out:
+    /// rotor i at body (x_i, y_i) pushes along +z_B, so its torque is (y_i f_i, −x_i f_i),
+    /// and its drag torque is +κ(f_i) f_i for the rotors spinning clockwise seen from above
+    /// (1 and 3) and −κ(f_i) f_i for the others (2 and 4).
+    fn forward_by_hand(m: &MixerConfig, f: &[f64; 4]) -> ([f64; 3], f64) {
+        let s = m.arm / 2f64.sqrt();
+        let position = [(s, s), (s, -s), (-s, -s), (-s, s)];
+        let spin = [1.0, -1.0, 1.0, -1.0];
+        let mut eta = [0.0; 3];
+        for i in 0..4 {
+            let (x, y) = position[i];
+            eta[0] += y * f[i];
+            eta[1] -= x * f[i];
+            eta[2] += spin[i] * m.rotor.kappa(f[i]) * f[i];
+        }
+        (eta, f.iter().sum::<f64>() / m.mass)
+    }
+
+    #[test]
+    fn mixed_thrusts_produce_the_asked_torques_on_the_x_layout_written_out() {
+        let m = config(0.0);
+        for (torque, c) in [
+            ([0.05, -0.03, 0.02], 9.81),
+            ([-0.08, 0.02, -0.015], 11.0),
+            ([0.0, 0.0, 0.03], 9.81),
+            ([0.0, 0.1, 0.0], 8.0),
+        ] {
+            let out = m.mix(&torque, c);
+            assert!(!out.yaw_saturated && !out.clipped, "{out:?}");
+            let (eta, collective) = forward_by_hand(&m, &out.thrusts);
+            for k in 0..3 {
+                assert!(
+                    (eta[k] - torque[k]).abs() < 1e-9,
+                    "η{k} by hand {} vs asked {}",
+                    eta[k],
+                    torque[k]
+                );
+            }
+            assert!((collective - c).abs() < 1e-9);
+        }
     }
 }
