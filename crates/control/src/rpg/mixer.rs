@@ -340,12 +340,10 @@ mod tests {
             let out = m.mix(&torque, c);
             assert!(!out.yaw_saturated && !out.clipped, "{out:?}");
             let (eta, collective) = forward_by_hand(&m, &out.thrusts);
-            for k in 0..3 {
+            for (k, (by_hand, asked)) in eta.iter().zip(torque).enumerate() {
                 assert!(
-                    (eta[k] - torque[k]).abs() < 1e-9,
-                    "η{k} by hand {} vs asked {}",
-                    eta[k],
-                    torque[k]
+                    (by_hand - asked).abs() < 1e-9,
+                    "η{k} by hand {by_hand} vs asked {asked}"
                 );
             }
             assert!((collective - c).abs() < 1e-9);
