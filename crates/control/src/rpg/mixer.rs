@@ -206,13 +206,8 @@ mod tests {
         let out = m.mix(&torque, c);
         assert!(!out.yaw_saturated && !out.thrust_saturated && !out.clipped);
         // The κ fixed point converged: the forward model with κ(f_i) reproduces the inputs.
-        for k in 0..3 {
-            assert!(
-                close(out.torque[k], torque[k], 1e-9),
-                "η{k}: {} vs {}",
-                out.torque[k],
-                torque[k]
-            );
+        for (k, (got, asked)) in out.torque.iter().zip(torque).enumerate() {
+            assert!(close(*got, asked, 1e-9), "η{k}: {got} vs {asked}");
         }
         assert!(close(out.collective, c, 1e-12));
         // A constant-κ mixer would miss the yaw torque: κ varies with thrust here.
