@@ -160,9 +160,21 @@ fn rotor_drag_compensation_reduces_the_tracking_error_on_a_fast_figure_eight() {
         with.max_reference_speed >= 5.0,
         "fast enough for rotor drag to matter"
     );
+    // Measured 0.0228 m with compensation and 0.1627 m without (7.1×). Without it, the
+    // position loop alone fights the drag acceleration D·v (up to 2 m/s² here); with it,
+    // what is left is the loops' response to everything else. The bounds leave 30% on the
+    // compensated error and ask for at least a 5× reduction: a compensation with half the
+    // drag coefficients leaves 0.092 m.
     assert!(
-        with.rms_position_error < without.rms_position_error,
-        "compensation must reduce the error"
+        with.rms_position_error < 0.03,
+        "compensated RMS error {:.4} m (measured 0.0228 m)",
+        with.rms_position_error
+    );
+    assert!(
+        without.rms_position_error > 5.0 * with.rms_position_error,
+        "compensation must cut the error at least 5×: {:.4} → {:.4} m",
+        without.rms_position_error,
+        with.rms_position_error
     );
     // The model flies the same mission under its own cascade: physics and model agree.
     assert!(
@@ -174,6 +186,7 @@ fn rotor_drag_compensation_reduces_the_tracking_error_on_a_fast_figure_eight() {
 
 #[test]
 fn the_cascade_recovers_from_ten_random_initial_states() {
+    use twinlab::robots::quadrotor::plant::quat;
     for (k, init) in random_initial_states(10, 2026).into_iter().enumerate() {
         let sc = QuadrotorScenario {
             mission: MissionKind::Hover,
@@ -181,18 +194,66 @@ fn the_cascade_recovers_from_ten_random_initial_states() {
             initial: init.clone(),
             ..Default::default()
         };
-        let run = QuadrotorExperiment::new(sc).unwrap().run(None).unwrap();
-        let x = run.physics.x.last().unwrap();
-        let r = run.reference.last().unwrap();
-        let err = (Vector3::new(x[0], x[1], x[2]) - r).norm();
-        let speed = Vector3::new(x[3], x[4], x[5]).norm();
-        println!(
-            "start {k}: rpy {:?}, v {:?} → after 8 s |Δp| = {err:.2e} m, |v| = {speed:.2e} m/s",
-            init.rpy, init.velocity
+        let run = QuadrotorExperiment::new(sc.clone())
+            .unwrap()
+            .run(None)
+            .unwrap();
+        // The start was applied to the physics: attitude, velocity and body rates as asked
+        // (Rapier holds them in f32: 1e-6 is ten times its rounding).
+        let x0 = &run.physics.x[0];
+        let asked = UnitQuaternion::from_euler_angles(init.rpy[0], init.rpy[1], init.rpy[2]);
+        let up = |q: UnitQuaternion<f64>| (q * Vector3::z()).z.clamp(-1.0, 1.0).acos();
+        let (tilt, tilt_asked) = (up(quat(x0, 6)), up(asked));
+        assert!(
+            quat(x0, 6).angle_to(&asked) < 1e-6,
+            "start {k}: initial attitude not applied"
         );
-        // Bound: within 1 cm and 1 cm/s of hover after 8 s (the slowest closed-loop pole of
-        // the position loop, kp = 10, kd = 4, decays as e^{-2t}: 1e-7 of a 1 m error by 8 s).
-        assert!(err < 0.01 && speed < 0.01, "start {k} did not recover: {x}");
+        let v0 = Vector3::new(x0[3], x0[4], x0[5]);
+        let w0 = Vector3::new(x0[10], x0[11], x0[12]);
+        assert!(
+            (v0 - Vector3::from(init.velocity)).norm() < 1e-6
+                && (w0 - Vector3::from(init.body_rates)).norm() < 1e-6,
+            "start {k}: initial velocity or rates not applied: {x0}"
+        );
+        // Time to recover: after it, the position stays within 1 cm of the hover point.
+        let errors: Vec<f64> = run
+            .physics
+            .x
+            .iter()
+            .zip(&run.reference)
+            .map(|(x, r)| (Vector3::new(x[0], x[1], x[2]) - r).norm())
+            .collect();
+        let recovered_at = errors
+            .iter()
+            .rposition(|e| *e > 0.01)
+            .map_or(0.0, |i| run.physics.t[i + 1]);
+        let x = run.physics.x.last().unwrap();
+        let speed = Vector3::new(x[3], x[4], x[5]).norm();
+        let (_, _, yaw) = quat(x, 6).euler_angles();
+        println!(
+            "start {k}: tilt {:.3} rad (asked {:.3}), yaw {:+.3}, |v0| {:.2} m/s → within 1 cm \
+             from {recovered_at:.2} s; after 8 s |Δp| = {:.2e} m, |v| = {speed:.2e} m/s, yaw {yaw:+.1e}",
+            tilt,
+            tilt_asked,
+            init.rpy[2],
+            v0.norm(),
+            errors.last().unwrap()
+        );
+        // Within 1 cm and 1 cm/s of hover after 8 s, heading back at the reference's 0 to
+        // 1 mrad (the yaw loop is first order with time constant 1/kyaw; its residual is the
+        // attitude loop's steady error).
+        assert!(
+            *errors.last().unwrap() < 0.01 && speed < 0.01,
+            "start {k} did not recover: {x}"
+        );
+        assert!(yaw.abs() < 1e-3, "start {k}: heading {yaw} rad, not 0");
+        // The slowest closed-loop pole of the position loop (kp = 10, kd = 4) decays as
+        // e^{−2t}; the ten starts measured 1.03–2.00 s (the 56° tumble at 1.55 m/s the
+        // slowest). The bound is 1.5× the slowest: a position loop at half its gain misses it.
+        assert!(
+            recovered_at < 3.0,
+            "start {k}: took {recovered_at:.2} s to come within 1 cm"
+        );
         // Quaternions stay unit in both plants through the tumble (states 6..10): Rapier
         // renormalises its own, the model integrates exactly (204); 1e-6 is far above the
         // f32 engine's rounding (~1e-7) and far below any visible distortion.
