@@ -195,8 +195,11 @@ fn the_speed_loop_matches_the_motor_and_pid_response() {
     let (_, phys, analytic) = series.last().copied().unwrap();
     println!("speed step to 5 rad/s: largest |physics − analytic| {worst:.2e} rad/s; at 1 s {phys:.4} vs {analytic:.4}");
     // Same discrete PID and motor, the wheel's inertia from the URDF; the engine's f32
-    // velocities (~1e-7 relative) are all that may differ.
-    assert!(worst < 1e-3, "{worst}");
+    // velocities are all that may differ. Its rounding is ~6e-8 relative, 3e-7 rad/s at
+    // 5 rad/s per step; independent per step, it adds up like a random walk through the
+    // PID's integral: √1000 steps × 3e-7 ≈ 1e-5 rad/s by 1 s. Twice that is the bound
+    // (measured 1.9e-6). A wheel inertia 1e-5 off moves the gap to 6.5e-5 (0.1% off: 6.3e-3).
+    assert!(worst < 2e-5, "{worst}");
     // P = 4 with I = 0.5 leaves a slow integral: the wheel is within 10% of its reference
     // after 1 s, and above 4 rad/s.
     assert!(phys > 4.0 && (phys - 5.0).abs() < 0.5);

@@ -1,7 +1,7 @@
 //! Validation 1–2 of the cart-pole: Rapier's multibody dynamics against the analytic
 //! equations of the course notes §5.2 (corrected).
 
-use nalgebra::{DVector, Isometry3};
+use nalgebra::{DMatrix, DVector, Isometry3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use twinlab::models::cartpole::CartPole;
@@ -198,13 +198,38 @@ fn physics_linearisation_matches_the_analytic_upright_jacobians() {
         "physics A:\n{}analytic A:\n{}physics B:\n{}analytic B:\n{}",
         engine.a, analytic.a, engine.b, analytic.b
     );
-    // One-step derivatives are first order in dt: an entry picks up ~dt·(A·A)_ij from the
-    // motion during the step (dt·|A|max ≈ 1e-3 · 15.8 ≈ 0.1% of the largest entry), the
-    // central difference adds O(ε²) ≈ 1e-4 relative curvature, f32 states ~1e-5; 0.5% of
-    // the largest entry bounds the sum with margin.
-    let da = (&engine.a - &analytic.a).amax();
-    let db = (&engine.b - &analytic.b).amax();
-    println!("max |A_physics − A_analytic| = {da:.3e}, max |B_physics − B_analytic| = {db:.3e}");
-    assert!(da < 5e-3 * analytic.a.amax(), "A differs by {da}");
-    assert!(db < 5e-3 * analytic.b.amax(), "B differs by {db}");
+    // One-step derivatives are first order in dt: over one step the engine's semi-implicit
+    // Euler moves an entry of A by between dt/2 and dt times (A·A)_ij (the exact flow gives
+    // dt/2, the symplectic update of the positions dt), and B by the same times (A·B)_ij.
+    // Entry by entry the bias is therefore at most dt·(|A|·|A|)_ij, resp. dt·(|A|·|B|)_ij.
+    // On top come f32 rounding of the stored states (6e-8 relative, divided by the 1e-2
+    // perturbation: ~1e-5 of an entry) and the central difference's O(ε²) curvature
+    // (~1e-4 relative); 2e-4 of the largest entry covers both. The bound is the sum.
+    let dt = exp.scenario.dt / exp.scenario.substeps as f64;
+    let abs_a = analytic.a.abs();
+    let bound_a = &abs_a * &abs_a * dt;
+    let bound_b = &abs_a * analytic.b.abs() * dt;
+    let check = |name: &str, engine: &DMatrix<f64>, model: &DMatrix<f64>, bias: &DMatrix<f64>| {
+        let floor = 2e-4 * model.amax();
+        let mut worst: f64 = 0.0;
+        for i in 0..model.nrows() {
+            for j in 0..model.ncols() {
+                let gap = (engine[(i, j)] - model[(i, j)]).abs();
+                let bound = bias[(i, j)] + floor;
+                worst = worst.max(gap / bound);
+                assert!(
+                    gap <= bound,
+                    "{name}[{i},{j}]: physics {} vs analytic {} (gap {gap:.2e} > bound {bound:.2e})",
+                    engine[(i, j)],
+                    model[(i, j)]
+                );
+            }
+        }
+        println!(
+            "{name}: worst entry uses {:.0}% of its bound",
+            100.0 * worst
+        );
+    };
+    check("A", &engine.a, &analytic.a, &bound_a);
+    check("B", &engine.b, &analytic.b, &bound_b);
 }

@@ -160,9 +160,36 @@ fn linearize_sources_agree_for_the_cartpole() {
     // The corrected seed equation and the project's model are the same function: their
     // Jacobians differ by central-difference round-off only (h = 1e-6: ~1e-9).
     assert!(diff(&seed.a, &analytic.a) < 1e-6);
-    // The engine's one-step finite differences carry an O(dt) bias (see cartpole_dynamics).
-    assert!(diff(&physics.a, &analytic.a) < 0.05);
-    assert!(diff(physics.k.as_ref().unwrap(), analytic.k.as_ref().unwrap()) < 0.5);
+    // The engine's one-step finite differences carry an O(dt) bias, at most
+    // dt·(|A|·|A|)_ij per entry plus 2e-4 of the largest entry for f32 rounding and
+    // curvature (derived in cartpole_dynamics, where the same bound is checked on the plant).
+    let dt = sc["dt"].as_float().unwrap();
+    let matrix = |m: &Vec<Vec<f64>>| {
+        nalgebra::DMatrix::from_row_iterator(m.len(), m[0].len(), m.iter().flatten().copied())
+    };
+    let (a, a_physics) = (matrix(&analytic.a), matrix(&physics.a));
+    let bound = a.abs() * a.abs() * dt;
+    let gap = (&a_physics - &a).abs();
+    let worst = gap.zip_map(&bound, |g, b| g / (b + 2e-4 * a.amax())).max();
+    println!(
+        "physics vs analytic A: worst entry at {:.0}% of its bound",
+        100.0 * worst
+    );
+    assert!(worst <= 1.0, "A: physics {a_physics} vs analytic {a}");
+    // The gains designed on the two agree to the same relative order: a relative error δ
+    // in A moves K by about δ (measured 0.11% of max |K| for 0.10% of max |A|); twice the
+    // relative gap in A is the bound.
+    let (k, k_physics) = (
+        matrix(analytic.k.as_ref().unwrap()),
+        matrix(physics.k.as_ref().unwrap()),
+    );
+    let relative_a = gap.max() / a.amax();
+    let relative_k = (&k_physics - &k).amax() / k.amax();
+    println!("relative gaps: A {relative_a:.2e}, K {relative_k:.2e}");
+    assert!(
+        relative_k < 2.0 * relative_a,
+        "K: physics {k_physics} vs analytic {k}"
+    );
 }
 
 #[test]

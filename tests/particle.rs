@@ -13,37 +13,58 @@ fn constant_force_matches_the_closed_form_5_3_5_4() {
     };
     let exp = ParticleExperiment::new(sc.clone()).unwrap();
     let run = exp.run(None).unwrap();
-    // Semi-implicit Euler integrates constant acceleration a with a position error of
-    // exactly ½·a·h·t (h = dt/substeps) and an exact velocity; f32 storage adds at most
-    // one half-ulp of |p| per substep. At t = 5 s: ½·1·2.5e-4·5 = 6.25e-4 m.
+    // Rapier integrates the joint with semi-implicit Euler in f32: v += a·h, then p += v·h,
+    // h = dt/substeps. Replayed here in f32 (the force over the model's mass, which the
+    // model read from the URDF) and in f64 at every recorded sample.
     let h = sc.dt / sc.substeps as f64;
-    let pmax = run
-        .physics
-        .component(0)
-        .iter()
-        .fold(0.0f64, |m, p| m.max(p.abs()));
-    let substeps = sc.duration / h;
-    let half_ulp = pmax * f64::from(f32::EPSILON) / 2.0;
-    let tol = 0.5 * sc.force * h * sc.duration + substeps * half_ulp;
+    let a = sc.force / exp.model.mass;
+    let per_sample = (run.physics.t[1] / h).round() as usize;
+    let (mut p32, mut v32) = (sc.p0 as f32, sc.v0 as f32);
+    let (mut p64, mut v64) = (sc.p0, sc.v0);
+    let (mut engine_vs_f32, mut rounding, mut discretisation_gap) = (0.0f64, 0.0f64, 0.0f64);
+    let mut worst_closed_form: f64 = 0.0;
+    let mut allowed: f64 = 0.0;
+    for (x, &t) in run.physics.x.iter().zip(&run.physics.t).skip(1) {
+        for _ in 0..per_sample {
+            v32 += a as f32 * h as f32;
+            p32 += v32 * h as f32;
+            v64 += a * h;
+            p64 += v64 * h;
+        }
+        let exact = exp.closed_form(t);
+        // In exact arithmetic the scheme's velocity is exact and its position leads the
+        // closed form by exactly ½·a·h·t.
+        discretisation_gap = discretisation_gap
+            .max((p64 - exact[0] - 0.5 * a * h * t).abs())
+            .max((v64 - exact[1]).abs());
+        engine_vs_f32 = engine_vs_f32.max((x[0] - p32 as f64).abs().max((x[1] - v32 as f64).abs()));
+        rounding = rounding.max((p32 as f64 - p64).abs());
+        let error = (x[0] - exact[0]).abs();
+        worst_closed_form = worst_closed_form.max(error);
+        allowed = allowed.max(error / (0.5 * a.abs() * h * t + (p32 as f64 - p64).abs() + 1e-12));
+    }
     println!(
-        "constant force: max |p_physics − p_closed| = {:.3e} m (bound {tol:.3e})",
-        run.max_position_error
+        "constant force: max |p_physics − p_closed| = {worst_closed_form:.3e} m; engine vs f32 \
+         replica {engine_vs_f32:.1e}; f32 rounding up to {rounding:.2e} m; f64 scheme vs \
+         closed form + ½ah·t {discretisation_gap:.1e}"
     );
+    // The f64 scheme is the closed form plus ½·a·h·t to round-off (1e-9 over 20 000 steps).
+    assert!(discretisation_gap < 1e-9, "{discretisation_gap}");
+    // The engine is that scheme in f32, operation for operation (measured: identical bits);
+    // four ulps of the largest |p| leave room for a reordered sum, nothing more. A force,
+    // mass or step wrong by 1e-6 relative breaks it.
+    let ulp =
+        f64::from(f32::EPSILON) * run.physics.x.iter().map(|x| x[0].abs()).fold(1.0, f64::max);
     assert!(
-        run.max_position_error <= tol,
-        "{} > {tol}",
-        run.max_position_error
+        engine_vs_f32 <= 4.0 * ulp,
+        "engine vs f32 replica: {engine_vs_f32:e}"
     );
-    // The velocity is exact but for f32 rounding, which accumulates when a small constant
-    // increment a·h is added to v every substep: at most a half-ulp of |v| per substep.
-    let v_end = run.physics.x.last().unwrap()[1];
-    let v_exact = exp.closed_form(sc.duration)[1];
-    let v_tol = substeps * v_exact.abs() * f64::from(f32::EPSILON) / 2.0;
-    println!(
-        "constant force: |v_physics − v_closed| at 5 s = {:.3e} m/s (bound {v_tol:.3e})",
-        (v_end - v_exact).abs()
+    // So its error against the closed form is, sample by sample, the scheme's ½·a·h·t plus
+    // the f32 rounding the replica carries (6.25e-4 m and up to 9e-4 m at 5 s).
+    assert!(
+        allowed <= 1.0 + 1e-6,
+        "closed-form error exceeds ½ah·t + rounding by {allowed}"
     );
-    assert!((v_end - v_exact).abs() <= v_tol, "{v_end} vs {v_exact}");
 }
 
 #[test]
