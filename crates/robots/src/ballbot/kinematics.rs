@@ -125,6 +125,59 @@ mod tests {
         assert!(back.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-12));
     }
 
+    /// The robot's own parameters, as the experiment loads them.
+    fn robot_params() -> BallbotParams {
+        BallbotParams::load(&twinlab_sim::assets::builtin("ballbot.toml")).unwrap()
+    }
+
+    #[test]
+    fn the_constructor_builds_the_theses_matrix_3_29_for_the_robots_geometry() {
+        // The thesis's layout: wheel 1 at azimuth 90°, wheels 2 and 3 at +120° and +240°,
+        // the contact at zenith θ. The robot's file must be that layout for (3.29) to apply.
+        let p = robot_params();
+        assert_eq!(p.wheel.first_azimuth_deg, 90.0);
+        let k = OmniKinematics::new(&p);
+        let printed = OmniKinematics::thesis_matrix(
+            p.ball.radius,
+            p.wheel.radius,
+            p.wheel.contact_zenith_deg.to_radians(),
+        );
+        println!(
+            "(3.29) for the robot:\n{printed}constructor:\n{}",
+            k.matrix()
+        );
+        // Both are sums of a few products of sines and cosines: equal to round-off.
+        assert!((k.matrix() - printed).amax() < 1e-12, "{}", k.matrix());
+        // And the rows are in the wheels' order: a ball turning about +y (rolling towards +x)
+        // drives wheel 1 (azimuth 90°, its axle in the y–z plane) hardest.
+        let w = k.wheel_speeds(&Vector3::y());
+        assert!(w[0].abs() > w[1].abs() && w[0].abs() > w[2].abs(), "{w:?}");
+        assert!(
+            (w[1] - w[2]).abs() < 1e-12,
+            "wheels 2 and 3 mirror each other: {w:?}"
+        );
+    }
+
+    #[test]
+    fn each_row_drives_the_generated_wheel_of_its_index_at_the_radius_ratio() {
+        // (3.27), wheel by wheel: ω_w,i = −(r_b/r_w) a_i·ω_b; about an axis perpendicular to
+        // the other two axles only wheel i turns.
+        let p = robot_params();
+        let k = OmniKinematics::new(&p);
+        for i in 0..3 {
+            let (_, axle) = wheel_geometry(&p, i);
+            let (j, l) = ((i + 1) % 3, (i + 2) % 3);
+            let only_i = k.axles[j].cross(&k.axles[l]).normalize();
+            let w = k.wheel_speeds(&only_i);
+            let expected = -(p.ball.radius / p.wheel.radius) * axle.dot(&only_i);
+            assert!(
+                (w[i] - expected).abs() < 1e-12,
+                "wheel {i}: {w:?} vs {expected}"
+            );
+            assert!(w[j].abs() < 1e-12 && w[l].abs() < 1e-12, "wheel {i}: {w:?}");
+        }
+    }
+
     #[test]
     fn rolling_without_slip_and_the_tilt_axis() {
         let k = OmniKinematics {
