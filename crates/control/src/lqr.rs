@@ -137,4 +137,75 @@ mod tests {
             .k;
         assert!((&kd - &kc).amax() / kc.amax() < 5e-3, "{kd} vs {kc}");
     }
+
+    /// An unstable, lightly damped plant (poles at ≈ +1.36 and −1.46 rad/s) and weights.
+    fn plant() -> [DMatrix<f64>; 4] {
+        [
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 2.0, -0.1]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::identity(2, 2),
+            DMatrix::from_element(1, 1, 0.5),
+        ]
+    }
+
+    fn sorted_by_real_part(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        v
+    }
+
+    #[test]
+    fn a_discrete_design_reports_the_stable_poles_of_its_sampled_loop() {
+        let [a, b, q, r] = plant();
+        let dt = 0.05;
+        let d = LqrDesign::discrete(&a, &b, &q, &r, dt).unwrap();
+        // The closed loop of the ZOH model under u = −K x, stepped here from two initial
+        // states: each step is Ad x − Bd K x, and over many steps the state shrinks as fast
+        // as the slowest reported eigenvalue promises.
+        let (ad, bd) = zoh(&a, &b, dt);
+        let slowest = d
+            .closed_loop_eigenvalues
+            .iter()
+            .map(|z| z.norm())
+            .fold(0.0, f64::max);
+        assert!(slowest < 1.0, "a stabilising design: |z| = {slowest}");
+        for x0 in [[1.0, 0.0], [0.0, 1.0]] {
+            let mut x = DVector::from_row_slice(&x0);
+            for _ in 0..200 {
+                x = &ad * &x + &bd * d.control(&x);
+            }
+            // 200 steps at the slowest rate; the second eigenvalue's share only lowers it,
+            // and a non-normal transient is bounded by the eigenvector conditioning (< 10 here).
+            let bound = 10.0 * slowest.powi(200);
+            assert!(x.norm() <= bound, "|x_200| = {} > {bound}", x.norm());
+            assert!(
+                x.norm() >= 1e-3 * slowest.powi(200),
+                "decays no faster than promised"
+            );
+        }
+    }
+
+    #[test]
+    fn continuous_poles_of_a_discrete_design_approach_those_of_the_continuous_design() {
+        let [a, b, q, r] = plant();
+        let c = LqrDesign::continuous(&a, &b, &q, &r).unwrap();
+        // With Q·dt, R·dt the designs converge as dt → 0, and ln(z)/dt of the sampled loop's
+        // poles converges to eig(A − B K_c); the gap is O(dt) (2e-3 of |s| here at 1 ms).
+        let dt = 1e-3;
+        let d = LqrDesign::discrete(&a, &b, &(&q * dt), &(&r * dt), dt).unwrap();
+        let (sc, sd) = (
+            sorted_by_real_part(c.continuous_poles()),
+            sorted_by_real_part(d.continuous_poles()),
+        );
+        assert_eq!(sc.len(), 2);
+        for (pc, pd) in sc.iter().zip(&sd) {
+            assert!(pc.re < 0.0, "continuous design stable: {pc}");
+            assert!((pc - pd).norm() < 1e-2 * pc.norm(), "{pd} vs {pc}");
+        }
+        // And they are the continuous loop's own eigenvalues: det(sI − (A − B K)) = 0.
+        let closed = &a - &b * &c.k;
+        for s in &sc {
+            let m = closed.map(Complex::from) - DMatrix::identity(2, 2) * *s;
+            assert!(m.determinant().norm() < 1e-9, "{s} is not a pole");
+        }
+    }
 }
