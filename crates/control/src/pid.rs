@@ -257,4 +257,103 @@ mod tests {
         g.out_min = 2.0;
         assert!(g.validate().is_err());
     }
+
+    fn gains(n: f64) -> PidGains {
+        PidGains {
+            kp: 2.0,
+            ki: 3.0,
+            kd: 0.5,
+            n,
+            out_min: -100.0,
+            out_max: 100.0,
+        }
+    }
+
+    #[test]
+    fn each_invalid_filter_or_limit_is_rejected_on_its_own() {
+        let valid = gains(10.0);
+        assert!(valid.validate().is_ok());
+        for (what, g) in [
+            ("n = 0", PidGains { n: 0.0, ..valid }),
+            ("n < 0", PidGains { n: -1.0, ..valid }),
+            (
+                "n = NaN",
+                PidGains {
+                    n: f64::NAN,
+                    ..valid
+                },
+            ),
+            (
+                "out_min NaN",
+                PidGains {
+                    out_min: f64::NAN,
+                    ..valid
+                },
+            ),
+            (
+                "out_max NaN",
+                PidGains {
+                    out_max: f64::NAN,
+                    ..valid
+                },
+            ),
+            (
+                "out_min = out_max",
+                PidGains {
+                    out_min: 100.0,
+                    ..valid
+                },
+            ),
+        ] {
+            assert!(g.validate().is_err(), "{what} accepted");
+        }
+        assert!(
+            PidGains {
+                n: f64::INFINITY,
+                ..valid
+            }
+            .validate()
+            .is_ok(),
+            "unfiltered is valid"
+        );
+    }
+
+    #[test]
+    fn an_unfiltered_derivative_is_the_backward_difference() {
+        let dt = 0.01;
+        let mut pid = Pid::new(gains(f64::INFINITY), dt);
+        let errors = [0.0, 0.2, 0.5, 0.4, -0.1];
+        let mut integral = 0.0;
+        for (k, &e) in errors.iter().enumerate() {
+            let previous = if k == 0 { e } else { errors[k - 1] };
+            integral += 3.0 * dt * e;
+            let expected = 2.0 * e + integral + 0.5 * (e - previous) / dt;
+            let got = pid.update(e);
+            assert!(
+                (got - expected).abs() < 1e-12,
+                "sample {k}: {got} vs {expected}"
+            );
+            assert!(
+                (pid.integral() - integral).abs() < 1e-12,
+                "integral after {k}"
+            );
+            assert!(!pid.saturated(), "within the limits at sample {k}");
+        }
+    }
+
+    #[test]
+    fn reset_returns_the_pid_to_a_fresh_one() {
+        let dt = 0.01;
+        let mut used = Pid::new(gains(50.0), dt);
+        for e in [1.0, 3.0, -2.0, 8.0] {
+            used.update(e);
+        }
+        assert!(used.integral() != 0.0);
+        used.reset();
+        assert_eq!(used.integral(), 0.0);
+        let mut fresh = Pid::new(gains(50.0), dt);
+        for e in [0.3, -0.7, 0.1] {
+            assert_eq!(used.update(e), fresh.update(e), "after reset");
+        }
+    }
 }
