@@ -356,4 +356,49 @@ mod tests {
             assert_eq!(used.update(e), fresh.update(e), "after reset");
         }
     }
+
+    /// A PI with a large integral gain and ±1 output limits.
+    fn saturating() -> Pid {
+        Pid::new(
+            PidGains {
+                kp: 1.0,
+                ki: 10.0,
+                kd: 0.0,
+                n: 100.0,
+                out_min: -1.0,
+                out_max: 1.0,
+            },
+            0.01,
+        )
+    }
+
+    #[test]
+    fn while_saturated_the_integrator_accepts_only_error_that_leads_out() {
+        for sign in [1.0, -1.0] {
+            let mut pid = saturating();
+            // Saturate: P e = ±3 alone exceeds the limit, so nothing may be integrated.
+            for _ in 0..10 {
+                assert_eq!(pid.update(3.0 * sign), sign);
+            }
+            assert!(pid.saturated());
+            assert_eq!(
+                pid.integral(),
+                0.0,
+                "integrated into the limit (sign {sign})"
+            );
+            // An error of the other sign is integrated at once: I·dt·e = 10·0.01·(∓0.2).
+            let out = pid.update(-0.2 * sign);
+            assert!(!pid.saturated(), "{out}");
+            assert!(
+                (pid.integral() + 0.02 * sign).abs() < 1e-15,
+                "{}",
+                pid.integral()
+            );
+            // Same-sign error beyond the limit is refused again.
+            let before = pid.integral();
+            pid.update(5.0 * sign);
+            assert!(pid.saturated());
+            assert_eq!(pid.integral(), before, "sign {sign}");
+        }
+    }
 }

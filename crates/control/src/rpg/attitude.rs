@@ -42,6 +42,12 @@ mod tests {
                 && w.z.abs() < 1e-12,
             "{w}"
         );
+        let dy = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.04);
+        let w = feedback_rates(&q, &(q * dy), &k);
+        assert!(
+            (w.y - 12.0 * 2.0 * (0.02f64).sin()).abs() < 1e-12 && w.x.abs() < 1e-12,
+            "{w}"
+        );
         let dz = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -0.02);
         let w = feedback_rates(&q, &(q * dz), &k);
         assert!((w.z + 5.0 * 2.0 * (0.01f64).sin()).abs() < 1e-12, "{w}");

@@ -269,7 +269,9 @@ mod tests {
         let m = config(0.0);
         // A roll torque no thrust shift can produce: s·(f_max − f_min)·2 ≈ 1.9 N·m is the most.
         let out = m.mix(&[5.0, 0.0, 0.0], 9.81);
-        assert!(out.clipped, "{out:?}");
+        // Rotors 1 and 4 above f_max, 2 and 3 below f_min: no shift of the collective can
+        // help, so that stage is skipped and the thrusts are clipped.
+        assert!(out.clipped && !out.thrust_saturated, "{out:?}");
         assert!(out.thrusts.iter().all(|&f| (0.1..=8.0).contains(&f)));
     }
 
@@ -343,5 +345,42 @@ mod tests {
             }
             assert!((collective - c).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn a_single_iteration_solves_with_kappa_at_the_equal_hover_thrusts() {
+        // §4.2.3: the iteration is seeded with f_i = m c / 4 (eq. 64); one iteration is one
+        // solve of eqs. 1–2 with κ_i = κ(m c / 4).
+        let m = MixerConfig {
+            iterations: 1,
+            ..config(0.0)
+        };
+        let (torque, c) = ([0.05, -0.03, 0.02], 9.81);
+        let (f, kappa) = m.iterate(&torque, c);
+        let seed = m.rotor.kappa(m.mass * c / 4.0);
+        assert!(kappa.iter().all(|k| (k - seed).abs() < 1e-15), "{kappa:?}");
+        let a = m.allocation(&[seed; 4]);
+        let achieved = a * Vector4::from(f);
+        let wanted = Vector4::new(torque[0], torque[1], torque[2], m.mass * c);
+        assert!((achieved - wanted).norm() < 1e-12, "{achieved}");
+    }
+
+    #[test]
+    fn a_degenerate_allocation_falls_back_to_equal_thrusts() {
+        // κ ≡ 0 leaves the yaw row empty: the allocation is singular and the mixer shares
+        // the collective thrust equally instead of returning NaN.
+        let m = MixerConfig {
+            rotor: RotorModel {
+                thrust: [7.0, 1.2, -0.2],
+                torque: [0.0; 3],
+            },
+            ..config(0.0)
+        };
+        let out = m.mix(&[0.05, 0.0, 0.0], 9.81);
+        let equal = m.mass * 9.81 / 4.0;
+        assert!(
+            out.thrusts.iter().all(|f| (f - equal).abs() < 1e-12),
+            "{out:?}"
+        );
     }
 }

@@ -206,4 +206,136 @@ mod tests {
             (battery_compensation(10.0, 11.1, -0.05, 1.6) - 10.0 * (1.6 - 0.555)).abs() < 1e-12
         );
     }
+
+    /// A hover reference at the origin with given body rates and angular accelerations.
+    fn hover_reference(
+        body_rates: Vector3<f64>,
+        angular_acceleration: Vector3<f64>,
+    ) -> ReferenceInputs {
+        ReferenceInputs {
+            rotation: Matrix3::identity(),
+            collective: 9.81,
+            collective_cmd: 9.81,
+            collective_rate: 0.0,
+            body_rates,
+            angular_acceleration,
+            singular: Default::default(),
+        }
+    }
+
+    /// `position_control` at the origin with zero reference motion but for what is given.
+    fn command(
+        v: Vector3<f64>,
+        r: Matrix3<f64>,
+        w: Vector3<f64>,
+        heading: f64,
+        reference: &ReferenceInputs,
+        drag: Option<&Drag>,
+    ) -> PositionCommand {
+        let z = Vector3::zeros();
+        position_control(
+            &z,
+            &v,
+            &r,
+            &w,
+            &z,
+            &z,
+            &z,
+            heading,
+            reference,
+            drag,
+            &PositionGains::default(),
+            9.81,
+        )
+    }
+
+    #[test]
+    fn a_velocity_error_is_damped_against_its_direction() {
+        // a_fb = −kd ∘ (v − v_ref) (eq. 47) with kd = (4, 4, 6), within the 1 m/s clamp.
+        let re = hover_reference(Vector3::zeros(), Vector3::zeros());
+        let cmd = command(
+            Vector3::new(0.5, -0.25, 0.1),
+            Matrix3::identity(),
+            Vector3::zeros(),
+            0.0,
+            &re,
+            None,
+        );
+        let expected = Vector3::new(-2.0, 1.0, 9.81 - 0.6);
+        assert!(
+            (cmd.acceleration - expected).norm() < 1e-12,
+            "{}",
+            cmd.acceleration
+        );
+    }
+
+    #[test]
+    fn the_desired_x_axis_follows_the_heading_not_the_current_attitude() {
+        // Hovering with the body at yaw 0 and a heading of 0.5 rad: z_B = e_z, and
+        // x_B = y_C × z_B / |…| = (cos 0.5, sin 0.5, 0) (eqs. 50–52).
+        let re = hover_reference(Vector3::zeros(), Vector3::zeros());
+        let cmd = command(
+            Vector3::zeros(),
+            Matrix3::identity(),
+            Vector3::zeros(),
+            0.5,
+            &re,
+            None,
+        );
+        let xb = cmd.rotation.column(0);
+        assert!(
+            (xb - Vector3::new(0.5f64.cos(), 0.5f64.sin(), 0.0)).norm() < 1e-12,
+            "{xb}"
+        );
+        assert!((cmd.rotation.column(2) - Vector3::z()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn the_thrust_model_takes_off_kh_times_the_squared_horizontal_body_speed() {
+        // (54) with (13): c_cmd = a_des·z_B − kh (v·(x_B + y_B))². Level body, v = (1, 2, 0):
+        // v·(x_B + y_B) = 3; with kh = 0.01 the command drops by 0.09 below a_des·z_B. The
+        // velocity error tilts a_des only sideways (−kd ∘ clamp(v) = (−4, −4, 0)), so
+        // a_des·z_B stays 9.81.
+        let re = hover_reference(Vector3::zeros(), Vector3::zeros());
+        let drag = Drag {
+            d: [0.0; 3],
+            kh: 0.01,
+        };
+        let v = Vector3::new(1.0, 2.0, 0.0);
+        let cmd = command(
+            v,
+            Matrix3::identity(),
+            Vector3::zeros(),
+            0.0,
+            &re,
+            Some(&drag),
+        );
+        assert!(
+            (cmd.collective_cmd - (9.81 - 0.09)).abs() < 1e-12,
+            "{}",
+            cmd.collective_cmd
+        );
+    }
+
+    #[test]
+    fn desired_angular_acceleration_carries_the_transport_term() {
+        // (56): ω̇_des = Rᵀ R_ref ω̇_ref − ω × ω_des; level body on a level reference, so
+        // ω_des = ω_ref = (0, 0.3, 0) and with ω = (0.5, 0, 0): ω × ω_des = (0, 0, 0.15).
+        let re = hover_reference(Vector3::new(0.0, 0.3, 0.0), Vector3::new(0.1, 0.2, 0.3));
+        let cmd = command(
+            Vector3::zeros(),
+            Matrix3::identity(),
+            Vector3::new(0.5, 0.0, 0.0),
+            0.0,
+            &re,
+            None,
+        );
+        assert!((cmd.body_rates - Vector3::new(0.0, 0.3, 0.0)).norm() < 1e-12);
+        let expected = Vector3::new(0.1, 0.2, 0.3 - 0.15);
+        assert!(
+            (cmd.angular_acceleration - expected).norm() < 1e-12,
+            "{}",
+            cmd.angular_acceleration
+        );
+    }
 }
