@@ -92,3 +92,82 @@ pub fn finite_difference_jacobians<M: Dynamics + ?Sized>(
     }
     Ok(Linearization { a, b })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::Scalar;
+
+    /// A driven pendulum, `θ̈ = −(g/l) sin θ + u cos θ`, with its Jacobians written by hand.
+    struct Pendulum;
+
+    const G_OVER_L: f64 = 9.81 / 0.7;
+
+    impl Dynamics for Pendulum {
+        fn state_dim(&self) -> usize {
+            2
+        }
+        fn input_dim(&self) -> usize {
+            1
+        }
+        fn eval<T: Scalar>(&self, x: &[T], u: &[T], dx: &mut [T]) {
+            dx[0] = x[1];
+            dx[1] = x[0].sin() * (-G_OVER_L) + u[0] * x[0].cos();
+        }
+    }
+
+    fn operating_point() -> (DVector<f64>, DVector<f64>) {
+        (
+            DVector::from_row_slice(&[0.3, 0.2]),
+            DVector::from_row_slice(&[0.5]),
+        )
+    }
+
+    #[test]
+    fn automatic_differentiation_gives_the_hand_derived_jacobians() {
+        let (x, u) = operating_point();
+        let lin = jacobians::<_, 3>(&Pendulum, &x, &u).unwrap();
+        let (s, c) = x[0].sin_cos();
+        let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -G_OVER_L * c - u[0] * s, 0.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.0, c]);
+        assert!((&lin.a - a).amax() < 1e-14, "{}", lin.a);
+        assert!((&lin.b - b).amax() < 1e-14, "{}", lin.b);
+        // Central differences agree to their O(h²) truncation (h = 1e-5: ~1e-10).
+        let fd = finite_difference_jacobians(&Pendulum, &x, &u, 1e-5).unwrap();
+        assert!((&fd.a - &lin.a).amax() < 1e-8 && (&fd.b - &lin.b).amax() < 1e-8);
+    }
+
+    #[test]
+    fn a_wrong_count_of_differentiation_variables_is_refused() {
+        let (x, u) = operating_point();
+        assert!(matches!(
+            jacobians::<_, 2>(&Pendulum, &x, &u),
+            Err(ModelError::Dimension {
+                got: 2,
+                expected: 3,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn the_linear_model_is_the_first_order_expansion_about_its_operating_point() {
+        let (x0, u0) = operating_point();
+        let model = jacobians::<_, 3>(&Pendulum, &x0, &u0)
+            .unwrap()
+            .into_model(&Pendulum, &x0, &u0)
+            .unwrap();
+        assert_eq!((model.state_dim(), model.input_dim()), (2, 1));
+        // f(x0, u0) + A (x − x0) + B (u − u0), written out.
+        let (x, u) = (
+            DVector::from_row_slice(&[0.35, -0.1]),
+            DVector::from_row_slice(&[0.8]),
+        );
+        let f0 = Pendulum.derivative(&x0, &u0).unwrap();
+        let expected = &f0 + &model.a * (&x - &x0) + &model.b * (&u - &u0);
+        let got = model.derivative(&x, &u).unwrap();
+        assert!((got - &expected).amax() < 1e-14, "{expected}");
+        // At the operating point it is the nonlinear model's derivative.
+        assert!((model.derivative(&x0, &u0).unwrap() - f0).amax() < 1e-15);
+    }
+}
