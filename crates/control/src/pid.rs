@@ -401,4 +401,30 @@ mod tests {
             assert_eq!(pid.integral(), before, "sign {sign}");
         }
     }
+
+    #[test]
+    fn a_derivative_kick_past_the_upper_limit_does_not_block_a_negative_error() {
+        // The error jumps from −5 to −0.1: the filtered derivative throws the output far
+        // above the upper limit although the error is negative. Integrating that negative
+        // error leads out of saturation, so conditional integration must accept it.
+        let mut pid = Pid::new(
+            PidGains {
+                kp: 1.0,
+                ki: 10.0,
+                kd: 1.0,
+                n: 100.0,
+                out_min: -1.0,
+                out_max: 1.0,
+            },
+            0.01,
+        );
+        assert_eq!(pid.update(-5.0), -1.0);
+        assert_eq!(pid.integral(), 0.0, "refused at the lower limit");
+        assert_eq!(pid.update(-0.1), 1.0, "the kick saturates the other way");
+        assert!(
+            (pid.integral() + 10.0 * 0.01 * 0.1).abs() < 1e-15,
+            "{}",
+            pid.integral()
+        );
+    }
 }

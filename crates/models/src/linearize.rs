@@ -170,4 +170,24 @@ mod tests {
         // At the operating point it is the nonlinear model's derivative.
         assert!((model.derivative(&x0, &u0).unwrap() - f0).amax() < 1e-15);
     }
+
+    #[test]
+    fn a_linear_model_with_two_inputs_uses_both() {
+        let model = LinearModel {
+            a: DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -2.0, -0.5]),
+            b: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 3.0]),
+            x0: DVector::zeros(2),
+            u0: DVector::from_row_slice(&[0.1, -0.2]),
+            f0: DVector::zeros(2),
+        };
+        assert_eq!((model.state_dim(), model.input_dim()), (2, 2));
+        let dx = model
+            .derivative(
+                &DVector::from_row_slice(&[1.0, 2.0]),
+                &DVector::from_row_slice(&[0.6, 0.3]),
+            )
+            .unwrap();
+        // [2 + 1·0.5, −2 − 1 + 3·0.5]
+        assert!((dx - DVector::from_row_slice(&[2.5, -1.5])).amax() < 1e-15);
+    }
 }

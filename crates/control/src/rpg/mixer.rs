@@ -383,4 +383,17 @@ mod tests {
             "{out:?}"
         );
     }
+
+    #[test]
+    fn the_most_violating_rotor_is_measured_in_newtons_beyond_its_limit() {
+        // Limits 0.1–8 N: 8.5 N is 0.5 N over, −0.7 N is 0.8 N under, so rotor 3 is the
+        // worst; rotors within the limits do not count.
+        let m = config(0.0);
+        assert!((m.violation(8.5) - 0.5).abs() < 1e-12);
+        assert!((m.violation(-0.7) - 0.8).abs() < 1e-12);
+        assert_eq!(m.violation(4.0), 0.0);
+        assert_eq!(m.most_violating(&[8.5, 2.0, -0.7, 3.0]), Some(2));
+        assert_eq!(m.most_violating(&[8.9, 2.0, -0.7, 3.0]), Some(0));
+        assert_eq!(m.most_violating(&[0.1, 2.0, 8.0, 3.0]), None);
+    }
 }
