@@ -174,24 +174,25 @@ fn first_order_gaps(
     full
 }
 
-#[test]
-fn lqr_on_the_physics_follows_the_closed_loop_linear_prediction_at_small_angles() {
-    let sc = small_angle(ControllerKind::Lqr, 5.0);
-    let (angle_gap, cart_gap) = first_order_gaps("LQR", &sc, lqr_prediction);
-    // What is left at 1 ms is the step error shown first order above: measured 1.35e-3 and
-    // 2.4e-3. The bound is twice that. A gain 20% low, a pole inertia dropped from the
-    // model or a controller a tick late move the gaps past 1e-2 (and break the halving).
+/// Checks the physics against a prediction: the gaps first order in the step and below
+/// `bounds` (max |Δθ|/θ0, max |Δp|/peak p), and the settling time the prediction promises
+/// (|θ| below 1% of θ0 for good) met to within one tick.
+fn follows_the_prediction(
+    what: &str,
+    sc: &CartPoleScenario,
+    predict: fn(&Experiment) -> Vec<DVector<f64>>,
+    (angle_bound, cart_bound): (f64, f64),
+) {
+    let (angle_gap, cart_gap) = first_order_gaps(what, sc, predict);
     assert!(
-        angle_gap < 2.7e-3,
-        "pole angle off the prediction by {angle_gap:.3e} θ0"
+        angle_gap < angle_bound,
+        "{what}: pole angle off the prediction by {angle_gap:.3e} θ0"
     );
     assert!(
-        cart_gap < 4.8e-3,
-        "cart position off the prediction by {cart_gap:.3e}"
+        cart_gap < cart_bound,
+        "{what}: cart position off the prediction by {cart_gap:.3e}"
     );
-    // The settling time the poles promise (|θ| < 1% of θ0), to within one tick.
-    let exp = Experiment::new(sc.clone()).unwrap();
-    let predicted = lqr_prediction(&exp);
+    let predicted = predict(&Experiment::new(sc.clone()).unwrap());
     let physics = run_physics(sc.clone());
     let level = 0.01 * sc.initial.theta;
     let (promised, measured) = (
@@ -199,31 +200,35 @@ fn lqr_on_the_physics_follows_the_closed_loop_linear_prediction_at_small_angles(
         settling_index(&physics, 1, level),
     );
     println!(
-        "settling to 1% of θ0: predicted {:.2} s, physics {:.2} s",
+        "{what}: settling to 1% of θ0 predicted at {:.2} s, physics {:.2} s",
         promised as f64 * sc.control_period,
         measured as f64 * sc.control_period
     );
-    assert!(promised > 10, "the prediction must take time to settle");
+    assert!(
+        promised > 10,
+        "{what}: the prediction must take time to settle"
+    );
     assert!(
         promised.abs_diff(measured) <= 1,
-        "settling: predicted tick {promised}, physics tick {measured}"
+        "{what}: settling predicted at tick {promised}, physics at tick {measured}"
     );
 }
 
 #[test]
+fn lqr_on_the_physics_follows_the_closed_loop_linear_prediction_at_small_angles() {
+    // What is left at 1 ms is the step error, shown first order: measured 1.35e-3 and
+    // 2.4e-3; twice that is the bound. A gain 20% low or a pole inertia dropped from the
+    // model leave a gap that does not halve with the step.
+    let sc = small_angle(ControllerKind::Lqr, 5.0);
+    follows_the_prediction("LQR", &sc, lqr_prediction, (2.7e-3, 4.8e-3));
+}
+
+#[test]
 fn cascaded_pid_on_the_physics_follows_its_closed_loop_linear_prediction() {
-    let sc = small_angle(ControllerKind::Pid, 8.0);
-    let (angle_gap, cart_gap) = first_order_gaps("PID", &sc, pid_prediction);
     // Measured 7.0e-3 and 5.2e-3, first order in the step like the LQR case; twice that is
     // the bound.
-    assert!(
-        angle_gap < 1.4e-2,
-        "pole angle off the prediction by {angle_gap:.3e} θ0"
-    );
-    assert!(
-        cart_gap < 1.05e-2,
-        "cart position off the prediction by {cart_gap:.3e}"
-    );
+    let sc = small_angle(ControllerKind::Pid, 8.0);
+    follows_the_prediction("PID", &sc, pid_prediction, (1.4e-2, 1.05e-2));
 }
 
 #[test]

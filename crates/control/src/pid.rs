@@ -214,16 +214,7 @@ mod tests {
 
     #[test]
     fn output_is_limited_and_anti_windup_recovers_fast() {
-        let g = PidGains {
-            kp: 1.0,
-            ki: 10.0,
-            kd: 0.0,
-            n: 100.0,
-            out_min: -1.0,
-            out_max: 1.0,
-        };
-        let dt = 0.01;
-        let mut with = Pid::new(g, dt);
+        let mut with = saturating();
         // Two seconds of a large error saturate the output.
         for _ in 0..200 {
             assert!(with.update(5.0) <= 1.0);
