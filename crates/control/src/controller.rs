@@ -81,3 +81,38 @@ impl Controller for ConstantInput {
         "constant input"
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn state_feedback_is_the_feed_forward_minus_the_gain_times_the_error() {
+        // u = u_ref − K (x − x_ref), written out: K = [[2, −1]], x − x_ref = (0.5, −1.5),
+        // K (x − x_ref) = 1 + 1.5 = 2.5, u = 0.3 − 2.5.
+        let mut c = StateFeedback {
+            k: DMatrix::from_row_slice(1, 2, &[2.0, -1.0]),
+            x_ref: DVector::from_row_slice(&[1.0, 0.5]),
+            u_ref: DVector::from_row_slice(&[0.3]),
+            label: "test gain".into(),
+        };
+        let u = c.control(0.0, &DVector::from_row_slice(&[1.5, -1.0]));
+        assert!((u[0] - (0.3 - 2.5)).abs() < 1e-15, "{u}");
+        assert_eq!(c.name(), "test gain");
+        assert!(
+            c.telemetry().is_empty(),
+            "no telemetry unless a controller adds some"
+        );
+    }
+
+    #[test]
+    fn a_regulator_drives_to_the_origin_with_zero_feed_forward() {
+        let mut c =
+            StateFeedback::regulator(DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 3.0, 4.0]), "R");
+        let u = c.control(0.0, &DVector::from_row_slice(&[1.0, -1.0]));
+        assert_eq!(u, DVector::from_row_slice(&[1.0, 1.0]));
+        let mut k = ConstantInput(DVector::from_row_slice(&[0.7]));
+        assert_eq!(k.control(3.0, &DVector::zeros(2))[0], 0.7);
+        assert_eq!(k.name(), "constant input");
+    }
+}

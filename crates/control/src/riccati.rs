@@ -455,4 +455,22 @@ mod tests {
         let shape = care(&a, &DMatrix::zeros(3, 1), &q, &DMatrix::identity(1, 1));
         assert!(matches!(shape, Err(RiccatiError::Shape { name: "B", .. })));
     }
+
+    #[test]
+    fn an_asymmetric_weight_is_refused_by_name() {
+        let (a, b) = double_integrator();
+        let r = DMatrix::identity(1, 1);
+        // Finite but not symmetric (off by 0.1 ≫ 1e-12 of its size): refused as Q.
+        let q = DMatrix::from_row_slice(2, 2, &[1.0, 0.1, 0.0, 1.0]);
+        assert!(matches!(
+            dare(&a, &b, &q, &r),
+            Err(RiccatiError::Weight { name: "Q", .. })
+        ));
+        // Symmetric to round-off (1e-15) is accepted.
+        let q = DMatrix::from_row_slice(2, 2, &[1.0, 1e-15, 0.0, 1.0]);
+        assert!(dare(&a, &b, &q, &r).is_ok());
+        // The tolerance is relative: weights of 1e6 may differ by 1e-7 from symmetric.
+        let q = DMatrix::from_row_slice(2, 2, &[1e6, 1e-7, 0.0, 1e6]);
+        assert!(dare(&a, &b, &q, &r).is_ok());
+    }
 }
