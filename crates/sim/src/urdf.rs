@@ -4,7 +4,9 @@
 //! missing `<inertial>` silently becomes a massless body), so every file goes through
 //! [`UrdfModel::load`] first: XML syntax is checked with positions (roxmltree), the
 //! document is read by urdf-rs, and then the values are validated one by one, each error
-//! naming the file, the element's line and the field.
+//! naming the file, the element's line and the field. Inertia tensors given in rotated
+//! inertial frames are then turned into the link frames, which is how rapier3d-urdf reads
+//! them.
 
 use crate::error::{InvalidValue, SimError};
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -100,14 +102,39 @@ impl UrdfModel {
             path: path.clone(),
             message: e.to_string(),
         })?;
-        let model = Self {
+        let mut model = Self {
             path,
             robot,
             link_lines,
             joint_lines,
         };
         model.validate()?;
+        model.express_inertias_in_link_frames();
         Ok(model)
+    }
+
+    /// Turns every inertia tensor given in a rotated `<inertial><origin rpy>` frame into the
+    /// link frame (`R I Rᵀ`) and zeroes the rotation. rapier3d-urdf takes the tensor as if it
+    /// were in the link frame and drops the rotation, so without this a URDF with rotated
+    /// inertial frames would simulate the wrong body. Links without a rotation are left
+    /// untouched, bit for bit.
+    fn express_inertias_in_link_frames(&mut self) {
+        for link in &mut self.robot.links {
+            let inertial = &mut link.inertial;
+            if inertial.origin.rpy.0 == [0.0; 3] {
+                continue;
+            }
+            let (_, r) = pose_parts(&inertial.origin);
+            let i = &inertial.inertia;
+            let local = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
+            let m = r * local * r.transpose();
+            let t = &mut inertial.inertia;
+            (t.ixx, t.iyy, t.izz) = (m[(0, 0)], m[(1, 1)], m[(2, 2)]);
+            (t.ixy, t.ixz, t.iyz) = (m[(0, 1)], m[(0, 2)], m[(1, 2)]);
+            inertial.origin.rpy.0 = [0.0; 3];
+        }
     }
 
     /// 1-based line of the `<link>` element called `name` (0 when unknown).
