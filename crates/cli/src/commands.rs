@@ -64,7 +64,29 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             repeat,
         ),
         Command::GenerateUrdf { params, out, ideal } => generate_urdf(&params, &out, ideal),
+        Command::Export {
+            robot,
+            scenario,
+            out,
+            ..
+        } => export_mjcf(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &scenario,
+            &out,
+        ),
     }
+}
+
+/// `export mjcf`: the robot's MJCF document to a file or standard output.
+fn export_mjcf(robot: &dyn LabRobot, args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
+    let text = robot.export_mjcf(&build_scenario(robot, args)?)?;
+    if out == std::path::Path::new("-") {
+        print!("{text}");
+    } else {
+        std::fs::write(out, &text).with_context(|| format!("writing {}", out.display()))?;
+        eprintln!("wrote {} ({} MJCF)", out.display(), robot.name());
+    }
+    Ok(())
 }
 
 /// Default scenario, then the file, then `--duration`, then every `--set`; validated.

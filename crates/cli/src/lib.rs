@@ -137,6 +137,23 @@ enum Command {
         #[arg(long)]
         ideal: bool,
     },
+    /// Write a robot for a peer engine: `mjcf` is MuJoCo's format (the same tree, inertials,
+    /// joints, limits and actuators as the URDF and scenario).
+    #[command(
+        after_help = "Examples:\n  twinlab export mjcf cartpole --out cartpole.xml\n  twinlab export mjcf quadrotor --set gravity=9.80665\n  twinlab export mjcf particle --out -"
+    )]
+    Export {
+        /// The format.
+        #[arg(value_parser = ["mjcf"])]
+        format: String,
+        /// Robot name.
+        robot: String,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// File to write (`-`, the default, for standard output).
+        #[arg(long, default_value = "-")]
+        out: PathBuf,
+    },
     /// Steps per second, real-time factor, time per step in physics, controller, recording.
     #[command(
         after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60\n  twinlab bench ballbot --duration 20 --repeat 5"
@@ -162,7 +179,8 @@ fn named_robot(cmd: &Command) -> Option<&str> {
         Command::Run { robot, .. }
         | Command::Sweep { robot, .. }
         | Command::Linearize { robot, .. }
-        | Command::Bench { robot, .. } => Some(robot.as_str()),
+        | Command::Bench { robot, .. }
+        | Command::Export { robot, .. } => Some(robot.as_str()),
         Command::Validate { robot, .. } => Some(robot.as_str()).filter(|r| *r != "all"),
         Command::GenerateUrdf { .. } => None,
     }
@@ -264,6 +282,13 @@ pub fn robot_main(registry: &Registry, robot: &str) -> ExitCode {
 pub fn robot_args(robot: &str, args: impl IntoIterator<Item = String>) -> Vec<String> {
     const TAKES_A_ROBOT: [&str; 5] = ["run", "validate", "sweep", "linearize", "bench"];
     let mut args: Vec<String> = args.into_iter().collect();
+    // `export` takes its format first: `-- export mjcf` becomes `export mjcf <robot>`.
+    if args.first().map(String::as_str) == Some("export") && args.len() >= 2 {
+        let mut out: Vec<String> = vec!["twinlab".into(), args.remove(0), args.remove(0)];
+        out.push(robot.into());
+        out.extend(args);
+        return out;
+    }
     let mut out: Vec<String> = vec!["twinlab".into()];
     match args.first().map(String::as_str) {
         Some(sub) if TAKES_A_ROBOT.contains(&sub) => {

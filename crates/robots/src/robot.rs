@@ -242,6 +242,11 @@ pub trait Robot: Send + Sync + 'static {
     ) -> Result<Option<LinearizationOutput>, Self::Error> {
         Ok(None)
     }
+    /// The robot as a MuJoCo MJCF document (for running it in a peer engine), or `None`
+    /// where it has no export.
+    fn mjcf(&self, _exp: &Self::Experiment) -> Result<Option<String>, Self::Error> {
+        Ok(None)
+    }
     /// The robot's section of the validation report (deterministic).
     fn validate(&self) -> Result<ReportSection, Self::Error>;
     /// What `bench` ran, in one line.
@@ -364,6 +369,16 @@ impl<R: Robot> LabRobot for Lab<R> {
     }
     fn validate(&self) -> Result<ReportSection, LabError> {
         self.0.validate().map_err(|e| self.err()(&e))
+    }
+    fn export_mjcf(&self, v: &toml::Value) -> Result<String, LabError> {
+        let exp = self.experiment(v)?;
+        self.0
+            .mjcf(&exp)
+            .map_err(|e| self.err()(&e))?
+            .ok_or_else(|| LabError {
+                robot: self.0.name(),
+                message: "no MJCF export for this robot".into(),
+            })
     }
     fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
         let exp = self.experiment(v)?;

@@ -14,6 +14,7 @@ pub mod contacts;
 pub mod error;
 pub mod extension;
 pub mod kinematics;
+pub mod mjcf;
 pub mod omniwheel;
 pub mod roller_surface;
 pub mod torsional;

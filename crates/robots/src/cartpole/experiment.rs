@@ -248,6 +248,20 @@ impl Experiment {
         }
     }
 
+    /// What the MJCF export adds to the URDF: the rail welded to the world, the force
+    /// on the cart's slider within the force limit, the scenario's substep and gravity.
+    pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
+        twinlab_sim::mjcf::MjcfOptions {
+            timestep: self.scenario.dt / self.scenario.substeps as f64,
+            gravity: [0.0, 0.0, -self.scenario.gravity],
+            actuators: vec![twinlab_sim::mjcf::MjcfActuator::JointMotor {
+                joint: super::params::CART_JOINT.into(),
+                limit: self.scenario.force_limit,
+            }],
+            ..Default::default()
+        }
+    }
+
     /// The Rapier plant in the scenario's initial state.
     pub fn physics_plant(&self) -> Result<PhysicsCartPole, CartPoleError> {
         Ok(physics_cartpole(

@@ -118,6 +118,12 @@ impl Robot for CartPole {
             Some(&d),
         )))
     }
+    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, CartPoleError> {
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &exp.urdf,
+            &exp.mjcf_options(),
+        )?))
+    }
     fn validate(&self) -> Result<ReportSection, CartPoleError> {
         report()
     }

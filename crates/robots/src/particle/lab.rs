@@ -128,6 +128,12 @@ impl Robot for Particle {
         out.closed_loop_poles = Some(poles);
         Ok(Some(out))
     }
+    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, ParticleError> {
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &exp.urdf,
+            &exp.mjcf_options(),
+        )?))
+    }
     fn validate(&self) -> Result<ReportSection, ParticleError> {
         report()
     }

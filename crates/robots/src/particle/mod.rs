@@ -237,6 +237,20 @@ impl ParticleExperiment {
         DVector::from_vec(vec![self.scenario.p0, self.scenario.v0])
     }
 
+    /// What the MJCF export adds to the URDF: the force on the slider within the force
+    /// limit, the scenario's substep.
+    pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
+        let s = &self.scenario;
+        twinlab_sim::mjcf::MjcfOptions {
+            timestep: s.dt / s.substeps as f64,
+            actuators: vec![twinlab_sim::mjcf::MjcfActuator::JointMotor {
+                joint: SLIDER.into(),
+                limit: s.force_limit,
+            }],
+            ..Default::default()
+        }
+    }
+
     /// The twin: physics and the RK4 model.
     pub fn twin(&self) -> Result<Twin, ParticleError> {
         let s = &self.scenario;

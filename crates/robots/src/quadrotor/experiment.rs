@@ -271,6 +271,42 @@ pub const STATES: [&str; 14] = [
 ];
 
 impl QuadrotorExperiment {
+    /// What the MJCF export adds to the URDF: a free root, and at each rotor a site with
+    /// its thrust along the rotor axis and its drag torque `±κ f` (κ at the hover thrust
+    /// `m g / 4`: MuJoCo's gear is constant, the project's κ(f) is not), within the rotor
+    /// thrust limits.
+    pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
+        use twinlab_sim::mjcf::{MjcfActuator, MjcfOptions, MjcfSite};
+        let kappa = self
+            .config
+            .rotor_model()
+            .kappa(self.body.mass * self.scenario.gravity / 4.0);
+        let sites = (1..=4)
+            .map(|i| MjcfSite {
+                name: format!("thrust_{i}"),
+                link: format!("rotor_{i}"),
+                pos: [0.0; 3],
+            })
+            .collect();
+        let actuators = super::plant::SPIN
+            .iter()
+            .enumerate()
+            .map(|(i, spin)| MjcfActuator::SiteForce {
+                site: format!("thrust_{}", i + 1),
+                gear: [0.0, 0.0, 1.0, 0.0, 0.0, spin * kappa],
+                range: self.config.rotor.thrust_limits,
+            })
+            .collect();
+        MjcfOptions {
+            timestep: self.scenario.dt,
+            gravity: [0.0, 0.0, -self.scenario.gravity],
+            floating_root: true,
+            sites,
+            actuators,
+            ..Default::default()
+        }
+    }
+
     /// Validates and loads.
     pub fn new(scenario: QuadrotorScenario) -> Result<Self, QuadrotorError> {
         let s = &scenario;

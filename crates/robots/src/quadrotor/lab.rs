@@ -130,6 +130,12 @@ impl Robot for Quadrotor {
             None,
         )))
     }
+    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, RobotError> {
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &exp.urdf,
+            &exp.mjcf_options(),
+        )?))
+    }
     fn validate(&self) -> Result<ReportSection, RobotError> {
         report()
     }

@@ -1,0 +1,297 @@
+//! `twinlab export mjcf`: the exported model has the masses, inertias, placements, joints and
+//! actuators of the robot as Rapier loads it.
+//!
+//! The two sides are independent: the export reads the URDF with urdf-rs and turns each
+//! inertial into the link frame itself; rapier3d-urdf builds the engine's bodies from the
+//! same file with its own conversion. The MJCF text is parsed back here with roxmltree.
+
+use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::sync::Arc;
+use twinlab::sim::{MultibodyWorld, UrdfModel, WorldOptions};
+
+/// One `<body>` of the export, placed in the world (joints at zero).
+#[derive(Debug)]
+struct Body {
+    pose: (Vector3<f64>, UnitQuaternion<f64>),
+    mass: f64,
+    com: Vector3<f64>,
+    inertia: Matrix3<f64>,
+    joint: Option<(String, String, Vector3<f64>)>,
+}
+
+fn numbers(node: roxmltree::Node, attribute: &str) -> Vec<f64> {
+    node.attribute(attribute)
+        .map(|s| s.split_whitespace().map(|v| v.parse().unwrap()).collect())
+        .unwrap_or_default()
+}
+
+fn collect(
+    node: roxmltree::Node,
+    parent: (Vector3<f64>, UnitQuaternion<f64>),
+    out: &mut HashMap<String, Body>,
+) {
+    for b in node.children().filter(|n| n.has_tag_name("body")) {
+        let p = numbers(b, "pos");
+        let q = numbers(b, "quat");
+        let local_q = if q.is_empty() {
+            UnitQuaternion::identity()
+        } else {
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
+        };
+        let pose = (
+            parent.0 + parent.1 * Vector3::new(p[0], p[1], p[2]),
+            parent.1 * local_q,
+        );
+        let mut body = Body {
+            pose,
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia: Matrix3::zeros(),
+            joint: None,
+        };
+        for c in b.children().filter(|n| n.is_element()) {
+            match c.tag_name().name() {
+                "inertial" => {
+                    body.mass = numbers(c, "mass")[0];
+                    let com = numbers(c, "pos");
+                    body.com = Vector3::new(com[0], com[1], com[2]);
+                    let f = numbers(c, "fullinertia");
+                    body.inertia =
+                        Matrix3::new(f[0], f[3], f[4], f[3], f[1], f[5], f[4], f[5], f[2]);
+                }
+                "joint" => {
+                    let a = numbers(c, "axis");
+                    body.joint = Some((
+                        c.attribute("name").unwrap().into(),
+                        c.attribute("type").unwrap().into(),
+                        Vector3::new(a[0], a[1], a[2]),
+                    ));
+                }
+                "freejoint" => body.joint = Some(("root".into(), "free".into(), Vector3::zeros())),
+                _ => {}
+            }
+        }
+        collect(b, pose, out);
+        out.insert(b.attribute("name").unwrap().into(), body);
+    }
+}
+
+fn export(robot: &str) -> String {
+    let registry = twinlab::robots::registry::builtin();
+    let r = registry.get(robot).unwrap();
+    r.export_mjcf(&r.default_scenario()).unwrap()
+}
+
+/// Checks every exported body with mass against the Rapier body of the same link: mass,
+/// centre of mass and inertia in the link frame, and the link's placement.
+fn compare_with_rapier(robot: &str, urdf: &str, fixed_root: bool) -> HashMap<String, Body> {
+    let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset(urdf)).unwrap());
+    compare_text_with_rapier(robot, &export(robot), urdf, fixed_root)
+}
+
+fn compare_text_with_rapier(
+    robot: &str,
+    text: &str,
+    urdf: Arc<UrdfModel>,
+    fixed_root: bool,
+) -> HashMap<String, Body> {
+    let doc = roxmltree::Document::parse(text).unwrap();
+    let world_body = doc
+        .descendants()
+        .find(|n| n.has_tag_name("worldbody"))
+        .unwrap();
+    let mut bodies = HashMap::new();
+    collect(
+        world_body,
+        (Vector3::zeros(), UnitQuaternion::identity()),
+        &mut bodies,
+    );
+    let world = MultibodyWorld::new(
+        urdf,
+        WorldOptions {
+            fixed_root,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut checked = 0;
+    for (name, b) in &bodies {
+        let handle = world
+            .link_handle(name)
+            .unwrap_or_else(|| panic!("{robot}: no Rapier link {name}"));
+        // Placement at the zero configuration: the same frame in both (f32 in Rapier).
+        let pose = world.link_pose(name).unwrap();
+        assert!(
+            (pose.translation.vector - b.pose.0).norm() < 1e-6
+                && pose.rotation.angle_to(&b.pose.1) < 1e-6,
+            "{robot}/{name}: placed at {:?}, Rapier {pose}",
+            b.pose
+        );
+        if b.mass == 0.0 {
+            continue;
+        }
+        let mp = world.physics.bodies[handle].mass_properties().local_mprops;
+        let com = mp.local_com;
+        let rapier_com = Vector3::new(com.x as f64, com.y as f64, com.z as f64);
+        let m = mp.reconstruct_inertia_matrix();
+        let rapier_inertia = Matrix3::from_fn(|i, j| m.col(j)[i] as f64);
+        // Rapier holds these in f32 and rebuilds the tensor from principal axes: 1e-6
+        // relative is ten times its rounding.
+        let mass_gap = (mp.mass() as f64 - b.mass).abs() / b.mass;
+        let inertia_gap = (rapier_inertia - b.inertia).amax() / b.inertia.amax();
+        println!(
+            "{robot}/{name}: mass {} kg (gap {mass_gap:.1e}), inertia diag {:?} (gap {inertia_gap:.1e})",
+            b.mass,
+            [b.inertia[(0, 0)], b.inertia[(1, 1)], b.inertia[(2, 2)]]
+        );
+        assert!(
+            mass_gap < 1e-6,
+            "{robot}/{name}: mass {} vs Rapier {}",
+            b.mass,
+            mp.mass()
+        );
+        assert!(
+            (rapier_com - b.com).norm() < 1e-6,
+            "{robot}/{name}: COM {} vs {rapier_com}",
+            b.com
+        );
+        assert!(
+            inertia_gap < 1e-5,
+            "{robot}/{name}: inertia {} vs Rapier {rapier_inertia}",
+            b.inertia
+        );
+        checked += 1;
+    }
+    assert!(checked >= 2, "{robot}: only {checked} bodies with mass");
+    bodies
+}
+
+#[test]
+fn the_exported_cartpole_has_rapiers_masses_inertias_joints_and_force_input() {
+    let bodies = compare_with_rapier("cartpole", "cartpole.urdf", true);
+    let joint = |n: &str| bodies[n].joint.clone().unwrap();
+    assert_eq!(joint("cart").1, "slide");
+    assert_eq!(joint("cart").2, Vector3::x());
+    assert_eq!(joint("pole").1, "hinge");
+    assert_eq!(joint("pole").2, Vector3::y());
+    assert!(
+        bodies["rail"].joint.is_none(),
+        "the rail is welded to the world"
+    );
+    let text = export("cartpole");
+    assert!(
+        text.contains(r#"<motor name="u0" joint="cart_slider" gear="1" ctrllimited="true" ctrlrange="-10.0 10.0"/>"#),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_exported_quadrotor_is_a_free_body_with_rapiers_inertias_and_four_rotor_thrusts() {
+    let bodies = compare_with_rapier("quadrotor", "quadrotor.urdf", false);
+    assert_eq!(bodies["base_link"].joint.as_ref().unwrap().1, "free");
+    // The whole vehicle: 0.73 kg, as the scenario's hover thrust assumes.
+    let total: f64 = bodies.values().map(|b| b.mass).sum();
+    assert!((total - 0.73).abs() < 1e-12, "{total}");
+    let text = export("quadrotor");
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let thrusts: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("general"))
+        .collect();
+    assert_eq!(thrusts.len(), 4);
+    // Rotor i pushes along its axis and turns the body by ±κ f, the spin signs of the RPG
+    // document's X layout (1 and 3 positive).
+    for (i, t) in thrusts.iter().enumerate() {
+        let gear = numbers(*t, "gear");
+        assert_eq!(&gear[..5], &[0.0, 0.0, 1.0, 0.0, 0.0]);
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        assert!(
+            gear[5] * sign > 0.01 && gear[5] * sign < 0.03,
+            "rotor {}: κ {}",
+            i + 1,
+            gear[5]
+        );
+        assert_eq!(
+            t.attribute("site"),
+            Some(format!("thrust_{}", i + 1).as_str())
+        );
+    }
+}
+
+#[test]
+fn a_robot_without_an_export_says_so() {
+    let registry = twinlab::robots::registry::builtin();
+    let r = registry.get("ballbot").unwrap();
+    let e = r
+        .export_mjcf(&r.default_scenario())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("ballbot") && e.contains("no MJCF export"), "{e}");
+}
+
+#[test]
+fn rotated_joint_and_inertial_frames_are_exported_as_rapier_reads_them() {
+    // A two-link arm whose joint origin and inertial origin are both rotated, so that the
+    // export's roll–pitch–yaw conversion and inertia rotation are exercised.
+    let text = r#"<robot name="tilted">
+  <link name="base">
+    <inertial><origin xyz="0.1 0 0" rpy="0.3 -0.2 0.5"/><mass value="2.0"/>
+      <inertia ixx="0.03" ixy="0.001" ixz="-0.002" iyy="0.05" iyz="0.004" izz="0.07"/></inertial>
+  </link>
+  <joint name="elbow" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0.2 0.1 -0.05" rpy="0.7 0.4 -1.1"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="2" effort="5" velocity="10"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0 0.3 0.02" rpy="-0.4 1.0 0.25"/><mass value="0.5"/>
+      <inertia ixx="0.004" ixy="0" ixz="0.0005" iyy="0.002" iyz="0" izz="0.005"/></inertial>
+  </link>
+</robot>"#;
+    let urdf = Arc::new(UrdfModel::parse(text, "tilted.urdf").unwrap());
+    // Independent of how the tensor was turned: the engine's body must have the URDF
+    // tensor's principal moments, about the principal axes R·e_k (R from the inertial's rpy,
+    // e_k the eigenvectors in the inertial frame).
+    let world = MultibodyWorld::new(urdf.clone(), WorldOptions::default()).unwrap();
+    for (link, raw, rpy) in [
+        (
+            "base",
+            Matrix3::new(0.03, 0.001, -0.002, 0.001, 0.05, 0.004, -0.002, 0.004, 0.07),
+            [0.3, -0.2, 0.5],
+        ),
+        (
+            "arm",
+            Matrix3::new(0.004, 0.0, 0.0005, 0.0, 0.002, 0.0, 0.0005, 0.0, 0.005),
+            [-0.4, 1.0, 0.25],
+        ),
+    ] {
+        let mp = world.physics.bodies[world.link_handle(link).unwrap()]
+            .mass_properties()
+            .local_mprops;
+        let m = mp.reconstruct_inertia_matrix();
+        let engine = Matrix3::from_fn(|i, j| m.col(j)[i] as f64);
+        let r = UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]);
+        let eigen = raw.symmetric_eigen();
+        for k in 0..3 {
+            let axis = r * eigen.eigenvectors.column(k).into_owned();
+            let residual = (engine * axis - axis * eigen.eigenvalues[k]).norm();
+            // f32 storage: 1e-6 of the largest moment.
+            assert!(
+                residual < 1e-6 * raw.amax(),
+                "{link}: axis {k} residual {residual:e}\n{engine}"
+            );
+        }
+    }
+    let mjcf = twinlab::sim::mjcf::to_mjcf(
+        &urdf,
+        &twinlab::sim::mjcf::MjcfOptions {
+            floating_root: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let bodies = compare_text_with_rapier("tilted", &mjcf, urdf, false);
+    assert_eq!(bodies["arm"].joint.as_ref().unwrap().1, "hinge");
+    assert!(mjcf.contains(r#"range="-1.0 2.0""#), "{mjcf}");
+}
