@@ -473,4 +473,22 @@ mod tests {
         let q = DMatrix::from_row_slice(2, 2, &[1e6, 1e-7, 0.0, 1e6]);
         assert!(dare(&a, &b, &q, &r).is_ok());
     }
+
+    #[test]
+    fn a_weight_q_with_a_negative_eigenvalue_is_refused_and_a_singular_one_accepted() {
+        let (a, b) = double_integrator();
+        let r = DMatrix::identity(1, 1);
+        let q = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, -0.1]);
+        assert!(matches!(
+            dare(&a, &b, &q, &r),
+            Err(RiccatiError::Weight { name: "Q", .. })
+        ));
+        // Positive semi-definite is enough: only the position weighted (the double
+        // integrator stays detectable through it), at any scale, with round-off below zero
+        // relative to the weight's size.
+        for q in [[1.0, 0.0], [1e6, 0.0], [1e6, -1e-7]] {
+            let q = DMatrix::from_diagonal(&DVector::from_row_slice(&q));
+            assert!(dare(&a, &b, &q, &r).is_ok(), "refused {q}");
+        }
+    }
 }
