@@ -80,11 +80,16 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
 /// `export mjcf`: the robot's MJCF document to a file or standard output.
 fn export_mjcf(robot: &dyn LabRobot, args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
     let text = robot.export_mjcf(&build_scenario(robot, args)?)?;
+    write_text_or_print(&text, out, &format!("{} MJCF", robot.name()))
+}
+
+/// Writes `text` to `out`, or prints it when `out` is `-`; says what was written.
+fn write_text_or_print(text: &str, out: &std::path::Path, what: &str) -> Result<()> {
     if out == std::path::Path::new("-") {
         print!("{text}");
     } else {
-        std::fs::write(out, &text).with_context(|| format!("writing {}", out.display()))?;
-        eprintln!("wrote {} ({} MJCF)", out.display(), robot.name());
+        std::fs::write(out, text).with_context(|| format!("writing {}", out.display()))?;
+        eprintln!("wrote {} ({what})", out.display());
     }
     Ok(())
 }
@@ -579,11 +584,5 @@ fn generate_urdf(params: &std::path::Path, out: &std::path::Path, ideal: bool) -
     } else {
         twinlab_robots::ballbot::generator::urdf(&p)
     };
-    if out == std::path::Path::new("-") {
-        print!("{text}");
-    } else {
-        std::fs::write(out, &text).with_context(|| format!("writing {}", out.display()))?;
-        eprintln!("wrote {} from {}", out.display(), params.display());
-    }
-    Ok(())
+    write_text_or_print(&text, out, &format!("from {}", params.display()))
 }
