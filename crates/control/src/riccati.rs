@@ -491,4 +491,23 @@ mod tests {
             assert!(dare(&a, &b, &q, &r).is_ok(), "refused {q}");
         }
     }
+
+    #[test]
+    fn dare_solutions_scale_with_the_weights_to_full_precision() {
+        // Q and R scaled by s scale P by s and leave K unchanged; a convergence test that
+        // depends on the size of P would stop early for small weights and miss this.
+        let dt = 0.01;
+        let a = DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]);
+        let b = DMatrix::from_row_slice(2, 1, &[0.5 * dt * dt, dt]);
+        let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.5]));
+        let r = DMatrix::from_element(1, 1, 0.01);
+        let p = dare(&a, &b, &q, &r).unwrap();
+        let k = dlqr_gain(&a, &b, &r, &p).unwrap();
+        for s in [1e-6, 1e6] {
+            let ps = dare(&a, &b, &(&q * s), &(&r * s)).unwrap();
+            let ks = dlqr_gain(&a, &b, &(&r * s), &ps).unwrap();
+            assert!((&ps / s - &p).amax() < 1e-10 * p.amax(), "P at scale {s}");
+            assert!((&ks - &k).amax() < 1e-10 * k.amax(), "K at scale {s}");
+        }
+    }
 }

@@ -44,12 +44,6 @@ impl RotorModel {
         let f = f.max(floor);
         self.torque_of(self.command_for(f)) / f
     }
-
-    /// Thrust range over the command range `[−1, 1]` restricted to `u ≥ u(0)`:
-    /// `(f(u(0)) = 0, f(1))`.
-    pub fn thrust_range(&self) -> (f64, f64) {
-        (0.0, self.thrust_of(1.0))
-    }
 }
 
 #[cfg(test)]
@@ -83,5 +77,17 @@ mod tests {
         assert!((r.kappa(0.5) - r.kappa(7.5)).abs() > 1e-4);
         // … and stays finite where the polynomials do not pass through the origin.
         assert!(r.kappa(0.0).is_finite() && r.kappa(-1.0) == r.kappa(0.0));
+    }
+
+    #[test]
+    fn a_linear_thrust_model_is_inverted_exactly() {
+        // k2 = 0: the command is (f − k0) / k1 (no quadratic root to take).
+        let r = RotorModel {
+            thrust: [0.0, 8.0, 0.5],
+            torque: [0.0, 0.1, 0.0],
+        };
+        for &f in &[0.5, 2.0, 8.5] {
+            assert!((r.command_for(f) - (f - 0.5) / 8.0).abs() < 1e-15, "f {f}");
+        }
     }
 }
