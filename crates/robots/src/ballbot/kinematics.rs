@@ -179,6 +179,25 @@ mod tests {
     }
 
     #[test]
+    fn a_ball_turning_with_the_tilted_body_leaves_the_wheels_still() {
+        // The wheels measure the ball's rate relative to the body: a ball carried round with
+        // the body (ω_ball = R ω_body, R the body's attitude) does not turn them. The
+        // thesis's (3.35) leaves the body's rate out and would turn them.
+        let k = OmniKinematics::new(&robot_params());
+        let r = OmniKinematics::tilt_rotation(0.15, -0.08);
+        let body_rate = Vector3::new(0.4, -0.3, 0.7);
+        let carried = r * body_rate;
+        let still = k.wheel_speeds_tilted(&r, &carried, &body_rate, false);
+        assert!(still.iter().all(|w| w.abs() < 1e-12), "{still:?}");
+        let thesis = k.wheel_speeds_tilted(&r, &carried, &body_rate, true);
+        let expected = k.wheel_speeds(&body_rate);
+        assert!(thesis
+            .iter()
+            .zip(expected)
+            .all(|(a, b)| (a - b).abs() < 1e-12 && b.abs() > 0.1));
+    }
+
+    #[test]
     fn rolling_without_slip_and_the_tilt_axis() {
         let k = OmniKinematics {
             ball_radius: 0.1,
