@@ -404,13 +404,20 @@ mod tests {
         }
     }
 
+    /// The double integrator sampled at 10 ms, with weights Q = diag(1, 0.5), R = 0.01.
+    fn sampled_double_integrator() -> [DMatrix<f64>; 4] {
+        let dt = 0.01;
+        [
+            DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]),
+            DMatrix::from_row_slice(2, 1, &[0.5 * dt * dt, dt]),
+            DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.5])),
+            DMatrix::from_element(1, 1, 0.01),
+        ]
+    }
+
     #[test]
     fn dare_double_integrator_residual_and_stability() {
-        let dt = 0.01;
-        let a = DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]);
-        let b = DMatrix::from_row_slice(2, 1, &[0.5 * dt * dt, dt]);
-        let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.5]));
-        let r = DMatrix::from_element(1, 1, 0.01);
+        let [a, b, q, r] = sampled_double_integrator();
         let p = dare(&a, &b, &q, &r).unwrap();
         assert_spd(&p);
         assert!(dare_residual(&a, &b, &q, &r, &p).amax() < 1e-9 * p.amax());
@@ -496,11 +503,7 @@ mod tests {
     fn dare_solutions_scale_with_the_weights_to_full_precision() {
         // Q and R scaled by s scale P by s and leave K unchanged; a convergence test that
         // depends on the size of P would stop early for small weights and miss this.
-        let dt = 0.01;
-        let a = DMatrix::from_row_slice(2, 2, &[1.0, dt, 0.0, 1.0]);
-        let b = DMatrix::from_row_slice(2, 1, &[0.5 * dt * dt, dt]);
-        let q = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 0.5]));
-        let r = DMatrix::from_element(1, 1, 0.01);
+        let [a, b, q, r] = sampled_double_integrator();
         let p = dare(&a, &b, &q, &r).unwrap();
         let k = dlqr_gain(&a, &b, &r, &p).unwrap();
         for s in [1e-6, 1e6] {
