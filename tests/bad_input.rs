@@ -387,6 +387,24 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
         (&["run", "nosuchrobot"], 2, "known robots: cartpole"),
         (&["validate", "nosuchrobot"], 2, "known robots: cartpole"),
         (&["bench", "cartpolee"], 2, "unknown robot `cartpolee`"),
+        (&["export", "urdf", "cartpole"], 2, "invalid value 'urdf'"),
+        (
+            &["export", "mjcf", "cartpolee"],
+            2,
+            "unknown robot `cartpolee`",
+        ),
+        (&["export", "mjcf", "ballbot"], 1, "ballbot: no MJCF export"),
+        (
+            &[
+                "export",
+                "mjcf",
+                "cartpole",
+                "--out",
+                "/nonexistent-dir/c.xml",
+            ],
+            1,
+            "writing /nonexistent-dir/c.xml",
+        ),
         // Inputs that never end: refused at the size limit by the bounded reader.
         (&["run", "cartpole", "--scenario", "/dev/zero"], 1, "limit"),
         (&["run", "cartpole", "--set", "urdf=/dev/zero"], 1, "limit"),
