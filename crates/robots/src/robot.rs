@@ -163,6 +163,22 @@ impl Timing {
     }
 }
 
+/// The [`Timing`] of a scenario that has the five fields `dt`, `substeps`, `control_period`,
+/// `record_period` and `duration` under those names.
+macro_rules! scenario_timing {
+    ($s:expr) => {{
+        let s = &$s;
+        $crate::robot::Timing::new(
+            s.dt,
+            s.substeps,
+            s.control_period,
+            s.record_period,
+            s.duration,
+        )
+    }};
+}
+pub(crate) use scenario_timing;
+
 /// A run's summary: Markdown for people, JSON for programs.
 pub struct Summary {
     /// Printed by `run` and stored in the recording.

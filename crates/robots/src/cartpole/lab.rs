@@ -42,14 +42,7 @@ impl Robot for CartPole {
         Experiment::new(scenario)
     }
     fn timing(&self, exp: &Experiment) -> Timing {
-        let s = &exp.scenario;
-        Timing::new(
-            s.dt,
-            s.substeps,
-            s.control_period,
-            s.record_period,
-            s.duration,
-        )
+        crate::robot::scenario_timing!(exp.scenario)
     }
     fn input_limits(&self, exp: &Experiment) -> Vec<f64> {
         vec![exp.scenario.force_limit]

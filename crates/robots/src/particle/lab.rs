@@ -38,14 +38,7 @@ impl Robot for Particle {
         ParticleExperiment::new(scenario)
     }
     fn timing(&self, exp: &ParticleExperiment) -> Timing {
-        let s = &exp.scenario;
-        Timing::new(
-            s.dt,
-            s.substeps,
-            s.control_period,
-            s.record_period,
-            s.duration,
-        )
+        crate::robot::scenario_timing!(exp.scenario)
     }
     fn input_limits(&self, exp: &ParticleExperiment) -> Vec<f64> {
         vec![exp.scenario.force_limit]

@@ -54,14 +54,7 @@ impl Robot for Vehicle {
         VehicleExperiment::new(scenario)
     }
     fn timing(&self, exp: &VehicleExperiment) -> Timing {
-        let s = &exp.scenario;
-        Timing::new(
-            s.dt,
-            s.substeps,
-            s.control_period,
-            s.record_period,
-            s.duration,
-        )
+        crate::robot::scenario_timing!(exp.scenario)
     }
     fn input_limits(&self, exp: &VehicleExperiment) -> Vec<f64> {
         vec![exp.scenario.max_speed, exp.geometry.max_steer]
