@@ -393,7 +393,11 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
             2,
             "unknown robot `cartpolee`",
         ),
-        (&["export", "mjcf", "ballbot"], 1, "ballbot: no MJCF export"),
+        (
+            &["export", "mjcf", "ballbot", "--set", "wheels=\"ideal\""],
+            1,
+            "ballbot: wheels = ideal: the ideal omniwheel is an engine-side constraint with no MJCF export",
+        ),
         (
             &[
                 "export",

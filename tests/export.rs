@@ -87,14 +87,18 @@ fn export(robot: &str) -> String {
 /// centre of mass and inertia in the link frame, and the link's placement.
 fn compare_with_rapier(robot: &str, urdf: &str, fixed_root: bool) -> HashMap<String, Body> {
     let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset(urdf)).unwrap());
-    compare_text_with_rapier(robot, &export(robot), urdf, fixed_root)
+    let options = WorldOptions {
+        fixed_root,
+        ..Default::default()
+    };
+    compare_text_with_rapier(robot, &export(robot), urdf, options)
 }
 
 fn compare_text_with_rapier(
     robot: &str,
     text: &str,
     urdf: Arc<UrdfModel>,
-    fixed_root: bool,
+    options: WorldOptions,
 ) -> HashMap<String, Body> {
     let doc = roxmltree::Document::parse(text).unwrap();
     let world_body = doc
@@ -107,14 +111,7 @@ fn compare_text_with_rapier(
         (Vector3::zeros(), UnitQuaternion::identity()),
         &mut bodies,
     );
-    let world = MultibodyWorld::new(
-        urdf,
-        WorldOptions {
-            fixed_root,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let world = MultibodyWorld::new(urdf, options).unwrap();
     let mut checked = 0;
     for (name, b) in &bodies {
         let handle = world
@@ -220,14 +217,148 @@ fn the_exported_quadrotor_is_a_free_body_with_rapiers_inertias_and_four_rotor_th
 }
 
 #[test]
-fn a_robot_without_an_export_says_so() {
+fn the_exported_ballbot_has_every_roller_on_a_hinge_a_free_ball_and_the_plants_contacts() {
     let registry = twinlab::robots::registry::builtin();
     let r = registry.get("ballbot").unwrap();
-    let e = r
-        .export_mjcf(&r.default_scenario())
-        .unwrap_err()
-        .to_string();
+    let text = r.export_mjcf(&r.default_scenario()).unwrap();
+    let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset("ballbot.urdf")).unwrap());
+    let radius = 0.11;
+    let bodies = compare_text_with_rapier(
+        "ballbot",
+        &text,
+        urdf.clone(),
+        WorldOptions {
+            fixed_root: false,
+            root_position: [0.0, 0.0, radius],
+            ..Default::default()
+        },
+    );
+    // Every URDF link is a body: the body, 3 wheels, 3 × 6 rollers and the ball.
+    assert_eq!(bodies.len(), urdf.robot.links.len());
+    assert_eq!(bodies.len(), 23);
+    let hinges = bodies
+        .iter()
+        .filter(|(n, b)| n.starts_with("roller_") && b.joint.as_ref().unwrap().1 == "hinge")
+        .count();
+    assert_eq!(hinges, 18, "every roller turns on its own hinge");
+    for i in 1..=3 {
+        assert_eq!(
+            bodies[&format!("wheel_{i}")].joint.as_ref().unwrap().1,
+            "hinge"
+        );
+    }
+    // Two free bodies at the top level, the ball's joint named as in the URDF.
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let world_body = doc
+        .descendants()
+        .find(|n| n.has_tag_name("worldbody"))
+        .unwrap();
+    let top: Vec<_> = world_body
+        .children()
+        .filter(|n| n.has_tag_name("body"))
+        .map(|n| n.attribute("name").unwrap())
+        .collect();
+    assert_eq!(top, ["body", "ball"]);
+    assert!(text.contains(r#"<freejoint name="ball_free"/>"#), "{text}");
+    // Contacts, by MuJoCo's rule (contype of one & conaffinity of the other): rollers meet
+    // the ball and the floor, never each other; the ball meets the floor only through the
+    // torsional pair, whose coefficient is ⅔ μ a for the plant's 1 cm patch.
+    let bits = |geom: &str| {
+        let g = doc
+            .descendants()
+            .find(|n| n.has_tag_name("geom") && n.attribute("name") == Some(geom))
+            .unwrap_or_else(|| panic!("no geom {geom}"));
+        let read = |a: &str| g.attribute(a).map_or(1, |v| v.parse::<u32>().unwrap());
+        (read("contype"), read("conaffinity"))
+    };
+    let meet = |a: &str, b: &str| {
+        let (ta, aa) = bits(a);
+        let (tb, ab) = bits(b);
+        ta & ab != 0 || tb & aa != 0
+    };
+    let roller = "roller_1_1_1_collision_0";
+    assert!(meet(roller, "ball_collision_0"));
+    assert!(meet(roller, "floor"));
+    assert!(!meet(roller, "roller_1_1_2_collision_0"));
+    assert!(!meet(roller, "roller_2_2_3_collision_0"));
+    assert!(!meet("ball_collision_0", "floor"));
+    let pair = doc.descendants().find(|n| n.has_tag_name("pair")).unwrap();
+    assert_eq!(pair.attribute("geom1"), Some("ball_collision_0"));
+    assert_eq!(pair.attribute("condim"), Some("4"));
+    let friction = numbers(pair, "friction");
+    let mu = numbers(
+        doc.descendants()
+            .find(|n| n.attribute("name") == Some(roller))
+            .unwrap(),
+        "friction",
+    )[0];
+    assert!(
+        (friction[2] - 2.0 / 3.0 * mu * 0.01).abs() < 1e-15,
+        "{friction:?}"
+    );
+    // The three wheel motors.
+    let motors: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("motor"))
+        .map(|n| n.attribute("joint").unwrap())
+        .collect();
+    assert_eq!(motors, ["wheel_1_axle", "wheel_2_axle", "wheel_3_axle"]);
+}
+
+#[test]
+fn the_ideal_omniwheel_has_no_export_and_says_why() {
+    let registry = twinlab::robots::registry::builtin();
+    let r = registry.get("ballbot").unwrap();
+    let mut scenario = r.default_scenario();
+    scenario
+        .as_table_mut()
+        .unwrap()
+        .insert("wheels".into(), toml::Value::String("ideal".into()));
+    let e = r.export_mjcf(&scenario).unwrap_err().to_string();
     assert!(e.contains("ballbot") && e.contains("no MJCF export"), "{e}");
+}
+
+#[test]
+fn the_exported_vehicle_is_a_free_chassis_on_four_tyre_spheres_with_four_motors() {
+    let registry = twinlab::robots::registry::builtin();
+    let r = registry.get("vehicle").unwrap();
+    let text = r.export_mjcf(&r.default_scenario()).unwrap();
+    let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset("vehicle.urdf")).unwrap());
+    let bodies = compare_text_with_rapier(
+        "vehicle",
+        &text,
+        urdf,
+        WorldOptions {
+            fixed_root: false,
+            root_position: [0.0, 0.0, 0.05 + 1e-4],
+            ..Default::default()
+        },
+    );
+    assert_eq!(bodies["chassis"].joint.as_ref().unwrap().1, "free");
+    let doc = roxmltree::Document::parse(&text).unwrap();
+    let tyres = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("geom") && n.attribute("type") == Some("sphere"))
+        .filter(|n| n.attribute("contype").is_none())
+        .count();
+    assert_eq!(tyres, 4);
+    assert!(doc
+        .descendants()
+        .any(|n| n.attribute("name") == Some("floor")));
+    let motors: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("motor"))
+        .map(|n| (n.attribute("joint").unwrap(), numbers(n, "ctrlrange")[1]))
+        .collect();
+    assert_eq!(
+        motors,
+        [
+            ("rear_left_wheel", 1.0),
+            ("rear_right_wheel", 1.0),
+            ("front_left_steer", 5.0),
+            ("front_right_steer", 5.0)
+        ]
+    );
 }
 
 #[test]
@@ -291,7 +422,11 @@ fn rotated_joint_and_inertial_frames_are_exported_as_rapier_reads_them() {
         },
     )
     .unwrap();
-    let bodies = compare_text_with_rapier("tilted", &mjcf, urdf, false);
+    let options = WorldOptions {
+        fixed_root: false,
+        ..Default::default()
+    };
+    let bodies = compare_text_with_rapier("tilted", &mjcf, urdf, options);
     assert_eq!(bodies["arm"].joint.as_ref().unwrap().1, "hinge");
     assert!(mjcf.contains(r#"range="-1.0 2.0""#), "{mjcf}");
 }

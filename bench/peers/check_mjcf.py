@@ -2,7 +2,8 @@
 """Loads every robot that `twinlab export mjcf` writes in MuJoCo and checks, body by body,
 that MuJoCo's compiled masses and principal moments of inertia are those of the URDF,
 read here on its own with xml.etree and numpy; then steps each model for one second with
-zero input and checks that its state stays finite.
+zero input and checks that its state stays finite and that the robots standing on the floor
+(vehicle, ballbot) are held there by their contacts.
 
     python bench/peers/check_mjcf.py [path/to/twinlab]
 
@@ -20,7 +21,16 @@ import mujoco
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-ROBOTS = {"cartpole": "cartpole.urdf", "particle": "particle.urdf", "quadrotor": "quadrotor.urdf"}
+# Robots that stand on the floor: (body, height of its frame when its spheres rest on z = 0);
+# after one second with zero input the contacts must hold it there within 1 mm.
+RESTING = {"vehicle": ("chassis", 0.05), "ballbot": ("ball", 0.11)}
+ROBOTS = {
+    "cartpole": "cartpole.urdf",
+    "particle": "particle.urdf",
+    "quadrotor": "quadrotor.urdf",
+    "vehicle": "vehicle.urdf",
+    "ballbot": "ballbot.urdf",
+}
 
 
 def rpy_matrix(r, p, y):
@@ -70,11 +80,18 @@ def main():
                 worst_inertia = max(worst_inertia, np.max(np.abs(mj - moments)) / np.max(moments))
             mujoco.mj_step(model, data, nstep=int(round(1.0 / model.opt.timestep)))
             finite = bool(np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel)))
-            ok = worst_mass < 1e-12 and worst_inertia < 1e-9 and finite
+            resting = ""
+            rests = True
+            if robot in RESTING:
+                body, height = RESTING[robot]
+                sink = height - data.body(body).xpos[2]
+                rests = abs(sink) < 1e-3
+                resting = f"  {body} {1e3 * sink:+.2f} mm from resting"
+            ok = worst_mass < 1e-12 and worst_inertia < 1e-9 and finite and rests
             failures += not ok
             print(
                 f"{robot:10s} bodies {model.nbody - 1:3d}  joints {model.njnt:2d}  actuators {model.nu}  "
-                f"mass gap {worst_mass:.1e}  inertia gap {worst_inertia:.1e}  1 s finite {finite}  "
+                f"mass gap {worst_mass:.1e}  inertia gap {worst_inertia:.1e}  1 s finite {finite}{resting}  "
                 f"{'ok' if ok else 'MISMATCH'}"
             )
     sys.exit(1 if failures else 0)

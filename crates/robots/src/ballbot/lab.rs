@@ -123,6 +123,10 @@ impl Robot for Ballbot {
             d.as_ref(),
         )))
     }
+    fn mjcf(&self, exp: &BallbotExperiment) -> Result<Option<String>, BallbotError> {
+        let options = exp.mjcf_options()?;
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(&exp.urdf, &options)?))
+    }
     fn validate(&self) -> Result<ReportSection, BallbotError> {
         validation::report()
     }

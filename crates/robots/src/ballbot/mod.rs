@@ -3,6 +3,7 @@
 
 pub mod controller;
 pub mod experiment;
+pub mod export;
 pub mod generator;
 pub mod inertia;
 pub mod kinematics;

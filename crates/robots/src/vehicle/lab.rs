@@ -128,6 +128,10 @@ impl Robot for Vehicle {
             None,
         )))
     }
+    fn mjcf(&self, exp: &VehicleExperiment) -> Result<Option<String>, VehicleError> {
+        let options = exp.mjcf_options()?;
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(&exp.urdf, &options)?))
+    }
     fn validate(&self) -> Result<ReportSection, VehicleError> {
         report()
     }

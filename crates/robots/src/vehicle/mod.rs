@@ -2,6 +2,7 @@
 //! steered front wheels, tyre contacts with Coulomb friction — against the kinematic
 //! bicycle of eq. 5.9 under the same commanded speed and steering angle.
 
+mod export;
 pub mod lab;
 mod validation;
 pub use validation::{SPEEDS, STEERS};
