@@ -57,11 +57,28 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             scenario,
             json,
             repeat,
+            worlds,
+            ..
+        } if worlds > 1 => bench_worlds(
+            registry.get(&robot).map_err(|e| anyhow!(e))?,
+            &scenario,
+            worlds,
+            repeat,
+            json,
+        ),
+        Command::Bench {
+            robot,
+            scenario,
+            json,
+            repeat,
+            no_recorded_run,
+            ..
         } => bench(
             registry.get(&robot).map_err(|e| anyhow!(e))?,
             &scenario,
             json,
             repeat,
+            !no_recorded_run,
         ),
         Command::GenerateUrdf { params, out, ideal } => generate_urdf(&params, &out, ideal),
         Command::Export {
@@ -515,7 +532,88 @@ fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs
     Ok(())
 }
 
-fn bench(robot: &dyn LabRobot, args: &ScenarioArgs, json: bool, repeat: usize) -> Result<()> {
+/// Batch throughput: `worlds` independent copies of the closed loop (each built and run as
+/// `bench` does, with no recorded run), first one after the other on one thread, then side
+/// by side on every core. Both rates are total physics steps over the wall time of the
+/// whole batch, set-up included, so that the ratio is the scaling a sweep of such runs sees.
+/// With `repeat` rounds the two alternate, and each rate is the median of its rounds.
+fn bench_worlds(
+    robot: &dyn LabRobot,
+    args: &ScenarioArgs,
+    worlds: usize,
+    repeat: usize,
+    json: bool,
+) -> Result<()> {
+    if !(2..=4096).contains(&worlds) {
+        bail!("--worlds {worlds}: expected 2..=4096");
+    }
+    if !(1..=100).contains(&repeat) {
+        bail!("--repeat {repeat}: expected 1..=100");
+    }
+    let sc = build_scenario(robot, args)?;
+    let _scope = twinlab_robots::twin::simulating();
+    let batch = |parallel: bool| -> Result<(u64, f64)> {
+        let started = std::time::Instant::now();
+        let runs: Vec<_> = if parallel {
+            (0..worlds)
+                .into_par_iter()
+                .map(|_| robot.bench(&sc, false))
+                .collect::<Result<_, _>>()?
+        } else {
+            (0..worlds)
+                .map(|_| robot.bench(&sc, false))
+                .collect::<Result<_, _>>()?
+        };
+        let steps = runs.iter().map(|r| r.physics_steps).sum();
+        Ok((steps, started.elapsed().as_secs_f64()))
+    };
+    let mut serial_walls = Vec::new();
+    let mut parallel_walls = Vec::new();
+    let mut steps = 0;
+    for _ in 0..repeat {
+        let (n, wall) = batch(false)?;
+        serial_walls.push(wall);
+        parallel_walls.push(batch(true)?.1);
+        steps = n;
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let (serial_wall, parallel_wall) = (median(serial_walls), median(parallel_walls));
+    let threads = rayon::current_num_threads();
+    let serial = steps as f64 / serial_wall;
+    let parallel = steps as f64 / parallel_wall;
+    if json {
+        say(&serde_json::to_string_pretty(&serde_json::json!({
+            "robot": robot.name(),
+            "worlds": worlds,
+            "threads": threads,
+            "rounds": repeat,
+            "physics_steps": steps,
+            "serial_steps_per_second": serial,
+            "parallel_steps_per_second": parallel,
+            "scaling": parallel / serial,
+        }))?);
+    } else {
+        say(&format!(
+            "{}: {worlds} independent closed loops, {steps} physics steps in all
+  one thread: {serial:.0} steps/s ({serial_wall:.2} s)
+  {threads} threads: {parallel:.0} steps/s ({parallel_wall:.2} s), {:.2}x",
+            robot.name(),
+            parallel / serial
+        ));
+    }
+    Ok(())
+}
+
+fn bench(
+    robot: &dyn LabRobot,
+    args: &ScenarioArgs,
+    json: bool,
+    repeat: usize,
+    recorded_run: bool,
+) -> Result<()> {
     if !(1..=100).contains(&repeat) {
         bail!("--repeat {repeat}: expected 1..=100");
     }
@@ -523,7 +621,7 @@ fn bench(robot: &dyn LabRobot, args: &ScenarioArgs, json: bool, repeat: usize) -
     // Wall-clock figures on a shared machine scatter by tens of percent from run to run:
     // the median of several runs is the figure to quote, the spread says how far to trust it.
     let mut runs = (0..repeat)
-        .map(|_| robot.bench(&sc))
+        .map(|_| robot.bench(&sc, recorded_run))
         .collect::<Result<Vec<_>, _>>()?;
     runs.sort_by(|a, b| a.steps_per_second.total_cmp(&b.steps_per_second));
     let rates: Vec<f64> = runs.iter().map(|r| r.steps_per_second).collect();
@@ -548,7 +646,7 @@ fn bench(robot: &dyn LabRobot, args: &ScenarioArgs, json: bool, repeat: usize) -
         let per_step = b.physics_us_per_step + b.controller_us_per_step;
         let share = b.recording_us_per_step / (per_step + b.recording_us_per_step);
         say(&format!(
-            "{}\n  simulated {:.1} s, {} physics steps in {:.3} s wall\n  closed loop: {:.0} physics steps/s, real-time factor {:.1}x\n  engine alone: {:.0} steps/s ({:.2} µs per step); controller {:.2} µs per physics step\n  recording (second run, every recorded sample): {:.2} µs per physics step, {:.1}% of the recorded run",
+            "{}\n  simulated {:.1} s, {} physics steps in {:.3} s wall\n  closed loop: {:.0} physics steps/s, real-time factor {:.1}x\n  engine alone: {:.0} steps/s ({:.2} µs per step); controller {:.2} µs per physics step",
             b.description,
             b.simulated,
             b.physics_steps,
@@ -558,9 +656,16 @@ fn bench(robot: &dyn LabRobot, args: &ScenarioArgs, json: bool, repeat: usize) -
             1e6 / b.physics_us_per_step.max(1e-9),
             b.physics_us_per_step,
             b.controller_us_per_step,
-            b.recording_us_per_step,
-            100.0 * share
         ));
+        if b.recording_us_per_step.is_finite() {
+            say(&format!(
+                "  recording (second run, every recorded sample): {:.2} µs per physics step, {:.1}% of the recorded run",
+                b.recording_us_per_step,
+                100.0 * share
+            ));
+        } else {
+            say("  recording: not measured (no recorded run)");
+        }
         if let Some(m) = b.peak_rss_mib {
             say(&format!("  peak resident memory: {m:.1} MiB"));
         }

@@ -170,6 +170,16 @@ enum Command {
         /// steps/s): wall-clock figures on a shared machine scatter from run to run.
         #[arg(long, default_value_t = 1)]
         repeat: usize,
+        /// Skip the second, recorded run (what recording costs is then not measured): for
+        /// timing the closed loop alone, under a profiler or beside a peer engine.
+        #[arg(long)]
+        no_recorded_run: bool,
+        /// Batch throughput instead: this many independent copies of the closed loop, run
+        /// one after the other and then side by side on every core; prints both aggregate
+        /// rates and their ratio (no recorded run; with `--repeat`, the two alternate and
+        /// the medians are reported).
+        #[arg(long, default_value_t = 1)]
+        worlds: usize,
     },
 }
 

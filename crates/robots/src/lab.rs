@@ -211,8 +211,9 @@ pub trait LabRobot: Sync {
     fn validate(&self) -> Result<ReportSection, LabError>;
     /// The scenario's robot as a MuJoCo MJCF document.
     fn export_mjcf(&self, scenario: &toml::Value) -> Result<String, LabError>;
-    /// A benchmark of the closed loop with recording off.
-    fn bench(&self, scenario: &toml::Value) -> Result<BenchOutput, LabError>;
+    /// A benchmark of the closed loop with recording off, then (with `recorded_run`) the
+    /// same run recorded, for what the recording costs per step.
+    fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;
 }
 
 /// Converts a TOML scenario into a robot's typed scenario, naming the robot in errors.
@@ -355,7 +356,8 @@ pub fn bench_output(
 
 /// A robot's benchmark both ways: `twin` (the physics member alone) run for `duration`
 /// with recording off, then `recorded_run` writing a scratch recording, for what the
-/// recording costs per step.
+/// recording costs per step (skipped when `record` is false, or past 600 s of simulated
+/// time: the recording cost is then NaN).
 #[allow(clippy::too_many_arguments)]
 pub fn bench_twin<E: std::fmt::Display>(
     robot: &'static str,
@@ -365,6 +367,7 @@ pub fn bench_twin<E: std::fmt::Display>(
     dt: f64,
     steps_per_control: usize,
     limits: &crate::twin::Saturation,
+    record: bool,
     recorded_run: impl FnOnce(&twinlab_record::Recorder) -> Result<crate::TwinTimings, E>,
 ) -> Result<BenchOutput, LabError> {
     // Keep only the latest sample: memory stays flat however long the run.
@@ -388,7 +391,7 @@ pub fn bench_twin<E: std::fmt::Display>(
         .unwrap_or_default();
     // Peak memory of the physics run alone, before a recorded run adds its buffers.
     let peak = peak_rss_mib();
-    let recorded = if duration <= 600.0 {
+    let recorded = if record && duration <= 600.0 {
         let scratch = ScratchRecording::new(robot);
         let rec = twinlab_record::Recorder::create("twinlab_bench", &scratch.0)
             .map_err(|e| lab_err(robot)(&e))?;

@@ -396,7 +396,7 @@ impl<R: Robot> LabRobot for Lab<R> {
                 message: "no MJCF export for this robot".into(),
             })
     }
-    fn bench(&self, v: &toml::Value) -> Result<BenchOutput, LabError> {
+    fn bench(&self, v: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError> {
         let exp = self.experiment(v)?;
         let timing = self.0.timing(&exp);
         let twin = self.0.physics_twin(&exp).map_err(|e| self.err()(&e))?;
@@ -409,6 +409,7 @@ impl<R: Robot> LabRobot for Lab<R> {
             timing.dt,
             timing.physics_steps_per_control(),
             &limits,
+            recorded_run,
             |rec| {
                 self.0
                     .run(&exp, Some(rec))

@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""twinlab against MuJoCo on the same robots, timed alternately in one run.
+
+    python bench/peers/peer_bench.py [--twinlab path/to/twinlab] [--rounds 3] [--json]
+
+For every robot, each round times `twinlab bench <robot> --no-recorded-run --json` (the closed
+loop: physics, controller and twin bookkeeping, single thread) and then MuJoCo stepping the
+same robot for the same number of steps of the same size through its C loop
+(`mj_step(model, data, nstep)`: physics only, zero input, default solver). The robots come
+from the project's files: the cart-pole's URDF as MuJoCo's own importer reads it, and every
+robot as `twinlab export mjcf <robot>` writes it. The table gives the median of the rounds;
+the ratio is twinlab's closed loop over MuJoCo's physics (above 1: twinlab is faster).
+
+Needs `mujoco` and `numpy` (pip install mujoco numpy). Not part of the test suite.
+"""
+
+import argparse
+import json
+import pathlib
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import mujoco
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# (label, twinlab robot, MuJoCo model: "export" or an asset loaded as it is)
+CASES = [
+    ("cartpole (URDF as is)", "cartpole", "assets/cartpole.urdf"),
+    ("cartpole (export)", "cartpole", "export"),
+    ("particle (export)", "particle", "export"),
+    ("quadrotor (export)", "quadrotor", "export"),
+    ("vehicle (export)", "vehicle", "export"),
+    ("ballbot (export)", "ballbot", "export"),
+]
+
+# Simulated seconds per timing: long enough that process start-up and loading are a few
+# percent of the wall time at most, short enough for the table to take minutes.
+DURATION = {"cartpole": 60.0, "particle": 60.0, "quadrotor": 60.0, "vehicle": 20.0, "ballbot": 20.0}
+
+
+def twinlab_bench(twinlab, robot, duration):
+    """One `twinlab bench` run: (closed-loop steps/s, engine-alone steps/s, steps, dt)."""
+    out = subprocess.run(
+        [twinlab, "bench", robot, "--duration", str(duration), "--no-recorded-run", "--json"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    b = json.loads(out)
+    dt = b["simulated"] / b["physics_steps"]
+    return b["steps_per_second"], 1e6 / b["physics_us_per_step"], b["physics_steps"], dt
+
+
+def mujoco_rate(model, steps):
+    """MuJoCo physics steps per second over `steps` steps from the model's start."""
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    started = time.perf_counter()
+    mujoco.mj_step(model, data, nstep=steps)
+    return steps / (time.perf_counter() - started)
+
+
+def load(twinlab, robot, source, tmp):
+    if source == "export":
+        path = pathlib.Path(tmp) / f"{robot}.xml"
+        subprocess.run([twinlab, "export", "mjcf", robot, "--out", str(path)], check=True)
+    else:
+        path = ROOT / source
+    return mujoco.MjModel.from_xml_path(str(path))
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--twinlab", default=str(ROOT / "target" / "release" / "twinlab"))
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--only", help="comma-separated robots (default: all)")
+    parser.add_argument("--json", action="store_true", help="print the rows as JSON")
+    args = parser.parse_args()
+    only = set(args.only.split(",")) if args.only else None
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, robot, source in CASES:
+            if only and robot not in only:
+                continue
+            model = load(args.twinlab, robot, source, tmp)
+            closed, engine, mj = [], [], []
+            for _ in range(args.rounds):
+                c, e, steps, dt = twinlab_bench(args.twinlab, robot, DURATION[robot])
+                if abs(model.opt.timestep - dt) > 1e-9 * dt:
+                    # The URDF importer knows no step: give it twinlab's.
+                    model.opt.timestep = dt
+                closed.append(c)
+                engine.append(e)
+                mj.append(mujoco_rate(model, steps))
+            row = {
+                "robot": label,
+                "dt": model.opt.timestep,
+                "twinlab_closed_loop": statistics.median(closed),
+                "twinlab_engine": statistics.median(engine),
+                "mujoco": statistics.median(mj),
+                "bodies": model.nbody - 1,
+                "dofs": model.nv,
+            }
+            row["ratio"] = row["twinlab_closed_loop"] / row["mujoco"]
+            rows.append(row)
+            print(f"  {label}: done", file=sys.stderr)
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return
+    print(f"median of {args.rounds} alternating rounds, single thread, steps/s")
+    print("| robot | dt (ms) | bodies / dofs | twinlab closed loop | twinlab engine alone | MuJoCo | ratio |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(
+            f"| {r['robot']} | {1e3 * r['dt']:g} | {r['bodies']} / {r['dofs']} | {r['twinlab_closed_loop']:,.0f} "
+            f"| {r['twinlab_engine']:,.0f} | {r['mujoco']:,.0f} | {r['ratio']:.2f}× |"
+        )
+
+
+if __name__ == "__main__":
+    main()
