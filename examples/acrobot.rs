@@ -29,7 +29,7 @@ use twinlab::robots::lab::{
     rows, Column, Figure, LinearizationOutput, LinearizationSource, ReportSection,
 };
 use twinlab::robots::linearize::physics_jacobians;
-use twinlab::robots::recording::{PlotSpec, Quantity, TwinRecording};
+use twinlab::robots::recording::{PlotSpec, TwinRecording};
 use twinlab::robots::robot::{Lab, Robot, Signal, Summary, Timing};
 use twinlab::robots::scenario::{check, check_timing};
 use twinlab::robots::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin};
@@ -193,21 +193,9 @@ pub struct Run {
 pub struct AcrobotRobot;
 
 const PLOTS: [PlotSpec; 3] = [
-    PlotSpec {
-        title: "shoulder (rad)",
-        path: "plots/shoulder",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "elbow (rad)",
-        path: "plots/elbow",
-        quantity: Quantity::State(1),
-    },
-    PlotSpec {
-        title: "elbow torque (N·m)",
-        path: "plots/torque",
-        quantity: Quantity::Input(0),
-    },
+    PlotSpec::state("shoulder (rad)", "plots/shoulder", 0),
+    PlotSpec::state("elbow (rad)", "plots/elbow", 1),
+    PlotSpec::input("elbow torque (N·m)", "plots/torque", 0),
 ];
 
 impl Experiment {

@@ -26,6 +26,25 @@ pub struct PlotSpec {
     pub quantity: Quantity,
 }
 
+impl PlotSpec {
+    /// A plot of state `i`.
+    pub const fn state(title: &'static str, path: &'static str, i: usize) -> Self {
+        Self {
+            title,
+            path,
+            quantity: Quantity::State(i),
+        }
+    }
+    /// A plot of input `i`.
+    pub const fn input(title: &'static str, path: &'static str, i: usize) -> Self {
+        Self {
+            title,
+            path,
+            quantity: Quantity::Input(i),
+        }
+    }
+}
+
 /// Colour of a plant's series and whether it is drawn in 3D.
 fn style(label: &str) -> (Rgba, f32) {
     match label {
@@ -34,6 +53,19 @@ fn style(label: &str) -> (Rgba, f32) {
         "linear" => (Rgba([0.3, 0.7, 0.3, 1.0]), 1.0),
         _ => (Rgba([0.6, 0.3, 0.7, 1.0]), 1.0),
     }
+}
+
+/// Logs a reference path as a static green line in the world: `point(t)` sampled every
+/// `spacing` seconds from 0 to `duration`.
+pub fn log_reference_path(
+    rec: &Recorder,
+    duration: f64,
+    spacing: f64,
+    point: impl Fn(f64) -> [f32; 3],
+) -> Result<(), RecordError> {
+    let n = (duration / spacing) as usize;
+    let points: Vec<[f32; 3]> = (0..=n).map(|k| point(k as f64 * spacing)).collect();
+    rec.static_path("world/reference_path", &points, Rgba([0.3, 0.8, 0.45, 1.0]))
 }
 
 /// The analytic model's ghost colour.

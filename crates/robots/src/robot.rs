@@ -161,6 +161,16 @@ impl Timing {
     pub fn control_ticks_per_record(&self) -> usize {
         ((self.record_period / self.control_period).round() as usize).max(1)
     }
+    /// The range checks of [`crate::scenario::check_timing`], naming the scenario key at fault.
+    pub fn check(&self) -> Result<(), crate::scenario::ScenarioError> {
+        crate::scenario::check_timing(
+            self.duration,
+            self.dt,
+            self.substeps,
+            self.control_period,
+            self.record_period,
+        )
+    }
 }
 
 /// The [`Timing`] of a scenario that has the five fields `dt`, `substeps`, `control_period`,

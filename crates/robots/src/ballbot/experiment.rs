@@ -17,8 +17,9 @@ use super::plant::{
     speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, CONTACT_SOFTNESS, FLOOR_PATCH_RADIUS,
     PHYSICS_STEP, STATES,
 };
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, check_timing};
+use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
+use crate::robot::Timing;
+use crate::scenario::check;
 use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
@@ -227,36 +228,12 @@ impl Default for BallbotScenario {
 
 /// The plots.
 pub const PLOTS: [PlotSpec; 6] = [
-    PlotSpec {
-        title: "lean towards +x (rad)",
-        path: "plots/lean_x",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "lean towards +y (rad)",
-        path: "plots/lean_y",
-        quantity: Quantity::State(4),
-    },
-    PlotSpec {
-        title: "ball x (m)",
-        path: "plots/ball_x",
-        quantity: Quantity::State(2),
-    },
-    PlotSpec {
-        title: "ball y (m)",
-        path: "plots/ball_y",
-        quantity: Quantity::State(6),
-    },
-    PlotSpec {
-        title: "heading (rad)",
-        path: "plots/yaw",
-        quantity: Quantity::State(8),
-    },
-    PlotSpec {
-        title: "wheel 1 speed (rad/s)",
-        path: "plots/wheel_1",
-        quantity: Quantity::State(10),
-    },
+    PlotSpec::state("lean towards +x (rad)", "plots/lean_x", 0),
+    PlotSpec::state("lean towards +y (rad)", "plots/lean_y", 4),
+    PlotSpec::state("ball x (m)", "plots/ball_x", 2),
+    PlotSpec::state("ball y (m)", "plots/ball_y", 6),
+    PlotSpec::state("heading (rad)", "plots/yaw", 8),
+    PlotSpec::state("wheel 1 speed (rad/s)", "plots/wheel_1", 10),
 ];
 
 /// Figures of one run.
@@ -387,13 +364,14 @@ impl BallbotExperiment {
     pub fn new(scenario: BallbotScenario) -> Result<Self, BallbotError> {
         let s = &scenario;
         let duration = if s.duration == 0.0 { 1.0 } else { s.duration };
-        check_timing(
-            duration,
+        Timing::new(
             s.dt,
             s.substeps,
             s.balance_period,
             s.record_period,
-        )?;
+            duration,
+        )
+        .check()?;
         check(
             s.floor_patch_radius.is_finite()
                 && s.floor_patch_radius >= 0.0
@@ -618,16 +596,10 @@ impl BallbotExperiment {
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
-            let n = (self.path.duration() / 0.05) as usize;
-            let pts: Vec<[f32; 3]> = (0..=n)
-                .map(|k| self.path.sample(k as f64 * 0.05).position)
-                .map(|p| [p[0] as f32, p[1] as f32, 0.002])
-                .collect();
-            rec.static_path(
-                "world/reference_path",
-                &pts,
-                twinlab_record::Rgba([0.3, 0.8, 0.45, 1.0]),
-            )?;
+            log_reference_path(rec, self.path.duration(), 0.05, |t| {
+                let p = self.path.sample(t).position;
+                [p[0] as f32, p[1] as f32, 0.002]
+            })?;
         }
         let every = (s.record_period / s.dt).round().max(1.0) as usize;
         let mut reference = Vec::new();

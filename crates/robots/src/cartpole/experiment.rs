@@ -6,7 +6,7 @@ use super::plants::{model_link_poses, physics_cartpole, PhysicsCartPole};
 use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
+use crate::recording::{PlotSpec, TwinRecording};
 use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 
 /// The role of the analytic nonlinear model.
@@ -148,31 +148,11 @@ fn complex_pairs(v: &[nalgebra::Complex<f64>]) -> Vec<[f64; 2]> {
 
 /// The cart-pole's plots.
 pub const PLOTS: [PlotSpec; 5] = [
-    PlotSpec {
-        title: "cart position (m)",
-        path: "plots/cart_position",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "pole angle (rad)",
-        path: "plots/pole_angle",
-        quantity: Quantity::State(1),
-    },
-    PlotSpec {
-        title: "cart velocity (m/s)",
-        path: "plots/cart_velocity",
-        quantity: Quantity::State(2),
-    },
-    PlotSpec {
-        title: "pole rate (rad/s)",
-        path: "plots/pole_rate",
-        quantity: Quantity::State(3),
-    },
-    PlotSpec {
-        title: "force (N)",
-        path: "plots/force",
-        quantity: Quantity::Input(0),
-    },
+    PlotSpec::state("cart position (m)", "plots/cart_position", 0),
+    PlotSpec::state("pole angle (rad)", "plots/pole_angle", 1),
+    PlotSpec::state("cart velocity (m/s)", "plots/cart_velocity", 2),
+    PlotSpec::state("pole rate (rad/s)", "plots/pole_rate", 3),
+    PlotSpec::input("force (N)", "plots/force", 0),
 ];
 
 impl Experiment {

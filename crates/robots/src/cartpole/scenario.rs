@@ -1,6 +1,6 @@
 //! What a cart-pole run is made of: a TOML-loadable scenario.
 
-use crate::scenario::{check, check_timing, ScenarioError};
+use crate::scenario::{check, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_control::PidGains;
@@ -193,13 +193,7 @@ impl CartPoleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check_timing(
-            self.duration,
-            self.dt,
-            self.substeps,
-            self.control_period,
-            self.record_period,
-        )?;
+        crate::robot::scenario_timing!(self).check()?;
         check(
             fin(self.force_limit) && self.force_limit > 0.0,
             "force_limit",

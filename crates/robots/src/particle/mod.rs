@@ -7,8 +7,8 @@ mod validation;
 
 use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, check_timing, ScenarioError};
+use crate::recording::{PlotSpec, TwinRecording};
+use crate::scenario::{check, ScenarioError};
 use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
@@ -99,13 +99,7 @@ impl ParticleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        check_timing(
-            self.duration,
-            self.dt,
-            self.substeps,
-            self.control_period,
-            self.record_period,
-        )?;
+        crate::robot::scenario_timing!(self).check()?;
         for (k, v) in [
             ("force", self.force),
             ("target", self.target),
@@ -151,21 +145,9 @@ pub type ParticleError = crate::error::RobotError;
 
 /// The particle's plots.
 pub const PLOTS: [PlotSpec; 3] = [
-    PlotSpec {
-        title: "position (m)",
-        path: "plots/position",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "velocity (m/s)",
-        path: "plots/velocity",
-        quantity: Quantity::State(1),
-    },
-    PlotSpec {
-        title: "force (N)",
-        path: "plots/force",
-        quantity: Quantity::Input(0),
-    },
+    PlotSpec::state("position (m)", "plots/position", 0),
+    PlotSpec::state("velocity (m/s)", "plots/velocity", 1),
+    PlotSpec::input("force (N)", "plots/force", 0),
 ];
 
 /// A particle experiment.

@@ -6,8 +6,9 @@ use super::config::{composite_body, QuadrotorConfig};
 use super::model::ModelQuadrotor;
 use super::plant::{quat, PhysicsQuadrotor, BASE};
 use super::trajectory::Mission;
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, check_timing};
+use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
+use crate::robot::Timing;
+use crate::scenario::check;
 use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -166,41 +167,13 @@ pub type QuadrotorError = crate::error::RobotError;
 
 /// The quadrotor's plots.
 pub const PLOTS: [PlotSpec; 7] = [
-    PlotSpec {
-        title: "x (m)",
-        path: "plots/x",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "y (m)",
-        path: "plots/y",
-        quantity: Quantity::State(1),
-    },
-    PlotSpec {
-        title: "z (m)",
-        path: "plots/z",
-        quantity: Quantity::State(2),
-    },
-    PlotSpec {
-        title: "rotor 1 thrust (N)",
-        path: "plots/thrust_1",
-        quantity: Quantity::Input(0),
-    },
-    PlotSpec {
-        title: "rotor 2 thrust (N)",
-        path: "plots/thrust_2",
-        quantity: Quantity::Input(1),
-    },
-    PlotSpec {
-        title: "rotor 3 thrust (N)",
-        path: "plots/thrust_3",
-        quantity: Quantity::Input(2),
-    },
-    PlotSpec {
-        title: "rotor 4 thrust (N)",
-        path: "plots/thrust_4",
-        quantity: Quantity::Input(3),
-    },
+    PlotSpec::state("x (m)", "plots/x", 0),
+    PlotSpec::state("y (m)", "plots/y", 1),
+    PlotSpec::state("z (m)", "plots/z", 2),
+    PlotSpec::input("rotor 1 thrust (N)", "plots/thrust_1", 0),
+    PlotSpec::input("rotor 2 thrust (N)", "plots/thrust_2", 1),
+    PlotSpec::input("rotor 3 thrust (N)", "plots/thrust_3", 2),
+    PlotSpec::input("rotor 4 thrust (N)", "plots/thrust_4", 3),
 ];
 
 /// Figures of a run.
@@ -311,7 +284,7 @@ impl QuadrotorExperiment {
     pub fn new(scenario: QuadrotorScenario) -> Result<Self, QuadrotorError> {
         let s = &scenario;
         let duration = if s.duration == 0.0 { 1.0 } else { s.duration };
-        check_timing(duration, s.dt, 1, s.control_period, s.record_period)?;
+        Timing::new(s.dt, 1, s.control_period, s.record_period, duration).check()?;
         let fin = |v: f64| v.is_finite();
         check(
             fin(s.height) && s.height.abs() <= 100.0,
@@ -627,16 +600,10 @@ impl QuadrotorExperiment {
         };
         if let Some(rec) = recorder {
             layout.setup(rec)?;
-            let n = (self.mission.duration() / 0.02) as usize;
-            let pts: Vec<[f32; 3]> = (0..=n)
-                .map(|k| self.mission.sample(k as f64 * 0.02).p)
-                .map(|p| [p.x as f32, p.y as f32, p.z as f32])
-                .collect();
-            rec.static_path(
-                "world/reference_path",
-                &pts,
-                twinlab_record::Rgba([0.3, 0.8, 0.45, 1.0]),
-            )?;
+            log_reference_path(rec, self.mission.duration(), 0.02, |t| {
+                let p = self.mission.sample(t).p;
+                [p.x as f32, p.y as f32, p.z as f32]
+            })?;
         }
         let every = (s.record_period / s.control_period).round().max(1.0) as usize;
         let steps = (s.control_period / s.dt).round() as usize;

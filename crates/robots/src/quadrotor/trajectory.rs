@@ -238,6 +238,26 @@ impl Mission {
         laps: f64,
     ) -> Self {
         let top = ground + Vector3::new(0.0, 0.0, height);
+        let eight = Segment::Loop {
+            center: top,
+            a,
+            b,
+            rate,
+            laps,
+            ramp: 2.5,
+            circle: false,
+        };
+        Self::take_off_fly_land(ground, top, 1.5, eight)
+    }
+
+    /// Take off from `ground` to `top` in 3 s, hover for `settle` s, fly `flight`, hover
+    /// 1.5 s, land in 3 s and stay 1 s on the ground.
+    fn take_off_fly_land(
+        ground: Vector3<f64>,
+        top: Vector3<f64>,
+        settle: f64,
+        flight: Segment,
+    ) -> Self {
         Mission(vec![
             Segment::Move {
                 from: ground,
@@ -246,17 +266,9 @@ impl Mission {
             },
             Segment::Hover {
                 at: top,
-                duration: 1.5,
+                duration: settle,
             },
-            Segment::Loop {
-                center: top,
-                a,
-                b,
-                rate,
-                laps,
-                ramp: 2.5,
-                circle: false,
-            },
+            flight,
             Segment::Hover {
                 at: top,
                 duration: 1.5,
@@ -286,31 +298,8 @@ impl Mission {
         points.extend(waypoints.iter().map(|w| top + Vector3::from(*w)));
         points.push(top);
         let path = MinimumSnap::with_mean_speed(&points, speed, 0.5)?;
-        Ok(Mission(vec![
-            Segment::Move {
-                from: ground,
-                to: top,
-                duration: 3.0,
-            },
-            Segment::Hover {
-                at: top,
-                duration: 1.0,
-            },
-            Segment::Polynomial(Arc::new(path)),
-            Segment::Hover {
-                at: top,
-                duration: 1.5,
-            },
-            Segment::Move {
-                from: top,
-                to: ground,
-                duration: 3.0,
-            },
-            Segment::Hover {
-                at: ground,
-                duration: 1.0,
-            },
-        ]))
+        let flight = Segment::Polynomial(Arc::new(path));
+        Ok(Self::take_off_fly_land(ground, top, 1.0, flight))
     }
 
     /// What the mission asks of the vehicle (the RPG document eqs. 67–84), sampled every 10 ms.

@@ -7,8 +7,8 @@ pub mod lab;
 mod validation;
 pub use validation::{SPEEDS, STEERS};
 
-use crate::recording::{PlotSpec, Quantity, TwinRecording};
-use crate::scenario::{check, check_timing, ScenarioError};
+use crate::recording::{PlotSpec, TwinRecording};
+use crate::scenario::{check, ScenarioError};
 use crate::twin::{
     LinkPoses, Member, ModelPlant, Plant, Role, Saturation, Trajectory, Twin, TwinTimings,
 };
@@ -98,13 +98,7 @@ impl Default for VehicleScenario {
 impl VehicleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        check_timing(
-            self.duration,
-            self.dt,
-            self.substeps,
-            self.control_period,
-            self.record_period,
-        )?;
+        crate::robot::scenario_timing!(self).check()?;
         let fin = |v: f64| v.is_finite();
         check(
             fin(self.max_speed) && self.max_speed > 0.0 && self.max_speed <= 30.0,
@@ -337,31 +331,11 @@ impl Controller for CommandProfile {
 
 /// The vehicle's plots.
 pub const PLOTS: [PlotSpec; 5] = [
-    PlotSpec {
-        title: "x (m)",
-        path: "plots/x",
-        quantity: Quantity::State(0),
-    },
-    PlotSpec {
-        title: "y (m)",
-        path: "plots/y",
-        quantity: Quantity::State(1),
-    },
-    PlotSpec {
-        title: "heading (rad)",
-        path: "plots/heading",
-        quantity: Quantity::State(2),
-    },
-    PlotSpec {
-        title: "speed command (m/s)",
-        path: "plots/speed_command",
-        quantity: Quantity::Input(0),
-    },
-    PlotSpec {
-        title: "steering command (rad)",
-        path: "plots/steer_command",
-        quantity: Quantity::Input(1),
-    },
+    PlotSpec::state("x (m)", "plots/x", 0),
+    PlotSpec::state("y (m)", "plots/y", 1),
+    PlotSpec::state("heading (rad)", "plots/heading", 2),
+    PlotSpec::input("speed command (m/s)", "plots/speed_command", 0),
+    PlotSpec::input("steering command (rad)", "plots/steer_command", 1),
 ];
 
 /// A vehicle experiment.
