@@ -43,6 +43,6 @@ python3 - "$robot" "$ir1" "$n1" "$ir2" "$n2" <<'EOF'
 import sys
 robot, ir1, n1, ir2, n2 = sys.argv[1], *map(int, sys.argv[2:])
 per_step = (ir2 - ir1) / (n2 - n1)
-print(f"{robot}: {per_step / 1e6:.3f} M instructions per physics step "
+print(f"{robot}: {per_step / 1e6:.3f} M ({per_step / 1e3:.1f} k) instructions per physics step "
       f"({n1} and {n2} steps: {ir1 / 1e6:.0f} M and {ir2 / 1e6:.0f} M instructions)")
 EOF
