@@ -387,6 +387,8 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
         (&["run", "nosuchrobot"], 2, "known robots: cartpole"),
         (&["validate", "nosuchrobot"], 2, "known robots: cartpole"),
         (&["bench", "cartpolee"], 2, "unknown robot `cartpolee`"),
+        (&["bench", "cartpole", "--worlds", "0"], 1, "--worlds 0: expected 2..=4096"),
+        (&["bench", "cartpole", "--worlds", "-3"], 2, "unexpected argument '-3'"),
         (&["export", "urdf", "cartpole"], 2, "invalid value 'urdf'"),
         (
             &["export", "mjcf", "cartpolee"],

@@ -59,7 +59,7 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             repeat,
             worlds,
             ..
-        } if worlds > 1 => bench_worlds(
+        } if worlds != 1 => bench_worlds(
             registry.get(&robot).map_err(|e| anyhow!(e))?,
             &scenario,
             worlds,
@@ -545,7 +545,7 @@ fn bench_worlds(
     json: bool,
 ) -> Result<()> {
     if !(2..=4096).contains(&worlds) {
-        bail!("--worlds {worlds}: expected 2..=4096");
+        bail!("--worlds {worlds}: expected 2..=4096 independent closed loops (1, the default, is the plain benchmark)");
     }
     if !(1..=100).contains(&repeat) {
         bail!("--repeat {repeat}: expected 1..=100");
