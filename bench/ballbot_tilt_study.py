@@ -8,8 +8,12 @@ the ideal omniwheels, each varied one setting at a time.
 Every run is `twinlab run ballbot` from a lean of `tilt` rad towards +x, no path, no push,
 6 s, written to CSV in a temporary directory. For each run it prints whether the physics
 recovered (never leaning past 1 rad, under 0.02 rad at the end), the share of the first
-second that some motor spent at the supply limit, and the RMS wheel-speed tracking error
-against the RMS wheel-speed reference over the first 0.5 s. Standard library only.
+second that some motor spent at the supply limit, the RMS wheel-speed tracking error
+against the RMS wheel-speed reference over the first 0.5 s, and the drive transmission over
+the first 0.1 s: the ball's rate about y relative to the body's (the ball rolling on the
+floor, ω = v_x / r_b) per unit of wheel-speed magnitude, a least-squares ratio
+Σ|ω − ω_body| ‖w‖ / Σ‖w‖². Geometry alone fixes it (0.53 on the ideal plant at every
+tilt); less means the wheels turn without moving the ball as much. Standard library only.
 """
 
 import argparse
@@ -20,6 +24,7 @@ import subprocess
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+BALL_RADIUS = 0.11  # assets/ballbot.toml, [ball] radius
 
 
 def variants(tmp):
@@ -29,6 +34,9 @@ def variants(tmp):
     lines = ["supply_voltage = 24.0" if l.startswith("supply_voltage") else l for l in text.splitlines()]
     supply24.write_text("\n".join(lines) + "\n")
     s24 = f'params="{supply24}"'
+    friction4 = pathlib.Path(tmp) / "friction4.toml"
+    lines = ["friction = 4.0" if l.startswith("friction") else l for l in text.splitlines()]
+    friction4.write_text("\n".join(lines) + "\n")
     return [
         ("rollers", 12, []),
         ("ideal", 12, ['wheels="ideal"']),
@@ -36,6 +44,7 @@ def variants(tmp):
         ("ideal, 24 V", 24, ['wheels="ideal"', s24]),
         ("rollers, sphere surfaces", 12, ['roller_shape="sphere"']),
         ("rollers, 300 Hz contacts", 12, ["contact_frequency=300"]),
+        ("rollers, friction 4", 12, [f'params="{friction4}"']),
         ("rollers, 4 substeps", 12, ["substeps=4"]),
         ("rollers, 16 substeps", 12, ["substeps=16"]),
         ("rollers, dt 0.25 ms", 12, ["dt=0.00025"]),
@@ -60,7 +69,16 @@ def run(twinlab, tilt, supply, extra, tmp):
     err = [(float(r[f"physics.wheel_{i}_speed"]) - float(r[f"physics.wheel_{i}_ref"])) ** 2 for r in early for i in (1, 2, 3)]
     ref = [float(r[f"physics.wheel_{i}_ref"]) ** 2 for r in early for i in (1, 2, 3)]
     rms = lambda v: math.sqrt(sum(v) / len(v))
-    return f"{'yes' if recovered else 'falls'}, {100 * at_limit:.0f}%, {rms(err):.1f} / {rms(ref):.1f}"
+    num = den = 0.0
+    for r in (r for r in rows if float(r["t"]) <= 0.1):
+        relative = float(r["physics.ball_vx"]) / BALL_RADIUS - float(r["physics.body_rate_y"])
+        wheels = math.sqrt(sum(float(r[f"physics.wheel_{i}_speed"]) ** 2 for i in (1, 2, 3)))
+        num += abs(relative) * wheels
+        den += wheels * wheels
+    return (
+        f"{'yes' if recovered else 'falls'}, {100 * at_limit:.0f}%, "
+        f"{rms(err):.1f} / {rms(ref):.1f}, {num / den:.2f}"
+    )
 
 
 def main():
@@ -72,7 +90,8 @@ def main():
     tilts = [float(t) for t in args.tilts.split(",")]
     only = set(args.only.split(",")) if args.only else None
     print("each cell: recovered, time at the supply limit in the first second, "
-          "RMS wheel-speed error / RMS reference over the first 0.5 s (rad/s)")
+          "RMS wheel-speed error / RMS reference over the first 0.5 s (rad/s), "
+          "drive transmission over the first 0.1 s")
     print("| plant | " + " | ".join(f"{t} rad" for t in tilts) + " |")
     print("|---|" + "---|" * len(tilts))
     with tempfile.TemporaryDirectory() as tmp:

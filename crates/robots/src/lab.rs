@@ -164,8 +164,8 @@ pub struct BenchOutput {
     pub physics_us_per_step: f64,
     /// … in the controllers (µs per physics step).
     pub controller_us_per_step: f64,
-    /// … in recording (µs per physics step); NaN when not measured (runs over 10 minutes
-    /// of simulated time skip the recorded run).
+    /// … in recording (µs per physics step); NaN when not measured (`--no-recorded-run`,
+    /// or runs over 10 minutes of simulated time, skip the recorded run).
     pub recording_us_per_step: f64,
     /// The physics' state at the end of the run, by name (to judge drift).
     pub final_state: Vec<(String, f64)>,
