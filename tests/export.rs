@@ -218,9 +218,7 @@ fn the_exported_quadrotor_is_a_free_body_with_rapiers_inertias_and_four_rotor_th
 
 #[test]
 fn the_exported_ballbot_has_every_roller_on_a_hinge_a_free_ball_and_the_plants_contacts() {
-    let registry = twinlab::robots::registry::builtin();
-    let r = registry.get("ballbot").unwrap();
-    let text = r.export_mjcf(&r.default_scenario()).unwrap();
+    let text = export("ballbot");
     let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset("ballbot.urdf")).unwrap());
     let radius = 0.11;
     let bodies = compare_text_with_rapier(
@@ -320,9 +318,7 @@ fn the_ideal_omniwheel_has_no_export_and_says_why() {
 
 #[test]
 fn the_exported_vehicle_is_a_free_chassis_on_four_tyre_spheres_with_four_motors() {
-    let registry = twinlab::robots::registry::builtin();
-    let r = registry.get("vehicle").unwrap();
-    let text = r.export_mjcf(&r.default_scenario()).unwrap();
+    let text = export("vehicle");
     let urdf = Arc::new(UrdfModel::load(twinlab::robots::asset("vehicle.urdf")).unwrap());
     let bodies = compare_text_with_rapier(
         "vehicle",
