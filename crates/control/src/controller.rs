@@ -21,7 +21,7 @@ use nalgebra::{DMatrix, DVector};
 /// let mut c = BangBang(2.0);
 /// assert_eq!(c.control(0.0, &DVector::from_vec(vec![0.3, 0.0]))[0], -2.0);
 /// ```
-pub trait Controller {
+pub trait Controller: Send {
     /// The input to apply from time `t` until the next call (before saturation).
     fn control(&mut self, t: f64, x: &DVector<f64>) -> DVector<f64>;
     /// Called with the input actually applied after saturation (for anti-windup).

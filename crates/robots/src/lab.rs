@@ -243,6 +243,13 @@ pub trait LabRobot: Sync {
     /// A benchmark of the closed loop with recording off, then (with `recorded_run`) the
     /// same run recorded, for what the recording costs per step.
     fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;
+    /// An environment on the scenario's plant labelled `plant` (`physics`, a model's name,
+    /// `linear`), reset to the scenario's initial state.
+    fn make_env(
+        &self,
+        scenario: &toml::Value,
+        plant: &str,
+    ) -> Result<Box<dyn crate::env::Env + '_>, LabError>;
 }
 
 /// Converts a TOML scenario into a robot's typed scenario, naming the robot in errors.

@@ -8,6 +8,7 @@
 
 pub mod ballbot;
 pub mod cartpole;
+pub mod env;
 pub mod error;
 pub mod joint_plant;
 pub mod lab;

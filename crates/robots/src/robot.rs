@@ -82,6 +82,7 @@
 //! assert!(lab.parse_scenario("target = 'x'", "inline").is_err());
 //! ```
 
+use crate::env::{EpisodeRules, ResetRange};
 use crate::lab::{
     lab_err, trajectory_columns, typed, untyped, BenchOutput, Column, LabError, LabRobot,
     LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
@@ -236,6 +237,29 @@ pub trait Robot: Send + Sync + 'static {
     }
     /// The physics plant alone under its controller (what `bench` times).
     fn physics_twin(&self, exp: &Self::Experiment) -> Result<Twin, Self::Error>;
+    /// Every plant of the experiment (physics first, then the models and the linear model
+    /// it has), each under its own controller: what an [`crate::env`] environment picks its
+    /// plant from. By default the physics alone.
+    fn twin(&self, exp: &Self::Experiment) -> Result<Twin, Self::Error> {
+        self.physics_twin(exp)
+    }
+    /// The scenario keys a seeded random reset of an environment draws, each uniformly in
+    /// its range (none: a random reset starts where the scenario does).
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &[]
+    }
+    /// An environment's reward and termination rules for this experiment; by default
+    /// `Q = I`, `R = 0` about the origin and no bounds beyond divergence.
+    fn episode_rules(&self, _exp: &Self::Experiment) -> EpisodeRules {
+        let n = self.states().len();
+        EpisodeRules {
+            q: vec![1.0; n],
+            r: vec![0.0; self.inputs().len()],
+            x_ref: vec![0.0; n],
+            u_ref: vec![0.0; self.inputs().len()],
+            bounds: Vec::new(),
+        }
+    }
     /// Runs every plant of the experiment, recording if a recorder is given (its layout
     /// and every recorded tick; the lab also stores the summary document, at `summary`).
     fn run(
@@ -437,6 +461,15 @@ impl<R: Robot> LabRobot for Lab<R> {
                 robot: self.0.name(),
                 message: "no MJCF export for this robot".into(),
             })
+    }
+    fn make_env(
+        &self,
+        scenario: &toml::Value,
+        plant: &str,
+    ) -> Result<Box<dyn crate::env::Env + '_>, LabError> {
+        Ok(Box::new(crate::env::RobotEnv::new(
+            &self.0, scenario, plant,
+        )?))
     }
     fn bench(&self, v: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError> {
         let exp = self.experiment(v)?;

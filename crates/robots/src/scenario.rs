@@ -131,6 +131,29 @@ pub fn apply_override_value(
         .split_once('=')
         .ok_or_else(|| parse_err("expected key=value".into()))?;
     let (key, raw) = (key.trim(), raw.trim());
+    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    set_value(tree, key, value).map_err(|e| match e {
+        ScenarioError::Parse { message, .. } => parse_err(message),
+        other => other,
+    })
+}
+
+/// Sets the dotted `key` of an untyped scenario to `value`: the key must already exist in
+/// `tree` (an unknown key is an error that lists the valid ones). The value's type is
+/// checked when the scenario is next read as its typed scenario.
+pub fn set_value(
+    tree: &toml::Value,
+    key: &str,
+    value: toml::Value,
+) -> Result<toml::Value, ScenarioError> {
+    // `key[i]` sets element `i` of an array.
+    let (key, index) = match key.strip_suffix(']').and_then(|k| k.split_once('[')) {
+        Some((base, i)) => (base, i.trim().parse::<usize>().ok()),
+        None => (key, None),
+    };
     let mut valid = Vec::new();
     keys("", tree, &mut valid);
     if !valid.iter().any(|k| k == key) {
@@ -139,17 +162,30 @@ pub fn apply_override_value(
             valid: valid.join(", "),
         });
     }
-    let value: toml::Value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.to_string()));
+    let value = match index {
+        None => value,
+        Some(i) => {
+            let mut array = key
+                .split('.')
+                .try_fold(tree, |node, part| node.get(part))
+                .and_then(|v| v.as_array().cloned())
+                .filter(|a| i < a.len())
+                .ok_or_else(|| ScenarioError::Parse {
+                    source_name: key.to_string(),
+                    message: format!("`{key}` has no element {i}"),
+                })?;
+            array[i] = value;
+            toml::Value::Array(array)
+        }
+    };
     let mut tree = tree.clone();
     let mut node = &mut tree;
     let parts: Vec<&str> = key.split('.').collect();
     for p in &parts[..parts.len() - 1] {
-        node = node
-            .get_mut(*p)
-            .ok_or_else(|| parse_err(format!("no table `{p}`")))?;
+        node = node.get_mut(*p).ok_or_else(|| ScenarioError::Parse {
+            source_name: key.to_string(),
+            message: format!("no table `{p}`"),
+        })?;
     }
     if let toml::Value::Table(t) = node {
         t.insert(parts[parts.len() - 1].to_string(), value);

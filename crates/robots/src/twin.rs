@@ -8,7 +8,7 @@ use twinlab_models::{integrate::rk4_step, Dynamics};
 pub type LinkPoses = Vec<(String, Isometry3<f64>)>;
 
 /// Maps a model state to link poses (for drawing an analytic model's robot).
-pub type PoseFn = Box<dyn Fn(&DVector<f64>) -> LinkPoses>;
+pub type PoseFn = Box<dyn Fn(&DVector<f64>) -> LinkPoses + Send>;
 
 /// A simulated plant stepped at a fixed physics rate: the Rapier physics and every analytic
 /// model are plants, so one loop ([`Twin::run`]) drives them all.
@@ -29,7 +29,7 @@ pub type PoseFn = Box<dyn Fn(&DVector<f64>) -> LinkPoses>;
 /// let end = twin.members[0].trajectory.x.last().unwrap()[0];
 /// assert!(end.abs() < 1e-3, "settled at {end}");
 /// ```
-pub trait Plant {
+pub trait Plant: Send {
     /// The state the controller sees.
     fn state(&self) -> DVector<f64>;
     /// Sets the input, held until the next call.
@@ -78,7 +78,7 @@ impl<M: Dynamics> ModelPlant<M> {
     }
 }
 
-impl<M: Dynamics> Plant for ModelPlant<M> {
+impl<M: Dynamics + Send> Plant for ModelPlant<M> {
     fn state(&self) -> DVector<f64> {
         self.x.clone()
     }

@@ -216,6 +216,18 @@ impl UrdfModel {
             })
     }
 
+    /// How far joint `name` may travel either way from zero: the smaller magnitude of its
+    /// limits (infinite for a joint without limits or one not in the model).
+    pub fn travel(&self, name: &str) -> f64 {
+        self.robot
+            .joints
+            .iter()
+            .find(|j| j.name == name)
+            .map(|j| j.limit.lower.abs().min(j.limit.upper.abs()))
+            .filter(|l| *l > 0.0)
+            .unwrap_or(f64::INFINITY)
+    }
+
     /// The joint called `name`, checked to be of one of the `accepted` types.
     pub fn joint_of_type(
         &self,

@@ -623,6 +623,28 @@ impl BallbotExperiment {
         Ok(m)
     }
 
+    /// An environment's rules: upright and still at the origin, with the LQ's own weights
+    /// `q` in each plane (actions are wheel-speed references, not the LQ's input, so they
+    /// carry no weight); the episode ends when the body leans 0.5 rad in either plane.
+    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+        let q = self.scenario.q;
+        let mut weights = vec![0.0; 16];
+        weights[..4].copy_from_slice(&q);
+        weights[4..8].copy_from_slice(&q);
+        let fell = |state| crate::env::Bound {
+            state,
+            limit: 0.5,
+            reason: "the body fell",
+        };
+        crate::env::EpisodeRules {
+            q: weights,
+            r: vec![0.0; 5],
+            x_ref: vec![0.0; 16],
+            u_ref: vec![0.0; 5],
+            bounds: vec![fell(0), fell(4)],
+        }
+    }
+
     /// The physics under its controller and, with `with_model`, the model under its own.
     pub fn twin(&self, with_model: bool) -> Result<Twin, BallbotError> {
         let mut members = vec![Member::new(
@@ -864,3 +886,10 @@ pub fn summary(
         json,
     })
 }
+
+/// What a random reset of a ballbot environment draws: a lean within ±0.1 rad in each
+/// plane (the thesis's initial condition is 0.1 rad in both).
+pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
+    crate::env::ResetRange::new("initial.lean_x", -0.1, 0.1, "rad"),
+    crate::env::ResetRange::new("initial.lean_y", -0.1, 0.1, "rad"),
+];

@@ -4,6 +4,7 @@ use super::controller::design;
 use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
 use super::plant::STATES;
 use super::validation;
+use crate::env::{EpisodeRules, ResetRange};
 use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
@@ -63,6 +64,15 @@ impl Robot for Ballbot {
     }
     fn physics_twin(&self, exp: &BallbotExperiment) -> Result<Twin, BallbotError> {
         exp.twin(false)
+    }
+    fn twin(&self, exp: &BallbotExperiment) -> Result<Twin, BallbotError> {
+        exp.twin(true)
+    }
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &super::experiment::RESET_RANGES
+    }
+    fn episode_rules(&self, exp: &BallbotExperiment) -> EpisodeRules {
+        exp.episode_rules()
     }
     fn run(
         &self,

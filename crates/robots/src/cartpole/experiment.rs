@@ -266,7 +266,11 @@ impl Experiment {
         )?)
     }
 
-    fn model_member<M: twinlab_models::Dynamics + 'static>(&self, role: Role, model: M) -> Member {
+    fn model_member<M: twinlab_models::Dynamics + Send + 'static>(
+        &self,
+        role: Role,
+        model: M,
+    ) -> Member {
         let urdf = self.urdf.clone();
         let root = Isometry3::from_parts(
             Translation3::new(0.0, self.scenario.ghost_offset, 0.0),
@@ -288,6 +292,31 @@ impl Experiment {
             Role::Model(_) => self.model_member(role, self.model),
             Role::Linear => self.model_member(role, self.linear.clone()),
         })
+    }
+
+    /// An environment's rules: the LQR's own weights about upright, and the episode ends
+    /// when the pole passes horizontal or the cart reaches the rail's end.
+    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+        use crate::env::Bound;
+        let lqr = &self.scenario.lqr;
+        crate::env::EpisodeRules {
+            q: lqr.q.to_vec(),
+            r: vec![lqr.r],
+            x_ref: vec![0.0; 4],
+            u_ref: vec![0.0],
+            bounds: vec![
+                Bound {
+                    state: 0,
+                    limit: self.urdf.travel(super::params::CART_JOINT),
+                    reason: "the cart reached the rail's end",
+                },
+                Bound {
+                    state: 1,
+                    limit: std::f64::consts::FRAC_PI_2,
+                    reason: "the pole fell past horizontal",
+                },
+            ],
+        }
     }
 
     /// A twin of the given members, in order.

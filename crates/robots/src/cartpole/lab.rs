@@ -5,6 +5,7 @@ use super::experiment::{summary_markdown, CartPoleError, Experiment, RunResult, 
 use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
+use crate::env::{EpisodeRules, ResetRange};
 use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
@@ -52,6 +53,15 @@ impl Robot for CartPole {
     }
     fn physics_twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
         exp.twin_of(&[Role::Physics])
+    }
+    fn twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
+        exp.twin(true)
+    }
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &super::scenario::RESET_RANGES
+    }
+    fn episode_rules(&self, exp: &Experiment) -> EpisodeRules {
+        exp.episode_rules()
     }
     fn run(
         &self,

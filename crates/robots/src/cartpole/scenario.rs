@@ -1,5 +1,6 @@
 //! What a cart-pole run is made of: a TOML-loadable scenario.
 
+use crate::env::ResetRange;
 use crate::scenario::{check, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -320,3 +321,13 @@ impl CartPoleScenario {
         Ok(())
     }
 }
+
+/// What a random reset of a cart-pole environment draws: the cart within ±0.5 m of the
+/// rail's centre, the pole within ±0.2 rad of upright (where the default LQR recovers,
+/// `twinlab validate cartpole`), both rates within ±0.2.
+pub const RESET_RANGES: [ResetRange; 4] = [
+    ResetRange::new("initial.x", -0.5, 0.5, "m"),
+    ResetRange::new("initial.theta", -0.2, 0.2, "rad"),
+    ResetRange::new("initial.x_dot", -0.2, 0.2, "m/s"),
+    ResetRange::new("initial.theta_dot", -0.2, 0.2, "rad/s"),
+];

@@ -2,6 +2,7 @@
 
 use super::validation::{metrics, report, summary};
 use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario, SLIDER};
+use crate::env::{EpisodeRules, ResetRange};
 use crate::joint_plant::JointSpacePlant;
 use crate::lab::{rows, Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::linearize::physics_jacobians;
@@ -50,6 +51,15 @@ impl Robot for Particle {
         let mut twin = exp.twin()?;
         twin.members.truncate(1);
         Ok(twin)
+    }
+    fn twin(&self, exp: &ParticleExperiment) -> Result<Twin, ParticleError> {
+        exp.twin()
+    }
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &super::RESET_RANGES
+    }
+    fn episode_rules(&self, exp: &ParticleExperiment) -> EpisodeRules {
+        exp.episode_rules()
     }
     fn run(
         &self,

@@ -266,6 +266,22 @@ impl ParticleExperiment {
         }
     }
 
+    /// An environment's rules: hold the slider at `target` (weights 1 on position, 0.1 on
+    /// velocity, 0.01 on force); the episode ends at the rail's end.
+    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+        crate::env::EpisodeRules {
+            q: vec![1.0, 0.1],
+            r: vec![0.01],
+            x_ref: vec![self.scenario.target, 0.0],
+            u_ref: vec![0.0],
+            bounds: vec![crate::env::Bound {
+                state: 0,
+                limit: self.rail_limit() - self.scenario.target.abs(),
+                reason: "the slider reached the rail's end",
+            }],
+        }
+    }
+
     /// The twin: physics and the RK4 model.
     pub fn twin(&self) -> Result<Twin, ParticleError> {
         let s = &self.scenario;
@@ -305,14 +321,7 @@ impl ParticleExperiment {
     /// The slider's travel from its origin to the rail's end (m): the smaller magnitude of
     /// the URDF joint's limits, infinite without limits.
     pub fn rail_limit(&self) -> f64 {
-        self.urdf
-            .robot
-            .joints
-            .iter()
-            .find(|j| j.name == SLIDER)
-            .map(|j| j.limit.lower.abs().min(j.limit.upper.abs()))
-            .filter(|l| *l > 0.0)
-            .unwrap_or(f64::INFINITY)
+        self.urdf.travel(SLIDER)
     }
 
     /// The closed form at time `t`.
@@ -378,3 +387,9 @@ impl ParticleExperiment {
         })
     }
 }
+
+/// What a random reset of a particle environment draws: start within ±1 m, ±1 m/s.
+pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
+    crate::env::ResetRange::new("p0", -1.0, 1.0, "m"),
+    crate::env::ResetRange::new("v0", -1.0, 1.0, "m/s"),
+];

@@ -621,6 +621,37 @@ impl QuadrotorExperiment {
         })
     }
 
+    /// An environment's rules: hold the start of the mission level and still, at the hover
+    /// thrust `m g / 4` per rotor (weights 1 on position, 0.1 on velocity, 1 on the
+    /// quaternion's vector part, 0.01 on body rates, 0.01 per N² of thrust); the episode
+    /// ends 5 m away from that point along any axis.
+    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+        let p = self.mission.sample(0.0).p;
+        let mut x_ref = vec![0.0; STATES.len()];
+        x_ref[..3].copy_from_slice(p.as_slice());
+        x_ref[6] = 1.0;
+        // x_ref[13], the battery voltage, carries no weight.
+        let q = [
+            1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 0.0, 1.0, 1.0, 1.0, 0.01, 0.01, 0.01, 0.0,
+        ];
+        let bound = |state, axis| crate::env::Bound {
+            state,
+            limit: 5.0,
+            reason: match axis {
+                'x' => "flew 5 m away along x",
+                'y' => "flew 5 m away along y",
+                _ => "flew 5 m away along z",
+            },
+        };
+        crate::env::EpisodeRules {
+            q: q.to_vec(),
+            r: vec![0.01; 4],
+            x_ref,
+            u_ref: vec![self.body.mass * self.scenario.gravity / 4.0; 4],
+            bounds: vec![bound(0, 'x'), bound(1, 'y'), bound(2, 'z')],
+        }
+    }
+
     /// The physics under its cascade and, with `with_model`, the model under its own.
     pub fn twin(&self, with_model: bool) -> Result<Twin, QuadrotorError> {
         let mut members = vec![Member::new(
@@ -772,3 +803,14 @@ impl QuadrotorExperiment {
         })
     }
 }
+
+/// What a random reset of a quadrotor environment draws: within ±0.5 m of the mission's
+/// start on every axis, roll and pitch within ±0.3 rad, yaw within ±0.5 rad.
+pub const RESET_RANGES: [crate::env::ResetRange; 6] = [
+    crate::env::ResetRange::new("initial.offset[0]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.offset[1]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.offset[2]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.rpy[0]", -0.3, 0.3, "rad"),
+    crate::env::ResetRange::new("initial.rpy[1]", -0.3, 0.3, "rad"),
+    crate::env::ResetRange::new("initial.rpy[2]", -0.5, 0.5, "rad"),
+];

@@ -3,6 +3,7 @@
 use super::experiment::{QuadRun, QuadrotorExperiment, QuadrotorScenario, STATES};
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::validation::report;
+use crate::env::{EpisodeRules, ResetRange};
 use crate::error::RobotError;
 use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
@@ -64,6 +65,15 @@ impl Robot for Quadrotor {
     }
     fn physics_twin(&self, exp: &QuadrotorExperiment) -> Result<Twin, RobotError> {
         exp.twin(false)
+    }
+    fn twin(&self, exp: &QuadrotorExperiment) -> Result<Twin, RobotError> {
+        exp.twin(true)
+    }
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &super::experiment::RESET_RANGES
+    }
+    fn episode_rules(&self, exp: &QuadrotorExperiment) -> EpisodeRules {
+        exp.episode_rules()
     }
     fn run(
         &self,

@@ -67,6 +67,9 @@ impl Robot for Vehicle {
         twin.members.truncate(1);
         Ok(twin)
     }
+    fn twin(&self, exp: &VehicleExperiment) -> Result<Twin, VehicleError> {
+        exp.twin()
+    }
     fn run(
         &self,
         exp: &VehicleExperiment,

@@ -1,0 +1,148 @@
+//! Environments: one plant of any robot (the physics, an analytic model or the linear
+//! model), stepped one control period per action, with a reward and termination rules. The
+//! shape is Gymnasium's (`reset`, `step` → observation, reward, terminated, truncated), so
+//! the Python package wraps it as it is; [`VectorEnv`] steps many in parallel.
+//!
+//! ```
+//! use twinlab_robots::registry::robot;
+//!
+//! let cartpole = robot("cartpole").unwrap();
+//! let mut env = cartpole.make_env(&cartpole.default_scenario(), "physics").unwrap();
+//! env.reset(Some(7), true).unwrap();
+//! let start = env.observation().to_vec();
+//! let out = env.step(&[0.0]).unwrap();
+//! assert!(!out.terminated && !out.truncated);
+//! assert_ne!(env.observation(), &start[..], "the pole moved in one control period");
+//! assert!(env.step(&[f64::NAN]).is_err(), "a NaN action is refused");
+//! ```
+
+mod robot_env;
+mod rules;
+mod vector;
+
+pub use robot_env::RobotEnv;
+pub use rules::{Bound, EpisodeRules, ResetRange};
+pub use vector::VectorEnv;
+
+use crate::lab::LabError;
+use crate::robot::Signal;
+use crate::twin::LinkPoses;
+
+/// What an environment is: its robot and plant, signals, action limits and clock.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EnvSpec {
+    /// The robot's name.
+    pub robot: &'static str,
+    /// The plant stepped (`physics`, a model's name, `linear`).
+    pub plant: String,
+    /// Every plant the robot offers, in the order of its twin.
+    pub plants: Vec<String>,
+    /// The observation: the controller's state vector, with units.
+    pub states: Vec<Signal>,
+    /// The action: the plant's input vector, with units.
+    pub inputs: Vec<Signal>,
+    /// Symmetric action limits, `|a_i| ≤ limit_i` (infinite where the robot saturates
+    /// inside its own actuators).
+    pub action_limits: Vec<f64>,
+    /// Simulated time one step covers (s): the robot's control period.
+    pub control_period: f64,
+    /// Steps until truncation (the scenario's duration over the control period).
+    pub max_steps: usize,
+    /// What a random reset draws.
+    pub reset_ranges: Vec<ResetRange>,
+    /// The reward's weights and the termination bounds.
+    pub rules: EpisodeRules,
+}
+
+/// What one step produced besides the new observation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepOutcome {
+    /// The reward of the step: minus the stage cost of the new state and the action.
+    pub reward: f64,
+    /// The episode ended for a reason of the task (tipped, left its bounds, diverged).
+    pub terminated: bool,
+    /// The episode reached the scenario's duration.
+    pub truncated: bool,
+    /// Why it was terminated, if it was.
+    pub reason: Option<String>,
+}
+
+/// Why an environment refused a call.
+#[derive(Debug, thiserror::Error)]
+pub enum EnvError {
+    /// The action has the wrong length, a non-finite entry or an entry beyond its limit.
+    #[error("{robot}: action: {message}")]
+    Action {
+        /// The robot.
+        robot: &'static str,
+        /// What was wrong, naming the entry and its limit.
+        message: String,
+    },
+    /// A step after the episode ended, before a reset.
+    #[error("{robot}: the episode has ended ({reason}); call reset() first")]
+    Ended {
+        /// The robot.
+        robot: &'static str,
+        /// Why it ended.
+        reason: String,
+    },
+    /// Building the plant failed (a scenario key out of range, an unknown plant).
+    #[error(transparent)]
+    Lab(#[from] LabError),
+}
+
+/// One plant stepped one control period per action.
+pub trait Env: Send {
+    /// What the environment is.
+    fn spec(&self) -> &EnvSpec;
+    /// Starts an episode. `seed` reseeds the environment's generator (none: it goes on
+    /// from where it was); with `random` the [`ResetRange`] keys are drawn from it,
+    /// otherwise the episode starts from the scenario's own initial state.
+    fn reset(&mut self, seed: Option<u64>, random: bool) -> Result<(), EnvError>;
+    /// The current observation (the controller's state vector).
+    fn observation(&self) -> &[f64];
+    /// Simulated time of the episode (s).
+    fn time(&self) -> f64;
+    /// Steps since the reset.
+    fn steps(&self) -> usize;
+    /// Holds `action` for one control period. A plant that diverges or faults ends the
+    /// episode (`terminated`, with the reason), keeping the last finite observation.
+    fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError>;
+    /// World poses of the plant's links (for drawing).
+    fn link_poses(&self) -> LinkPoses;
+}
+
+/// Checks an action against a spec: its length, finiteness and limits.
+pub fn check_action(spec: &EnvSpec, action: &[f64]) -> Result<(), EnvError> {
+    let refuse = |message: String| EnvError::Action {
+        robot: spec.robot,
+        message,
+    };
+    if action.len() != spec.inputs.len() {
+        return Err(refuse(format!(
+            "expected {} values ({}), got {}",
+            spec.inputs.len(),
+            spec.inputs
+                .iter()
+                .map(|s| s.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+            action.len()
+        )));
+    }
+    for ((a, limit), signal) in action.iter().zip(&spec.action_limits).zip(&spec.inputs) {
+        if !a.is_finite() {
+            return Err(refuse(format!(
+                "{} = {a} is not a finite number",
+                signal.name
+            )));
+        }
+        if a.abs() > *limit {
+            return Err(refuse(format!(
+                "{} = {a} {} is outside [-{limit}, {limit}]",
+                signal.name, signal.unit
+            )));
+        }
+    }
+    Ok(())
+}

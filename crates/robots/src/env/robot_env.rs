@@ -1,0 +1,234 @@
+//! [`RobotEnv`]: the one [`Env`] implementation, over any [`Robot`].
+
+use super::{check_action, EnvError, EnvSpec, StepOutcome};
+use crate::env::Env;
+use crate::lab::{lab_err, typed, LabError};
+use crate::robot::Robot;
+use crate::scenario::set_value;
+use crate::twin::{LinkPoses, Plant, Role};
+use nalgebra::DVector;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// The generator a fresh environment starts with, before any seeded reset.
+const DEFAULT_SEED: u64 = 0;
+
+/// One plant of a [`Robot`] as an environment.
+pub struct RobotEnv<'a, R: Robot> {
+    robot: &'a R,
+    scenario: toml::Value,
+    spec: EnvSpec,
+    state_names: Vec<String>,
+    rng: ChaCha8Rng,
+    plant: Box<dyn Plant>,
+    divergence_bound: f64,
+    physics_steps_per_control: usize,
+    observation: Vec<f64>,
+    steps: usize,
+    ended: Option<String>,
+}
+
+/// A plant built from a scenario, with what the environment needs to run it.
+struct Built {
+    plant: Box<dyn Plant>,
+    state_names: Vec<String>,
+    divergence_bound: f64,
+    spec: EnvSpec,
+    physics_steps_per_control: usize,
+}
+
+impl<'a, R: Robot> RobotEnv<'a, R> {
+    /// The environment of `robot`'s plant labelled `plant` (`physics`, a model's name,
+    /// `linear`) under `scenario`, reset to the scenario's initial state.
+    pub fn new(robot: &'a R, scenario: &toml::Value, plant: &str) -> Result<Self, LabError> {
+        let built = build(robot, scenario, plant, None)?;
+        Ok(Self {
+            robot,
+            scenario: scenario.clone(),
+            observation: built.plant.state().iter().copied().collect(),
+            spec: built.spec,
+            state_names: built.state_names,
+            rng: ChaCha8Rng::seed_from_u64(DEFAULT_SEED),
+            plant: built.plant,
+            divergence_bound: built.divergence_bound,
+            physics_steps_per_control: built.physics_steps_per_control,
+            steps: 0,
+            ended: None,
+        })
+    }
+
+    /// The scenario with every [`super::ResetRange`] key drawn from the generator.
+    fn drawn_scenario(&mut self) -> Result<toml::Value, LabError> {
+        let mut v = self.scenario.clone();
+        for range in &self.spec.reset_ranges {
+            let x = if range.high > range.low {
+                self.rng.random_range(range.low..=range.high)
+            } else {
+                range.low
+            };
+            v = set_value(&v, range.key, toml::Value::Float(x))
+                .map_err(|e| lab_err(self.robot.name())(&e))?;
+        }
+        Ok(v)
+    }
+
+    /// Where the plant is out of bounds or broken, the reason; `None` while it is sound.
+    fn divergence(&self, x: &DVector<f64>) -> Option<String> {
+        if let Some(fault) = self.plant.fault() {
+            return Some(fault);
+        }
+        x.iter()
+            .enumerate()
+            .find(|(_, v)| !v.is_finite() || v.abs() > self.divergence_bound)
+            .map(|(i, v)| {
+                let name = self.state_names.get(i).map(String::as_str).unwrap_or("x");
+                format!("diverged: {name} = {v}")
+            })
+    }
+}
+
+/// Builds the plant; `known_plants` is the robot's plant list when already known (a
+/// reset), which spares building the whole twin for the physics alone.
+fn build<R: Robot>(
+    robot: &R,
+    scenario: &toml::Value,
+    plant: &str,
+    known_plants: Option<&[String]>,
+) -> Result<Built, LabError> {
+    let err = lab_err(robot.name());
+    let exp = robot
+        .build(typed(robot.name(), scenario)?)
+        .map_err(|e| err(&e))?;
+    let twin = if plant == Role::Physics.label() {
+        robot.physics_twin(&exp)
+    } else {
+        robot.twin(&exp)
+    }
+    .map_err(|e| err(&e))?;
+    let plants: Vec<String> = match known_plants {
+        Some(known) => known.to_vec(),
+        None if plant == Role::Physics.label() => {
+            let all = robot.twin(&exp).map_err(|e| err(&e))?;
+            all.members.iter().map(|m| m.label.clone()).collect()
+        }
+        None => twin.members.iter().map(|m| m.label.clone()).collect(),
+    };
+    let divergence_bound = twin.divergence_bound;
+    let state_names = twin.state_names.clone();
+    let member = twin
+        .members
+        .into_iter()
+        .find(|m| m.label == plant)
+        .ok_or_else(|| LabError {
+            robot: robot.name(),
+            message: format!(
+                "plant `{plant}`: this robot has {}",
+                plants
+                    .iter()
+                    .map(|p| format!("`{p}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        })?;
+    let timing = robot.timing(&exp);
+    let spec = EnvSpec {
+        robot: robot.name(),
+        plant: plant.to_string(),
+        plants,
+        states: robot.states().to_vec(),
+        inputs: robot.inputs().to_vec(),
+        action_limits: robot.input_limits(&exp),
+        control_period: timing.dt * timing.physics_steps_per_control() as f64,
+        max_steps: ((timing.duration / timing.control_period).round() as usize).max(1),
+        reset_ranges: robot.reset_ranges().to_vec(),
+        rules: robot.episode_rules(&exp),
+    };
+    Ok(Built {
+        plant: member.plant,
+        state_names,
+        divergence_bound,
+        spec,
+        physics_steps_per_control: timing.physics_steps_per_control(),
+    })
+}
+
+impl<R: Robot> Env for RobotEnv<'_, R> {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>, random: bool) -> Result<(), EnvError> {
+        if let Some(seed) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        let scenario = if random {
+            self.drawn_scenario()?
+        } else {
+            self.scenario.clone()
+        };
+        let built = build(
+            self.robot,
+            &scenario,
+            &self.spec.plant,
+            Some(&self.spec.plants),
+        )?;
+        self.plant = built.plant;
+        self.spec.rules = built.spec.rules;
+        self.spec.action_limits = built.spec.action_limits;
+        self.observation = self.plant.state().iter().copied().collect();
+        self.steps = 0;
+        self.ended = None;
+        Ok(())
+    }
+
+    fn observation(&self) -> &[f64] {
+        &self.observation
+    }
+
+    fn time(&self) -> f64 {
+        self.steps as f64 * self.spec.control_period
+    }
+
+    fn steps(&self) -> usize {
+        self.steps
+    }
+
+    fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError> {
+        if let Some(reason) = &self.ended {
+            return Err(EnvError::Ended {
+                robot: self.spec.robot,
+                reason: reason.clone(),
+            });
+        }
+        check_action(&self.spec, action)?;
+        self.plant.set_input(&DVector::from_column_slice(action));
+        for _ in 0..self.physics_steps_per_control {
+            self.plant.step();
+        }
+        self.steps += 1;
+        let x = self.plant.state();
+        let mut reason = self.divergence(&x);
+        if reason.is_none() {
+            self.observation.clear();
+            self.observation.extend(x.iter());
+            let names: Vec<&str> = self.spec.states.iter().map(|s| s.name).collect();
+            reason = self.spec.rules.violated(&self.observation, &names);
+        }
+        let reward = self.spec.rules.reward(&self.observation, action);
+        let terminated = reason.is_some();
+        let truncated = !terminated && self.steps >= self.spec.max_steps;
+        if terminated || truncated {
+            self.ended = Some(reason.clone().unwrap_or_else(|| "time limit".into()));
+        }
+        Ok(StepOutcome {
+            reward,
+            terminated,
+            truncated,
+            reason,
+        })
+    }
+
+    fn link_poses(&self) -> LinkPoses {
+        self.plant.link_poses()
+    }
+}

@@ -1,0 +1,222 @@
+//! The environments: every robot's every plant steps; a seeded reset repeats; the vector
+//! environment equals single ones; the physics environment is the lab's physics plant.
+
+use twinlab::robots::env::{Env, EnvError, VectorEnv};
+use twinlab::robots::lab::LinearizationSource;
+use twinlab::robots::registry::{builtin, robot};
+use twinlab::robots::scenario::apply_override_value;
+
+/// An action inside the limits that keeps a plant near where it starts: zero, except the
+/// quadrotor's hover thrust.
+fn neutral(env: &dyn Env) -> Vec<f64> {
+    let spec = env.spec();
+    spec.inputs
+        .iter()
+        .zip(&spec.rules.u_ref)
+        .map(|(_, u0)| *u0)
+        .collect()
+}
+
+#[test]
+fn every_plant_of_every_robot_steps() {
+    let registry = builtin();
+    for lab in registry.robots() {
+        let scenario = lab.default_scenario();
+        let plants = lab
+            .make_env(&scenario, "physics")
+            .unwrap()
+            .spec()
+            .plants
+            .clone();
+        assert!(
+            plants.len() >= 2,
+            "{}: physics and a model at least",
+            lab.name()
+        );
+        for plant in &plants {
+            let mut env = lab.make_env(&scenario, plant).unwrap();
+            env.reset(Some(3), true).unwrap();
+            let spec = env.spec().clone();
+            assert_eq!(env.observation().len(), spec.states.len());
+            assert_eq!(spec.rules.q.len(), spec.states.len());
+            let action = neutral(&*env);
+            for _ in 0..5 {
+                let out = env.step(&action).unwrap();
+                assert!(
+                    out.reward.is_finite() && out.reward <= 0.0,
+                    "{}/{plant}",
+                    lab.name()
+                );
+                assert!(!out.terminated, "{}/{plant}: {:?}", lab.name(), out.reason);
+            }
+            assert!(env.observation().iter().all(|v| v.is_finite()));
+            assert!((env.time() - 5.0 * spec.control_period).abs() < 1e-12);
+            println!(
+                "{}/{plant}: {} states, {} inputs, control period {} s, {} steps",
+                lab.name(),
+                spec.states.len(),
+                spec.inputs.len(),
+                spec.control_period,
+                spec.max_steps
+            );
+        }
+    }
+}
+
+#[test]
+fn seeded_resets_repeat_bit_for_bit_and_differ_between_seeds() {
+    let lab = robot("cartpole").unwrap();
+    let scenario = lab.default_scenario();
+    let mut a = lab.make_env(&scenario, "physics").unwrap();
+    let mut b = lab.make_env(&scenario, "physics").unwrap();
+    let run = |env: &mut Box<dyn Env + '_>, seed| {
+        env.reset(Some(seed), true).unwrap();
+        let mut trace = env.observation().to_vec();
+        for i in 0..50 {
+            env.step(&[(i as f64 * 0.3).sin() * 5.0]).unwrap();
+            trace.extend_from_slice(env.observation());
+        }
+        // An unseeded reset goes on from the seeded generator: it repeats too.
+        env.reset(None, true).unwrap();
+        trace.extend_from_slice(env.observation());
+        trace
+    };
+    let (ta, tb) = (run(&mut a, 11), run(&mut b, 11));
+    assert_eq!(
+        ta.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        tb.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    assert_ne!(run(&mut a, 12)[..4], ta[..4], "another seed, another start");
+    // Without `random` the episode starts where the scenario does, whatever the seed.
+    a.reset(Some(99), false).unwrap();
+    let theta0 = scenario["initial"]["theta"].as_float().unwrap();
+    // The engine keeps f32 positions: 1e-7 rad is its rounding of the initial angle.
+    assert!(
+        (a.observation()[1] - theta0).abs() < 1e-7,
+        "{:?}",
+        a.observation()
+    );
+    assert_eq!(
+        [a.observation()[0], a.observation()[2], a.observation()[3]],
+        [0.0; 3]
+    );
+}
+
+#[test]
+fn vector_env_equals_single_envs_through_autoresets() {
+    let lab = robot("cartpole").unwrap();
+    // A short episode, so that every environment ends and is reset at least once.
+    let scenario = apply_override_value(&lab.default_scenario(), "duration=0.3").unwrap();
+    let n = 5;
+    let make = || lab.make_env(&scenario, "physics").unwrap();
+    let mut vector = VectorEnv::new((0..n).map(|_| make()).collect(), true).unwrap();
+    let mut singles: Vec<_> = (0..n).map(|_| make()).collect();
+    vector.reset(Some(40)).unwrap();
+    for (i, e) in singles.iter_mut().enumerate() {
+        e.reset(Some(40 + i as u64), true).unwrap();
+    }
+    let mut done = vec![false; n];
+    let mut resets = 0;
+    for step in 0..100 {
+        let actions: Vec<f64> = (0..n)
+            .map(|i| ((step * (i + 1)) as f64 * 0.1).cos() * 8.0)
+            .collect();
+        vector.step(&actions).unwrap();
+        for (i, e) in singles.iter_mut().enumerate() {
+            let (reward, term, trunc) = if done[i] {
+                e.reset(None, true).unwrap();
+                done[i] = false;
+                resets += 1;
+                (0.0, false, false)
+            } else {
+                let out = e.step(&actions[i..i + 1]).unwrap();
+                done[i] = out.terminated || out.truncated;
+                (out.reward, out.terminated, out.truncated)
+            };
+            assert_eq!(
+                vector.rewards[i].to_bits(),
+                reward.to_bits(),
+                "env {i} step {step}"
+            );
+            assert_eq!((vector.terminated[i], vector.truncated[i]), (term, trunc));
+            assert_eq!(&vector.observations[4 * i..4 * i + 4], e.observation());
+        }
+    }
+    assert!(resets >= n, "every environment was reset ({resets} resets)");
+}
+
+#[test]
+fn physics_env_under_the_lqr_is_the_lab_run_physics() {
+    // Two paths to the same closed loop: the lab's own run (its controller, its loop) and
+    // the environment stepped with u = −K x from `linearize`'s gain, saturated as the lab
+    // does. They must agree to rounding: the gain is the same matrix, only the order of the
+    // products in K x may differ (1e-9 leaves ~6 orders of magnitude for that).
+    let lab = robot("cartpole").unwrap();
+    let scenario = apply_override_value(&lab.default_scenario(), "duration=2").unwrap();
+    let k = lab
+        .linearize(&scenario, LinearizationSource::Analytic)
+        .unwrap()
+        .k
+        .unwrap();
+    let run = lab.run(&scenario, None).unwrap();
+    let column = |name: &str| {
+        run.series
+            .iter()
+            .find(|c| c.name == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+            .values
+            .clone()
+    };
+    let theta = column("physics.pole_angle");
+    let mut env = lab.make_env(&scenario, "physics").unwrap();
+    let limit = env.spec().action_limits[0];
+    let mut worst: f64 = 0.0;
+    for theta_run in theta.iter().take(theta.len() - 1) {
+        let x = env.observation().to_vec();
+        worst = worst.max((x[1] - theta_run).abs());
+        let u: f64 = -k[0].iter().zip(&x).map(|(k, x)| k * x).sum::<f64>();
+        env.step(&[u.clamp(-limit, limit)]).unwrap();
+    }
+    println!("largest pole-angle gap between env and lab run: {worst:.3e} rad");
+    assert!(worst < 1e-9, "{worst}");
+    assert!(
+        env.observation()[1].abs() < 0.01,
+        "the LQR balanced the pole"
+    );
+}
+
+#[test]
+fn failures_end_episodes_and_bad_actions_are_refused() {
+    let lab = robot("cartpole").unwrap();
+    let mut env = lab.make_env(&lab.default_scenario(), "physics").unwrap();
+    // Full force one way: the pole falls (or the cart reaches the rail's end) well inside
+    // the episode, which ends as terminated with the reason.
+    let mut reason = None;
+    for _ in 0..env.spec().max_steps {
+        let out = env.step(&[10.0]).unwrap();
+        if out.terminated {
+            reason = out.reason;
+            break;
+        }
+    }
+    let reason = reason.expect("terminated");
+    assert!(
+        reason.contains("pole fell") || reason.contains("rail"),
+        "{reason}"
+    );
+    assert!(matches!(env.step(&[0.0]), Err(EnvError::Ended { .. })));
+    env.reset(None, false).unwrap();
+    for (action, says) in [
+        (vec![f64::NAN], "force = NaN is not a finite number"),
+        (vec![10.5], "force = 10.5 N is outside [-10, 10]"),
+        (vec![0.0, 0.0], "expected 1 values (force), got 2"),
+    ] {
+        let e = env.step(&action).unwrap_err().to_string();
+        assert!(e.contains(says), "{e}");
+    }
+    let e = lab.make_env(&lab.default_scenario(), "nope").err().unwrap();
+    assert!(
+        e.to_string().contains("`physics`, `model`, `linear`"),
+        "{e}"
+    );
+}
