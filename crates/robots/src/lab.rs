@@ -202,7 +202,7 @@ pub fn peak_rss_mib() -> Option<f64> {
 }
 
 /// A robot the lab can drive.
-pub trait LabRobot: Sync {
+pub trait LabRobot: Send + Sync {
     /// Its name on the command line.
     fn name(&self) -> &'static str;
     /// One line about it.

@@ -111,7 +111,7 @@ mod tests {
         assert_eq!(rules.violated(&[3.0, 0.2], &["x", "theta"]), None);
         assert_eq!(
             rules.violated(&[0.0, -0.6], &["x", "theta"]).as_deref(),
-            Some("tipped over: theta is -0.6000 from its reference (limit 0.5)")
+            Some("tipped over: theta is -0.6000 from its reference (limit 0.5000)")
         );
     }
 }

@@ -27,6 +27,8 @@ struct SlotStep {
 pub struct VectorEnv<'a> {
     slots: Vec<Slot<'a>>,
     random: bool,
+    /// A pool of its own (`with_threads`), or rayon's global one.
+    pool: Option<rayon::ThreadPool>,
     /// Observations, `n × state dimension`, row-major.
     pub observations: Vec<f64>,
     /// The last step's rewards.
@@ -77,6 +79,7 @@ impl<'a> VectorEnv<'a> {
                 })
                 .collect(),
             random,
+            pool: None,
             observations: vec![0.0; n * d],
             rewards: vec![0.0; n],
             terminated: vec![false; n],
@@ -85,6 +88,32 @@ impl<'a> VectorEnv<'a> {
         };
         out.gather_observations();
         Ok(out)
+    }
+
+    /// The same, stepped on a pool of `threads` threads of its own instead of rayon's
+    /// global pool (one per core): for measuring how stepping scales with threads.
+    pub fn with_threads(mut self, threads: usize) -> Result<Self, EnvError> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| EnvError::Action {
+                robot: self.spec().robot,
+                message: format!("threads = {threads}: {e}"),
+            })?;
+        self.pool = Some(pool);
+        Ok(self)
+    }
+
+    /// Runs `f` on the vector's pool.
+    fn on_pool<T: Send>(&mut self, f: impl FnOnce(&mut Self) -> T + Send) -> T {
+        match self.pool.take() {
+            Some(pool) => {
+                let out = pool.install(|| f(self));
+                self.pool = Some(pool);
+                out
+            }
+            None => f(self),
+        }
     }
 
     /// How many environments.
@@ -116,6 +145,10 @@ impl<'a> VectorEnv<'a> {
 
     /// Resets every environment, environment `i` with seed `seed + i` when a seed is given.
     pub fn reset(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
+        self.on_pool(|v| v.reset_all(seed))
+    }
+
+    fn reset_all(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         let random = self.random;
         self.slots
             .par_iter_mut()
@@ -160,6 +193,11 @@ impl<'a> VectorEnv<'a> {
                 other => other,
             })?;
         }
+        self.on_pool(|v| v.step_all(actions))
+    }
+
+    fn step_all(&mut self, actions: &[f64]) -> Result<(), EnvError> {
+        let m = self.spec().inputs.len();
         let random = self.random;
         let steps = self
             .slots

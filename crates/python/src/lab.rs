@@ -1,0 +1,116 @@
+//! The lab commands from Python: the robot list, scenarios, `run`, `linearize`, `validate`.
+
+use crate::guard::{interruptible, no_panic};
+use crate::scenario::{robot, scenario, value_error};
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use twinlab_robots::lab::LinearizationSource;
+
+/// The robots: `(name, one line about it)`.
+#[pyfunction]
+pub fn robots() -> Vec<(&'static str, &'static str)> {
+    crate::scenario::registry()
+        .robots()
+        .iter()
+        .map(|r| (r.name(), r.describe()))
+        .collect()
+}
+
+/// A robot's default scenario, as JSON.
+#[pyfunction]
+pub fn default_scenario(robot_name: &str) -> PyResult<String> {
+    no_panic(|| serde_json::to_string(&robot(robot_name)?.default_scenario()).map_err(value_error))
+}
+
+/// The default scenario with `overrides` applied and checked, as JSON (`ValueError` naming
+/// the key at fault otherwise).
+#[pyfunction]
+pub fn check_scenario(robot_name: &str, overrides: &str) -> PyResult<String> {
+    no_panic(|| {
+        let tree = scenario(robot(robot_name)?, overrides)?;
+        serde_json::to_string(&tree).map_err(value_error)
+    })
+}
+
+/// Runs a scenario (recording to `rrd` if given): `(columns, summary JSON, summary
+/// Markdown)`, the columns a dict of numpy arrays named `<plant>.<signal>` after the time `t`.
+#[pyfunction]
+#[pyo3(signature = (robot_name, overrides, rrd=None))]
+pub fn run<'py>(
+    py: Python<'py>,
+    robot_name: &str,
+    overrides: &str,
+    rrd: Option<std::path::PathBuf>,
+) -> PyResult<(Bound<'py, PyDict>, String, String)> {
+    let lab = robot(robot_name)?;
+    let tree = no_panic(|| scenario(lab, overrides))?;
+    let out = interruptible(py, move || {
+        lab.run(&tree, rrd.as_deref()).map_err(value_error)
+    })?;
+    let columns = PyDict::new(py);
+    for c in out.series {
+        columns.set_item(c.name, PyArray1::from_vec(py, c.values))?;
+    }
+    let json = serde_json::to_string(&out.json).map_err(value_error)?;
+    Ok((columns, json, out.markdown))
+}
+
+/// The linearisation from `source` (`analytic`, `physics`, …) as JSON: A, B, state and
+/// input names, and the LQR gain and poles where the robot designs one.
+#[pyfunction]
+pub fn linearize(
+    py: Python<'_>,
+    robot_name: &str,
+    overrides: &str,
+    source: &str,
+) -> PyResult<String> {
+    let lab = robot(robot_name)?;
+    let tree = no_panic(|| scenario(lab, overrides))?;
+    let sources = lab.linearization_sources();
+    let source = sources
+        .iter()
+        .copied()
+        .find(|s| s.name() == source)
+        .ok_or_else(|| {
+            let names: Vec<&str> = sources.iter().map(LinearizationSource::name).collect();
+            PyValueError::new_err(format!(
+                "source: `{source}` is not a linearisation of {}; it has {}",
+                lab.name(),
+                names.join(", ")
+            ))
+        })?;
+    let out = interruptible(py, move || {
+        lab.linearize(&tree, source).map_err(value_error)
+    })?;
+    serde_json::to_string(&out).map_err(value_error)
+}
+
+/// The robot's validation report section: `(title, Markdown, tables)`, each table a dict
+/// of numpy arrays by column name, keyed by its file stem.
+#[pyfunction]
+#[pyo3(signature = (robot_name, seed=None))]
+pub fn validate<'py>(
+    py: Python<'py>,
+    robot_name: &str,
+    seed: Option<u64>,
+) -> PyResult<(String, String, Bound<'py, PyDict>)> {
+    let lab = robot(robot_name)?;
+    let section = interruptible(py, move || {
+        match seed {
+            Some(s) => lab.validate_seeded(s),
+            None => lab.validate(),
+        }
+        .map_err(value_error)
+    })?;
+    let tables = PyDict::new(py);
+    for (stem, columns) in section.tables {
+        let table = PyDict::new(py);
+        for c in columns {
+            table.set_item(c.name, PyArray1::from_vec(py, c.values))?;
+        }
+        tables.set_item(stem, table)?;
+    }
+    Ok((section.title, section.markdown, tables))
+}

@@ -1,0 +1,125 @@
+"""Bad input raises ValueError naming what was wrong; nothing crashes Python."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+import twinlab
+
+ENV_CASES = [
+    # (what, call, exception, words in the message)
+    ("NaN action", lambda e: e.step([np.nan]), ValueError, "force = NaN is not a finite number"),
+    ("inf action", lambda e: e.step([np.inf]), ValueError, "not a finite number"),
+    ("outside the space", lambda e: e.step([10.5]), ValueError, "force = 10.5 N is outside [-10, 10]"),
+    ("wrong shape", lambda e: e.step([1.0, 2.0]), ValueError, "expected shape (1,)"),
+    ("2-D action", lambda e: e.step([[1.0]]), ValueError, "expected shape (1,)"),
+    ("text action", lambda e: e.step(["x"]), ValueError, "could not convert"),
+    ("negative seed", lambda e: e.reset(seed=-1), ValueError, "seed: expected None or an integer"),
+    ("unknown option", lambda e: e.reset(options={"rnd": 1}), ValueError, "options: unknown keys"),
+]
+
+
+@pytest.mark.parametrize("what,call,exc,says", ENV_CASES, ids=[c[0] for c in ENV_CASES])
+def test_bad_env_calls(what, call, exc, says):
+    env = twinlab.make("cartpole")
+    env.reset()
+    with pytest.raises(exc) as e:
+        call(env)
+    assert says in str(e.value), str(e.value)
+    env.step([0.0])  # the environment is still usable
+
+
+MAKE_CASES = [
+    ("unknown robot", dict(robot="robo"), "robot: unknown robot `robo`"),
+    ("unknown plant", dict(robot="cartpole", plant="modle"), "plant `modle`: this robot has `physics`, `model`, `linear`"),
+    ("unknown key", dict(robot="cartpole", initial__thta=0.1), "unknown scenario key `initial.thta`"),
+    ("out of range", dict(robot="cartpole", dt=-1.0), "dt"),
+    ("wrong type", dict(robot="cartpole", duration="long"), "duration"),
+    ("NaN value", dict(robot="cartpole", duration=float("nan")), "scenario key `duration` = nan: expected a finite number"),
+    ("None value", dict(robot="cartpole", duration=None), "None is not a value"),
+]
+
+
+@pytest.mark.parametrize("what,kw,says", MAKE_CASES, ids=[c[0] for c in MAKE_CASES])
+def test_bad_make(what, kw, says):
+    with pytest.raises(ValueError) as e:
+        twinlab.make(**kw)
+    assert says in str(e.value), str(e.value)
+
+
+def test_unknown_robot_lists_the_robots():
+    with pytest.raises(ValueError) as e:
+        twinlab.make("robo")
+    for r in twinlab.robots():
+        assert r in str(e.value)
+
+
+def test_other_bad_calls(tmp_path):
+    with pytest.raises(ValueError, match="source: `exact` is not a linearisation of cartpole"):
+        twinlab.linearize("cartpole", source="exact")
+    with pytest.raises(ValueError, match="n: expected a whole number"):
+        twinlab.VectorEnv("cartpole", 0)
+    vec = twinlab.VectorEnv("cartpole", 2)
+    vec.reset()
+    with pytest.raises(ValueError, match=r"expected shape \(2, 1\)"):
+        vec.step(np.zeros((3, 1)))
+    with pytest.raises(ValueError, match="environment 1: force = NaN"):
+        vec.step(np.array([[0.0], [np.nan]]))
+    not_a_dir = tmp_path / "file"
+    not_a_dir.write_text("")
+    with pytest.raises(ValueError, match="file/x.rrd"):
+        twinlab.run("particle", rrd=not_a_dir / "x.rrd", duration=0.1)
+
+
+def test_a_step_after_the_end_is_a_runtime_error_and_reset_recovers():
+    env = twinlab.make("particle", duration=0.002)
+    env.reset()
+    env.step([0.0])
+    assert env.step([0.0])[3]  # truncated
+    with pytest.raises(RuntimeError, match="the episode has ended"):
+        env.step([0.0])
+    env.reset()
+    env.step([0.0])
+
+
+def test_a_diverging_physics_ends_the_episode_without_an_exception():
+    # Full thrust on every rotor: the quadrotor climbs out of its 5 m box and the episode
+    # is terminated with the reason, never an exception.
+    env = twinlab.make("quadrotor")
+    env.reset()
+    full = env.action_space.high
+    for _ in range(env.spec_info.max_steps):
+        obs, reward, terminated, truncated, info = env.step(full)
+        if terminated:
+            break
+    assert terminated and "flew 5 m away along z" in info["reason"], info
+    assert np.isfinite(obs).all()
+
+
+def test_ctrl_c_during_a_long_run_raises_keyboard_interrupt():
+    script = textwrap.dedent(
+        """
+        import sys, twinlab
+        print("started", flush=True)
+        try:
+            twinlab.run("ballbot", duration=600)
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt", flush=True)
+            sys.exit(3)
+        """
+    )
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert p.stdout.readline().strip() == "started"
+    time.sleep(1.5)
+    sent = time.monotonic()
+    p.send_signal(signal.SIGINT)
+    out, _ = p.communicate(timeout=60)
+    waited = time.monotonic() - sent
+    assert p.returncode == 3 and "KeyboardInterrupt" in out, (p.returncode, out)
+    assert waited < 10, f"took {waited:.1f} s to stop"

@@ -1,0 +1,94 @@
+"""The lab commands from Python: run, linearize, validate."""
+
+import json
+
+import numpy as np
+
+from . import _twinlab
+from ._scenario import overrides_json
+
+__all__ = ["robots", "default_scenario", "scenario", "run", "linearize", "validate", "Run"]
+
+
+def robots():
+    """The robots' names."""
+    return [name for name, _ in _twinlab.robots()]
+
+
+def default_scenario(robot):
+    """A robot's default scenario, as a nested dict."""
+    return json.loads(_twinlab.default_scenario(robot))
+
+
+def scenario(robot, scenario=None, **keys):
+    """The default scenario with the given keys applied and checked (``ValueError`` naming
+    the key and its range otherwise), as a nested dict."""
+    return json.loads(_twinlab.check_scenario(robot, overrides_json(scenario, keys)))
+
+
+class Run:
+    """What ``run`` returned: ``columns`` (``t`` and ``<plant>.<signal>``, numpy
+    arrays), ``plants`` (per plant, its signals), ``summary`` (the summary JSON as a dict)
+    and ``markdown``."""
+
+    def __init__(self, columns, summary, markdown):
+        self.columns = columns
+        self.summary = summary
+        self.markdown = markdown
+        self.time = columns.get("t")
+        plants = {}
+        for name, values in columns.items():
+            if "." in name:
+                plant, signal = name.split(".", 1)
+                plants.setdefault(plant, {})[signal] = values
+        self.plants = plants
+
+    def to_dataframe(self):
+        """The columns as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns)
+
+    def __repr__(self):
+        return f"Run({', '.join(self.plants)}; {len(self.time)} samples)"
+
+
+def run(robot, rrd=None, scenario=None, **keys):
+    """Runs a scenario, every plant under its controller (recording to ``rrd`` if given).
+
+    Returns a :class:`Run`; with pandas installed, ``run(...).to_dataframe()``. Ctrl-C stops
+    the simulation at its next control tick and raises ``KeyboardInterrupt``.
+    """
+    columns, summary, markdown = _twinlab.run(
+        robot, overrides_json(scenario, keys), None if rrd is None else str(rrd)
+    )
+    return Run(columns, json.loads(summary), markdown)
+
+
+def linearize(robot, source="analytic", scenario=None, **keys):
+    """The linearisation ``ẋ = A x + B u`` at the scenario's operating point from
+    ``source`` (``analytic``, ``seed`` or ``physics``; see ``twinlab linearize``).
+
+    Returns a dict with ``A`` and ``B`` (numpy arrays), ``states``, ``inputs`` and, where the
+    robot designs an LQR on it, ``K`` and ``closed_loop_poles``.
+    """
+    out = json.loads(_twinlab.linearize(robot, overrides_json(scenario, keys), source))
+    result = {
+        "source": out["source"],
+        "A": np.array(out["a"], dtype=float),
+        "B": np.array(out["b"], dtype=float),
+        "states": out["states"],
+        "inputs": out["inputs"],
+    }
+    if "k" in out:
+        result["K"] = np.array(out["k"], dtype=float)
+        result["closed_loop_poles"] = np.array([complex(re, im) for re, im in out["closed_loop_poles"]])
+    return result
+
+
+def validate(robot, seed=None):
+    """The robot's validation report section: a dict with ``title``, ``markdown`` and
+    ``tables`` (each a dict of numpy columns). It runs the same experiments as
+    ``twinlab validate <robot>``; the ballbot's take minutes."""
+    title, markdown, tables = _twinlab.validate(robot, seed)
+    return {"title": title, "markdown": markdown, "tables": tables}
