@@ -110,6 +110,12 @@ fn vector_env_equals_single_envs_through_autoresets() {
     let n = 5;
     let make = || lab.make_env(&scenario, "physics").unwrap();
     let mut vector = VectorEnv::new((0..n).map(|_| make()).collect(), true).unwrap();
+    // The same on one thread, stepped in the calling thread.
+    let mut sequential = VectorEnv::new((0..n).map(|_| make()).collect(), true)
+        .unwrap()
+        .with_threads(1)
+        .unwrap();
+    sequential.reset(Some(40)).unwrap();
     let mut singles: Vec<_> = (0..n).map(|_| make()).collect();
     vector.reset(Some(40)).unwrap();
     for (i, e) in singles.iter_mut().enumerate() {
@@ -122,6 +128,9 @@ fn vector_env_equals_single_envs_through_autoresets() {
             .map(|i| ((step * (i + 1)) as f64 * 0.1).cos() * 8.0)
             .collect();
         vector.step(&actions).unwrap();
+        sequential.step(&actions).unwrap();
+        assert_eq!(vector.observations, sequential.observations);
+        assert_eq!(vector.rewards, sequential.rewards);
         for (i, e) in singles.iter_mut().enumerate() {
             let (reward, term, trunc) = if done[i] {
                 e.reset(None, true).unwrap();

@@ -274,3 +274,36 @@ pub fn check_timing(
         "a whole multiple of control_period",
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tree() -> toml::Value {
+        toml::from_str("dt = 0.01\n[initial]\noffset = [0.0, 0.0, 0.0]\n").unwrap()
+    }
+
+    #[test]
+    fn set_value_sets_keys_and_array_elements() {
+        let t = set_value(&tree(), "initial.offset[1]", toml::Value::Float(0.5)).unwrap();
+        assert_eq!(
+            t["initial"]["offset"].as_array().unwrap()[1].as_float(),
+            Some(0.5)
+        );
+        let t = set_value(&t, "dt", toml::Value::Float(0.02)).unwrap();
+        assert_eq!(t["dt"].as_float(), Some(0.02));
+        let e = set_value(&tree(), "initial.offset[3]", toml::Value::Float(0.5)).unwrap_err();
+        assert!(
+            e.to_string().contains("`initial.offset` has no element 3"),
+            "{e}"
+        );
+        let e = set_value(&tree(), "initial.ofset[0]", toml::Value::Float(0.5)).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("unknown scenario key `initial.ofset`"),
+            "{e}"
+        );
+        let e = apply_override_value(&tree(), "dt[0]=1").unwrap_err();
+        assert!(e.to_string().contains("`dt` has no element 0"), "{e}");
+    }
+}

@@ -10,6 +10,36 @@ struct Slot<'a> {
     needs_reset: bool,
 }
 
+impl Slot<'_> {
+    /// Steps with `action`, or resets if the last step ended the episode.
+    fn step(&mut self, action: &[f64], random: bool) -> Result<SlotStep, EnvError> {
+        if self.needs_reset {
+            self.needs_reset = false;
+            self.env.reset(None, random)?;
+            return Ok(SlotStep {
+                reward: 0.0,
+                terminated: false,
+                truncated: false,
+                reason: None,
+            });
+        }
+        let out = self.env.step(action)?;
+        self.needs_reset = out.terminated || out.truncated;
+        Ok(SlotStep {
+            reward: out.reward,
+            terminated: out.terminated,
+            truncated: out.truncated,
+            reason: out.reason,
+        })
+    }
+
+    /// Resets with `seed`.
+    fn reset(&mut self, seed: Option<u64>, random: bool) -> Result<(), EnvError> {
+        self.needs_reset = false;
+        self.env.reset(seed, random)
+    }
+}
+
 /// What one slot reports from a step.
 struct SlotStep {
     reward: f64,
@@ -29,6 +59,9 @@ pub struct VectorEnv<'a> {
     random: bool,
     /// A pool of its own (`with_threads`), or rayon's global one.
     pool: Option<rayon::ThreadPool>,
+    /// Step in the calling thread (one environment, or one thread asked for): no hand-off
+    /// to a pool's thread, whose wake-up costs tens of µs.
+    sequential: bool,
     /// Observations, `n × state dimension`, row-major.
     pub observations: Vec<f64>,
     /// The last step's rewards.
@@ -80,6 +113,7 @@ impl<'a> VectorEnv<'a> {
                 .collect(),
             random,
             pool: None,
+            sequential: n == 1,
             observations: vec![0.0; n * d],
             rewards: vec![0.0; n],
             terminated: vec![false; n],
@@ -93,6 +127,10 @@ impl<'a> VectorEnv<'a> {
     /// The same, stepped on a pool of `threads` threads of its own instead of rayon's
     /// global pool (one per core): for measuring how stepping scales with threads.
     pub fn with_threads(mut self, threads: usize) -> Result<Self, EnvError> {
+        if threads == 1 {
+            self.sequential = true;
+            return Ok(self);
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -150,15 +188,18 @@ impl<'a> VectorEnv<'a> {
 
     fn reset_all(&mut self, seed: Option<u64>) -> Result<(), EnvError> {
         let random = self.random;
-        self.slots
-            .par_iter_mut()
-            .enumerate()
-            .map(|(i, slot)| {
-                slot.needs_reset = false;
-                slot.env
-                    .reset(seed.map(|s| s.wrapping_add(i as u64)), random)
-            })
-            .collect::<Result<Vec<()>, EnvError>>()?;
+        let seed_of = |i: usize| seed.map(|s| s.wrapping_add(i as u64));
+        if self.sequential {
+            for (i, slot) in self.slots.iter_mut().enumerate() {
+                slot.reset(seed_of(i), random)?;
+            }
+        } else {
+            self.slots
+                .par_iter_mut()
+                .enumerate()
+                .map(|(i, slot)| slot.reset(seed_of(i), random))
+                .collect::<Result<Vec<()>, EnvError>>()?;
+        }
         self.rewards.fill(0.0);
         self.terminated.fill(false);
         self.truncated.fill(false);
@@ -199,31 +240,19 @@ impl<'a> VectorEnv<'a> {
     fn step_all(&mut self, actions: &[f64]) -> Result<(), EnvError> {
         let m = self.spec().inputs.len();
         let random = self.random;
-        let steps = self
-            .slots
-            .par_iter_mut()
-            .zip(actions.par_chunks(m))
-            .map(|(slot, a)| {
-                if slot.needs_reset {
-                    slot.needs_reset = false;
-                    slot.env.reset(None, random)?;
-                    return Ok(SlotStep {
-                        reward: 0.0,
-                        terminated: false,
-                        truncated: false,
-                        reason: None,
-                    });
-                }
-                let out = slot.env.step(a)?;
-                slot.needs_reset = out.terminated || out.truncated;
-                Ok(SlotStep {
-                    reward: out.reward,
-                    terminated: out.terminated,
-                    truncated: out.truncated,
-                    reason: out.reason,
-                })
-            })
-            .collect::<Result<Vec<SlotStep>, EnvError>>()?;
+        let steps = if self.sequential {
+            self.slots
+                .iter_mut()
+                .zip(actions.chunks(m))
+                .map(|(slot, a)| slot.step(a, random))
+                .collect::<Result<Vec<SlotStep>, EnvError>>()?
+        } else {
+            self.slots
+                .par_iter_mut()
+                .zip(actions.par_chunks(m))
+                .map(|(slot, a)| slot.step(a, random))
+                .collect::<Result<Vec<SlotStep>, EnvError>>()?
+        };
         for (i, s) in steps.into_iter().enumerate() {
             self.rewards[i] = s.reward;
             self.terminated[i] = s.terminated;
