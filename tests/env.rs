@@ -23,7 +23,7 @@ fn every_plant_of_every_robot_steps() {
     for lab in registry.robots() {
         let scenario = lab.default_scenario();
         let plants = lab
-            .make_env(&scenario, "physics")
+            .make_env(&scenario, "physics", "plant")
             .unwrap()
             .spec()
             .plants
@@ -34,7 +34,7 @@ fn every_plant_of_every_robot_steps() {
             lab.name()
         );
         for plant in &plants {
-            let mut env = lab.make_env(&scenario, plant).unwrap();
+            let mut env = lab.make_env(&scenario, plant, "plant").unwrap();
             env.reset(Some(3), true).unwrap();
             let spec = env.spec().clone();
             assert_eq!(env.observation().len(), spec.states.len());
@@ -67,8 +67,8 @@ fn every_plant_of_every_robot_steps() {
 fn seeded_resets_repeat_bit_for_bit_and_differ_between_seeds() {
     let lab = robot("cartpole").unwrap();
     let scenario = lab.default_scenario();
-    let mut a = lab.make_env(&scenario, "physics").unwrap();
-    let mut b = lab.make_env(&scenario, "physics").unwrap();
+    let mut a = lab.make_env(&scenario, "physics", "plant").unwrap();
+    let mut b = lab.make_env(&scenario, "physics", "plant").unwrap();
     let run = |env: &mut Box<dyn Env + '_>, seed| {
         env.reset(Some(seed), true).unwrap();
         let mut trace = env.observation().to_vec();
@@ -108,7 +108,7 @@ fn vector_env_equals_single_envs_through_autoresets() {
     // A short episode, so that every environment ends and is reset at least once.
     let scenario = apply_override_value(&lab.default_scenario(), "duration=0.3").unwrap();
     let n = 5;
-    let make = || lab.make_env(&scenario, "physics").unwrap();
+    let make = || lab.make_env(&scenario, "physics", "plant").unwrap();
     let mut vector = VectorEnv::new((0..n).map(|_| make()).collect(), true).unwrap();
     // The same on one thread, stepped in the calling thread.
     let mut sequential = VectorEnv::new((0..n).map(|_| make()).collect(), true)
@@ -177,7 +177,7 @@ fn physics_env_under_the_lqr_is_the_lab_run_physics() {
             .clone()
     };
     let theta = column("physics.pole_angle");
-    let mut env = lab.make_env(&scenario, "physics").unwrap();
+    let mut env = lab.make_env(&scenario, "physics", "plant").unwrap();
     let limit = env.spec().action_limits[0];
     let mut worst: f64 = 0.0;
     for theta_run in theta.iter().take(theta.len() - 1) {
@@ -197,7 +197,9 @@ fn physics_env_under_the_lqr_is_the_lab_run_physics() {
 #[test]
 fn failures_end_episodes_and_bad_actions_are_refused() {
     let lab = robot("cartpole").unwrap();
-    let mut env = lab.make_env(&lab.default_scenario(), "physics").unwrap();
+    let mut env = lab
+        .make_env(&lab.default_scenario(), "physics", "plant")
+        .unwrap();
     // Full force one way: the pole falls (or the cart reaches the rail's end) well inside
     // the episode, which ends as terminated with the reason.
     let mut reason = None;
@@ -223,9 +225,53 @@ fn failures_end_episodes_and_bad_actions_are_refused() {
         let e = env.step(&action).unwrap_err().to_string();
         assert!(e.contains(says), "{e}");
     }
-    let e = lab.make_env(&lab.default_scenario(), "nope").err().unwrap();
+    let e = lab
+        .make_env(&lab.default_scenario(), "nope", "plant")
+        .err()
+        .unwrap();
     assert!(
         e.to_string().contains("`physics`, `model`, `linear`"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_quadrotor_flies_commanded_body_rates_through_its_rate_level() {
+    // The rate level is the cascade's body-rate LQR and mixer on the physics: commanded
+    // rates are measured by the engine. At hover thrust with zero rates the drone stays
+    // near its start (within 5 cm over 1 s; measured 0.5 mm); a 1 rad/s yaw-rate command is
+    // tracked within 5% after 1 s (measured 1.1% short: the yaw torque comes from the rotors'
+    // drag moments, the weakest axis; 5% leaves room for the motors' lag).
+    let lab = robot("quadrotor").unwrap();
+    let scenario = lab.default_scenario();
+    let mut env = lab.make_env(&scenario, "physics", "rates").unwrap();
+    let spec = env.spec().clone();
+    assert_eq!(spec.actions, ["plant", "rates"]);
+    assert_eq!(spec.inputs[0].name, "collective");
+    let hover = spec.rules.u_ref[0];
+    let start = env.observation()[..3].to_vec();
+    for _ in 0..200 {
+        env.step(&[hover, 0.0, 0.0, 0.0]).unwrap();
+    }
+    let drift: f64 = (0..3)
+        .map(|i| (env.observation()[i] - start[i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    println!("hover at the rate level, 1 s: drift {drift:.4} m");
+    assert!(drift < 0.05, "{drift}");
+    for _ in 0..200 {
+        env.step(&[hover, 0.0, 0.0, 1.0]).unwrap();
+    }
+    let wz = env.observation()[12];
+    println!("yaw rate after 1 s of a 1 rad/s command: {wz:.4} rad/s");
+    assert!((wz - 1.0).abs() < 0.05, "{wz}");
+    let e = lab
+        .make_env(&scenario, "physics", "torques")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("action `torques`: this robot has `plant`, `rates`"),
         "{e}"
     );
 }

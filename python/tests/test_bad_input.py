@@ -38,6 +38,7 @@ def test_bad_env_calls(what, call, exc, says):
 MAKE_CASES = [
     ("unknown robot", dict(robot="robo"), "robot: unknown robot `robo`"),
     ("unknown plant", dict(robot="cartpole", plant="modle"), "plant `modle`: this robot has `physics`, `model`, `linear`"),
+    ("unknown action", dict(robot="quadrotor", action="torques"), "action `torques`: this robot has `plant`, `rates`"),
     ("unknown key", dict(robot="cartpole", initial__thta=0.1), "unknown scenario key `initial.thta`"),
     ("out of range", dict(robot="cartpole", dt=-1.0), "dt"),
     ("wrong type", dict(robot="cartpole", duration="long"), "duration"),

@@ -24,6 +24,18 @@ def test_check_env(robot, plant):
     check_env(twinlab.make(robot, plant, random_reset=True), skip_render_check=True)
 
 
+@pytest.mark.parametrize("plant", ["physics", "model"])
+def test_quadrotor_rate_level(plant):
+    env = twinlab.make("quadrotor", plant, action="rates")
+    check_env(env, skip_render_check=True)
+    assert env.input_names == ["collective", "rate_x", "rate_y", "rate_z"]
+    assert env.input_units == ["m/s²", "rad/s", "rad/s", "rad/s"]
+    obs, _ = env.reset()
+    for _ in range(200):  # 1 s at g with a 1 rad/s yaw-rate command
+        obs, *_ = env.step([9.81, 0.0, 0.0, 1.0])
+    assert abs(obs[12] - 1.0) < 0.05, obs[12]  # the yaw rate follows the command
+
+
 @pytest.mark.parametrize("robot", twinlab.robots())
 def test_registered_ids(robot):
     env = gym.make(twinlab.ENV_IDS[robot], plant="model")

@@ -17,12 +17,12 @@ __version__ = _twinlab.__version__
 __all__ = ["make", "VectorEnv", "TwinlabEnv", "run", "linearize", "validate", "robots", "default_scenario", "scenario", "Run"]
 
 
-def make(robot, plant="physics", **scenario):
-    """The environment of ``robot``'s ``plant`` (see :class:`twinlab.TwinlabEnv`);
-    scenario keys as keyword arguments."""
+def make(robot, plant="physics", action="plant", **scenario):
+    """The environment of ``robot``'s ``plant`` at action level ``action`` (see
+    :class:`twinlab.TwinlabEnv`); scenario keys as keyword arguments."""
     from .envs import TwinlabEnv
 
-    return TwinlabEnv(robot, plant, **scenario)
+    return TwinlabEnv(robot, plant, action, **scenario)
 
 
 def __getattr__(name):

@@ -20,6 +20,8 @@ class EnvSpec:
         self.robot = raw["robot"]
         self.plant = raw["plant"]
         self.plants = list(raw["plants"])
+        self.action = raw["action"]
+        self.actions = list(raw["actions"])
         self.state_names = [s["name"] for s in raw["states"]]
         self.state_units = [s["unit"] for s in raw["states"]]
         self.input_names = [s["name"] for s in raw["inputs"]]

@@ -41,16 +41,22 @@ class TwinlabEnv(gym.Env):
       ``options={"random": True}`` (or ``random_reset=True``) from a state drawn from
       ``spec.reset_ranges`` with the environment's seeded generator.
 
+    ``action`` picks the action level: ``plant`` (the plant's own input) or one of
+    ``spec_info.actions`` (the quadrotor's ``rates``: collective thrust and body rates,
+    through the project's body-rate LQR and mixer).
+
     Scenario keys are keyword arguments (``initial__theta=0.3``) or a dict
     (``scenario={"initial.theta": 0.3}``), checked as the command line checks ``--set``.
     """
 
     metadata = {"render_modes": []}
 
-    def __init__(self, robot="cartpole", plant="physics", random_reset=False, scenario=None, render_mode=None, **keys):
+    def __init__(
+        self, robot="cartpole", plant="physics", action="plant", random_reset=False, scenario=None, render_mode=None, **keys
+    ):
         if render_mode is not None:
             raise ValueError(f"render_mode: {render_mode!r} is not supported (use twinlab.run(..., rrd=...) for a recording)")
-        self._native = _twinlab.NativeEnv(robot, plant, overrides_json(scenario, keys))
+        self._native = _twinlab.NativeEnv(robot, plant, overrides_json(scenario, keys), action)
         self.spec_info = EnvSpec(self._native.spec_json)
         s = self.spec_info
         self.robot, self.plant = s.robot, s.plant
@@ -62,7 +68,7 @@ class TwinlabEnv(gym.Env):
         self.action_space = spaces.Box(-s.action_limits, s.action_limits, dtype=np.float64)
         if type(self).step is TwinlabEnv.step:
             # The hot path without a Python frame: the native step is the instance's step.
-            self.step = self._native.step_gym
+            self.step = self._native.step
 
     def reset(self, *, seed=None, options=None):
         seed = _check_seed(seed)
@@ -78,7 +84,7 @@ class TwinlabEnv(gym.Env):
 
     def step(self, action):
         # One native call: shape check, step, info (see ``__init__`` for the fast path).
-        return self._native.step_gym(action)
+        return self._native.step(action)
 
     def link_poses(self):
         """World poses of the plant's links: ``(name, [x, y, z], [qx, qy, qz, qw])``."""

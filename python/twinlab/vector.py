@@ -33,13 +33,21 @@ class VectorEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": _NEXT_STEP, "render_modes": []}
 
-    def __init__(self, robot="cartpole", n=1, plant="physics", random_reset=False, threads=None, scenario=None, **keys):
+    def __init__(
+        self, robot="cartpole", n=1, plant="physics", action="plant", random_reset=False, threads=None, scenario=None, **keys
+    ):
         if not isinstance(n, (int, np.integer)) or n < 1:
             raise ValueError(f"n: expected a whole number of environments >= 1, got {n!r}")
         if threads is not None and (not isinstance(threads, (int, np.integer)) or threads < 1):
             raise ValueError(f"threads: expected None (one per core) or a whole number >= 1, got {threads!r}")
         self._native = _twinlab.NativeVectorEnv(
-            robot, plant, overrides_json(scenario, keys), int(n), bool(random_reset), None if threads is None else int(threads)
+            robot,
+            plant,
+            overrides_json(scenario, keys),
+            int(n),
+            bool(random_reset),
+            None if threads is None else int(threads),
+            action,
         )
         self.spec_info = EnvSpec(self._native.spec_json)
         s = self.spec_info

@@ -3,7 +3,7 @@
 
 use crate::guard::no_panic;
 use crate::scenario::{robot, scenario, value_error};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
@@ -24,14 +24,6 @@ fn poisoned<T>(_: T) -> PyErr {
     PyRuntimeError::new_err(
         "twinlab: an earlier call failed inside this environment; make a new one",
     )
-}
-
-/// A contiguous copy of a 1-D action.
-fn action_vec(action: &PyReadonlyArray1<'_, f64>) -> Vec<f64> {
-    match action.as_slice() {
-        Ok(s) => s.to_vec(),
-        Err(_) => action.as_array().iter().copied().collect(),
-    }
 }
 
 /// What Gymnasium's `step` returns.
@@ -95,11 +87,12 @@ impl NativeEnv {
     /// The environment of `robot`'s `plant` under the default scenario with `overrides`
     /// (JSON object of dotted keys).
     #[new]
-    fn new(robot_name: &str, plant: &str, overrides: &str) -> PyResult<Self> {
+    #[pyo3(signature = (robot_name, plant, overrides, action="plant"))]
+    fn new(robot_name: &str, plant: &str, overrides: &str, action: &str) -> PyResult<Self> {
         no_panic(|| {
             let lab = robot(robot_name)?;
             let tree = scenario(lab, overrides)?;
-            let env = lab.make_env(&tree, plant).map_err(value_error)?;
+            let env = lab.make_env(&tree, plant, action).map_err(value_error)?;
             let spec_json = serde_json::to_string(env.spec()).map_err(value_error)?;
             Ok(Self {
                 inputs: env.spec().inputs.len(),
@@ -134,22 +127,11 @@ impl NativeEnv {
         Ok(PyArray1::from_vec(py, obs))
     }
 
-    /// Holds `action` for one control period: `(observation, reward, terminated,
-    /// truncated, reason, time)`.
-    #[allow(clippy::type_complexity)]
-    fn step<'py>(
-        &self,
-        py: Python<'py>,
-        action: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f64>>,
-        f64,
-        bool,
-        bool,
-        Option<String>,
-        f64,
-    )> {
-        let action = action_vec(&action);
+    /// Gymnasium's `step` in one native call: takes any array-like action (a float64
+    /// vector without a conversion), checks its shape, and returns `(observation, reward,
+    /// terminated, truncated, info)` with `info = {"time": …, "reason": …}`.
+    fn step<'py>(&self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<GymStep<'py>> {
+        let action = action_from_any(py, action, self.inputs)?;
         let (obs, out, time) = py.detach(|| {
             no_panic(|| {
                 let mut env = self.env.lock().map_err(poisoned)?;
@@ -157,13 +139,17 @@ impl NativeEnv {
                 Ok((env.observation().to_vec(), out, env.time()))
             })
         })?;
+        let info = PyDict::new(py);
+        info.set_item(intern!(py, "time"), time)?;
+        if let Some(reason) = out.reason {
+            info.set_item(intern!(py, "reason"), reason)?;
+        }
         Ok((
-            PyArray1::from_vec(py, obs),
+            PyArray1::from_slice(py, &obs),
             out.reward,
             out.terminated,
             out.truncated,
-            out.reason,
-            time,
+            info,
         ))
     }
 
@@ -186,32 +172,6 @@ impl NativeEnv {
                 Ok(steps as f64 / started.elapsed().as_secs_f64())
             })
         })
-    }
-
-    /// Gymnasium's `step` in one native call: takes any array-like action (a float64
-    /// vector without a conversion), checks its shape, and returns `(observation, reward,
-    /// terminated, truncated, info)` with `info = {"time": …, "reason": …}`.
-    fn step_gym<'py>(&self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<GymStep<'py>> {
-        let action = action_from_any(py, action, self.inputs)?;
-        let (obs, out, time) = py.detach(|| {
-            no_panic(|| {
-                let mut env = self.env.lock().map_err(poisoned)?;
-                let out = env.step(&action).map_err(env_error)?;
-                Ok((env.observation().to_vec(), out, env.time()))
-            })
-        })?;
-        let info = PyDict::new(py);
-        info.set_item(intern!(py, "time"), time)?;
-        if let Some(reason) = out.reason {
-            info.set_item(intern!(py, "reason"), reason)?;
-        }
-        Ok((
-            PyArray1::from_slice(py, &obs),
-            out.reward,
-            out.terminated,
-            out.truncated,
-            info,
-        ))
     }
 
     /// Simulated time of the episode (s).
@@ -269,7 +229,7 @@ impl NativeVectorEnv {
     /// `n` environments of `robot`'s `plant`; `random` makes every reset (the autoresets
     /// too) draw from each environment's own generator.
     #[new]
-    #[pyo3(signature = (robot_name, plant, overrides, n, random=false, threads=None))]
+    #[pyo3(signature = (robot_name, plant, overrides, n, random=false, threads=None, action="plant"))]
     fn new(
         robot_name: &str,
         plant: &str,
@@ -277,6 +237,7 @@ impl NativeVectorEnv {
         n: usize,
         random: bool,
         threads: Option<usize>,
+        action: &str,
     ) -> PyResult<Self> {
         no_panic(|| {
             if n == 0 {
@@ -285,7 +246,7 @@ impl NativeVectorEnv {
             let lab = robot(robot_name)?;
             let tree = scenario(lab, overrides)?;
             let envs = (0..n)
-                .map(|_| lab.make_env(&tree, plant))
+                .map(|_| lab.make_env(&tree, plant, action))
                 .collect::<Result<Vec<_>, _>>()
                 .map_err(value_error)?;
             let mut inner = VectorEnv::new(envs, random).map_err(env_error)?;

@@ -244,11 +244,13 @@ pub trait LabRobot: Send + Sync {
     /// same run recorded, for what the recording costs per step.
     fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;
     /// An environment on the scenario's plant labelled `plant` (`physics`, a model's name,
-    /// `linear`), reset to the scenario's initial state.
+    /// `linear`) at action level `action` (`plant`: its own input), reset to the scenario's
+    /// initial state.
     fn make_env(
         &self,
         scenario: &toml::Value,
         plant: &str,
+        action: &str,
     ) -> Result<Box<dyn crate::env::Env + '_>, LabError>;
 }
 

@@ -248,6 +248,20 @@ pub trait Robot: Send + Sync + 'static {
     fn reset_ranges(&self) -> &'static [ResetRange] {
         &[]
     }
+    /// Action levels an environment offers beyond the plant's own input (none by default).
+    fn action_levels(&self) -> &'static [crate::env::ActionLevel] {
+        &[]
+    }
+    /// `plant` (one of this experiment's) driven through the inner loops of action level
+    /// `level`, one of [`Robot::action_levels`]; `None` where the robot has no such level.
+    fn inner_loop(
+        &self,
+        _exp: &Self::Experiment,
+        _level: &str,
+        _plant: Box<dyn crate::twin::Plant>,
+    ) -> Result<Option<crate::env::InnerLoop>, Self::Error> {
+        Ok(None)
+    }
     /// An environment's reward and termination rules for this experiment; by default
     /// `Q = I`, `R = 0` about the origin and no bounds beyond divergence.
     fn episode_rules(&self, _exp: &Self::Experiment) -> EpisodeRules {
@@ -466,9 +480,10 @@ impl<R: Robot> LabRobot for Lab<R> {
         &self,
         scenario: &toml::Value,
         plant: &str,
+        action: &str,
     ) -> Result<Box<dyn crate::env::Env + '_>, LabError> {
         Ok(Box::new(crate::env::RobotEnv::new(
-            &self.0, scenario, plant,
+            &self.0, scenario, plant, action,
         )?))
     }
     fn bench(&self, v: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError> {

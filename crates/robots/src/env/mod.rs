@@ -7,7 +7,7 @@
 //! use twinlab_robots::registry::robot;
 //!
 //! let cartpole = robot("cartpole").unwrap();
-//! let mut env = cartpole.make_env(&cartpole.default_scenario(), "physics").unwrap();
+//! let mut env = cartpole.make_env(&cartpole.default_scenario(), "physics", "plant").unwrap();
 //! env.reset(Some(7), true).unwrap();
 //! let start = env.observation().to_vec();
 //! let out = env.step(&[0.0]).unwrap();
@@ -28,6 +28,34 @@ use crate::lab::LabError;
 use crate::robot::Signal;
 use crate::twin::LinkPoses;
 
+/// The name of the action level that is the plant's own input.
+pub const PLANT_INPUT: &str = "plant";
+
+/// An action level an environment offers beyond the plant's own input: the same plant
+/// driven through some of the robot's own inner loops.
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct ActionLevel {
+    /// Its name (`rates`).
+    pub name: &'static str,
+    /// Its inputs, in order, with units.
+    pub inputs: &'static [Signal],
+    /// One line on what the inner loops do.
+    pub describe: &'static str,
+}
+
+/// A plant wrapped in an action level's inner loops, with that level's limits and reward
+/// weights on its inputs.
+pub struct InnerLoop {
+    /// The wrapped plant, taking the level's inputs.
+    pub plant: Box<dyn crate::twin::Plant>,
+    /// Symmetric limits of the level's inputs.
+    pub limits: Vec<f64>,
+    /// Input weights of the reward.
+    pub r: Vec<f64>,
+    /// The input that holds the task's state.
+    pub u_ref: Vec<f64>,
+}
+
 /// What an environment is: its robot and plant, signals, action limits and clock.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct EnvSpec {
@@ -37,9 +65,13 @@ pub struct EnvSpec {
     pub plant: String,
     /// Every plant the robot offers, in the order of its twin.
     pub plants: Vec<String>,
+    /// The action level (`plant`: the plant's own input).
+    pub action: String,
+    /// Every action level the robot offers, `plant` first.
+    pub actions: Vec<String>,
     /// The observation: the controller's state vector, with units.
     pub states: Vec<Signal>,
-    /// The action: the plant's input vector, with units.
+    /// The action: the plant's input vector (or the action level's), with units.
     pub inputs: Vec<Signal>,
     /// Symmetric action limits, `|a_i| ≤ limit_i` (infinite where the robot saturates
     /// inside its own actuators).

@@ -1,6 +1,6 @@
 //! [`RobotEnv`]: the one [`Env`] implementation, over any [`Robot`].
 
-use super::{check_action, EnvError, EnvSpec, StepOutcome};
+use super::{check_action, EnvError, EnvSpec, StepOutcome, PLANT_INPUT};
 use crate::env::Env;
 use crate::lab::{lab_err, typed, LabError};
 use crate::robot::Robot;
@@ -39,9 +39,15 @@ struct Built {
 
 impl<'a, R: Robot> RobotEnv<'a, R> {
     /// The environment of `robot`'s plant labelled `plant` (`physics`, a model's name,
-    /// `linear`) under `scenario`, reset to the scenario's initial state.
-    pub fn new(robot: &'a R, scenario: &toml::Value, plant: &str) -> Result<Self, LabError> {
-        let built = build(robot, scenario, plant, None)?;
+    /// `linear`) at action level `action` under `scenario`, reset to the scenario's initial
+    /// state.
+    pub fn new(
+        robot: &'a R,
+        scenario: &toml::Value,
+        plant: &str,
+        action: &str,
+    ) -> Result<Self, LabError> {
+        let built = build(robot, scenario, plant, action, None)?;
         Ok(Self {
             robot,
             scenario: scenario.clone(),
@@ -93,6 +99,7 @@ fn build<R: Robot>(
     robot: &R,
     scenario: &toml::Value,
     plant: &str,
+    action: &str,
     known_plants: Option<&[String]>,
 ) -> Result<Built, LabError> {
     let err = lab_err(robot.name());
@@ -131,20 +138,58 @@ fn build<R: Robot>(
             ),
         })?;
     let timing = robot.timing(&exp);
+    let levels = robot.action_levels();
+    let actions: Vec<String> = std::iter::once(PLANT_INPUT)
+        .chain(levels.iter().map(|l| l.name))
+        .map(String::from)
+        .collect();
+    let mut rules = robot.episode_rules(&exp);
+    let (plant_box, inputs, action_limits) = if action == PLANT_INPUT {
+        (
+            member.plant,
+            robot.inputs().to_vec(),
+            robot.input_limits(&exp),
+        )
+    } else {
+        let unknown = || LabError {
+            robot: robot.name(),
+            message: format!(
+                "action `{action}`: this robot has {}",
+                actions
+                    .iter()
+                    .map(|a| format!("`{a}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        let level = levels
+            .iter()
+            .find(|l| l.name == action)
+            .ok_or_else(unknown)?;
+        let inner = robot
+            .inner_loop(&exp, action, member.plant)
+            .map_err(|e| err(&e))?
+            .ok_or_else(unknown)?;
+        rules.r = inner.r;
+        rules.u_ref = inner.u_ref;
+        (inner.plant, level.inputs.to_vec(), inner.limits)
+    };
     let spec = EnvSpec {
         robot: robot.name(),
         plant: plant.to_string(),
         plants,
+        action: action.to_string(),
+        actions,
         states: robot.states().to_vec(),
-        inputs: robot.inputs().to_vec(),
-        action_limits: robot.input_limits(&exp),
+        inputs,
+        action_limits,
         control_period: timing.dt * timing.physics_steps_per_control() as f64,
         max_steps: ((timing.duration / timing.control_period).round() as usize).max(1),
         reset_ranges: robot.reset_ranges().to_vec(),
-        rules: robot.episode_rules(&exp),
+        rules,
     };
     Ok(Built {
-        plant: member.plant,
+        plant: plant_box,
         state_names,
         divergence_bound,
         spec,
@@ -170,6 +215,7 @@ impl<R: Robot> Env for RobotEnv<'_, R> {
             self.robot,
             &scenario,
             &self.spec.plant,
+            &self.spec.action,
             Some(&self.spec.plants),
         )?;
         self.plant = built.plant;

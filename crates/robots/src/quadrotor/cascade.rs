@@ -208,35 +208,14 @@ impl Controller for Cascade {
             &nalgebra::Rotation3::from_matrix_unchecked(cmd.rotation),
         );
         let w_fb = feedback_rates(&q, &q_des, &self.gains.attitude);
-        let (eta_est, _) = self.mixer.forward(&motors.unwrap_or(self.estimate));
-        let eta = self.body_rate.torque(
+        self.lower_loops(
+            x,
             &cmd.body_rates,
             &w_fb,
-            &w,
-            &Vector3::from(eta_est),
             &cmd.angular_acceleration,
-        );
-        let out = self.mixer.mix(&[eta.x, eta.y, eta.z], cmd.collective_cmd);
-        // The controller's own motor model predicts the thrusts (eq. 6) for the torque estimate.
-        let k = 1.0 - (-self.dt / self.alpha).exp();
-        for i in 0..4 {
-            self.estimate[i] += (out.thrusts[i] - self.estimate[i]) * k;
-        }
-        self.last = Some(out);
-        if let Some(pr) = &mut self.predictor {
-            pr.pending.push_back(out.thrusts);
-            while pr.pending.len() > pr.ticks {
-                pr.pending.pop_front();
-            }
-        }
-        // Eq. 65 applied per rotor: command r(v_bat)·f so that the battery-scaled thrust is f,
-        // within what the motors can be commanded.
-        let ratio = match (&self.battery, x.get(13)) {
-            (Some(b), Some(&v)) if v > 0.0 => b.ratio_at(v),
-            _ => 1.0,
-        };
-        let f_max = self.mixer.thrust_limits[1];
-        DVector::from_iterator(4, out.thrusts.iter().map(|f| (f * ratio).min(f_max)))
+            cmd.collective_cmd,
+            motors,
+        )
     }
     fn name(&self) -> &str {
         "RPG cascade"
@@ -258,5 +237,62 @@ impl Controller for Cascade {
             ]);
         }
         out
+    }
+}
+
+impl Cascade {
+    /// The cascade's two lowest stages for the state `x`: the body-rate LQR (63) towards
+    /// `w_des + w_fb` with feed-forward `wdot_des`, then the mixer for `collective`, the
+    /// controller's motor model updated, the battery compensation applied. Returns the
+    /// rotor thrust commands. `motors` is the predicted thrust where a predictor runs.
+    fn lower_loops(
+        &mut self,
+        x: &DVector<f64>,
+        w_des: &Vector3<f64>,
+        w_fb: &Vector3<f64>,
+        wdot_des: &Vector3<f64>,
+        collective: f64,
+        motors: Option<[f64; 4]>,
+    ) -> DVector<f64> {
+        let w = Vector3::new(x[10], x[11], x[12]);
+        let (eta_est, _) = self.mixer.forward(&motors.unwrap_or(self.estimate));
+        let eta = self
+            .body_rate
+            .torque(w_des, w_fb, &w, &Vector3::from(eta_est), wdot_des);
+        let out = self.mixer.mix(&[eta.x, eta.y, eta.z], collective);
+        // The controller's own motor model predicts the thrusts (eq. 6) for the torque estimate.
+        let k = 1.0 - (-self.dt / self.alpha).exp();
+        for i in 0..4 {
+            self.estimate[i] += (out.thrusts[i] - self.estimate[i]) * k;
+        }
+        self.last = Some(out);
+        if let Some(pr) = &mut self.predictor {
+            pr.pending.push_back(out.thrusts);
+            while pr.pending.len() > pr.ticks {
+                pr.pending.pop_front();
+            }
+        }
+        // Eq. 65 applied per rotor: command r(v_bat)·f so that the battery-scaled thrust is f,
+        // within what the motors can be commanded.
+        let ratio = match (&self.battery, x.get(13)) {
+            (Some(b), Some(&v)) if v > 0.0 => b.ratio_at(v),
+            _ => 1.0,
+        };
+        let f_max = self.mixer.thrust_limits[1];
+        DVector::from_iterator(4, out.thrusts.iter().map(|f| (f * ratio).min(f_max)))
+    }
+
+    /// The rotor thrust commands that fly the mass-normalised collective thrust
+    /// `collective` (m/s²) and body
+    /// rates `w_des` (rad/s) from state `x`: the cascade below its attitude loop (the
+    /// body-rate LQR and the mixer), for a caller that flies the rates itself.
+    pub fn rate_command(
+        &mut self,
+        x: &DVector<f64>,
+        collective: f64,
+        w_des: [f64; 3],
+    ) -> DVector<f64> {
+        let zero = Vector3::zeros();
+        self.lower_loops(x, &Vector3::from(w_des), &zero, &zero, collective, None)
     }
 }

@@ -3,7 +3,7 @@
 use super::experiment::{QuadRun, QuadrotorExperiment, QuadrotorScenario, STATES};
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::validation::report;
-use crate::env::{EpisodeRules, ResetRange};
+use crate::env::{ActionLevel, EpisodeRules, InnerLoop, ResetRange};
 use crate::error::RobotError;
 use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
@@ -74,6 +74,31 @@ impl Robot for Quadrotor {
     }
     fn episode_rules(&self, exp: &QuadrotorExperiment) -> EpisodeRules {
         exp.episode_rules()
+    }
+    fn action_levels(&self) -> &'static [ActionLevel] {
+        &[ActionLevel {
+            name: "rates",
+            inputs: &super::rates::RATE_INPUTS,
+            describe:
+                "collective thrust and body rates, through the cascade's body-rate LQR and mixer",
+        }]
+    }
+    fn inner_loop(
+        &self,
+        exp: &QuadrotorExperiment,
+        level: &str,
+        plant: Box<dyn crate::twin::Plant>,
+    ) -> Result<Option<InnerLoop>, RobotError> {
+        if level != "rates" {
+            return Ok(None);
+        }
+        let (f_max, rate) = (exp.config.rotor.thrust_limits[1], super::rates::RATE_LIMIT);
+        Ok(Some(InnerLoop {
+            plant: Box::new(super::rates::RateLoop::new(plant, exp.cascade()?)),
+            limits: vec![4.0 * f_max / exp.body.mass, rate, rate, rate],
+            r: vec![0.01; 4],
+            u_ref: vec![exp.scenario.gravity, 0.0, 0.0, 0.0],
+        }))
     }
     fn run(
         &self,

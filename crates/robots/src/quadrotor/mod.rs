@@ -16,6 +16,7 @@ pub mod min_snap;
 pub mod model;
 pub mod plant;
 pub mod powertrain;
+pub mod rates;
 pub mod robustness;
 pub mod sensor;
 pub mod trajectory;
