@@ -275,3 +275,34 @@ fn the_quadrotor_flies_commanded_body_rates_through_its_rate_level() {
         "{e}"
     );
 }
+
+#[test]
+fn an_environment_records_its_episodes() {
+    // Two episodes of 20 and 10 steps: the robot's links, every state and action and the
+    // reward are in the file, with one row per logged step (the first observation of each
+    // episode included), read back by an independent decoder.
+    let lab = robot("cartpole").unwrap();
+    let mut env = lab
+        .make_env(&lab.default_scenario(), "physics", "plant")
+        .unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("env.rrd");
+    let mut rec = twinlab::robots::env::EnvRecorder::create(&*env, &path).unwrap();
+    for steps in [20, 10] {
+        for _ in 0..steps {
+            let out = env.step(&[1.0]).unwrap();
+            rec.step(&*env, &[1.0], &out).unwrap();
+        }
+        env.reset(None, false).unwrap();
+        rec.reset(&*env).unwrap();
+    }
+    rec.finish().unwrap();
+    let contents = twinlab::record::read_back(&path).unwrap();
+    assert!(contents.has_blueprint);
+    let rows = |p: &str| contents.rows.get(&format!("/{p}")).copied().unwrap_or(0);
+    // 1 initial + 20 + reset + 10 + reset observations; 30 actions and rewards.
+    assert_eq!(rows("state/pole_angle"), 33, "{:?}", contents.rows.keys());
+    assert_eq!(rows("action/force"), 30);
+    assert_eq!(rows("reward"), 30);
+    assert_eq!(rows("world/physics/pole"), 33);
+}

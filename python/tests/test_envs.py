@@ -111,3 +111,17 @@ def test_the_reward_is_minus_the_lqr_stage_cost():
     s = env.spec_info
     expected = -(np.sum(s.q * (obs - s.x_ref) ** 2) + np.sum(s.r * (3.0 - s.u_ref) ** 2))
     assert reward == pytest.approx(expected, rel=1e-12)
+
+
+def test_render_mode_rerun_records_every_step(tmp_path):
+    rrd = tmp_path / "run.rrd"
+    env = twinlab.make("quadrotor", render_mode="rerun", rrd=rrd)
+    check_env(env)  # render() included
+    env.reset(seed=1)
+    for _ in range(50):
+        env.step(env.spec_info.u_ref)
+    env.close()
+    size = rrd.stat().st_size
+    assert size > 10_000, size  # the drone's shapes and 50+ steps of 14 states
+    with pytest.raises(ValueError, match="render_mode: 'human' is not one of None, 'rerun'"):
+        twinlab.make("cartpole", render_mode="human")

@@ -45,17 +45,29 @@ class TwinlabEnv(gym.Env):
     ``spec_info.actions`` (the quadrotor's ``rates``: collective thrust and body rates,
     through the project's body-rate LQR and mixer).
 
+    ``render_mode="rerun"`` records every reset and step to the Rerun file ``rrd``
+    (default ``<robot>_<plant>.rrd``): the robot in 3D, the state, the action and the
+    reward over time, episode after episode; ``close()`` finishes it.
+
     Scenario keys are keyword arguments (``initial__theta=0.3``) or a dict
     (``scenario={"initial.theta": 0.3}``), checked as the command line checks ``--set``.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rerun"]}
 
     def __init__(
-        self, robot="cartpole", plant="physics", action="plant", random_reset=False, scenario=None, render_mode=None, **keys
+        self,
+        robot="cartpole",
+        plant="physics",
+        action="plant",
+        random_reset=False,
+        scenario=None,
+        render_mode=None,
+        rrd=None,
+        **keys,
     ):
-        if render_mode is not None:
-            raise ValueError(f"render_mode: {render_mode!r} is not supported (use twinlab.run(..., rrd=...) for a recording)")
+        if render_mode not in (None, "rerun"):
+            raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rerun'")
         self._native = _twinlab.NativeEnv(robot, plant, overrides_json(scenario, keys), action)
         self.spec_info = EnvSpec(self._native.spec_json)
         s = self.spec_info
@@ -63,7 +75,13 @@ class TwinlabEnv(gym.Env):
         self.state_names, self.state_units = s.state_names, s.state_units
         self.input_names, self.input_units = s.input_names, s.input_units
         self.random_reset = bool(random_reset)
-        self.render_mode = None
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / s.control_period)}
+        self.rrd = None
+        if render_mode == "rerun":
+            # Every step and reset is logged as it happens; render() has nothing to add.
+            self.rrd = str(rrd if rrd is not None else f"{s.robot}_{s.plant}.rrd")
+            self._native.record(self.rrd)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(s.state_names),), dtype=np.float64)
         self.action_space = spaces.Box(-s.action_limits, s.action_limits, dtype=np.float64)
         if type(self).step is TwinlabEnv.step:
@@ -85,6 +103,16 @@ class TwinlabEnv(gym.Env):
     def step(self, action):
         # One native call: shape check, step, info (see ``__init__`` for the fast path).
         return self._native.step(action)
+
+    def render(self):
+        """Nothing to do: with ``render_mode="rerun"`` every step is already recorded to
+        ``self.rrd`` (open it with ``rerun``)."""
+        return None
+
+    def close(self):
+        """Finishes the recording, if one runs."""
+        self._native.close_recording()
+        super().close()
 
     def link_poses(self):
         """World poses of the plant's links: ``(name, [x, y, z], [qx, qy, qz, qw])``."""

@@ -9,7 +9,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
-use twinlab_robots::env::{Env, EnvError, VectorEnv};
+use twinlab_robots::env::{Env, EnvError, EnvRecorder, VectorEnv};
 
 /// An `EnvError` as Python sees it: bad actions and bad scenarios are `ValueError`, a step
 /// after the end of an episode is `RuntimeError`.
@@ -78,8 +78,13 @@ fn action_from_any(py: Python<'_>, action: &Bound<'_, PyAny>, inputs: usize) -> 
 #[pyclass(module = "twinlab._twinlab")]
 pub struct NativeEnv {
     env: Mutex<Box<dyn Env>>,
+    recorder: Mutex<Option<EnvRecorder>>,
     inputs: usize,
     spec_json: String,
+}
+
+fn record_error(e: twinlab_robots::env::RecordingError) -> PyErr {
+    PyRuntimeError::new_err(format!("recording: {e}"))
 }
 
 #[pymethods]
@@ -97,6 +102,7 @@ impl NativeEnv {
             Ok(Self {
                 inputs: env.spec().inputs.len(),
                 env: Mutex::new(env),
+                recorder: Mutex::new(None),
                 spec_json,
             })
         })
@@ -121,6 +127,9 @@ impl NativeEnv {
             no_panic(|| {
                 let mut env = self.env.lock().map_err(poisoned)?;
                 env.reset(seed, random).map_err(env_error)?;
+                if let Some(rec) = self.recorder.lock().map_err(poisoned)?.as_mut() {
+                    rec.reset(&**env).map_err(record_error)?;
+                }
                 Ok(env.observation().to_vec())
             })
         })?;
@@ -136,6 +145,9 @@ impl NativeEnv {
             no_panic(|| {
                 let mut env = self.env.lock().map_err(poisoned)?;
                 let out = env.step(&action).map_err(env_error)?;
+                if let Some(rec) = self.recorder.lock().map_err(poisoned)?.as_mut() {
+                    rec.step(&**env, &action, &out).map_err(record_error)?;
+                }
                 Ok((env.observation().to_vec(), out, env.time()))
             })
         })?;
@@ -171,6 +183,28 @@ impl NativeEnv {
                 }
                 Ok(steps as f64 / started.elapsed().as_secs_f64())
             })
+        })
+    }
+
+    /// Starts recording every step and reset to the Rerun file `path` (a recording
+    /// already running is finished first).
+    fn record(&self, path: std::path::PathBuf) -> PyResult<()> {
+        no_panic(|| {
+            let env = self.env.lock().map_err(poisoned)?;
+            let mut slot = self.recorder.lock().map_err(poisoned)?;
+            if let Some(old) = slot.take() {
+                old.finish().map_err(record_error)?;
+            }
+            *slot = Some(EnvRecorder::create(&**env, &path).map_err(record_error)?);
+            Ok(())
+        })
+    }
+
+    /// Finishes the recording, if one runs; returns its path.
+    fn close_recording(&self) -> PyResult<Option<std::path::PathBuf>> {
+        no_panic(|| {
+            let rec = self.recorder.lock().map_err(poisoned)?.take();
+            rec.map(|r| r.finish().map_err(record_error)).transpose()
         })
     }
 

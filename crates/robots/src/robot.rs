@@ -248,6 +248,11 @@ pub trait Robot: Send + Sync + 'static {
     fn reset_ranges(&self) -> &'static [ResetRange] {
         &[]
     }
+    /// The robot's URDF, for drawing an environment's plant in a recording (none: the
+    /// recording has its signals only).
+    fn drawing(&self, _exp: &Self::Experiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        None
+    }
     /// Action levels an environment offers beyond the plant's own input (none by default).
     fn action_levels(&self) -> &'static [crate::env::ActionLevel] {
         &[]

@@ -74,6 +74,9 @@ impl Robot for Ballbot {
     fn episode_rules(&self, exp: &BallbotExperiment) -> EpisodeRules {
         exp.episode_rules()
     }
+    fn drawing(&self, exp: &BallbotExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        Some(exp.urdf.clone())
+    }
     fn run(
         &self,
         exp: &BallbotExperiment,

@@ -63,6 +63,9 @@ impl Robot for CartPole {
     fn episode_rules(&self, exp: &Experiment) -> EpisodeRules {
         exp.episode_rules()
     }
+    fn drawing(&self, exp: &Experiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        Some(exp.urdf.clone())
+    }
     fn run(
         &self,
         exp: &Experiment,

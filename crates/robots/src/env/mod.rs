@@ -16,12 +16,16 @@
 //! assert!(env.step(&[f64::NAN]).is_err(), "a NaN action is refused");
 //! ```
 
+mod recording;
 mod robot_env;
 mod rules;
 mod vector;
 
+pub use recording::EnvRecorder;
 pub use robot_env::RobotEnv;
 pub use rules::{Bound, EpisodeRules, ResetRange};
+/// Why a recording failed.
+pub use twinlab_record::RecordError as RecordingError;
 pub use vector::VectorEnv;
 
 use crate::lab::LabError;
@@ -142,6 +146,8 @@ pub trait Env: Send {
     fn step(&mut self, action: &[f64]) -> Result<StepOutcome, EnvError>;
     /// World poses of the plant's links (for drawing).
     fn link_poses(&self) -> LinkPoses;
+    /// The robot's URDF, for drawing (none: a recording has the signals only).
+    fn urdf(&self) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>>;
 }
 
 /// Checks an action against a spec: its length, finiteness and limits.

@@ -26,11 +26,13 @@ pub struct RobotEnv<'a, R: Robot> {
     observation: Vec<f64>,
     steps: usize,
     ended: Option<String>,
+    urdf: Option<std::sync::Arc<twinlab_sim::UrdfModel>>,
 }
 
 /// A plant built from a scenario, with what the environment needs to run it.
 struct Built {
     plant: Box<dyn Plant>,
+    urdf: Option<std::sync::Arc<twinlab_sim::UrdfModel>>,
     state_names: Vec<String>,
     divergence_bound: f64,
     spec: EnvSpec,
@@ -60,6 +62,7 @@ impl<'a, R: Robot> RobotEnv<'a, R> {
             physics_steps_per_control: built.physics_steps_per_control,
             steps: 0,
             ended: None,
+            urdf: built.urdf,
         })
     }
 
@@ -189,6 +192,7 @@ fn build<R: Robot>(
         rules,
     };
     Ok(Built {
+        urdf: robot.drawing(&exp),
         plant: plant_box,
         state_names,
         divergence_bound,
@@ -276,5 +280,9 @@ impl<R: Robot> Env for RobotEnv<'_, R> {
 
     fn link_poses(&self) -> LinkPoses {
         self.plant.link_poses()
+    }
+
+    fn urdf(&self) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        self.urdf.clone()
     }
 }

@@ -61,6 +61,9 @@ impl Robot for Particle {
     fn episode_rules(&self, exp: &ParticleExperiment) -> EpisodeRules {
         exp.episode_rules()
     }
+    fn drawing(&self, exp: &ParticleExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        Some(exp.urdf.clone())
+    }
     fn run(
         &self,
         exp: &ParticleExperiment,

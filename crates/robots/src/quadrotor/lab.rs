@@ -100,6 +100,9 @@ impl Robot for Quadrotor {
             u_ref: vec![exp.scenario.gravity, 0.0, 0.0, 0.0],
         }))
     }
+    fn drawing(&self, exp: &QuadrotorExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        Some(exp.urdf.clone())
+    }
     fn run(
         &self,
         exp: &QuadrotorExperiment,

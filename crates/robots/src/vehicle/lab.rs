@@ -70,6 +70,9 @@ impl Robot for Vehicle {
     fn twin(&self, exp: &VehicleExperiment) -> Result<Twin, VehicleError> {
         exp.twin()
     }
+    fn drawing(&self, exp: &VehicleExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
+        Some(exp.urdf.clone())
+    }
     fn run(
         &self,
         exp: &VehicleExperiment,
