@@ -32,7 +32,9 @@ pub use roller_surface::RollerSurfaces;
 pub use roller_surface::{RollerSurface, SurfaceContact};
 pub use torsional::TorsionalFriction;
 pub use urdf::UrdfModel;
-pub use world::{JointDof, JointKind, MultibodyWorld, WorldOptions, DEFAULT_CONTACT_SOFTNESS};
+pub use world::{
+    Assembly, JointDof, JointKind, MultibodyWorld, WorldOptions, DEFAULT_CONTACT_SOFTNESS,
+};
 
 /// The urdf-rs crate as rapier3d-urdf links it (one urdf-rs in the tree).
 pub use rapier3d_urdf::urdf_rs;

@@ -30,13 +30,6 @@ pub struct WorldOptions {
     pub friction: f64,
     /// Add a fixed ground, the plane z = 0, for robots that stand or roll on it.
     pub ground: bool,
-    /// Armature (added inertia, kg·m² or kg) on every multibody joint DOF except a free
-    /// root's: a numerical stabiliser for very light links (e.g. omniwheel rollers).
-    pub joint_armature: f64,
-    /// Simulate `continuous` joints whose name starts with this prefix as impulse joints
-    /// (full coordinates) instead of multibody joints: splits one large multibody into
-    /// several small ones, whose cost grows steeply with their DOF count.
-    pub impulse_joint_prefix: Option<&'static str>,
     /// Distance (m) within which the engine makes speculative contacts ahead of touching
     /// (Rapier's `normalized_prediction_distance`, 0.02 m by default). Bodies that move
     /// millimetres per step need far less; every speculative contact on a multibody link
@@ -52,10 +45,37 @@ pub struct WorldOptions {
     /// both bodies instead of sliding over their surfaces, which for rolling contacts is
     /// an approximation of its own.
     pub contact_recycling: bool,
+}
+
+/// How a URDF's links and joints become Rapier objects where a robot with many small links
+/// (an omniwheel's rollers) needs other choices than the defaults, which build every joint
+/// as a multibody joint without armature and let every collider touch every other.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Assembly {
+    /// Armature (added inertia, kg·m² or kg) on every multibody joint DOF except a free
+    /// root's: a numerical stabiliser for very light links (e.g. omniwheel rollers).
+    pub joint_armature: f64,
+    /// Simulate `continuous` joints whose name starts with this prefix as impulse joints
+    /// (full coordinates) instead of multibody joints: splits one large multibody into
+    /// several small ones, whose cost grows steeply with their DOF count.
+    pub impulse_joint_prefix: Option<&'static str>,
     /// `(prefix, partner)`: colliders of links whose name starts with `prefix` touch only
     /// the link `partner` and the ground — e.g. omniwheel rollers, which otherwise overlap
     /// each other and leave the engine dozens of pairs to filter out every step.
     pub exclusive_contacts: Option<(&'static str, &'static str)>,
+}
+
+impl Assembly {
+    /// Checks the armature.
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.joint_armature.is_finite() && self.joint_armature >= 0.0) {
+            return Err(format!(
+                "joint_armature = {}: expected a finite number >= 0",
+                self.joint_armature
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Rapier's default contact softness: 30 Hz, damping ratio 10.
@@ -72,12 +92,9 @@ impl Default for WorldOptions {
             root_position: [0.0; 3],
             friction: 0.5,
             ground: false,
-            joint_armature: 0.0,
-            impulse_joint_prefix: None,
             prediction_distance: 0.02,
             contact_softness: DEFAULT_CONTACT_SOFTNESS,
             contact_recycling: true,
-            exclusive_contacts: None,
         }
     }
 }
@@ -121,12 +138,6 @@ impl WorldOptions {
         if !(damping.is_finite() && damping > 0.0 && damping <= 1e3) {
             return Err(format!(
                 "contact damping ratio = {damping}: expected 0 < ratio <= 1000"
-            ));
-        }
-        if !(self.joint_armature.is_finite() && self.joint_armature >= 0.0) {
-            return Err(format!(
-                "joint_armature = {}: expected a finite number >= 0",
-                self.joint_armature
             ));
         }
         if self.gravity.iter().any(|g| !g.is_finite()) {
@@ -204,12 +215,12 @@ pub struct MultibodyWorld {
     extensions: Vec<Box<dyn EngineExtension>>,
 }
 
-/// The collision groups [`WorldOptions::exclusive_contacts`] gives link `name`'s colliders
+/// The collision groups [`Assembly::exclusive_contacts`] gives link `name`'s colliders
 /// (`None`: the engine's default, everything with everything). The partner and the ground
 /// keep group 1, the exclusive links are group 2 and test only group 1, every other link
 /// leaves group 1.
-fn exclusive_groups(options: &WorldOptions, name: &str) -> Option<InteractionGroups> {
-    let (prefix, partner) = options.exclusive_contacts?;
+fn exclusive_groups(assembly: &Assembly, name: &str) -> Option<InteractionGroups> {
+    let (prefix, partner) = assembly.exclusive_contacts?;
     if name == partner {
         None
     } else if name.starts_with(prefix) {
@@ -247,10 +258,23 @@ impl MultibodyWorld {
     /// bodies never sleep, and every passive joint damping is set from `<dynamics damping>`
     /// (0 when absent) instead of Rapier's default 0.1.
     pub fn new(urdf: Arc<UrdfModel>, options: WorldOptions) -> Result<Self, SimError> {
-        options.validate().map_err(|message| SimError::Engine {
-            path: urdf.path.clone(),
-            message,
-        })?;
+        Self::assembled(urdf, options, Assembly::default())
+    }
+
+    /// [`MultibodyWorld::new`] with the URDF assembled as `assembly` says (armature,
+    /// impulse joints, exclusive contacts).
+    pub fn assembled(
+        urdf: Arc<UrdfModel>,
+        options: WorldOptions,
+        assembly: Assembly,
+    ) -> Result<Self, SimError> {
+        options
+            .validate()
+            .and_then(|()| assembly.validate())
+            .map_err(|message| SimError::Engine {
+                path: urdf.path.clone(),
+                message,
+            })?;
         let loader = UrdfLoaderOptions {
             make_roots_fixed: options.fixed_root,
             // Wheels and rollers turn more than Rapier's default 45° cap per step allows.
@@ -310,7 +334,7 @@ impl MultibodyWorld {
             .zip(&link_index)
             .map(|(link, &li)| {
                 let body = physics.bodies.insert(link.body);
-                let groups = exclusive_groups(&options, &urdf.robot.links[li].name);
+                let groups = exclusive_groups(&assembly, &urdf.robot.links[li].name);
                 for mut co in link.colliders {
                     if let Some(g) = groups {
                         co.collider.set_collision_groups(g);
@@ -324,7 +348,7 @@ impl MultibodyWorld {
             .collect();
         let impulse = |uj: &rapier3d_urdf::urdf_rs::Joint| {
             uj.joint_type == JointType::Continuous
-                && options
+                && assembly
                     .impulse_joint_prefix
                     .is_some_and(|p| uj.name.starts_with(p))
         };
@@ -385,7 +409,7 @@ impl MultibodyWorld {
                     *a = if i < root_dofs {
                         0.0
                     } else {
-                        options.joint_armature as Real
+                        assembly.joint_armature as Real
                     };
                 }
             }

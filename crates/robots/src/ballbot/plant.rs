@@ -290,8 +290,6 @@ impl PhysicsBallbot {
             root_position: [0.0, 0.0, params.ball.radius],
             friction: params.friction,
             ground: true,
-            joint_armature: physics.roller_armature,
-            impulse_joint_prefix: Some(WHEEL_JOINT_PREFIX),
             // The rollers next to the touching one are millimetres from the ball: with the
             // engine's 2 cm most of the 18 rollers carry a speculative contact. 2 mm (the
             // ball moves < 2 mm per step below 2 m/s) cuts 6% of the instructions per step;
@@ -301,6 +299,10 @@ impl PhysicsBallbot {
             prediction_distance: 2e-3,
             contact_softness: physics.contact_softness,
             contact_recycling: physics.contact_recycling,
+        };
+        let assembly = twinlab_sim::Assembly {
+            joint_armature: physics.roller_armature,
+            impulse_joint_prefix: Some(WHEEL_JOINT_PREFIX),
             // Rollers touch only the ball (and the floor when the robot lies on it): the
             // six rollers of a wheel overlap each other, 45 pairs the engine would filter
             // out every step (3% of the instructions).
@@ -311,7 +313,7 @@ impl PhysicsBallbot {
             .links
             .iter()
             .any(|l| l.name.starts_with("roller_"));
-        let mut world = MultibodyWorld::new(urdf, options)?;
+        let mut world = MultibodyWorld::assembled(urdf, options, assembly)?;
         if has_rollers && physics.roller_shape == RollerShape::Barrel {
             let bound = roller_bound_radius(&params);
             for i in 0..3 {
