@@ -245,20 +245,16 @@ pub trait Robot: Send + Sync + 'static {
     }
     /// The scenario keys a seeded random reset of an environment draws, each uniformly in
     /// its range (none: a random reset starts where the scenario does).
-    fn reset_ranges(&self) -> &'static [ResetRange] {
-        &[]
-    }
+    const RESET_RANGES: &'static [ResetRange] = &[];
     /// The robot's URDF, for drawing an environment's plant in a recording (none: the
     /// recording has its signals only).
     fn drawing(&self, _exp: &Self::Experiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
         None
     }
     /// Action levels an environment offers beyond the plant's own input (none by default).
-    fn action_levels(&self) -> &'static [crate::env::ActionLevel] {
-        &[]
-    }
+    const ACTION_LEVELS: &'static [crate::env::ActionLevel] = &[];
     /// `plant` (one of this experiment's) driven through the inner loops of action level
-    /// `level`, one of [`Robot::action_levels`]; `None` where the robot has no such level.
+    /// `level`, one of [`Robot::ACTION_LEVELS`]; `None` where the robot has no such level.
     fn inner_loop(
         &self,
         _exp: &Self::Experiment,

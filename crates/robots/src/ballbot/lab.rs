@@ -68,9 +68,7 @@ impl Robot for Ballbot {
     fn twin(&self, exp: &BallbotExperiment) -> Result<Twin, BallbotError> {
         exp.twin(true)
     }
-    fn reset_ranges(&self) -> &'static [ResetRange] {
-        &super::experiment::RESET_RANGES
-    }
+    const RESET_RANGES: &'static [ResetRange] = &super::experiment::RESET_RANGES;
     fn episode_rules(&self, exp: &BallbotExperiment) -> EpisodeRules {
         exp.episode_rules()
     }

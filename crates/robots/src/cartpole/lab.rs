@@ -57,9 +57,7 @@ impl Robot for CartPole {
     fn twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
         exp.twin(true)
     }
-    fn reset_ranges(&self) -> &'static [ResetRange] {
-        &super::scenario::RESET_RANGES
-    }
+    const RESET_RANGES: &'static [ResetRange] = &super::scenario::RESET_RANGES;
     fn episode_rules(&self, exp: &Experiment) -> EpisodeRules {
         exp.episode_rules()
     }

@@ -141,7 +141,7 @@ fn build<R: Robot>(
             ),
         })?;
     let timing = robot.timing(&exp);
-    let levels = robot.action_levels();
+    let levels = R::ACTION_LEVELS;
     let actions: Vec<String> = std::iter::once(PLANT_INPUT)
         .chain(levels.iter().map(|l| l.name))
         .map(String::from)
@@ -188,7 +188,7 @@ fn build<R: Robot>(
         action_limits,
         control_period: timing.dt * timing.physics_steps_per_control() as f64,
         max_steps: ((timing.duration / timing.control_period).round() as usize).max(1),
-        reset_ranges: robot.reset_ranges().to_vec(),
+        reset_ranges: R::RESET_RANGES.to_vec(),
         rules,
     };
     Ok(Built {

@@ -55,9 +55,7 @@ impl Robot for Particle {
     fn twin(&self, exp: &ParticleExperiment) -> Result<Twin, ParticleError> {
         exp.twin()
     }
-    fn reset_ranges(&self) -> &'static [ResetRange] {
-        &super::RESET_RANGES
-    }
+    const RESET_RANGES: &'static [ResetRange] = &super::RESET_RANGES;
     fn episode_rules(&self, exp: &ParticleExperiment) -> EpisodeRules {
         exp.episode_rules()
     }

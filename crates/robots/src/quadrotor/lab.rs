@@ -69,36 +69,18 @@ impl Robot for Quadrotor {
     fn twin(&self, exp: &QuadrotorExperiment) -> Result<Twin, RobotError> {
         exp.twin(true)
     }
-    fn reset_ranges(&self) -> &'static [ResetRange] {
-        &super::experiment::RESET_RANGES
-    }
+    const RESET_RANGES: &'static [ResetRange] = &super::experiment::RESET_RANGES;
     fn episode_rules(&self, exp: &QuadrotorExperiment) -> EpisodeRules {
         exp.episode_rules()
     }
-    fn action_levels(&self) -> &'static [ActionLevel] {
-        &[ActionLevel {
-            name: "rates",
-            inputs: &super::rates::RATE_INPUTS,
-            describe:
-                "collective thrust and body rates, through the cascade's body-rate LQR and mixer",
-        }]
-    }
+    const ACTION_LEVELS: &'static [ActionLevel] = &[super::rates::RATE_LEVEL];
     fn inner_loop(
         &self,
         exp: &QuadrotorExperiment,
         level: &str,
         plant: Box<dyn crate::twin::Plant>,
     ) -> Result<Option<InnerLoop>, RobotError> {
-        if level != "rates" {
-            return Ok(None);
-        }
-        let (f_max, rate) = (exp.config.rotor.thrust_limits[1], super::rates::RATE_LIMIT);
-        Ok(Some(InnerLoop {
-            plant: Box::new(super::rates::RateLoop::new(plant, exp.cascade()?)),
-            limits: vec![4.0 * f_max / exp.body.mass, rate, rate, rate],
-            r: vec![0.01; 4],
-            u_ref: vec![exp.scenario.gravity, 0.0, 0.0, 0.0],
-        }))
+        super::rates::inner_loop(exp, level, plant)
     }
     fn drawing(&self, exp: &QuadrotorExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
         Some(exp.urdf.clone())

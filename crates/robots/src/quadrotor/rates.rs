@@ -2,8 +2,38 @@
 //! the cascade's two lowest stages (the body-rate LQR and the mixer).
 
 use super::cascade::Cascade;
+use super::experiment::{QuadrotorError, QuadrotorExperiment};
+use crate::env::{ActionLevel, InnerLoop};
 use crate::twin::{LinkPoses, Plant};
 use nalgebra::DVector;
+
+/// The environments' `rates` action level.
+pub const RATE_LEVEL: ActionLevel = ActionLevel {
+    name: "rates",
+    inputs: &RATE_INPUTS,
+    describe: "collective thrust and body rates, through the cascade's body-rate LQR and mixer",
+};
+
+/// `plant` at action level `level` (`rates`; `None` for any other): flown through a fresh
+/// cascade's lower loops, the collective thrust within what the four rotors give
+/// (`4 f_max / m`), the rates within ±[`RATE_LIMIT`], the reward's input weights 0.01
+/// about hover (`[g, 0, 0, 0]`).
+pub fn inner_loop(
+    exp: &QuadrotorExperiment,
+    level: &str,
+    plant: Box<dyn Plant>,
+) -> Result<Option<InnerLoop>, QuadrotorError> {
+    if level != RATE_LEVEL.name {
+        return Ok(None);
+    }
+    let (f_max, rate) = (exp.config.rotor.thrust_limits[1], RATE_LIMIT);
+    Ok(Some(InnerLoop {
+        plant: Box::new(RateLoop::new(plant, exp.cascade()?)),
+        limits: vec![4.0 * f_max / exp.body.mass, rate, rate, rate],
+        r: vec![0.01; 4],
+        u_ref: vec![exp.scenario.gravity, 0.0, 0.0, 0.0],
+    }))
+}
 
 /// Inputs of the rate level: the mass-normalised collective thrust `c` (m/s², RPG's
 /// convention: `g` at hover) and body rates (rad/s).
