@@ -306,3 +306,38 @@ fn an_environment_records_its_episodes() {
     assert_eq!(rows("reward"), 30);
     assert_eq!(rows("world/physics/pole"), 33);
 }
+
+#[test]
+fn the_ballbot_voltage_level_replays_its_speed_loop_bit_for_bit() {
+    // Two computations of the same motion: the physics under its own speed loops (zero
+    // wheel-speed references, the LQ off) and the environment at the `voltages` level fed,
+    // step by step, the voltages those loops chose. The motors then see the same terminal
+    // voltage and the engine the same torques, so the states agree to the bit.
+    use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+    use twinlab::robots::twin::Plant;
+    let exp = BallbotExperiment::new(BallbotScenario::default()).unwrap();
+    let mut loops = exp.physics().unwrap();
+    let lab = robot("ballbot").unwrap();
+    let mut env = lab
+        .make_env(&lab.default_scenario(), "physics", "voltages")
+        .unwrap();
+    assert_eq!(env.spec().action_limits, [12.0; 3]);
+    let zero = nalgebra::DVector::zeros(5);
+    for step in 0..400 {
+        loops.set_input(&zero);
+        loops.step();
+        let volts: Vec<f64> = loops.telemetry()[..3].iter().map(|(_, v)| *v).collect();
+        env.step(&volts).unwrap();
+        let (a, b) = (loops.state(), env.observation());
+        assert!(
+            a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()),
+            "step {step}: {a:?} vs {b:?}"
+        );
+    }
+    let e = lab
+        .make_env(&lab.default_scenario(), "model", "voltages")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("the `model` plant has none to drive"), "{e}");
+}

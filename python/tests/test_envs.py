@@ -36,6 +36,15 @@ def test_quadrotor_rate_level(plant):
     assert abs(obs[12] - 1.0) < 0.05, obs[12]  # the yaw rate follows the command
 
 
+def test_ballbot_voltage_level():
+    env = twinlab.make("ballbot", action="voltages")
+    check_env(env, skip_render_check=True)
+    assert env.input_names == ["voltage_1", "voltage_2", "voltage_3"] and env.input_units == ["V"] * 3
+    assert env.action_space.high.tolist() == [12.0] * 3  # the motors' supply
+    with pytest.raises(ValueError, match="the `model` plant has none to drive"):
+        twinlab.make("ballbot", "model", action="voltages")
+
+
 @pytest.mark.parametrize("robot", twinlab.robots())
 def test_registered_ids(robot):
     env = gym.make(twinlab.ENV_IDS[robot], plant="model")

@@ -253,12 +253,14 @@ pub trait Robot: Send + Sync + 'static {
     }
     /// Action levels an environment offers beyond the plant's own input (none by default).
     const ACTION_LEVELS: &'static [crate::env::ActionLevel] = &[];
-    /// `plant` (one of this experiment's) driven through the inner loops of action level
-    /// `level`, one of [`Robot::ACTION_LEVELS`]; `None` where the robot has no such level.
+    /// `plant` (this experiment's plant of role `role`) driven through the inner loops of
+    /// action level `level`, one of [`Robot::ACTION_LEVELS`]; `None` where the robot has no
+    /// such level.
     fn inner_loop(
         &self,
         _exp: &Self::Experiment,
         _level: &str,
+        _role: Role,
         _plant: Box<dyn crate::twin::Plant>,
     ) -> Result<Option<crate::env::InnerLoop>, Self::Error> {
         Ok(None)

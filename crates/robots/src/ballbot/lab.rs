@@ -4,7 +4,7 @@ use super::controller::design;
 use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
 use super::plant::STATES;
 use super::validation;
-use crate::env::{EpisodeRules, ResetRange};
+use crate::env::{ActionLevel, EpisodeRules, InnerLoop, ResetRange};
 use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
 use crate::twin::{Role, Trajectory, Twin, TwinTimings};
@@ -71,6 +71,16 @@ impl Robot for Ballbot {
     const RESET_RANGES: &'static [ResetRange] = &super::experiment::RESET_RANGES;
     fn episode_rules(&self, exp: &BallbotExperiment) -> EpisodeRules {
         exp.episode_rules()
+    }
+    const ACTION_LEVELS: &'static [ActionLevel] = &[super::voltages::VOLTAGE_LEVEL];
+    fn inner_loop(
+        &self,
+        exp: &BallbotExperiment,
+        level: &str,
+        role: Role,
+        _plant: Box<dyn crate::twin::Plant>,
+    ) -> Result<Option<InnerLoop>, BallbotError> {
+        super::voltages::inner_loop(exp, level, role)
     }
     fn drawing(&self, exp: &BallbotExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
         Some(exp.urdf.clone())

@@ -17,3 +17,4 @@ pub mod plant;
 pub mod robustness;
 pub mod sweeps;
 pub mod validation;
+pub mod voltages;

@@ -135,6 +135,8 @@ pub struct PhysicsBallbot {
     steps: u64,
     /// Wheel torques applied directly, bypassing the drives (for identification).
     direct: Option<[f64; 3]>,
+    /// Inputs are the motors' terminal voltages, bypassing the speed loops.
+    open_loop: bool,
 }
 
 /// One motor driver: its speed PID, the motor, what it did last step.
@@ -146,6 +148,9 @@ pub struct Drive {
     motor: DcMotor,
     /// Mean voltage, current and torque over the last physics step.
     pub last: [f64; 3],
+    /// An open-loop terminal voltage (V) in place of the speed PID's output (`None`: the
+    /// PID drives the motor).
+    pub voltage: Option<f64>,
 }
 
 impl Drive {
@@ -156,13 +161,16 @@ impl Drive {
             pid: speed_pid(params, loop_period),
             motor: DcMotor::new(params.motor.clone()),
             last: [0.0; 3],
+            voltage: None,
         }
     }
 
     /// One physics step of `dt`: when `update`, the PID reads `measured` (rad/s) and sets
     /// the voltage; the motor then runs at the wheel's `true_speed`. Returns the torque.
     pub fn step(&mut self, measured: f64, true_speed: f64, update: bool, dt: f64) -> f64 {
-        if update {
+        if let Some(v) = self.voltage {
+            self.motor.set_voltage(v);
+        } else if update {
             let volts = self.pid.update(self.reference - measured);
             self.motor.set_voltage(volts);
         }
@@ -372,6 +380,7 @@ impl PhysicsBallbot {
             loop_every,
             steps: 0,
             direct: None,
+            open_loop: false,
         })
     }
 
@@ -467,6 +476,18 @@ impl PhysicsBallbot {
             loop_every: self.loop_every,
             steps: self.steps,
             direct: self.direct,
+            open_loop: self.open_loop,
+        }
+    }
+
+    /// Takes the motors' terminal voltages (V, clamped to the supply) as its input instead
+    /// of the wheel-speed references: the speed loops are bypassed.
+    pub fn set_open_loop_voltages(&mut self, on: bool) {
+        self.open_loop = on;
+        if !on {
+            for d in &mut self.drives {
+                d.voltage = None;
+            }
         }
     }
 
@@ -486,10 +507,17 @@ impl Plant for PhysicsBallbot {
     fn state(&self) -> DVector<f64> {
         measure(&self.world, &self.measured_speeds())
     }
-    /// Input: the three wheel-speed references (rad/s); entries beyond are ignored.
+    /// Input: the three wheel-speed references (rad/s), or with
+    /// [`PhysicsBallbot::set_open_loop_voltages`] the three motor voltages (V); entries
+    /// beyond are ignored.
     fn set_input(&mut self, u: &DVector<f64>) {
         for (d, r) in self.drives.iter_mut().zip(u.iter()) {
-            d.reference = if r.is_finite() { *r } else { 0.0 };
+            let r = if r.is_finite() { *r } else { 0.0 };
+            if self.open_loop {
+                d.voltage = Some(r);
+            } else {
+                d.reference = r;
+            }
         }
     }
     fn step(&mut self) {

@@ -170,7 +170,7 @@ fn build<R: Robot>(
             .find(|l| l.name == action)
             .ok_or_else(unknown)?;
         let inner = robot
-            .inner_loop(&exp, action, member.plant)
+            .inner_loop(&exp, action, member.role, member.plant)
             .map_err(|e| err(&e))?
             .ok_or_else(unknown)?;
         rules.r = inner.r;

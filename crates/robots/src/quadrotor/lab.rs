@@ -78,6 +78,7 @@ impl Robot for Quadrotor {
         &self,
         exp: &QuadrotorExperiment,
         level: &str,
+        _role: Role,
         plant: Box<dyn crate::twin::Plant>,
     ) -> Result<Option<InnerLoop>, RobotError> {
         super::rates::inner_loop(exp, level, plant)
