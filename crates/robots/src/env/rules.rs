@@ -81,7 +81,7 @@ impl EpisodeRules {
             (off.abs() > b.limit).then(|| {
                 let name = names.get(b.state).copied().unwrap_or("state");
                 format!(
-                    "{}: {name} is {off:.4} from its reference (limit {})",
+                    "{}: {name} is {off:.4} from its reference (limit {:.4})",
                     b.reason, b.limit
                 )
             })
