@@ -96,6 +96,15 @@ impl<'a, R: Robot> RobotEnv<'a, R> {
     }
 }
 
+/// "`what` `name`: this robot has `a`, `b`": a choice the robot does not offer.
+fn not_offered(robot: &'static str, what: &str, name: &str, offered: &[String]) -> LabError {
+    let offered: Vec<String> = offered.iter().map(|o| format!("`{o}`")).collect();
+    LabError {
+        robot,
+        message: format!("{what} `{name}`: this robot has {}", offered.join(", ")),
+    }
+}
+
 /// Builds the plant; `known_plants` is the robot's plant list when already known (a
 /// reset), which spares building the whole twin for the physics alone.
 fn build<R: Robot>(
@@ -129,17 +138,7 @@ fn build<R: Robot>(
         .members
         .into_iter()
         .find(|m| m.label == plant)
-        .ok_or_else(|| LabError {
-            robot: robot.name(),
-            message: format!(
-                "plant `{plant}`: this robot has {}",
-                plants
-                    .iter()
-                    .map(|p| format!("`{p}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        })?;
+        .ok_or_else(|| not_offered(robot.name(), "plant", plant, &plants))?;
     let timing = robot.timing(&exp);
     let levels = R::ACTION_LEVELS;
     let actions: Vec<String> = std::iter::once(PLANT_INPUT)
@@ -154,17 +153,7 @@ fn build<R: Robot>(
             robot.input_limits(&exp),
         )
     } else {
-        let unknown = || LabError {
-            robot: robot.name(),
-            message: format!(
-                "action `{action}`: this robot has {}",
-                actions
-                    .iter()
-                    .map(|a| format!("`{a}`"))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        };
+        let unknown = || not_offered(robot.name(), "action", action, &actions);
         let level = levels
             .iter()
             .find(|l| l.name == action)
