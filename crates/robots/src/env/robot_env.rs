@@ -19,6 +19,8 @@ pub struct RobotEnv<'a, R: Robot> {
     scenario: toml::Value,
     spec: EnvSpec,
     state_names: Vec<String>,
+    /// The observation's names, for termination reasons (kept to spare a per-step vector).
+    signal_names: Vec<&'static str>,
     rng: ChaCha8Rng,
     plant: Box<dyn Plant>,
     divergence_bound: f64,
@@ -54,6 +56,7 @@ impl<'a, R: Robot> RobotEnv<'a, R> {
             robot,
             scenario: scenario.clone(),
             observation: built.plant.state().iter().copied().collect(),
+            signal_names: built.spec.states.iter().map(|s| s.name).collect(),
             spec: built.spec,
             state_names: built.state_names,
             rng: ChaCha8Rng::seed_from_u64(DEFAULT_SEED),
@@ -250,8 +253,10 @@ impl<R: Robot> Env for RobotEnv<'_, R> {
         if reason.is_none() {
             self.observation.clear();
             self.observation.extend(x.iter());
-            let names: Vec<&str> = self.spec.states.iter().map(|s| s.name).collect();
-            reason = self.spec.rules.violated(&self.observation, &names);
+            reason = self
+                .spec
+                .rules
+                .violated(&self.observation, &self.signal_names);
         }
         let reward = self.spec.rules.reward(&self.observation, action);
         let terminated = reason.is_some();
