@@ -30,7 +30,8 @@ use twinlab::robots::lab::{
 };
 use twinlab::robots::linearize::physics_jacobians;
 use twinlab::robots::recording::{PlotSpec, TwinRecording};
-use twinlab::robots::robot::{Lab, Robot, Signal, Summary, Timing};
+use twinlab::robots::robot::Experiment as _;
+use twinlab::robots::robot::{Lab, PlantRuns, Robot, RobotRun, Signal, Summary, Timing};
 use twinlab::robots::scenario::{check, check_timing};
 use twinlab::robots::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin};
 use twinlab::robots::TwinTimings;
@@ -308,7 +309,7 @@ impl Experiment {
         Ok(Member::new(role, plant, lqr))
     }
 
-    fn twin(&self, roles: &[Role]) -> Result<Twin, RobotError> {
+    fn twin_of(&self, roles: &[Role]) -> Result<Twin, RobotError> {
         let members = roles
             .iter()
             .map(|r| self.member(*r))
@@ -319,53 +320,16 @@ impl Experiment {
 
 const ROLES: [Role; 3] = [Role::Physics, Role::Model("model"), Role::Linear];
 
-impl Robot for AcrobotRobot {
-    type Scenario = Scenario;
-    type Experiment = Experiment;
-    type Run = Run;
-    type Error = RobotError;
-
-    fn name(&self) -> &'static str {
-        "acrobot"
-    }
-    fn describe(&self) -> &'static str {
-        "acrobot (Spong; Drake's parameters): LQR at the upright on a Rapier multibody vs the manipulator equation"
-    }
-    fn states(&self) -> &'static [Signal] {
-        &STATES
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const INPUTS: [Signal; 1] = [Signal::new("elbow_torque", "N·m")];
-        &INPUTS
-    }
-    fn build(&self, s: Scenario) -> Result<Experiment, RobotError> {
+impl twinlab::robots::robot::Experiment<AcrobotRobot> for Experiment {
+    fn build(s: Scenario) -> Result<Experiment, RobotError> {
         Experiment::new(s)
     }
-    fn timing(&self, e: &Experiment) -> Timing {
-        let s = &e.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: s.duration,
-        }
+    fn twin(&self, models: bool) -> Result<Twin, RobotError> {
+        self.twin_of(if models { &ROLES } else { &ROLES[..1] })
     }
-    fn input_limits(&self, e: &Experiment) -> Vec<f64> {
-        vec![e.scenario.torque_limit]
-    }
-    fn assets(&self, e: &Experiment) -> Vec<PathBuf> {
-        vec![e.scenario.urdf.clone()]
-    }
-    fn physics_twin(&self, e: &Experiment) -> Result<Twin, RobotError> {
-        e.twin(&[Role::Physics])
-    }
-    fn run(
-        &self,
-        e: &Experiment,
-        rec: Option<&twinlab::record::Recorder>,
-    ) -> Result<Run, RobotError> {
-        let mut twin = e.twin(&ROLES)?;
+    fn run(&self, rec: Option<&twinlab::record::Recorder>) -> Result<Run, RobotError> {
+        let e = self;
+        let mut twin = e.twin_of(&ROLES)?;
         let layout = TwinRecording {
             plots: &PLOTS,
             urdf: &e.urdf,
@@ -376,9 +340,9 @@ impl Robot for AcrobotRobot {
         if let Some(rec) = rec {
             layout.setup(rec)?;
         }
-        let t = self.timing(e);
+        let t = AcrobotRobot.timing(e);
         let every = t.control_ticks_per_record();
-        let limits = Saturation(DVector::from_vec(self.input_limits(e)));
+        let limits = Saturation(DVector::from_vec(AcrobotRobot.input_limits(e)));
         let timings = twin.run(
             t.duration,
             t.dt,
@@ -398,11 +362,51 @@ impl Robot for AcrobotRobot {
             timings,
         })
     }
-    fn trajectories<'a>(&self, run: &'a Run) -> Vec<(Role, &'a Trajectory)> {
-        ROLES.iter().copied().zip(run.trajectories.iter()).collect()
+}
+
+impl RobotRun for Run {
+    fn plants(&self) -> PlantRuns<'_> {
+        PlantRuns {
+            trajectories: ROLES
+                .iter()
+                .copied()
+                .zip(self.trajectories.iter())
+                .collect(),
+            timings: self.timings,
+        }
     }
-    fn timings(&self, run: &Run) -> TwinTimings {
-        run.timings
+}
+
+impl Robot for AcrobotRobot {
+    type Scenario = Scenario;
+    type Experiment = Experiment;
+    type Run = Run;
+    type Error = RobotError;
+
+    const NAME: &'static str = "acrobot";
+    const DESCRIPTION: &'static str = "acrobot (Spong; Drake's parameters): LQR at the upright on a Rapier multibody vs the manipulator equation";
+    fn states(&self) -> &'static [Signal] {
+        &STATES
+    }
+    fn inputs(&self) -> &'static [Signal] {
+        const INPUTS: [Signal; 1] = [Signal::new("elbow_torque", "N·m")];
+        &INPUTS
+    }
+    fn timing(&self, e: &Experiment) -> Timing {
+        let s = &e.scenario;
+        Timing {
+            dt: s.dt,
+            substeps: s.substeps,
+            control_period: s.control_period,
+            record_period: s.record_period,
+            duration: s.duration,
+        }
+    }
+    fn input_limits(&self, e: &Experiment) -> Vec<f64> {
+        vec![e.scenario.torque_limit]
+    }
+    fn assets(&self, e: &Experiment) -> Vec<PathBuf> {
+        vec![e.scenario.urdf.clone()]
     }
     fn summary(&self, e: &Experiment, run: &Run) -> Result<Summary, RobotError> {
         let m = self.metrics(e, run);
@@ -494,7 +498,7 @@ impl Robot for AcrobotRobot {
                 },
                 ..Default::default()
             })?;
-            let m = self.metrics(&e, &self.run(&e, None)?);
+            let m = self.metrics(&e, &e.run(None)?);
             for (col, v) in table.iter_mut().zip([
                 a,
                 m[0].1,

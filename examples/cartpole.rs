@@ -103,7 +103,7 @@ fn run(args: Args) -> Result<()> {
     }
     let exp = Experiment::new(sc.clone())?;
     let rec = twinlab::record::Recorder::create("twinlab_cartpole", &args.out)?;
-    let result = exp.run(Some(&rec), true);
+    let result = exp.run_plants(Some(&rec), true);
     // Flush what was recorded even if the run stopped early.
     let path = rec.finish()?;
     let result = result?;

@@ -98,7 +98,7 @@ fn load_and_run(dir: &Path, text: &str) -> Result<(), TestCaseError> {
     match result {
         Ok(exp) => {
             // A run may end in a divergence error (that is loud and fine); it must not panic.
-            let _ = exp.run(None, true);
+            let _ = exp.run_plants(None, true);
         }
         Err(e) => {
             let msg = format!("{e:#}");
@@ -194,7 +194,7 @@ proptest! {
                     // Accepted values are in range: the run cannot take longer than its
                     // (validated) duration at its (validated) step; it may diverge loudly.
                     if sc.duration / sc.dt <= 2.0e5 {
-                        let _ = exp.run(None, true);
+                        let _ = exp.run_plants(None, true);
                     }
                 }
             },

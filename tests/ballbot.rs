@@ -9,6 +9,7 @@ use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
     kinematics, physics_linearization, speed_step, tilt_sweeps,
 };
+use twinlab::robots::robot::Experiment as _;
 
 fn experiment() -> BallbotExperiment {
     BallbotExperiment::new(BallbotScenario::default()).expect("default ballbot loads")

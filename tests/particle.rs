@@ -1,6 +1,7 @@
 //! The particle (the course notes §5.1): Rapier's prismatic joint against the closed forms.
 
 use twinlab::robots::particle::{ParticleExperiment, ParticleMode, ParticleScenario};
+use twinlab::robots::robot::Experiment as _;
 
 #[test]
 fn constant_force_matches_the_closed_form_5_3_5_4() {

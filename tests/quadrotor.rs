@@ -135,6 +135,7 @@ fn the_cascade_recovers_the_rapier_quadrotor_to_hover() {
 
 use twinlab::robots::quadrotor::experiment::{MissionKind, QuadrotorExperiment, QuadrotorScenario};
 use twinlab::robots::quadrotor::lab::random_initial_states;
+use twinlab::robots::robot::Experiment as _;
 use twinlab::robots::Plant;
 
 #[test]
@@ -292,7 +293,7 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
     for i in 6..10 {
         x0[i] /= n;
     }
-    let model = twinlab::robots::quadrotor::model::ModelQuadrotor::new(
+    let model = twinlab::robots::quadrotor::model::ModelQuadrotor::hovering(
         exp.body,
         mixer_of(&exp),
         exp.config.motor.time_constant,

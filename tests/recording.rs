@@ -16,7 +16,7 @@ fn a_short_run_records_every_tick_and_reads_back() {
     };
     let exp = Experiment::new(sc).unwrap();
     let rec = Recorder::create("twinlab_test", &path).unwrap();
-    let result = exp.run(Some(&rec), true).unwrap();
+    let result = exp.run_plants(Some(&rec), true).unwrap();
     rec.finish().unwrap();
     // 0.5 s at 100 Hz control = 51 ticks (t = 0 included); recorded every 2nd → 26 rows.
     assert_eq!(result.physics.t.len(), 51);
@@ -77,7 +77,7 @@ fn a_recording_cut_short_is_still_readable() {
     let exp = Experiment::new(sc).unwrap();
     {
         let rec = Recorder::create("twinlab_test", &path).unwrap();
-        exp.run(Some(&rec), false).unwrap();
+        exp.run_plants(Some(&rec), false).unwrap();
     }
     let contents = read_back(&path).unwrap();
     assert_eq!(

@@ -1,5 +1,6 @@
 //! The kinematic vehicle (the course notes §5.3) against the Rapier car.
 
+use twinlab::robots::robot::Experiment as _;
 use twinlab::robots::vehicle::{VehicleExperiment, VehicleScenario};
 
 fn run(speed: f64, steer: f64) -> twinlab::robots::vehicle::VehicleMetrics {

@@ -6,6 +6,7 @@
 
 #![warn(missing_docs)]
 
+pub mod actuator;
 pub mod ballbot;
 pub mod cartpole;
 pub mod env;

@@ -7,7 +7,7 @@
 //! wiring, recording layout, metrics, linearisation sources and validation.
 //!
 //! ```
-//! use twinlab_robots::robot::{Lab, Robot, Signal, Summary, Timing};
+//! use twinlab_robots::robot::{Experiment, Lab, PlantRuns, Robot, RobotRun, Signal, Summary, Timing};
 //! use twinlab_robots::lab::{LabRobot, ReportSection};
 //! use twinlab_robots::twin::{Member, ModelPlant, Role, Trajectory, Twin, Saturation};
 //! use twinlab_control::StateFeedback;
@@ -29,8 +29,8 @@
 //!     type Experiment = SliderScenario;
 //!     type Run = SliderRun;
 //!     type Error = String;
-//!     fn name(&self) -> &'static str { "slider" }
-//!     fn describe(&self) -> &'static str { "a double integrator" }
+//!     const NAME: &'static str = "slider";
+//!     const DESCRIPTION: &'static str = "a double integrator";
 //!     fn states(&self) -> &'static [Signal] {
 //!         const STATES: [Signal; 2] = [Signal::new("position", "m"), Signal::new("velocity", "m/s")];
 //!         &STATES
@@ -39,32 +39,10 @@
 //!         const INPUTS: [Signal; 1] = [Signal::new("force", "N")];
 //!         &INPUTS
 //!     }
-//!     fn build(&self, s: SliderScenario) -> Result<SliderScenario, String> {
-//!         if s.target.is_finite() { Ok(s) } else { Err("target: expected a finite number".into()) }
-//!     }
 //!     fn timing(&self, _: &SliderScenario) -> Timing {
 //!         Timing { dt: 0.01, substeps: 1, control_period: 0.01, record_period: 0.01, duration: 5.0 }
 //!     }
 //!     fn input_limits(&self, _: &SliderScenario) -> Vec<f64> { vec![10.0] }
-//!     fn physics_twin(&self, s: &SliderScenario) -> Result<Twin, String> {
-//!         let plant = ModelPlant::new(Particle::new(1.0).map_err(|e| e.to_string())?,
-//!             DVector::zeros(2), 0.01, Box::new(|_| Vec::new()));
-//!         let k = DMatrix::from_row_slice(1, 2, &[10.0, 5.0]);
-//!         let pd = StateFeedback { k, x_ref: DVector::from_vec(vec![s.target, 0.0]),
-//!             u_ref: DVector::zeros(1), label: "PD".into() };
-//!         Ok(Twin::new(vec![Member::new(Role::Physics, Box::new(plant), Box::new(pd))],
-//!             &["position", "velocity"], 1e6))
-//!     }
-//!     fn run(&self, s: &SliderScenario, _: Option<&twinlab_record::Recorder>) -> Result<SliderRun, String> {
-//!         let mut twin = self.physics_twin(s)?;
-//!         let t = self.timing(s);
-//!         let timings = twin.run(t.duration, t.dt, t.physics_steps_per_control(),
-//!             &Saturation(DVector::from_vec(self.input_limits(s))), |_| Ok(()))
-//!             .map_err(|e| e.to_string())?;
-//!         Ok(SliderRun(twin.members.remove(0).trajectory, timings))
-//!     }
-//!     fn trajectories<'a>(&self, r: &'a SliderRun) -> Vec<(Role, &'a Trajectory)> { vec![(Role::Physics, &r.0)] }
-//!     fn timings(&self, r: &SliderRun) -> twinlab_robots::TwinTimings { r.1 }
 //!     fn summary(&self, _: &SliderScenario, r: &SliderRun) -> Result<Summary, String> {
 //!         let end = r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN);
 //!         Ok(Summary { markdown: format!("final position {end:.4} m"), json: serde_json::json!({ "final": end }) })
@@ -73,6 +51,35 @@
 //!         vec![("final_error".into(), (r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN) - s.target).abs())]
 //!     }
 //!     fn validate(&self) -> Result<ReportSection, String> { Err("no report".into()) }
+//! }
+//!
+//! impl Experiment<Slider> for SliderScenario {
+//!     fn build(s: SliderScenario) -> Result<SliderScenario, String> {
+//!         if s.target.is_finite() { Ok(s) } else { Err("target: expected a finite number".into()) }
+//!     }
+//!     fn twin(&self, _models: bool) -> Result<Twin, String> {
+//!         let plant = ModelPlant::new(Particle::new(1.0).map_err(|e| e.to_string())?,
+//!             DVector::zeros(2), 0.01, Box::new(|_| Vec::new()));
+//!         let k = DMatrix::from_row_slice(1, 2, &[10.0, 5.0]);
+//!         let pd = StateFeedback { k, x_ref: DVector::from_vec(vec![self.target, 0.0]),
+//!             u_ref: DVector::zeros(1), label: "PD".into() };
+//!         Ok(Twin::new(vec![Member::new(Role::Physics, Box::new(plant), Box::new(pd))],
+//!             &["position", "velocity"], 1e6))
+//!     }
+//!     fn run(&self, _: Option<&twinlab_record::Recorder>) -> Result<SliderRun, String> {
+//!         let mut twin = self.twin(false)?;
+//!         let t = Slider.timing(self);
+//!         let timings = twin.run(t.duration, t.dt, t.physics_steps_per_control(),
+//!             &Saturation(DVector::from_vec(Slider.input_limits(self))), |_| Ok(()))
+//!             .map_err(|e| e.to_string())?;
+//!         Ok(SliderRun(twin.members.remove(0).trajectory, timings))
+//!     }
+//! }
+//!
+//! impl RobotRun for SliderRun {
+//!     fn plants(&self) -> PlantRuns<'_> {
+//!         PlantRuns { trajectories: vec![(Role::Physics, &self.0)], timings: self.1 }
+//!     }
 //! }
 //!
 //! let lab = Lab(Slider);
@@ -90,6 +97,7 @@ use crate::lab::{
 use crate::twin::{Role, Saturation, Trajectory, Twin, TwinTimings};
 use serde::{de::DeserializeOwned, Serialize};
 use std::path::Path;
+use std::sync::Arc;
 use twinlab_record::Recorder;
 
 /// A named signal with its unit (a state component or an input).
@@ -198,28 +206,95 @@ pub struct Summary {
     pub json: serde_json::Value,
 }
 
-/// A robot, written once: its scenario, timing, signals, plants, run, summary, metrics,
-/// linearisations and validation. [`Lab`] derives every lab command from it.
-pub trait Robot: Send + Sync + 'static {
+/// A robot's prepared experiment (a scenario checked, its URDF loaded, its controller
+/// designed): what the lab builds, runs and draws. Each robot implements it once, on its own
+/// experiment type.
+pub trait Experiment<R: Robot>: Sized {
+    /// Checks the scenario (ranges, files) and prepares the experiment.
+    fn build(scenario: R::Scenario) -> Result<Self, R::Error>;
+    /// The physics plant under its controller, and with `models` every other plant of the
+    /// experiment (its models and the linear model it has) under its own: physics first.
+    /// `bench` times the physics alone; an [`crate::env`] environment picks its plant from
+    /// the whole twin.
+    fn twin(&self, models: bool) -> Result<Twin, R::Error>;
+    /// Runs every plant of the experiment, recording if a recorder is given (its layout
+    /// and every recorded tick; the lab also stores the summary document, at `summary`).
+    fn run(&self, recorder: Option<&Recorder>) -> Result<R::Run, R::Error>;
+    /// An environment's reward and termination rules for this experiment (none: `Q = I`,
+    /// `R = 0` about the origin and no bounds beyond divergence).
+    fn episode_rules(&self) -> Option<EpisodeRules> {
+        None
+    }
+    /// The robot's URDF, for drawing an environment's plant in a recording (none: the
+    /// recording has its signals only).
+    fn drawing(&self) -> Option<Arc<twinlab_sim::UrdfModel>> {
+        None
+    }
+    /// The robot as a MuJoCo MJCF document (for running it in a peer engine), or `None`
+    /// where it has no export.
+    fn mjcf(&self) -> Result<Option<String>, R::Error> {
+        Ok(None)
+    }
+}
+
+/// What one run of a robot produced, as the lab reads it.
+pub trait RobotRun {
+    /// The plants' trajectories (physics first) and the run's wall-clock timings.
+    fn plants(&self) -> PlantRuns<'_>;
+    /// More time series for the CSV (references, motor signals), as long as the
+    /// trajectories.
+    fn extra_series(&self) -> Vec<Column> {
+        Vec::new()
+    }
+}
+
+/// A run's trajectories, physics first, and its wall-clock timings.
+pub struct PlantRuns<'a> {
+    /// Each plant's trajectory with its role.
+    pub trajectories: Vec<(Role, &'a Trajectory)>,
+    /// Wall-clock timings of the run.
+    pub timings: TwinTimings,
+}
+
+impl<'a> PlantRuns<'a> {
+    /// The physics and the robot's one model (`Role::Model("model")`).
+    pub fn physics_and_model(
+        physics: &'a Trajectory,
+        model: &'a Trajectory,
+        timings: TwinTimings,
+    ) -> Self {
+        Self {
+            trajectories: vec![(Role::Physics, physics), (Role::Model("model"), model)],
+            timings,
+        }
+    }
+}
+
+/// A robot, written once: its scenario, timing, signals, summary, metrics, linearisations
+/// and validation, with its [`Experiment`] and its [`RobotRun`]. [`Lab`] derives every lab
+/// command from it.
+pub trait Robot: Sized + Send + Sync + 'static {
     /// The scenario: serde with defaults for every key and `deny_unknown_fields`.
     type Scenario: Serialize + DeserializeOwned + Default + Clone;
-    /// A scenario checked and prepared (URDF loaded, controller designed).
-    type Experiment;
+    /// A scenario checked and prepared.
+    type Experiment: Experiment<Self>;
     /// What one run produced.
-    type Run;
+    type Run: RobotRun;
     /// Why building or running failed.
     type Error: std::fmt::Display;
 
     /// The name on the command line.
-    fn name(&self) -> &'static str;
+    const NAME: &'static str;
     /// One line about the robot, for help texts.
-    fn describe(&self) -> &'static str;
+    const DESCRIPTION: &'static str;
+    /// The name on the command line ([`Robot::NAME`]).
+    fn name(&self) -> &'static str {
+        Self::NAME
+    }
     /// The controller's state vector, in order, with units.
     fn states(&self) -> &'static [Signal];
     /// The input vector, in order, with units.
     fn inputs(&self) -> &'static [Signal];
-    /// Checks the scenario (ranges, files) and prepares the experiment.
-    fn build(&self, scenario: Self::Scenario) -> Result<Self::Experiment, Self::Error>;
     /// The experiment's timing.
     fn timing(&self, exp: &Self::Experiment) -> Timing;
     /// Symmetric input limits `|u_i| ≤ limit_i` (infinite where the robot saturates
@@ -235,22 +310,9 @@ pub trait Robot: Send + Sync + 'static {
     fn seeds(&self, _exp: &Self::Experiment) -> Vec<(String, u64)> {
         Vec::new()
     }
-    /// The physics plant alone under its controller (what `bench` times).
-    fn physics_twin(&self, exp: &Self::Experiment) -> Result<Twin, Self::Error>;
-    /// Every plant of the experiment (physics first, then the models and the linear model
-    /// it has), each under its own controller: what an [`crate::env`] environment picks its
-    /// plant from. By default the physics alone.
-    fn twin(&self, exp: &Self::Experiment) -> Result<Twin, Self::Error> {
-        self.physics_twin(exp)
-    }
     /// The scenario keys a seeded random reset of an environment draws, each uniformly in
     /// its range (none: a random reset starts where the scenario does).
     const RESET_RANGES: &'static [ResetRange] = &[];
-    /// The robot's URDF, for drawing an environment's plant in a recording (none: the
-    /// recording has its signals only).
-    fn drawing(&self, _exp: &Self::Experiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        None
-    }
     /// Action levels an environment offers beyond the plant's own input (none by default).
     const ACTION_LEVELS: &'static [crate::env::ActionLevel] = &[];
     /// `plant` (this experiment's plant of role `role`) driven through the inner loops of
@@ -265,33 +327,21 @@ pub trait Robot: Send + Sync + 'static {
     ) -> Result<Option<crate::env::InnerLoop>, Self::Error> {
         Ok(None)
     }
-    /// An environment's reward and termination rules for this experiment; by default
-    /// `Q = I`, `R = 0` about the origin and no bounds beyond divergence.
-    fn episode_rules(&self, _exp: &Self::Experiment) -> EpisodeRules {
-        let n = self.states().len();
-        EpisodeRules {
-            q: vec![1.0; n],
-            r: vec![0.0; self.inputs().len()],
-            x_ref: vec![0.0; n],
-            u_ref: vec![0.0; self.inputs().len()],
-            bounds: Vec::new(),
-        }
+    /// An environment's reward and termination rules for this experiment: the
+    /// experiment's own, or by default `Q = I`, `R = 0` about the origin and no bounds
+    /// beyond divergence.
+    fn episode_rules(&self, exp: &Self::Experiment) -> EpisodeRules {
+        exp.episode_rules().unwrap_or_else(|| {
+            let n = self.states().len();
+            EpisodeRules {
+                q: vec![1.0; n],
+                r: vec![0.0; self.inputs().len()],
+                x_ref: vec![0.0; n],
+                u_ref: vec![0.0; self.inputs().len()],
+                bounds: Vec::new(),
+            }
+        })
     }
-    /// Runs every plant of the experiment, recording if a recorder is given (its layout
-    /// and every recorded tick; the lab also stores the summary document, at `summary`).
-    fn run(
-        &self,
-        exp: &Self::Experiment,
-        recorder: Option<&Recorder>,
-    ) -> Result<Self::Run, Self::Error>;
-    /// The plants' trajectories of a run, physics first.
-    fn trajectories<'a>(&self, run: &'a Self::Run) -> Vec<(Role, &'a Trajectory)>;
-    /// More time series of a run for the CSV (references, motor signals), same length.
-    fn extra_series(&self, _run: &Self::Run) -> Vec<Column> {
-        Vec::new()
-    }
-    /// Wall-clock timings of a run.
-    fn timings(&self, run: &Self::Run) -> TwinTimings;
     /// The run's summary.
     fn summary(&self, exp: &Self::Experiment, run: &Self::Run) -> Result<Summary, Self::Error>;
     /// Named figures of merit of a run (the columns of a sweep).
@@ -299,7 +349,7 @@ pub trait Robot: Send + Sync + 'static {
     /// Figures of merit of a scenario, by default [`Robot::metrics`] of a run without
     /// recording; a robot whose sweep metric needs more plants or runs overrides it.
     fn evaluate(&self, exp: &Self::Experiment) -> Result<Vec<(String, f64)>, Self::Error> {
-        let run = self.run(exp, None)?;
+        let run = exp.run(None)?;
         Ok(self.metrics(exp, &run))
     }
     /// The linearisation sources the robot has, in the order `linearize` lists them.
@@ -312,11 +362,6 @@ pub trait Robot: Send + Sync + 'static {
         _exp: &Self::Experiment,
         _source: LinearizationSource,
     ) -> Result<Option<LinearizationOutput>, Self::Error> {
-        Ok(None)
-    }
-    /// The robot as a MuJoCo MJCF document (for running it in a peer engine), or `None`
-    /// where it has no export.
-    fn mjcf(&self, _exp: &Self::Experiment) -> Result<Option<String>, Self::Error> {
         Ok(None)
     }
     /// The robot's section of the validation report (deterministic).
@@ -349,7 +394,7 @@ impl<R: Robot> Lab<R> {
 
     fn experiment(&self, v: &toml::Value) -> Result<R::Experiment, LabError> {
         let s: R::Scenario = typed(self.0.name(), v)?;
-        self.0.build(s).map_err(|e| self.err()(&e))
+        R::Experiment::build(s).map_err(|e| self.err()(&e))
     }
 
     /// The summary JSON with the robot's signals and the run's provenance added.
@@ -386,7 +431,7 @@ impl<R: Robot> LabRobot for Lab<R> {
         self.0.name()
     }
     fn describe(&self) -> &'static str {
-        self.0.describe()
+        R::DESCRIPTION
     }
     fn default_scenario(&self) -> toml::Value {
         untyped(self.0.name(), &R::Scenario::default())
@@ -414,7 +459,7 @@ impl<R: Robot> LabRobot for Lab<R> {
         let exp = self.experiment(v)?;
         let app_id = format!("twinlab_{}", self.0.name());
         let run = crate::lab::record_run(self.0.name(), &app_id, rrd, |rec| {
-            let run = self.0.run(&exp, rec).map_err(|e| e.to_string())?;
+            let run = exp.run(rec).map_err(|e| e.to_string())?;
             let summary = self.0.summary(&exp, &run).map_err(|e| e.to_string())?;
             if let Some(rec) = rec {
                 rec.markdown("summary", &summary.markdown)
@@ -426,7 +471,7 @@ impl<R: Robot> LabRobot for Lab<R> {
         let states: Vec<&str> = self.0.states().iter().map(|s| s.name).collect();
         let inputs: Vec<&str> = self.0.inputs().iter().map(|s| s.name).collect();
         let mut series = Vec::new();
-        for (i, (role, t)) in self.0.trajectories(&run).into_iter().enumerate() {
+        for (i, (role, t)) in run.plants().trajectories.into_iter().enumerate() {
             series.extend(trajectory_columns(
                 role.label(),
                 t,
@@ -435,7 +480,7 @@ impl<R: Robot> LabRobot for Lab<R> {
                 i == 0,
             ));
         }
-        series.extend(self.0.extra_series(&run));
+        series.extend(run.extra_series());
         Ok(RunOutput {
             markdown: summary.markdown,
             json: self.summary_json(&exp, summary.json),
@@ -471,8 +516,7 @@ impl<R: Robot> LabRobot for Lab<R> {
     }
     fn export_mjcf(&self, v: &toml::Value) -> Result<String, LabError> {
         let exp = self.experiment(v)?;
-        self.0
-            .mjcf(&exp)
+        exp.mjcf()
             .map_err(|e| self.err()(&e))?
             .ok_or_else(|| LabError {
                 robot: self.0.name(),
@@ -492,7 +536,7 @@ impl<R: Robot> LabRobot for Lab<R> {
     fn bench(&self, v: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError> {
         let exp = self.experiment(v)?;
         let timing = self.0.timing(&exp);
-        let twin = self.0.physics_twin(&exp).map_err(|e| self.err()(&e))?;
+        let twin = exp.twin(false).map_err(|e| self.err()(&e))?;
         let limits = Saturation(nalgebra::DVector::from_vec(self.0.input_limits(&exp)));
         crate::lab::bench_twin(
             self.0.name(),
@@ -504,9 +548,8 @@ impl<R: Robot> LabRobot for Lab<R> {
             &limits,
             recorded_run,
             |rec| {
-                self.0
-                    .run(&exp, Some(rec))
-                    .map(|r| self.0.timings(&r))
+                exp.run(Some(rec))
+                    .map(|r| r.plants().timings)
                     .map_err(|e| e.to_string())
             },
         )

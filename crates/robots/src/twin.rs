@@ -1,8 +1,9 @@
 //! The shared twin loop.
 
+use crate::actuator::{Actuator, Direct};
 use nalgebra::{DVector, Isometry3};
 use twinlab_control::Controller;
-use twinlab_models::{integrate::rk4_step, Dynamics};
+use twinlab_models::{integrate::rk4_step, Dynamics, ModelError};
 
 /// World poses of a robot's links, by URDF link name.
 pub type LinkPoses = Vec<(String, Isometry3<f64>)>;
@@ -50,12 +51,19 @@ pub trait Plant: Send {
     }
 }
 
-/// An analytic model integrated with RK4 at the physics step, input held per step.
-pub struct ModelPlant<M: Dynamics> {
+/// How a model plant advances its state over one step: `(model, x, u, dt) → x(t + dt)`.
+pub type StepRule<M> =
+    fn(&M, &DVector<f64>, &DVector<f64>, f64) -> Result<DVector<f64>, ModelError>;
+
+/// An analytic model integrated at the physics step (RK4 unless a [`StepRule`] says
+/// otherwise), its input from an [`Actuator`] stage ([`Direct`]: the command held per step).
+/// Its state is the model's, then the actuator's own.
+pub struct ModelPlant<M: Dynamics, A: Actuator = Direct> {
     /// The model.
     pub model: M,
+    actuator: A,
+    step_rule: StepRule<M>,
     x: DVector<f64>,
-    u: DVector<f64>,
     dt: f64,
     steps: u64,
     poses: PoseFn,
@@ -63,38 +71,73 @@ pub struct ModelPlant<M: Dynamics> {
 }
 
 impl<M: Dynamics> ModelPlant<M> {
-    /// A model plant from `x0`; `poses` maps a state to link poses for drawing.
+    /// A model plant from `x0` fed the command directly; `poses` maps a state to link
+    /// poses for drawing.
     pub fn new(model: M, x0: DVector<f64>, dt: f64, poses: PoseFn) -> Self {
-        let u = DVector::zeros(model.input_dim());
+        let direct = Direct::new(model.input_dim());
+        Self::driven(model, direct, x0, dt, poses)
+    }
+}
+
+impl<M: Dynamics, A: Actuator> ModelPlant<M, A> {
+    /// A model plant from `x0` (the model's state) driven through `actuator`.
+    pub fn driven(model: M, actuator: A, x0: DVector<f64>, dt: f64, poses: PoseFn) -> Self {
         Self {
             model,
+            actuator,
+            step_rule: rk4_step::<M>,
             x: x0,
-            u,
             dt,
             steps: 0,
             poses,
             integration_fault: None,
         }
     }
+
+    /// The same plant advanced by `rule` instead of RK4.
+    pub fn with_step_rule(mut self, rule: StepRule<M>) -> Self {
+        self.step_rule = rule;
+        self
+    }
+
+    /// The actuator stage.
+    pub fn actuator(&self) -> &A {
+        &self.actuator
+    }
+
+    /// The actuator stage, to change its state (e.g. to match another plant's motors).
+    pub fn actuator_mut(&mut self) -> &mut A {
+        &mut self.actuator
+    }
 }
 
-impl<M: Dynamics + Send> Plant for ModelPlant<M> {
+impl<M: Dynamics + Send, A: Actuator> Plant for ModelPlant<M, A> {
     fn state(&self) -> DVector<f64> {
-        self.x.clone()
+        let own = self.actuator.states();
+        if own.is_empty() {
+            return self.x.clone();
+        }
+        let mut x = DVector::zeros(self.x.len() + own.len());
+        x.rows_mut(0, self.x.len()).copy_from(&self.x);
+        x.rows_mut(self.x.len(), own.len()).copy_from_slice(own);
+        x
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        self.u.copy_from(u);
+        self.actuator.command(u);
     }
     fn step(&mut self) {
+        let u = self.actuator.step(&self.x);
         // The clock advances whatever happens; a failed step is a fault, not a freeze.
-        match rk4_step(&self.model, &self.x, &self.u, self.dt) {
+        match (self.step_rule)(&self.model, &self.x, u, self.dt) {
             Ok(next) => self.x = next,
             Err(e) => self.integration_fault = Some(format!("model integration failed: {e}")),
         }
         self.steps += 1;
     }
     fn fault(&self) -> Option<String> {
-        self.integration_fault.clone()
+        self.integration_fault
+            .clone()
+            .or_else(|| self.actuator.fault())
     }
     fn time(&self) -> f64 {
         self.steps as f64 * self.dt
@@ -332,6 +375,23 @@ impl Twin {
             divergence_bound,
             keep_history: true,
         }
+    }
+
+    /// A twin of the physics plant and, with `with_model`, the robot's one model
+    /// (`Role::Model("model")`), each under a controller of its own from `controller`.
+    pub fn physics_and_model<E>(
+        physics: Box<dyn Plant>,
+        model: impl FnOnce() -> Result<Box<dyn Plant>, E>,
+        controller: impl Fn() -> Result<Box<dyn Controller>, E>,
+        with_model: bool,
+        state_names: &[&str],
+        divergence_bound: f64,
+    ) -> Result<Self, E> {
+        let mut members = vec![Member::new(Role::Physics, physics, controller()?)];
+        if with_model {
+            members.push(Member::new(Role::Model("model"), model()?, controller()?));
+        }
+        Ok(Self::new(members, state_names, divergence_bound))
     }
 
     /// Runs every member for `duration` seconds: at each control tick (every

@@ -20,7 +20,7 @@ use super::plant::{
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
 use crate::robot::Timing;
 use crate::scenario::check;
-use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -363,9 +363,12 @@ pub struct BallbotExperiment {
     pub path: PathReference,
 }
 
-impl BallbotRun {
-    /// The motor voltages and currents and the path reference, as CSV columns.
-    pub fn extra_columns(&self) -> Vec<crate::lab::Column> {
+impl crate::robot::RobotRun for BallbotRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+    /// The motor voltages and currents and the path reference.
+    fn extra_series(&self) -> Vec<crate::lab::Column> {
         use crate::lab::Column;
         let run = self;
         let motors = [
@@ -623,148 +626,6 @@ impl BallbotExperiment {
         Ok(m)
     }
 
-    /// An environment's rules: upright and still at the origin, with the LQ's own weights
-    /// `q` in each plane (actions are wheel-speed references, not the LQ's input, so they
-    /// carry no weight); the episode ends when the body leans 0.5 rad in either plane.
-    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
-        let q = self.scenario.q;
-        let mut weights = vec![0.0; 16];
-        weights[..4].copy_from_slice(&q);
-        weights[4..8].copy_from_slice(&q);
-        let fell = |state| crate::env::Bound {
-            state,
-            limit: 0.5,
-            reason: "the body fell",
-        };
-        crate::env::EpisodeRules {
-            q: weights,
-            r: vec![0.0; 5],
-            x_ref: vec![0.0; 16],
-            u_ref: vec![0.0; 5],
-            bounds: vec![fell(0), fell(4)],
-        }
-    }
-
-    /// The physics under its controller and, with `with_model`, the model under its own.
-    pub fn twin(&self, with_model: bool) -> Result<Twin, BallbotError> {
-        let mut members = vec![Member::new(
-            Role::Physics,
-            Box::new(self.physics()?),
-            self.chosen_controller(),
-        )];
-        if with_model {
-            members.push(Member::new(
-                Role::Model("model"),
-                Box::new(self.model()?),
-                self.chosen_controller(),
-            ));
-        }
-        Ok(Twin::new(members, &STATES, 1e3))
-    }
-
-    /// Runs physics and model, recording if asked.
-    pub fn run(&self, recorder: Option<&Recorder>) -> Result<BallbotRun, BallbotError> {
-        let s = &self.scenario;
-        let mut twin = self.twin(true)?;
-        let layout = TwinRecording {
-            plots: &PLOTS,
-            urdf: &self.urdf,
-            labels: vec!["physics".into(), "model".into(), "reference".into()],
-            extra_views: &[
-                ("wheel speeds: reference vs measured (rad/s)", "wheels"),
-                ("motor voltages (V)", "motors/voltage"),
-                ("motor currents (A)", "motors/current"),
-            ],
-            follow: None,
-        };
-        if let Some(rec) = recorder {
-            layout.setup(rec)?;
-            log_reference_path(rec, self.path.duration(), 0.05, |t| {
-                let p = self.path.sample(t).position;
-                [p[0] as f32, p[1] as f32, 0.002]
-            })?;
-        }
-        let every = (s.record_period / s.dt).round().max(1.0) as usize;
-        let mut reference = Vec::new();
-        let mut motors = Vec::new();
-        let no_limits = Saturation(DVector::from_element(5, f64::INFINITY));
-        let timings = twin.run(self.duration(), s.dt, 1, &no_limits, |tick| {
-            let r = self.path.sample(tick.time);
-            reference.push(r);
-            let tel = tick.members[0].plant.telemetry();
-            let get = |n: &str| {
-                tel.iter()
-                    .find(|(k, _)| *k == n)
-                    .map(|(_, v)| *v)
-                    .unwrap_or(0.0)
-            };
-            motors.push([
-                get("voltage_1"),
-                get("voltage_2"),
-                get("voltage_3"),
-                get("current_1"),
-                get("current_2"),
-                get("current_3"),
-            ]);
-            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
-                return Ok(());
-            };
-            let log = || -> Result<(), RecordError> {
-                layout.log_tick(rec, tick)?;
-                rec.scalar("plots/ball_x/reference", r.position[0])?;
-                rec.scalar("plots/ball_y/reference", r.position[1])?;
-                let ctl = tick.members[0].controller.telemetry();
-                for (name, v) in &ctl {
-                    if let Some(i) = name
-                        .strip_prefix("wheel_")
-                        .and_then(|n| n.strip_suffix("_ref"))
-                    {
-                        rec.scalar(&format!("wheels/{i}/reference"), *v)?;
-                    }
-                }
-                if let Some(x) = tick.members[0].trajectory.x.last() {
-                    for i in 0..3 {
-                        rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
-                    }
-                }
-                // The physics' motors, and the model's where it has drives (`model/<i>`).
-                let model_tel = tick.members[1].plant.telemetry();
-                for (prefix, tel) in [("", &tel), ("model/", &model_tel)] {
-                    for (name, v) in tel {
-                        if let Some(i) = name.strip_prefix("voltage_") {
-                            rec.scalar(&format!("motors/voltage/{prefix}{i}"), *v)?;
-                        } else if let Some(i) = name.strip_prefix("current_") {
-                            rec.scalar(&format!("motors/current/{prefix}{i}"), *v)?;
-                        }
-                    }
-                }
-                Ok(())
-            };
-            log().map_err(|e| e.to_string())
-        })?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
-        let metrics = self.metrics(&physics, &model, &reference, &motors);
-        if let Some(rec) = recorder {
-            rec.markdown(
-                "summary",
-                &format!(
-                    "settled (tilt < 0.01 rad) at {:?} s; path RMS error {:.3} m; push: max tilt {:.3} rad, excursion {:.3} m",
-                    metrics.settle_time, metrics.path_rms_error, metrics.push_max_tilt, metrics.push_excursion
-                ),
-            )?;
-        }
-        Ok(BallbotRun {
-            physics,
-            model,
-            reference,
-            motors,
-            metrics,
-            timings,
-        })
-    }
-
     fn metrics(
         &self,
         physics: &Trajectory,
@@ -893,3 +754,149 @@ pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
     crate::env::ResetRange::new("initial.lean_x", -0.1, 0.1, "rad"),
     crate::env::ResetRange::new("initial.lean_y", -0.1, 0.1, "rad"),
 ];
+
+impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
+    fn build(scenario: BallbotScenario) -> Result<Self, BallbotError> {
+        Self::new(scenario)
+    }
+    /// An environment's rules: upright and still at the origin, with the LQ's own weights
+    /// `q` in each plane (actions are wheel-speed references, not the LQ's input, so they
+    /// carry no weight); the episode ends when the body leans 0.5 rad in either plane.
+    fn episode_rules(&self) -> Option<crate::env::EpisodeRules> {
+        let q = self.scenario.q;
+        let mut weights = vec![0.0; 16];
+        weights[..4].copy_from_slice(&q);
+        weights[4..8].copy_from_slice(&q);
+        let fell = |state| crate::env::Bound {
+            state,
+            limit: 0.5,
+            reason: "the body fell",
+        };
+        Some(crate::env::EpisodeRules {
+            q: weights,
+            r: vec![0.0; 5],
+            x_ref: vec![0.0; 16],
+            u_ref: vec![0.0; 5],
+            bounds: vec![fell(0), fell(4)],
+        })
+    }
+    /// The physics under its controller and, with `with_model`, the model under its own.
+    fn twin(&self, with_model: bool) -> Result<Twin, BallbotError> {
+        let model = || Ok(Box::new(self.model()?) as Box<dyn crate::twin::Plant>);
+        let controller = || Ok(self.chosen_controller());
+        let physics = Box::new(self.physics()?);
+        Twin::physics_and_model(physics, model, controller, with_model, &STATES, 1e3)
+    }
+    /// Runs physics and model, recording if asked.
+    fn run(&self, recorder: Option<&Recorder>) -> Result<BallbotRun, BallbotError> {
+        let s = &self.scenario;
+        let mut twin = self.twin(true)?;
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: vec!["physics".into(), "model".into(), "reference".into()],
+            extra_views: &[
+                ("wheel speeds: reference vs measured (rad/s)", "wheels"),
+                ("motor voltages (V)", "motors/voltage"),
+                ("motor currents (A)", "motors/current"),
+            ],
+            follow: None,
+        };
+        if let Some(rec) = recorder {
+            layout.setup(rec)?;
+            log_reference_path(rec, self.path.duration(), 0.05, |t| {
+                let p = self.path.sample(t).position;
+                [p[0] as f32, p[1] as f32, 0.002]
+            })?;
+        }
+        let every = (s.record_period / s.dt).round().max(1.0) as usize;
+        let mut reference = Vec::new();
+        let mut motors = Vec::new();
+        let no_limits = Saturation(DVector::from_element(5, f64::INFINITY));
+        let timings = twin.run(self.duration(), s.dt, 1, &no_limits, |tick| {
+            let r = self.path.sample(tick.time);
+            reference.push(r);
+            let tel = tick.members[0].plant.telemetry();
+            let get = |n: &str| {
+                tel.iter()
+                    .find(|(k, _)| *k == n)
+                    .map(|(_, v)| *v)
+                    .unwrap_or(0.0)
+            };
+            motors.push([
+                get("voltage_1"),
+                get("voltage_2"),
+                get("voltage_3"),
+                get("current_1"),
+                get("current_2"),
+                get("current_3"),
+            ]);
+            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+                return Ok(());
+            };
+            let log = || -> Result<(), RecordError> {
+                layout.log_tick(rec, tick)?;
+                rec.scalar("plots/ball_x/reference", r.position[0])?;
+                rec.scalar("plots/ball_y/reference", r.position[1])?;
+                let ctl = tick.members[0].controller.telemetry();
+                for (name, v) in &ctl {
+                    if let Some(i) = name
+                        .strip_prefix("wheel_")
+                        .and_then(|n| n.strip_suffix("_ref"))
+                    {
+                        rec.scalar(&format!("wheels/{i}/reference"), *v)?;
+                    }
+                }
+                if let Some(x) = tick.members[0].trajectory.x.last() {
+                    for i in 0..3 {
+                        rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
+                    }
+                }
+                // The physics' motors, and the model's where it has drives (`model/<i>`).
+                let model_tel = tick.members[1].plant.telemetry();
+                for (prefix, tel) in [("", &tel), ("model/", &model_tel)] {
+                    for (name, v) in tel {
+                        if let Some(i) = name.strip_prefix("voltage_") {
+                            rec.scalar(&format!("motors/voltage/{prefix}{i}"), *v)?;
+                        } else if let Some(i) = name.strip_prefix("current_") {
+                            rec.scalar(&format!("motors/current/{prefix}{i}"), *v)?;
+                        }
+                    }
+                }
+                Ok(())
+            };
+            log().map_err(|e| e.to_string())
+        })?;
+        let mut it = twin.members.into_iter().map(|m| m.trajectory);
+        let physics = it.next().unwrap_or_default();
+        let model = it.next().unwrap_or_default();
+        let metrics = self.metrics(&physics, &model, &reference, &motors);
+        if let Some(rec) = recorder {
+            rec.markdown(
+                "summary",
+                &format!(
+                    "settled (tilt < 0.01 rad) at {:?} s; path RMS error {:.3} m; push: max tilt {:.3} rad, excursion {:.3} m",
+                    metrics.settle_time, metrics.path_rms_error, metrics.push_max_tilt, metrics.push_excursion
+                ),
+            )?;
+        }
+        Ok(BallbotRun {
+            physics,
+            model,
+            reference,
+            motors,
+            metrics,
+            timings,
+        })
+    }
+    fn drawing(&self) -> Option<Arc<UrdfModel>> {
+        Some(self.urdf.clone())
+    }
+    fn mjcf(&self) -> Result<Option<String>, BallbotError> {
+        let options = self.mjcf_options()?;
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &self.physics_urdf,
+            &options,
+        )?))
+    }
+}

@@ -4,10 +4,10 @@ use super::controller::design;
 use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
 use super::plant::STATES;
 use super::validation;
-use crate::env::{ActionLevel, EpisodeRules, InnerLoop, ResetRange};
-use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::env::{ActionLevel, InnerLoop, ResetRange};
+use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
-use crate::twin::{Role, Trajectory, Twin, TwinTimings};
+use crate::twin::Role;
 use nalgebra::DVector;
 use twinlab_models::ballbot::PlanarBallbot;
 use twinlab_models::linearize::jacobians;
@@ -21,12 +21,8 @@ impl Robot for Ballbot {
     type Run = BallbotRun;
     type Error = BallbotError;
 
-    fn name(&self) -> &'static str {
-        "ballbot"
-    }
-    fn describe(&self) -> &'static str {
-        "ballbot (A. Dach's thesis on a ball-balancing robot): body on a ball, three omniwheels with jointed rollers in Rapier; LQ balance over PID-driven DC motors"
-    }
+    const NAME: &'static str = "ballbot";
+    const DESCRIPTION: &'static str = "ballbot (A. Dach's thesis on a ball-balancing robot): body on a ball, three omniwheels with jointed rollers in Rapier; LQ balance over PID-driven DC motors";
     fn states(&self) -> &'static [Signal] {
         const UNITS: [&str; 16] = [
             "rad", "rad/s", "m", "m/s", "rad", "rad/s", "m", "m/s", "rad", "rad/s", "rad/s",
@@ -45,9 +41,6 @@ impl Robot for Ballbot {
         ];
         SIGNALS
     }
-    fn build(&self, scenario: BallbotScenario) -> Result<BallbotExperiment, BallbotError> {
-        BallbotExperiment::new(scenario)
-    }
     fn timing(&self, exp: &BallbotExperiment) -> Timing {
         let s = &exp.scenario;
         // The controller runs every physics step (the speed loop) and decimates its
@@ -62,16 +55,7 @@ impl Robot for Ballbot {
         let s = &exp.scenario;
         vec![s.params.clone(), s.urdf.clone(), s.ideal_urdf.clone()]
     }
-    fn physics_twin(&self, exp: &BallbotExperiment) -> Result<Twin, BallbotError> {
-        exp.twin(false)
-    }
-    fn twin(&self, exp: &BallbotExperiment) -> Result<Twin, BallbotError> {
-        exp.twin(true)
-    }
     const RESET_RANGES: &'static [ResetRange] = &super::experiment::RESET_RANGES;
-    fn episode_rules(&self, exp: &BallbotExperiment) -> EpisodeRules {
-        exp.episode_rules()
-    }
     const ACTION_LEVELS: &'static [ActionLevel] = &[super::voltages::VOLTAGE_LEVEL];
     fn inner_loop(
         &self,
@@ -81,28 +65,6 @@ impl Robot for Ballbot {
         _plant: Box<dyn crate::twin::Plant>,
     ) -> Result<Option<InnerLoop>, BallbotError> {
         super::voltages::inner_loop(exp, level, role)
-    }
-    fn drawing(&self, exp: &BallbotExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        Some(exp.urdf.clone())
-    }
-    fn run(
-        &self,
-        exp: &BallbotExperiment,
-        recorder: Option<&twinlab_record::Recorder>,
-    ) -> Result<BallbotRun, BallbotError> {
-        exp.run(recorder)
-    }
-    fn trajectories<'a>(&self, run: &'a BallbotRun) -> Vec<(Role, &'a Trajectory)> {
-        vec![
-            (Role::Physics, &run.physics),
-            (Role::Model("model"), &run.model),
-        ]
-    }
-    fn extra_series(&self, run: &BallbotRun) -> Vec<Column> {
-        run.extra_columns()
-    }
-    fn timings(&self, run: &BallbotRun) -> TwinTimings {
-        run.timings
     }
     fn summary(&self, exp: &BallbotExperiment, run: &BallbotRun) -> Result<Summary, BallbotError> {
         summary(exp, run)
@@ -143,13 +105,6 @@ impl Robot for Ballbot {
             &lin,
             d.as_ref(),
         )))
-    }
-    fn mjcf(&self, exp: &BallbotExperiment) -> Result<Option<String>, BallbotError> {
-        let options = exp.mjcf_options()?;
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &exp.physics_urdf,
-            &options,
-        )?))
     }
     fn validate(&self) -> Result<ReportSection, BallbotError> {
         validation::report()

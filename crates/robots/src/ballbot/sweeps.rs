@@ -6,6 +6,7 @@ use super::experiment::{
 };
 use super::path::PathSegment;
 use crate::lab::{Column, Figure};
+use crate::robot::Experiment as _;
 use nalgebra::DVector;
 use serde::Serialize;
 

@@ -296,7 +296,7 @@ impl Experiment {
 
     /// An environment's rules: the LQR's own weights about upright, and the episode ends
     /// when the pole passes horizontal or the cart reaches the rail's end.
-    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+    fn rules(&self) -> crate::env::EpisodeRules {
         use crate::env::Bound;
         let lqr = &self.scenario.lqr;
         crate::env::EpisodeRules {
@@ -329,15 +329,6 @@ impl Experiment {
         Ok(Twin::new(members, &STATE_NAMES, 1e4))
     }
 
-    /// The twin: physics, nonlinear model and (optionally) the linear model.
-    pub fn twin(&self, with_linear: bool) -> Result<Twin, CartPoleError> {
-        if with_linear {
-            self.twin_of(&[Role::Physics, MODEL, Role::Linear])
-        } else {
-            self.twin_of(&[Role::Physics, MODEL])
-        }
-    }
-
     /// Runs a twin for the scenario's duration without recording.
     pub fn run_twin(&self, twin: &mut Twin) -> Result<TwinTimings, TwinError> {
         let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
@@ -350,13 +341,18 @@ impl Experiment {
         )
     }
 
-    /// Runs the twin for the scenario's duration, recording if a recorder is given.
-    pub fn run(
+    /// Runs physics, nonlinear model and (with `with_linear`) the linear model for the
+    /// scenario's duration, recording if a recorder is given.
+    pub fn run_plants(
         &self,
         recorder: Option<&Recorder>,
         with_linear: bool,
     ) -> Result<RunResult, CartPoleError> {
-        let mut twin = self.twin(with_linear)?;
+        let mut twin = if with_linear {
+            self.twin_of(&[Role::Physics, MODEL, Role::Linear])?
+        } else {
+            self.twin_of(&[Role::Physics, MODEL])?
+        };
         let layout = TwinRecording {
             plots: &PLOTS,
             urdf: &self.urdf,
@@ -534,4 +530,43 @@ pub fn summary_markdown(s: &Summary) -> String {
         ));
     }
     out
+}
+
+impl crate::robot::Experiment<super::lab::CartPole> for Experiment {
+    fn build(scenario: CartPoleScenario) -> Result<Self, CartPoleError> {
+        Self::new(scenario)
+    }
+    /// The physics alone, or physics, nonlinear model and linear model.
+    fn twin(&self, models: bool) -> Result<Twin, CartPoleError> {
+        match models {
+            true => self.twin_of(&[Role::Physics, MODEL, Role::Linear]),
+            false => self.twin_of(&[Role::Physics]),
+        }
+    }
+    fn run(&self, recorder: Option<&Recorder>) -> Result<RunResult, CartPoleError> {
+        self.run_plants(recorder, true)
+    }
+    fn episode_rules(&self) -> Option<crate::env::EpisodeRules> {
+        Some(self.rules())
+    }
+    fn drawing(&self) -> Option<Arc<UrdfModel>> {
+        Some(self.urdf.clone())
+    }
+    fn mjcf(&self) -> Result<Option<String>, CartPoleError> {
+        let options = self.mjcf_options();
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &self.physics_urdf,
+            &options,
+        )?))
+    }
+}
+
+impl crate::robot::RobotRun for RunResult {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        let mut plants =
+            crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings);
+        let linear = self.linear.iter().map(|l| (Role::Linear, l));
+        plants.trajectories.extend(linear);
+        plants
+    }
 }

@@ -1,14 +1,13 @@
 //! The cart-pole as a [`Robot`]: what the lab needs to run, sweep, linearise, validate and
 //! bench it.
 
-use super::experiment::{summary_markdown, CartPoleError, Experiment, RunResult, MODEL};
+use super::experiment::{summary_markdown, CartPoleError, Experiment, RunResult};
 use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
-use crate::env::{EpisodeRules, ResetRange};
+use crate::env::ResetRange;
 use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
-use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use twinlab_models::Linearization;
 
 /// The cart-pole robot.
@@ -20,12 +19,8 @@ impl Robot for CartPole {
     type Run = RunResult;
     type Error = CartPoleError;
 
-    fn name(&self) -> &'static str {
-        "cartpole"
-    }
-    fn describe(&self) -> &'static str {
-        "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models"
-    }
+    const NAME: &'static str = "cartpole";
+    const DESCRIPTION: &'static str = "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models";
     fn states(&self) -> &'static [Signal] {
         const SIGNALS: &[Signal] = &[
             Signal::new("cart_position", "m"),
@@ -39,9 +34,6 @@ impl Robot for CartPole {
         const SIGNALS: &[Signal] = &[Signal::new("force", "N")];
         SIGNALS
     }
-    fn build(&self, scenario: CartPoleScenario) -> Result<Experiment, CartPoleError> {
-        Experiment::new(scenario)
-    }
     fn timing(&self, exp: &Experiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
     }
@@ -51,34 +43,7 @@ impl Robot for CartPole {
     fn assets(&self, exp: &Experiment) -> Vec<std::path::PathBuf> {
         vec![exp.scenario.urdf.clone()]
     }
-    fn physics_twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
-        exp.twin_of(&[Role::Physics])
-    }
-    fn twin(&self, exp: &Experiment) -> Result<Twin, CartPoleError> {
-        exp.twin(true)
-    }
     const RESET_RANGES: &'static [ResetRange] = &super::scenario::RESET_RANGES;
-    fn episode_rules(&self, exp: &Experiment) -> EpisodeRules {
-        exp.episode_rules()
-    }
-    fn drawing(&self, exp: &Experiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        Some(exp.urdf.clone())
-    }
-    fn run(
-        &self,
-        exp: &Experiment,
-        recorder: Option<&twinlab_record::Recorder>,
-    ) -> Result<RunResult, CartPoleError> {
-        exp.run(recorder, true)
-    }
-    fn trajectories<'a>(&self, run: &'a RunResult) -> Vec<(Role, &'a Trajectory)> {
-        let mut out = vec![(Role::Physics, &run.physics), (MODEL, &run.model)];
-        out.extend(run.linear.iter().map(|l| (Role::Linear, l)));
-        out
-    }
-    fn timings(&self, run: &RunResult) -> TwinTimings {
-        run.timings
-    }
     fn summary(&self, _exp: &Experiment, run: &RunResult) -> Result<Summary, CartPoleError> {
         Ok(Summary {
             markdown: summary_markdown(&run.summary),
@@ -121,12 +86,6 @@ impl Robot for CartPole {
             &lin,
             Some(&d),
         )))
-    }
-    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, CartPoleError> {
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &exp.physics_urdf,
-            &exp.mjcf_options(),
-        )?))
     }
     fn validate(&self) -> Result<ReportSection, CartPoleError> {
         report()

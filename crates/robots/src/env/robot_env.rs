@@ -3,7 +3,7 @@
 use super::{check_action, EnvError, EnvSpec, StepOutcome, PLANT_INPUT};
 use crate::env::Env;
 use crate::lab::{lab_err, typed, LabError};
-use crate::robot::Robot;
+use crate::robot::{Experiment, Robot};
 use crate::scenario::set_value;
 use crate::twin::{LinkPoses, Plant, Role};
 use nalgebra::DVector;
@@ -118,19 +118,14 @@ fn build<R: Robot>(
     known_plants: Option<&[String]>,
 ) -> Result<Built, LabError> {
     let err = lab_err(robot.name());
-    let exp = robot
-        .build(typed(robot.name(), scenario)?)
+    let exp = R::Experiment::build(typed(robot.name(), scenario)?).map_err(|e| err(&e))?;
+    let twin = exp
+        .twin(plant != Role::Physics.label())
         .map_err(|e| err(&e))?;
-    let twin = if plant == Role::Physics.label() {
-        robot.physics_twin(&exp)
-    } else {
-        robot.twin(&exp)
-    }
-    .map_err(|e| err(&e))?;
     let plants: Vec<String> = match known_plants {
         Some(known) => known.to_vec(),
         None if plant == Role::Physics.label() => {
-            let all = robot.twin(&exp).map_err(|e| err(&e))?;
+            let all = exp.twin(true).map_err(|e| err(&e))?;
             all.members.iter().map(|m| m.label.clone()).collect()
         }
         None => twin.members.iter().map(|m| m.label.clone()).collect(),
@@ -184,7 +179,7 @@ fn build<R: Robot>(
         rules,
     };
     Ok(Built {
-        urdf: robot.drawing(&exp),
+        urdf: exp.drawing(),
         plant: plant_box,
         state_names,
         divergence_bound,

@@ -2,12 +2,11 @@
 
 use super::validation::{metrics, report, summary};
 use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario, SLIDER};
-use crate::env::{EpisodeRules, ResetRange};
+use crate::env::ResetRange;
 use crate::joint_plant::JointSpacePlant;
-use crate::lab::{rows, Column, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::lab::{rows, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::linearize::physics_jacobians;
 use crate::robot::{Robot, Signal, Summary, Timing};
-use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector};
 use twinlab_models::linearize::finite_difference_jacobians;
 use twinlab_sim::WorldOptions;
@@ -21,12 +20,8 @@ impl Robot for Particle {
     type Run = ParticleRun;
     type Error = ParticleError;
 
-    fn name(&self) -> &'static str {
-        "particle"
-    }
-    fn describe(&self) -> &'static str {
-        "particle (course notes «Dynamical systems in robotics», §5.1): a mass on a frictionless Rapier prismatic joint vs the double integrator's closed forms"
-    }
+    const NAME: &'static str = "particle";
+    const DESCRIPTION: &'static str = "particle (course notes «Dynamical systems in robotics», §5.1): a mass on a frictionless Rapier prismatic joint vs the double integrator's closed forms";
     fn states(&self) -> &'static [Signal] {
         const SIGNALS: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
         SIGNALS
@@ -34,9 +29,6 @@ impl Robot for Particle {
     fn inputs(&self) -> &'static [Signal] {
         const SIGNALS: &[Signal] = &[Signal::new("force", "N")];
         SIGNALS
-    }
-    fn build(&self, scenario: ParticleScenario) -> Result<ParticleExperiment, ParticleError> {
-        ParticleExperiment::new(scenario)
     }
     fn timing(&self, exp: &ParticleExperiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
@@ -47,44 +39,7 @@ impl Robot for Particle {
     fn assets(&self, exp: &ParticleExperiment) -> Vec<std::path::PathBuf> {
         vec![exp.scenario.urdf.clone()]
     }
-    fn physics_twin(&self, exp: &ParticleExperiment) -> Result<Twin, ParticleError> {
-        let mut twin = exp.twin()?;
-        twin.members.truncate(1);
-        Ok(twin)
-    }
-    fn twin(&self, exp: &ParticleExperiment) -> Result<Twin, ParticleError> {
-        exp.twin()
-    }
     const RESET_RANGES: &'static [ResetRange] = &super::RESET_RANGES;
-    fn episode_rules(&self, exp: &ParticleExperiment) -> EpisodeRules {
-        exp.episode_rules()
-    }
-    fn drawing(&self, exp: &ParticleExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        Some(exp.urdf.clone())
-    }
-    fn run(
-        &self,
-        exp: &ParticleExperiment,
-        recorder: Option<&twinlab_record::Recorder>,
-    ) -> Result<ParticleRun, ParticleError> {
-        exp.run(recorder)
-    }
-    fn trajectories<'a>(&self, run: &'a ParticleRun) -> Vec<(Role, &'a Trajectory)> {
-        vec![
-            (Role::Physics, &run.physics),
-            (Role::Model("model"), &run.model),
-        ]
-    }
-    fn extra_series(&self, run: &ParticleRun) -> Vec<Column> {
-        let column = |name: &str, i: usize| Column {
-            name: format!("closed_form.{name}"),
-            values: run.closed_form.iter().map(|c| c[i]).collect(),
-        };
-        vec![column("position", 0), column("velocity", 1)]
-    }
-    fn timings(&self, run: &ParticleRun) -> TwinTimings {
-        run.timings
-    }
     fn summary(
         &self,
         exp: &ParticleExperiment,
@@ -136,12 +91,6 @@ impl Robot for Particle {
         out.k = Some(rows(&k));
         out.closed_loop_poles = Some(poles);
         Ok(Some(out))
-    }
-    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, ParticleError> {
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &exp.physics_urdf,
-            &exp.mjcf_options(),
-        )?))
     }
     fn validate(&self) -> Result<ReportSection, ParticleError> {
         report()

@@ -10,7 +10,7 @@ use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, TwinRecording};
 use crate::scenario::{check, ScenarioError};
-use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{ModelPlant, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -266,10 +266,42 @@ impl ParticleExperiment {
         }
     }
 
+    /// The slider's travel from its origin to the rail's end (m): the smaller magnitude of
+    /// the URDF joint's limits, infinite without limits.
+    pub fn rail_limit(&self) -> f64 {
+        self.urdf.travel(SLIDER)
+    }
+
+    /// The closed form at time `t`.
+    pub fn closed_form(&self, t: f64) -> [f64; 2] {
+        let s = &self.scenario;
+        match s.mode {
+            ParticleMode::ConstantForce => self.model.constant_force(
+                s.p0,
+                s.v0,
+                s.force.clamp(-s.force_limit, s.force_limit),
+                t,
+            ),
+            ParticleMode::Pd => self.model.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t),
+            ParticleMode::None => self.model.constant_force(s.p0, s.v0, 0.0, t),
+        }
+    }
+}
+
+/// What a random reset of a particle environment draws: start within ±1 m, ±1 m/s.
+pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
+    crate::env::ResetRange::new("p0", -1.0, 1.0, "m"),
+    crate::env::ResetRange::new("v0", -1.0, 1.0, "m/s"),
+];
+
+impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
+    fn build(scenario: ParticleScenario) -> Result<Self, ParticleError> {
+        Self::new(scenario)
+    }
     /// An environment's rules: hold the slider at `target` (weights 1 on position, 0.1 on
     /// velocity, 0.01 on force); the episode ends at the rail's end.
-    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
-        crate::env::EpisodeRules {
+    fn episode_rules(&self) -> Option<crate::env::EpisodeRules> {
+        Some(crate::env::EpisodeRules {
             q: vec![1.0, 0.1],
             r: vec![0.01],
             x_ref: vec![self.scenario.target, 0.0],
@@ -279,11 +311,10 @@ impl ParticleExperiment {
                 limit: self.rail_limit() - self.scenario.target.abs(),
                 reason: "the slider reached the rail's end",
             }],
-        }
+        })
     }
-
-    /// The twin: physics and the RK4 model.
-    pub fn twin(&self) -> Result<Twin, ParticleError> {
+    /// The physics and, with `models`, the RK4 model.
+    fn twin(&self, models: bool) -> Result<Twin, ParticleError> {
         let s = &self.scenario;
         let options = WorldOptions {
             dt: s.dt,
@@ -308,41 +339,15 @@ impl ParticleExperiment {
             s.dt,
             Box::new(move |x| forward_kinematics(&urdf, root, |n| (n == SLIDER).then_some(x[0]))),
         );
-        Ok(Twin::new(
-            vec![
-                Member::new(Role::Physics, Box::new(physics), self.controller()),
-                Member::new(Role::Model("model"), Box::new(model), self.controller()),
-            ],
-            &["position", "velocity"],
-            1e4,
-        ))
+        let model = || Ok(Box::new(model) as Box<dyn crate::twin::Plant>);
+        let controller = || Ok(self.controller());
+        let names = ["position", "velocity"];
+        Twin::physics_and_model(Box::new(physics), model, controller, models, &names, 1e4)
     }
-
-    /// The slider's travel from its origin to the rail's end (m): the smaller magnitude of
-    /// the URDF joint's limits, infinite without limits.
-    pub fn rail_limit(&self) -> f64 {
-        self.urdf.travel(SLIDER)
-    }
-
-    /// The closed form at time `t`.
-    pub fn closed_form(&self, t: f64) -> [f64; 2] {
-        let s = &self.scenario;
-        match s.mode {
-            ParticleMode::ConstantForce => self.model.constant_force(
-                s.p0,
-                s.v0,
-                s.force.clamp(-s.force_limit, s.force_limit),
-                t,
-            ),
-            ParticleMode::Pd => self.model.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t),
-            ParticleMode::None => self.model.constant_force(s.p0, s.v0, 0.0, t),
-        }
-    }
-
     /// Runs, recording if asked; the closed form is logged as a third series.
-    pub fn run(&self, recorder: Option<&Recorder>) -> Result<ParticleRun, ParticleError> {
+    fn run(&self, recorder: Option<&Recorder>) -> Result<ParticleRun, ParticleError> {
         let s = &self.scenario;
-        let mut twin = self.twin()?;
+        let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
             urdf: &self.urdf,
@@ -386,10 +391,28 @@ impl ParticleExperiment {
             timings,
         })
     }
+    fn drawing(&self) -> Option<Arc<UrdfModel>> {
+        Some(self.urdf.clone())
+    }
+    fn mjcf(&self) -> Result<Option<String>, ParticleError> {
+        let options = self.mjcf_options();
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &self.physics_urdf,
+            &options,
+        )?))
+    }
 }
 
-/// What a random reset of a particle environment draws: start within ±1 m, ±1 m/s.
-pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
-    crate::env::ResetRange::new("p0", -1.0, 1.0, "m"),
-    crate::env::ResetRange::new("v0", -1.0, 1.0, "m/s"),
-];
+impl crate::robot::RobotRun for ParticleRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+    /// The closed form's position and velocity.
+    fn extra_series(&self) -> Vec<crate::lab::Column> {
+        let column = |name: &str, i: usize| crate::lab::Column {
+            name: format!("closed_form.{name}"),
+            values: self.closed_form.iter().map(|c| c[i]).collect(),
+        };
+        vec![column("position", 0), column("velocity", 1)]
+    }
+}

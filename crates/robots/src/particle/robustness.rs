@@ -6,6 +6,7 @@
 use super::{ParticleError, ParticleExperiment, ParticleScenario};
 use crate::lab::Column;
 use crate::metrics::max_abs_difference;
+use crate::robot::Experiment as _;
 use twinlab_models::particle::Particle;
 
 /// The mass factors of the study.

@@ -3,6 +3,7 @@
 
 use super::{ParticleError, ParticleExperiment, ParticleMode, ParticleRun, ParticleScenario};
 use crate::lab::{Column, Figure, ReportSection};
+use crate::robot::Experiment as _;
 use crate::robot::Summary;
 
 /// The smallest size of motion the relative errors divide by (m): a motion of nothing (a

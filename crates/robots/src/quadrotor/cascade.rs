@@ -153,7 +153,7 @@ impl Controller for Cascade {
                         *m += (e - *m) * k;
                     }
                 }
-                let mut m = ModelQuadrotor::new(
+                let mut m = ModelQuadrotor::hovering(
                     pr.body,
                     self.mixer,
                     self.alpha,

@@ -9,7 +9,7 @@ use super::trajectory::Mission;
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
 use crate::robot::Timing;
 use crate::scenario::check;
-use crate::twin::{Member, Role, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -586,7 +586,7 @@ impl QuadrotorExperiment {
         let urdf = self.urdf.clone();
         let dy = self.scenario.ghost_offset;
         let com = self.com_body;
-        ModelQuadrotor::new(
+        ModelQuadrotor::hovering(
             self.body,
             self.mixer(),
             self.config.motor.time_constant,
@@ -620,12 +620,28 @@ impl QuadrotorExperiment {
             cascade
         })
     }
+}
 
+/// What a random reset of a quadrotor environment draws: within ±0.5 m of the mission's
+/// start on every axis, roll and pitch within ±0.3 rad, yaw within ±0.5 rad.
+pub const RESET_RANGES: [crate::env::ResetRange; 6] = [
+    crate::env::ResetRange::new("initial.offset[0]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.offset[1]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.offset[2]", -0.5, 0.5, "m"),
+    crate::env::ResetRange::new("initial.rpy[0]", -0.3, 0.3, "rad"),
+    crate::env::ResetRange::new("initial.rpy[1]", -0.3, 0.3, "rad"),
+    crate::env::ResetRange::new("initial.rpy[2]", -0.5, 0.5, "rad"),
+];
+
+impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
+    fn build(scenario: QuadrotorScenario) -> Result<Self, QuadrotorError> {
+        Self::new(scenario)
+    }
     /// An environment's rules: hold the start of the mission level and still, at the hover
     /// thrust `m g / 4` per rotor (weights 1 on position, 0.1 on velocity, 1 on the
     /// quaternion's vector part, 0.01 on body rates, 0.01 per N² of thrust); the episode
     /// ends 5 m away from that point along any axis.
-    pub fn episode_rules(&self) -> crate::env::EpisodeRules {
+    fn episode_rules(&self) -> Option<crate::env::EpisodeRules> {
         let p = self.mission.sample(0.0).p;
         let mut x_ref = vec![0.0; STATES.len()];
         x_ref[..3].copy_from_slice(p.as_slice());
@@ -643,34 +659,29 @@ impl QuadrotorExperiment {
                 _ => "flew 5 m away along z",
             },
         };
-        crate::env::EpisodeRules {
+        Some(crate::env::EpisodeRules {
             q: q.to_vec(),
             r: vec![0.01; 4],
             x_ref,
             u_ref: vec![self.body.mass * self.scenario.gravity / 4.0; 4],
             bounds: vec![bound(0, 'x'), bound(1, 'y'), bound(2, 'z')],
-        }
+        })
     }
-
     /// The physics under its cascade and, with `with_model`, the model under its own.
-    pub fn twin(&self, with_model: bool) -> Result<Twin, QuadrotorError> {
-        let mut members = vec![Member::new(
-            Role::Physics,
-            Box::new(self.physics()?),
-            self.controller()?,
-        )];
-        if with_model {
-            members.push(Member::new(
-                Role::Model("model"),
-                Box::new(self.model()),
-                self.controller()?,
-            ));
-        }
-        Ok(Twin::new(members, &STATES, 1e4))
+    fn twin(&self, with_model: bool) -> Result<Twin, QuadrotorError> {
+        let model = || Ok(Box::new(self.model()) as Box<dyn crate::twin::Plant>);
+        let physics = Box::new(self.physics()?);
+        Twin::physics_and_model(
+            physics,
+            model,
+            || self.controller(),
+            with_model,
+            &STATES,
+            1e4,
+        )
     }
-
     /// Runs physics and model under their own cascades, recording if asked.
-    pub fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
+    fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
         let s = &self.scenario;
         let mut twin = self.twin(true)?;
         let layout = TwinRecording {
@@ -802,15 +813,28 @@ impl QuadrotorExperiment {
             timings,
         })
     }
+    fn drawing(&self) -> Option<Arc<UrdfModel>> {
+        Some(self.urdf.clone())
+    }
+    fn mjcf(&self) -> Result<Option<String>, QuadrotorError> {
+        let options = self.mjcf_options();
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(
+            &self.physics_urdf,
+            &options,
+        )?))
+    }
 }
 
-/// What a random reset of a quadrotor environment draws: within ±0.5 m of the mission's
-/// start on every axis, roll and pitch within ±0.3 rad, yaw within ±0.5 rad.
-pub const RESET_RANGES: [crate::env::ResetRange; 6] = [
-    crate::env::ResetRange::new("initial.offset[0]", -0.5, 0.5, "m"),
-    crate::env::ResetRange::new("initial.offset[1]", -0.5, 0.5, "m"),
-    crate::env::ResetRange::new("initial.offset[2]", -0.5, 0.5, "m"),
-    crate::env::ResetRange::new("initial.rpy[0]", -0.3, 0.3, "rad"),
-    crate::env::ResetRange::new("initial.rpy[1]", -0.3, 0.3, "rad"),
-    crate::env::ResetRange::new("initial.rpy[2]", -0.5, 0.5, "rad"),
-];
+impl crate::robot::RobotRun for QuadRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+    /// The reference position, axis by axis.
+    fn extra_series(&self) -> Vec<crate::lab::Column> {
+        let axis = |i: usize, name: &str| crate::lab::Column {
+            name: format!("reference.{name}"),
+            values: self.reference.iter().map(|r| r[i]).collect(),
+        };
+        vec![axis(0, "x"), axis(1, "y"), axis(2, "z")]
+    }
+}

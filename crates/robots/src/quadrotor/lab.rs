@@ -3,11 +3,11 @@
 use super::experiment::{QuadRun, QuadrotorExperiment, QuadrotorScenario, STATES};
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::validation::report;
-use crate::env::{ActionLevel, EpisodeRules, InnerLoop, ResetRange};
+use crate::env::{ActionLevel, InnerLoop, ResetRange};
 use crate::error::RobotError;
-use crate::lab::{Column, LinearizationOutput, LinearizationSource, ReportSection};
+use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{signals, Robot, Signal, Summary, Timing};
-use crate::twin::{Role, Trajectory, Twin, TwinTimings};
+use crate::twin::Role;
 
 pub use super::validation::random_initial_states;
 
@@ -20,12 +20,8 @@ impl Robot for Quadrotor {
     type Run = QuadRun;
     type Error = RobotError;
 
-    fn name(&self) -> &'static str {
-        "quadrotor"
-    }
-    fn describe(&self) -> &'static str {
-        "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag"
-    }
+    const NAME: &'static str = "quadrotor";
+    const DESCRIPTION: &'static str = "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag";
     fn states(&self) -> &'static [Signal] {
         const UNITS: [&str; 14] = [
             "m", "m", "m", "m/s", "m/s", "m/s", "1", "1", "1", "1", "rad/s", "rad/s", "rad/s", "V",
@@ -41,9 +37,6 @@ impl Robot for Quadrotor {
             Signal::new("thrust_4", "N"),
         ];
         SIGNALS
-    }
-    fn build(&self, scenario: QuadrotorScenario) -> Result<QuadrotorExperiment, RobotError> {
-        QuadrotorExperiment::new(scenario)
     }
     fn timing(&self, exp: &QuadrotorExperiment) -> Timing {
         let s = &exp.scenario;
@@ -63,16 +56,7 @@ impl Robot for Quadrotor {
     fn assets(&self, exp: &QuadrotorExperiment) -> Vec<std::path::PathBuf> {
         vec![exp.scenario.urdf.clone(), exp.scenario.config.clone()]
     }
-    fn physics_twin(&self, exp: &QuadrotorExperiment) -> Result<Twin, RobotError> {
-        exp.twin(false)
-    }
-    fn twin(&self, exp: &QuadrotorExperiment) -> Result<Twin, RobotError> {
-        exp.twin(true)
-    }
     const RESET_RANGES: &'static [ResetRange] = &super::experiment::RESET_RANGES;
-    fn episode_rules(&self, exp: &QuadrotorExperiment) -> EpisodeRules {
-        exp.episode_rules()
-    }
     const ACTION_LEVELS: &'static [ActionLevel] = &[super::rates::RATE_LEVEL];
     fn inner_loop(
         &self,
@@ -82,35 +66,6 @@ impl Robot for Quadrotor {
         plant: Box<dyn crate::twin::Plant>,
     ) -> Result<Option<InnerLoop>, RobotError> {
         super::rates::inner_loop(exp, level, plant)
-    }
-    fn drawing(&self, exp: &QuadrotorExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        Some(exp.urdf.clone())
-    }
-    fn run(
-        &self,
-        exp: &QuadrotorExperiment,
-        recorder: Option<&twinlab_record::Recorder>,
-    ) -> Result<QuadRun, RobotError> {
-        exp.run(recorder)
-    }
-    fn trajectories<'a>(&self, run: &'a QuadRun) -> Vec<(Role, &'a Trajectory)> {
-        vec![
-            (Role::Physics, &run.physics),
-            (Role::Model("model"), &run.model),
-        ]
-    }
-    fn extra_series(&self, run: &QuadRun) -> Vec<Column> {
-        ["x", "y", "z"]
-            .iter()
-            .enumerate()
-            .map(|(i, axis)| Column {
-                name: format!("reference.{axis}"),
-                values: run.reference.iter().map(|r| r[i]).collect(),
-            })
-            .collect()
-    }
-    fn timings(&self, run: &QuadRun) -> TwinTimings {
-        run.timings
     }
     fn summary(&self, exp: &QuadrotorExperiment, run: &QuadRun) -> Result<Summary, RobotError> {
         let m = &run.metrics;
@@ -158,12 +113,6 @@ impl Robot for Quadrotor {
             &lin,
             None,
         )))
-    }
-    fn mjcf(&self, exp: &Self::Experiment) -> Result<Option<String>, RobotError> {
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &exp.physics_urdf,
-            &exp.mjcf_options(),
-        )?))
     }
     fn validate(&self) -> Result<ReportSection, RobotError> {
         report(None)

@@ -5,67 +5,51 @@
 
 use super::plant::quat;
 use super::powertrain::Powertrain;
-use crate::twin::{LinkPoses, Plant, PoseFn};
+use crate::actuator::Actuator;
+use crate::twin::{ModelPlant, PoseFn};
 use nalgebra::DVector;
 use twinlab_control::rpg::mixer::MixerConfig;
 use twinlab_models::integrate::rk4_step;
 use twinlab_models::quadrotor::{integrate_quaternion, QuadrotorBody};
+use twinlab_models::ModelError;
 
-/// The model plant.
-pub struct ModelQuadrotor {
-    body: QuadrotorBody,
-    mixer: MixerConfig,
-    x: DVector<f64>,
-    dt: f64,
-    steps: u64,
-    poses: PoseFn,
+/// The model plant: the rigid body (13 states `[p, v, q, ω]`) driven by [`RotorDrive`],
+/// advanced by [`rk4_exact_attitude`]; its state ends with the battery voltage like the
+/// physics'.
+pub type ModelQuadrotor = ModelPlant<QuadrotorBody, RotorDrive>;
+
+/// The rotors as the model feels them: the [`Powertrain`] the physics has (latency,
+/// first-order motors, battery), then the allocation (eqs. 1, 2, 5 with κ(f)) from the
+/// four produced thrusts to the collective thrust and body torques `[c, η]`.
+pub struct RotorDrive {
     power: Powertrain,
-    /// Set when integration failed: the run stops with it at the next control tick.
-    integration_fault: Option<String>,
+    mixer: MixerConfig,
+    /// The voltage an attached battery starts at (V); ≤ 0 for a full charge.
+    start_voltage: f64,
+    out: DVector<f64>,
+    voltage: [f64; 1],
 }
 
-impl ModelQuadrotor {
-    /// A model from state `x0 = [p, v, q, ω]` with rotors at hover thrust.
-    pub fn new(
-        body: QuadrotorBody,
-        mixer: MixerConfig,
-        alpha: f64,
-        x0: DVector<f64>,
-        dt: f64,
-        poses: PoseFn,
-    ) -> Self {
-        let hover = body.mass * body.gravity / 4.0;
-        let x = if x0.len() == 13 { x0.push(0.0) } else { x0 };
-        Self {
-            body,
-            mixer,
-            x,
-            dt,
-            steps: 0,
-            poses,
-            power: Powertrain::new(alpha, dt, [hover; 4]),
-            integration_fault: None,
-        }
+impl Actuator for RotorDrive {
+    fn command(&mut self, u: &DVector<f64>) {
+        self.power.send([u[0], u[1], u[2], u[3]]);
+    }
+    fn step(&mut self, _x: &DVector<f64>) -> &DVector<f64> {
+        let produced = self.power.step();
+        let (eta, c) = self.mixer.forward(&produced);
+        self.out.copy_from_slice(&[c, eta[0], eta[1], eta[2]]);
+        self.voltage = [self.power.voltage()];
+        &self.out
+    }
+    fn states(&self) -> &[f64] {
+        &self.voltage
+    }
+    fn fault(&self) -> Option<String> {
+        self.power.fault()
     }
 }
 
-impl ModelQuadrotor {
-    /// Gives the model the same battery as the physics (voltage in the last state entry).
-    /// The voltage starts at full charge unless the initial state gave one.
-    pub fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
-        if self.x[13] <= 0.0 {
-            self.x[13] = battery.full_voltage;
-        }
-        self.power = self.power.with_battery(battery, self.x[13]);
-        self
-    }
-
-    /// Delays every command by `latency` seconds (0 for none), as the physics does.
-    pub fn with_latency(mut self, latency: f64) -> Self {
-        self.power = self.power.with_latency(latency);
-        self
-    }
-
+impl RotorDrive {
     /// The motor thrusts now (N).
     pub fn thrusts(&self) -> [f64; 4] {
         self.power.thrusts()
@@ -77,49 +61,80 @@ impl ModelQuadrotor {
     }
 }
 
-impl Plant for ModelQuadrotor {
-    fn state(&self) -> DVector<f64> {
-        self.x.clone()
+/// RK4 (the RPG document's eqs. 188–194 with rotor drag, eq. 8) for position, velocity
+/// and rates, then the exact zero-order quaternion update (eq. 204) with the step's
+/// mid-point rates.
+pub fn rk4_exact_attitude(
+    body: &QuadrotorBody,
+    x: &DVector<f64>,
+    u: &DVector<f64>,
+    dt: f64,
+) -> Result<DVector<f64>, ModelError> {
+    let mut next = rk4_step(body, x, u, dt)?;
+    let mid = [
+        0.5 * (x[10] + next[10]),
+        0.5 * (x[11] + next[11]),
+        0.5 * (x[12] + next[12]),
+    ];
+    let q = integrate_quaternion([x[6], x[7], x[8], x[9]], mid, dt);
+    for (slot, v) in next.iter_mut().skip(6).zip(q) {
+        *slot = v;
     }
-    fn set_input(&mut self, u: &DVector<f64>) {
-        self.power.send([u[0], u[1], u[2], u[3]]);
-    }
-    fn step(&mut self) {
-        // Latency, first-order motors (eq. 6) and the battery, exactly as the physics has them.
-        let produced = self.power.step();
-        let (eta, c) = self.mixer.forward(&produced);
-        let u = DVector::from_vec(vec![c, eta[0], eta[1], eta[2]]);
-        let body_state = self.x.rows(0, 13).into_owned();
-        // The clock advances whatever happens; a failed step is a fault, not a freeze.
-        self.steps += 1;
-        let next = match rk4_step(&self.body, &body_state, &u, self.dt) {
-            Ok(next) => next,
-            Err(e) => {
-                self.integration_fault = Some(format!("model integration failed: {e}"));
-                return;
-            }
+    Ok(next)
+}
+
+impl ModelQuadrotor {
+    /// A model from state `x0 = [p, v, q, ω]` (and optionally the voltage a battery
+    /// attached later starts at) with rotors at hover thrust.
+    pub fn hovering(
+        body: QuadrotorBody,
+        mixer: MixerConfig,
+        alpha: f64,
+        x0: DVector<f64>,
+        dt: f64,
+        poses: PoseFn,
+    ) -> Self {
+        let hover = body.mass * body.gravity / 4.0;
+        let drive = RotorDrive {
+            power: Powertrain::new(alpha, dt, [hover; 4]),
+            mixer,
+            start_voltage: x0.get(13).copied().unwrap_or(0.0),
+            out: DVector::zeros(4),
+            voltage: [0.0],
         };
-        let mid = [
-            0.5 * (self.x[10] + next[10]),
-            0.5 * (self.x[11] + next[11]),
-            0.5 * (self.x[12] + next[12]),
-        ];
-        let q = integrate_quaternion([self.x[6], self.x[7], self.x[8], self.x[9]], mid, self.dt);
-        self.x = next.push(self.power.voltage());
-        for (slot, v) in self.x.iter_mut().skip(6).zip(q) {
-            *slot = v;
-        }
+        let x = x0.rows(0, 13).into_owned();
+        ModelPlant::driven(body, drive, x, dt, poses).with_step_rule(rk4_exact_attitude)
     }
-    fn time(&self) -> f64 {
-        self.steps as f64 * self.dt
+
+    /// Gives the model the same battery as the physics. The voltage starts at full charge
+    /// unless the initial state gave one.
+    pub fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
+        let drive = self.actuator_mut();
+        let v = if drive.start_voltage <= 0.0 {
+            battery.full_voltage
+        } else {
+            drive.start_voltage
+        };
+        drive.power = drive.power.clone().with_battery(battery, v);
+        drive.voltage = [v];
+        self
     }
-    fn link_poses(&self) -> LinkPoses {
-        (self.poses)(&self.x)
+
+    /// Delays every command by `latency` seconds (0 for none), as the physics does.
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        let drive = self.actuator_mut();
+        drive.power = drive.power.clone().with_latency(latency);
+        self
     }
-    fn fault(&self) -> Option<String> {
-        self.integration_fault
-            .clone()
-            .or_else(|| self.power.fault())
+
+    /// The motor thrusts now (N).
+    pub fn thrusts(&self) -> [f64; 4] {
+        self.actuator().thrusts()
+    }
+
+    /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
+    pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
+        self.actuator_mut().set_thrusts(thrusts);
     }
 }
 

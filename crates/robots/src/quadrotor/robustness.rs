@@ -5,6 +5,7 @@
 use super::experiment::{QuadrotorExperiment, QuadrotorScenario};
 use crate::error::RobotError;
 use crate::lab::{markdown_columns, Column};
+use crate::robot::Experiment as _;
 
 /// The airframe mass factors of the study.
 pub const MASS_SCALES: [f64; 7] = [0.7, 0.85, 1.0, 1.15, 1.3, 1.5, 2.0];

@@ -13,6 +13,7 @@ use super::experiment::{MissionKind, QuadInitial, QuadrotorScenario};
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
 use crate::error::RobotError;
 use crate::lab::{Column, Figure, ReportSection};
+use crate::robot::Experiment as _;
 use crate::twin::Plant;
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};

@@ -4,7 +4,6 @@ use super::validation::report;
 use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleRun, VehicleScenario};
 use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
-use crate::twin::{Role, Trajectory, Twin, TwinTimings};
 use nalgebra::DVector;
 use twinlab_models::linearize::finite_difference_jacobians;
 
@@ -32,12 +31,8 @@ impl Robot for Vehicle {
     type Run = VehicleRun;
     type Error = VehicleError;
 
-    fn name(&self) -> &'static str {
-        "vehicle"
-    }
-    fn describe(&self) -> &'static str {
-        "vehicle (course notes «Dynamical systems in robotics», §5.3): a Rapier car with tyre friction vs the kinematic bicycle model"
-    }
+    const NAME: &'static str = "vehicle";
+    const DESCRIPTION: &'static str = "vehicle (course notes «Dynamical systems in robotics», §5.3): a Rapier car with tyre friction vs the kinematic bicycle model";
     fn states(&self) -> &'static [Signal] {
         const SIGNALS: &[Signal] = &[
             Signal::new("x", "m"),
@@ -50,9 +45,6 @@ impl Robot for Vehicle {
         const SIGNALS: &[Signal] = &[Signal::new("speed", "m/s"), Signal::new("steer", "rad")];
         SIGNALS
     }
-    fn build(&self, scenario: VehicleScenario) -> Result<VehicleExperiment, VehicleError> {
-        VehicleExperiment::new(scenario)
-    }
     fn timing(&self, exp: &VehicleExperiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
     }
@@ -61,33 +53,6 @@ impl Robot for Vehicle {
     }
     fn assets(&self, exp: &VehicleExperiment) -> Vec<std::path::PathBuf> {
         vec![exp.scenario.urdf.clone()]
-    }
-    fn physics_twin(&self, exp: &VehicleExperiment) -> Result<Twin, VehicleError> {
-        let mut twin = exp.twin()?;
-        twin.members.truncate(1);
-        Ok(twin)
-    }
-    fn twin(&self, exp: &VehicleExperiment) -> Result<Twin, VehicleError> {
-        exp.twin()
-    }
-    fn drawing(&self, exp: &VehicleExperiment) -> Option<std::sync::Arc<twinlab_sim::UrdfModel>> {
-        Some(exp.urdf.clone())
-    }
-    fn run(
-        &self,
-        exp: &VehicleExperiment,
-        recorder: Option<&twinlab_record::Recorder>,
-    ) -> Result<VehicleRun, VehicleError> {
-        exp.run(recorder)
-    }
-    fn trajectories<'a>(&self, run: &'a VehicleRun) -> Vec<(Role, &'a Trajectory)> {
-        vec![
-            (Role::Physics, &run.physics),
-            (Role::Model("model"), &run.model),
-        ]
-    }
-    fn timings(&self, run: &VehicleRun) -> TwinTimings {
-        run.timings
     }
     fn summary(&self, exp: &VehicleExperiment, run: &VehicleRun) -> Result<Summary, VehicleError> {
         let m = &run.metrics;
@@ -133,10 +98,6 @@ impl Robot for Vehicle {
             &lin,
             None,
         )))
-    }
-    fn mjcf(&self, exp: &VehicleExperiment) -> Result<Option<String>, VehicleError> {
-        let options = exp.mjcf_options()?;
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(&exp.urdf, &options)?))
     }
     fn validate(&self) -> Result<ReportSection, VehicleError> {
         report()

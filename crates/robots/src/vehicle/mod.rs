@@ -10,9 +10,7 @@ pub use validation::{SPEEDS, STEERS};
 
 use crate::recording::{PlotSpec, TwinRecording};
 use crate::scenario::{check, ScenarioError};
-use crate::twin::{
-    LinkPoses, Member, ModelPlant, Plant, Role, Saturation, Trajectory, Twin, TwinTimings,
-};
+use crate::twin::{LinkPoses, ModelPlant, Plant, Saturation, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -448,71 +446,6 @@ impl VehicleExperiment {
         })
     }
 
-    /// The twin: the Rapier car and the kinematic model, same commands.
-    pub fn twin(&self) -> Result<Twin, VehicleError> {
-        let physics = PhysicsVehicle::new(self.urdf.clone(), &self.scenario, self.geometry)?;
-        let urdf = self.urdf.clone();
-        let z = self.geometry.wheel_radius;
-        let model = ModelPlant::new(
-            self.model,
-            DVector::zeros(3),
-            self.scenario.dt,
-            Box::new(move |x| {
-                let root = Isometry3::from_parts(
-                    Translation3::new(x[0], x[1], z),
-                    UnitQuaternion::from_euler_angles(0.0, 0.0, x[2]),
-                );
-                forward_kinematics(&urdf, root, |_| None)
-            }),
-        );
-        Ok(Twin::new(
-            vec![
-                Member::new(Role::Physics, Box::new(physics), self.command()),
-                Member::new(Role::Model("model"), Box::new(model), self.command()),
-            ],
-            &["x", "y", "heading"],
-            1e4,
-        ))
-    }
-
-    /// Runs, recording if asked.
-    pub fn run(&self, recorder: Option<&Recorder>) -> Result<VehicleRun, VehicleError> {
-        let s = &self.scenario;
-        let mut twin = self.twin()?;
-        let layout = TwinRecording {
-            plots: &PLOTS,
-            urdf: &self.urdf,
-            labels: vec!["physics".into(), "model".into()],
-            extra_views: &[],
-            follow: Some("world/physics/chassis"),
-        };
-        if let Some(rec) = recorder {
-            layout.setup(rec)?;
-        }
-        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
-        let steps = (s.control_period / s.dt).round() as usize;
-        let limits = Saturation(DVector::from_vec(vec![
-            s.max_speed,
-            self.geometry.max_steer,
-        ]));
-        let timings = twin.run(s.duration, s.dt, steps, &limits, |tick| match recorder {
-            Some(rec) if tick.step % every == 0 => {
-                layout.log_tick(rec, tick).map_err(|e| e.to_string())
-            }
-            _ => Ok(()),
-        })?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
-        let metrics = self.metrics(&physics, &model);
-        Ok(VehicleRun {
-            physics,
-            model,
-            metrics,
-            timings,
-        })
-    }
-
     fn metrics(&self, physics: &Trajectory, model: &Trajectory) -> VehicleMetrics {
         let s = &self.scenario;
         let start_t = (s.ramp_time + 1.0).max(0.5 * s.duration).min(s.duration);
@@ -567,5 +500,83 @@ impl VehicleExperiment {
             max_path_error: path.iter().copied().fold(0.0, f64::max),
             distance,
         }
+    }
+}
+
+impl crate::robot::Experiment<lab::Vehicle> for VehicleExperiment {
+    fn build(scenario: VehicleScenario) -> Result<Self, VehicleError> {
+        Self::new(scenario)
+    }
+    /// The Rapier car and, with `models`, the kinematic model, same commands.
+    fn twin(&self, models: bool) -> Result<Twin, VehicleError> {
+        let physics = PhysicsVehicle::new(self.urdf.clone(), &self.scenario, self.geometry)?;
+        let urdf = self.urdf.clone();
+        let z = self.geometry.wheel_radius;
+        let model = ModelPlant::new(
+            self.model,
+            DVector::zeros(3),
+            self.scenario.dt,
+            Box::new(move |x| {
+                let root = Isometry3::from_parts(
+                    Translation3::new(x[0], x[1], z),
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, x[2]),
+                );
+                forward_kinematics(&urdf, root, |_| None)
+            }),
+        );
+        let model = || Ok(Box::new(model) as Box<dyn Plant>);
+        let controller = || Ok(self.command());
+        let names = ["x", "y", "heading"];
+        Twin::physics_and_model(Box::new(physics), model, controller, models, &names, 1e4)
+    }
+    /// Runs, recording if asked.
+    fn run(&self, recorder: Option<&Recorder>) -> Result<VehicleRun, VehicleError> {
+        let s = &self.scenario;
+        let mut twin = self.twin(true)?;
+        let layout = TwinRecording {
+            plots: &PLOTS,
+            urdf: &self.urdf,
+            labels: vec!["physics".into(), "model".into()],
+            extra_views: &[],
+            follow: Some("world/physics/chassis"),
+        };
+        if let Some(rec) = recorder {
+            layout.setup(rec)?;
+        }
+        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
+        let steps = (s.control_period / s.dt).round() as usize;
+        let limits = Saturation(DVector::from_vec(vec![
+            s.max_speed,
+            self.geometry.max_steer,
+        ]));
+        let timings = twin.run(s.duration, s.dt, steps, &limits, |tick| match recorder {
+            Some(rec) if tick.step % every == 0 => {
+                layout.log_tick(rec, tick).map_err(|e| e.to_string())
+            }
+            _ => Ok(()),
+        })?;
+        let mut it = twin.members.into_iter().map(|m| m.trajectory);
+        let physics = it.next().unwrap_or_default();
+        let model = it.next().unwrap_or_default();
+        let metrics = self.metrics(&physics, &model);
+        Ok(VehicleRun {
+            physics,
+            model,
+            metrics,
+            timings,
+        })
+    }
+    fn drawing(&self) -> Option<Arc<UrdfModel>> {
+        Some(self.urdf.clone())
+    }
+    fn mjcf(&self) -> Result<Option<String>, VehicleError> {
+        let options = self.mjcf_options()?;
+        Ok(Some(twinlab_sim::mjcf::to_mjcf(&self.urdf, &options)?))
+    }
+}
+
+impl crate::robot::RobotRun for VehicleRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
     }
 }

@@ -5,6 +5,7 @@
 
 use super::{VehicleError, VehicleExperiment, VehicleScenario};
 use crate::lab::{markdown_columns, Column};
+use crate::robot::Experiment as _;
 
 /// The chassis mass factors of the study.
 pub const MASS_SCALES: [f64; 4] = [0.5, 1.0, 2.0, 4.0];

@@ -3,6 +3,7 @@
 
 use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleScenario};
 use crate::lab::{Column, Figure, ReportSection};
+use crate::robot::Experiment as _;
 
 /// The validation grid: speeds × steering angles.
 pub const SPEEDS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0];
