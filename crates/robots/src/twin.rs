@@ -100,6 +100,11 @@ impl<M: Dynamics, A: Actuator> ModelPlant<M, A> {
         self
     }
 
+    /// The model's state (without the actuator's).
+    pub fn model_state(&self) -> &DVector<f64> {
+        &self.x
+    }
+
     /// The actuator stage.
     pub fn actuator(&self) -> &A {
         &self.actuator
@@ -144,6 +149,9 @@ impl<M: Dynamics + Send, A: Actuator> Plant for ModelPlant<M, A> {
     }
     fn link_poses(&self) -> Vec<(String, Isometry3<f64>)> {
         (self.poses)(&self.x)
+    }
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        self.actuator.telemetry()
     }
 }
 

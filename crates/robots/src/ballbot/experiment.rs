@@ -10,7 +10,7 @@ use super::generator::{RollerShape, WheelKind};
 use super::generator::{BALL, BODY};
 use super::inertia::inertial_planars;
 use super::kinematics::OmniKinematics;
-use super::model::{ModelBallbot, ModelMechanics};
+use super::model::{BallDrive, ModelBallbot, PlanarMechanics};
 use super::params::BallbotParams;
 use super::path::{PathPoint, PathReference, PathSegment};
 use super::plant::{
@@ -596,28 +596,33 @@ impl BallbotExperiment {
     /// it (`mode = model`), else the acceleration-driven one.
     pub fn model(&self) -> Result<ModelBallbot, BallbotError> {
         let s = &self.scenario;
-        let mechanics = match s.model {
+        let kinematics = OmniKinematics::new(&self.params);
+        let (mechanics, drive) = match s.model {
             ModelKind::Drives => {
                 let loop_every = speed_loop_steps(&self.params, s.dt);
-                ModelMechanics::Drives {
-                    planes: inertial_planars(self)?,
-                    drives: (0..3)
-                        .map(|_| Drive::new(&self.params, s.dt * loop_every as f64))
-                        .collect(),
-                    loop_every,
-                }
+                let drives = (0..3)
+                    .map(|_| Drive::new(&self.params, s.dt * loop_every as f64))
+                    .collect();
+                (
+                    PlanarMechanics::Inertial(inertial_planars(self)?),
+                    BallDrive::drives(drives, loop_every, kinematics.clone(), s.dt),
+                )
             }
-            ModelKind::Commanded => ModelBallbot::commanded(match s.mode {
-                ReferenceMode::Model => Planar::Thesis(self.planar),
-                ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
-                    length: self.planar.length,
-                    gravity: s.gravity,
+            ModelKind::Commanded => (
+                ModelBallbot::commanded(match s.mode {
+                    ReferenceMode::Model => Planar::Thesis(self.planar),
+                    ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
+                        length: self.planar.length,
+                        gravity: s.gravity,
+                    }),
                 }),
-            }),
+                BallDrive::commanded(),
+            ),
         };
         let mut m = ModelBallbot::new(
             mechanics,
-            OmniKinematics::new(&self.params),
+            drive,
+            kinematics,
             [s.initial.lean_x, s.initial.lean_y],
             s.dt,
             self.urdf.clone(),

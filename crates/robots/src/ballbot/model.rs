@@ -1,5 +1,6 @@
 //! The planar models as a plant beside the physics, in the physics' state layout and drawn
-//! as a ghost robot. Two kinds ([`ModelMechanics`]):
+//! as a ghost robot: the planar mechanics ([`PlanarMechanics`]) plus an actuator stage
+//! ([`BallDrive`]), in two kinds:
 //!
 //! - commanded acceleration: the thesis's two decoupled planar ballbots (3.10), driven by the
 //!   controller's `a_ref` (the ball accelerates exactly as commanded);
@@ -10,58 +11,186 @@
 //!   (3.28), and their torques act on it as `Mᵀ τ_w` (power balance); each plane takes its
 //!   component. The planes stay decoupled: spin about the vertical is not modelled.
 //!
-//! Both integrate with RK4 over the physics step, the input held.
+//! Both integrate with RK4 over the physics step, the actuator's output held
+//! ([`crate::twin::ModelPlant`]).
 
 use super::generator::BALL;
 use super::inertia::PLANE_AXES;
 use super::kinematics::OmniKinematics;
 use super::plant::{Drive, STATES};
-use crate::twin::{LinkPoses, Plant};
+use crate::actuator::Actuator;
+use crate::twin::{LinkPoses, ModelPlant, Plant};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use twinlab_models::ballbot::{InertialPlanar, Planar, TwoPlanes};
-use twinlab_models::integrate::rk4_step;
+use twinlab_models::{Dynamics, Scalar};
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::UrdfModel;
 
-/// What moves the model's ball.
-#[derive(Clone, Debug)]
-pub enum ModelMechanics {
-    /// The ball accelerates as commanded: the planar model takes `a_ref` (input entries 3
-    /// and 4).
+/// The two planes as one model of 8 states `[θ1, θ̇1, x1, ẋ1, θ2, θ̇2, x2, ẋ2]` and an
+/// input per plane.
+#[derive(Clone, Copy, Debug)]
+pub enum PlanarMechanics {
+    /// The ball accelerates as commanded: the input is `a_ref` per plane.
     Commanded(TwoPlanes),
-    /// Speed loops, motors and the planar models with inertia (input entries 0–2, the wheel
-    /// speed references).
+    /// The planar models with the ball's, body's and wheels' inertia (XZ, YZ): the input is
+    /// the torque on the ball about each plane's axis (N·m).
+    Inertial([InertialPlanar; 2]),
+}
+
+impl Dynamics for PlanarMechanics {
+    fn state_dim(&self) -> usize {
+        8
+    }
+    fn input_dim(&self) -> usize {
+        2
+    }
+    fn eval<T: Scalar>(&self, x: &[T], u: &[T], dx: &mut [T]) {
+        match self {
+            Self::Commanded(planes) => planes.eval(x, u, dx),
+            Self::Inertial(planes) => {
+                let (first, second) = dx.split_at_mut(4);
+                planes[0].eval(&x[..4], &u[..1], first);
+                planes[1].eval(&x[4..], &u[1..], second);
+            }
+        }
+    }
+}
+
+/// What moves the model's ball: the actuator stage of the model plant.
+pub enum BallDrive {
+    /// The controller's `a_ref` (input entries 3 and 4), as it is.
+    Commanded {
+        /// The commanded accelerations `[a1_ref, a2_ref]` (m/s²).
+        a_ref: DVector<f64>,
+    },
+    /// The three wheel-speed references (input entries 0–2) through the same speed loops
+    /// and DC motors as the physics' ([`Drive`]); the wheel torques act on the ball as
+    /// `Mᵀ τ_w`, each plane taking its component.
     Drives {
-        /// The XZ and YZ planes.
-        planes: [InertialPlanar; 2],
         /// The three drivers.
         drives: Vec<Drive>,
         /// Physics steps per speed-loop update.
         loop_every: u64,
+        /// The wheels' kinematics.
+        kinematics: OmniKinematics,
+        /// The physics step (s).
+        dt: f64,
+        /// Steps taken.
+        steps: u64,
+        /// The torques of the last step on the ball per plane (N·m).
+        torques: DVector<f64>,
     },
 }
 
-/// The model plant.
+impl BallDrive {
+    /// The commanded-acceleration stage.
+    pub fn commanded() -> Self {
+        Self::Commanded {
+            a_ref: DVector::zeros(2),
+        }
+    }
+
+    /// Speed loops and motors: `drives` updating every `loop_every` steps of `dt`.
+    pub fn drives(
+        drives: Vec<Drive>,
+        loop_every: u64,
+        kinematics: OmniKinematics,
+        dt: f64,
+    ) -> Self {
+        Self::Drives {
+            drives,
+            loop_every,
+            kinematics,
+            dt,
+            steps: 0,
+            torques: DVector::zeros(2),
+        }
+    }
+}
+
+/// The ball's rate relative to the body (body frame ≈ world at small leans): plane k
+/// contributes `q̇_k e_k` with `q̇_k = ẋ_k / r_b + θ̇_k` (thesis sign θ = −lean).
+fn relative_ball_rate(x: &DVector<f64>, ball_radius: f64) -> Vector3<f64> {
+    let q = |o: usize| x[o + 3] / ball_radius + x[o + 1];
+    PLANE_AXES[0] * q(0) + PLANE_AXES[1] * q(4)
+}
+
+impl Actuator for BallDrive {
+    /// The controller's output: wheel-speed references in entries 0–2, `a1_ref`, `a2_ref`
+    /// in 3 and 4.
+    fn command(&mut self, u: &DVector<f64>) {
+        match self {
+            Self::Commanded { a_ref } if u.len() >= 5 => {
+                *a_ref = DVector::from_vec(vec![u[3], u[4]]);
+            }
+            Self::Drives { drives, .. } => {
+                for (d, r) in drives.iter_mut().zip(u.iter()) {
+                    d.reference = if r.is_finite() { *r } else { 0.0 };
+                }
+            }
+            Self::Commanded { .. } => {}
+        }
+    }
+    fn step(&mut self, x: &DVector<f64>) -> &DVector<f64> {
+        match self {
+            Self::Commanded { a_ref } => a_ref,
+            Self::Drives {
+                drives,
+                loop_every,
+                kinematics,
+                dt,
+                steps,
+                torques,
+            } => {
+                let update = steps.is_multiple_of(*loop_every);
+                *steps += 1;
+                let m = kinematics.matrix();
+                let speeds = m * relative_ball_rate(x, kinematics.ball_radius);
+                let wheel_torques =
+                    Vector3::from_fn(|i, _| drives[i].step(speeds[i], speeds[i], update, *dt));
+                let on_ball = m.transpose() * wheel_torques;
+                for (k, axis) in PLANE_AXES.iter().enumerate() {
+                    torques[k] = on_ball.dot(axis);
+                }
+                torques
+            }
+        }
+    }
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        match self {
+            Self::Drives { drives, .. } => vec![
+                ("voltage_1", drives[0].last[0]),
+                ("voltage_2", drives[1].last[0]),
+                ("voltage_3", drives[2].last[0]),
+                ("current_1", drives[0].last[1]),
+                ("current_2", drives[1].last[1]),
+                ("current_3", drives[2].last[1]),
+            ],
+            Self::Commanded { .. } => vec![],
+        }
+    }
+}
+
+/// The model plant: the planar mechanics driven by a [`BallDrive`], integrated by RK4 over
+/// the physics step; seen in the physics' state layout and drawn as a ghost robot.
 pub struct ModelBallbot {
-    mechanics: ModelMechanics,
+    plant: ModelPlant<PlanarMechanics, BallDrive>,
     kinematics: OmniKinematics,
-    x: DVector<f64>,
-    u: DVector<f64>,
     ball_attitude: UnitQuaternion<f64>,
     dt: f64,
-    steps: u64,
     urdf: Arc<UrdfModel>,
     /// Where the ghost is drawn relative to the model's position (m).
     pub offset: Vector3<f64>,
-    /// Set when integration failed: the run stops with it at the next control tick.
-    integration_fault: Option<String>,
 }
 
 impl ModelBallbot {
-    /// From leans (towards +x, +y) at rest at the origin.
+    /// From leans (towards +x, +y) at rest at the origin; `drive` must be
+    /// [`BallDrive::Commanded`] for [`PlanarMechanics::Commanded`] and
+    /// [`BallDrive::Drives`] for [`PlanarMechanics::Inertial`].
     pub fn new(
-        mechanics: ModelMechanics,
+        mechanics: PlanarMechanics,
+        drive: BallDrive,
         kinematics: OmniKinematics,
         lean: [f64; 2],
         dt: f64,
@@ -71,53 +200,42 @@ impl ModelBallbot {
         x[0] = -lean[0];
         x[4] = -lean[1];
         Self {
-            mechanics,
+            plant: ModelPlant::driven(mechanics, drive, x, dt, Box::new(|_| Vec::new())),
             kinematics,
-            x,
-            u: DVector::zeros(3),
             ball_attitude: UnitQuaternion::identity(),
             dt,
-            steps: 0,
             urdf,
             offset: Vector3::zeros(),
-            integration_fault: None,
         }
     }
 
-    /// The commanded-acceleration model of `planar`.
-    pub fn commanded(planar: Planar) -> ModelMechanics {
-        ModelMechanics::Commanded(TwoPlanes(planar))
+    /// The commanded-acceleration mechanics of `planar`.
+    pub fn commanded(planar: Planar) -> PlanarMechanics {
+        PlanarMechanics::Commanded(TwoPlanes(planar))
     }
 
     /// The planar state `[θ1, θ̇1, x1, ẋ1, θ2, θ̇2, x2, ẋ2]`.
     pub fn planar_state(&self) -> &DVector<f64> {
-        &self.x
-    }
-
-    /// The ball's rate relative to the body (body frame ≈ world at small leans): plane k
-    /// contributes `q̇_k e_k` with `q̇_k = ẋ_k / r_b + θ̇_k` (thesis sign θ = −lean).
-    fn relative_ball_rate(&self) -> Vector3<f64> {
-        let r = self.kinematics.ball_radius;
-        let q = |o: usize| self.x[o + 3] / r + self.x[o + 1];
-        PLANE_AXES[0] * q(0) + PLANE_AXES[1] * q(4)
+        self.plant.model_state()
     }
 
     /// The wheel speeds relative to the body (rad/s).
     fn wheel_speeds(&self) -> [f64; 3] {
-        match self.mechanics {
-            ModelMechanics::Commanded(_) => self
+        let x = self.planar_state();
+        match self.plant.model {
+            PlanarMechanics::Commanded(_) => self
                 .kinematics
-                .wheel_speeds(&self.kinematics.rolling_rate([self.x[3], self.x[7]], 0.0)),
-            ModelMechanics::Drives { .. } => {
-                self.kinematics.wheel_speeds(&self.relative_ball_rate())
-            }
+                .wheel_speeds(&self.kinematics.rolling_rate([x[3], x[7]], 0.0)),
+            PlanarMechanics::Inertial(_) => self
+                .kinematics
+                .wheel_speeds(&relative_ball_rate(x, self.kinematics.ball_radius)),
         }
     }
 }
 
 impl Plant for ModelBallbot {
     fn state(&self) -> DVector<f64> {
-        let x = &self.x;
+        let x = self.planar_state();
         let w = self.wheel_speeds();
         let mut s = DVector::zeros(STATES.len());
         for o in [0usize, 4] {
@@ -134,73 +252,29 @@ impl Plant for ModelBallbot {
         s[14] = -x[1];
         s
     }
-    /// Input: the controller's output — wheel-speed references in entries 0–2, `a1_ref`,
-    /// `a2_ref` in 3 and 4.
     fn set_input(&mut self, u: &DVector<f64>) {
-        match &mut self.mechanics {
-            ModelMechanics::Commanded(_) if u.len() >= 5 => {
-                self.u = DVector::from_vec(vec![u[3], u[4]]);
-            }
-            ModelMechanics::Drives { drives, .. } => {
-                for (d, r) in drives.iter_mut().zip(u.iter()) {
-                    d.reference = if r.is_finite() { *r } else { 0.0 };
-                }
-            }
-            ModelMechanics::Commanded(_) => {}
-        }
+        self.plant.set_input(u);
     }
     fn step(&mut self) {
-        let w = self.kinematics.rolling_rate([self.x[3], self.x[7]], 0.0);
-        let relative = self.relative_ball_rate();
-        let next = match &mut self.mechanics {
-            ModelMechanics::Commanded(model) => rk4_step(&*model, &self.x, &self.u, self.dt),
-            ModelMechanics::Drives {
-                planes,
-                drives,
-                loop_every,
-            } => {
-                let update = self.steps.is_multiple_of(*loop_every);
-                let m = self.kinematics.matrix();
-                let speeds = m * relative;
-                let torques =
-                    Vector3::from_fn(|i, _| drives[i].step(speeds[i], speeds[i], update, self.dt));
-                let on_ball = m.transpose() * torques;
-                let mut next = self.x.clone();
-                for (k, plane) in planes.iter().enumerate() {
-                    let o = 4 * k;
-                    let xk = self.x.rows(o, 4).into_owned();
-                    let tau = DVector::from_element(1, on_ball.dot(&PLANE_AXES[k]));
-                    match rk4_step(plane, &xk, &tau, self.dt) {
-                        Ok(v) => next.rows_mut(o, 4).copy_from(&v),
-                        Err(e) => {
-                            self.integration_fault = Some(format!("model integration failed: {e}"));
-                            self.steps += 1;
-                            return;
-                        }
-                    }
-                }
-                Ok(next)
-            }
-        };
-        // The clock advances whatever happens; a failed step is a fault, not a freeze.
-        self.steps += 1;
-        match next {
-            Ok(next) => {
-                self.ball_attitude =
-                    UnitQuaternion::from_scaled_axis(w * self.dt) * self.ball_attitude;
-                self.x = next;
-            }
-            Err(e) => self.integration_fault = Some(format!("model integration failed: {e}")),
+        let x = self.planar_state();
+        let w = self.kinematics.rolling_rate([x[3], x[7]], 0.0);
+        self.plant.step();
+        // The ball is drawn turning with the model's rolling rate (no state of the model).
+        if self.plant.fault().is_none() {
+            self.ball_attitude = UnitQuaternion::from_scaled_axis(w * self.dt) * self.ball_attitude;
         }
     }
     fn fault(&self) -> Option<String> {
-        self.integration_fault.clone()
+        self.plant.fault()
     }
     fn time(&self) -> f64 {
-        self.steps as f64 * self.dt
+        self.plant.time()
+    }
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        self.plant.telemetry()
     }
     fn link_poses(&self) -> LinkPoses {
-        let x = &self.x;
+        let x = self.planar_state();
         let centre = Vector3::new(x[2], x[6], self.kinematics.ball_radius) + self.offset;
         let tilt = OmniKinematics::tilt_rotation(-x[0], -x[4]);
         let root = Isometry3::from_parts(Translation3::from(centre), UnitQuaternion::from(tilt));
@@ -211,18 +285,5 @@ impl Plant for ModelBallbot {
             }
         }
         poses
-    }
-    fn telemetry(&self) -> Vec<(&'static str, f64)> {
-        match &self.mechanics {
-            ModelMechanics::Drives { drives, .. } => vec![
-                ("voltage_1", drives[0].last[0]),
-                ("voltage_2", drives[1].last[0]),
-                ("voltage_3", drives[2].last[0]),
-                ("current_1", drives[0].last[1]),
-                ("current_2", drives[1].last[1]),
-                ("current_3", drives[2].last[1]),
-            ],
-            ModelMechanics::Commanded(_) => vec![],
-        }
     }
 }
