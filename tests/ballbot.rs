@@ -7,7 +7,7 @@ use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
 use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, RollerShape, WheelKind};
 use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
-    kinematics, physics_linearization, speed_step, tilt_sweeps,
+    kinematics, physics_linearization, speed_step, tilt_sweeps, KINEMATICS_COMMANDS,
 };
 use twinlab::robots::robot::Experiment as _;
 
@@ -51,18 +51,7 @@ fn the_committed_urdf_is_the_generators_output() {
 #[test]
 fn omniwheel_kinematics_match_the_physics() {
     let exp = experiment();
-    let rows = kinematics(
-        &exp,
-        &[
-            [2.0, 0.0, 0.0],
-            [0.0, 2.0, 0.0],
-            [1.4, 1.4, 0.0],
-            [0.0, 0.0, 2.0],
-            [1.0, -1.0, 1.0],
-        ],
-        3.0,
-    )
-    .unwrap();
+    let rows = kinematics(&exp, &KINEMATICS_COMMANDS, 3.0).unwrap();
     for r in &rows {
         print_row(r);
         // Tolerance 2%: the barrel rollers touch the ball on the rim at the design's 45°

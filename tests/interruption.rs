@@ -2,6 +2,8 @@
 //! leaves the recording, the summary and the CSV written and readable; the command says
 //! so and exits with 130.
 
+mod common;
+
 use std::process::Command;
 use std::time::{Duration, Instant};
 use twinlab::record::read_back;
@@ -22,11 +24,7 @@ fn interrupt_a_long_run(signal: &str) {
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     let started = Instant::now();
-    let status = Command::new("kill")
-        .args([signal, &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    common::send_signal(&child, signal);
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     println!(
@@ -66,11 +64,7 @@ fn sigterm_does_too() {
 fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("scenario.toml");
-    assert!(Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap()
-        .success());
+    common::make_fifo(&fifo);
     let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
         .args(["run", "cartpole", "--scenario"])
         .arg(&fifo)
@@ -80,11 +74,7 @@ fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
         .unwrap();
     std::thread::sleep(Duration::from_millis(800));
     let started = Instant::now();
-    assert!(Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
+    common::send_signal(&child, "-TERM");
     let out = child.wait_with_output().unwrap();
     let waited = started.elapsed().as_secs_f64();
     println!("exited {waited:.3} s after SIGTERM with {:?}", out.status);
@@ -99,11 +89,7 @@ fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
 fn a_second_signal_exits_at_once_when_the_graceful_stop_is_stuck() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("series.csv");
-    assert!(Command::new("mkfifo")
-        .arg(&fifo)
-        .status()
-        .unwrap()
-        .success());
+    common::make_fifo(&fifo);
     let mut child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
         .args(["run", "cartpole", "--duration", "3000", "--csv"])
         .arg(&fifo)
@@ -112,20 +98,13 @@ fn a_second_signal_exits_at_once_when_the_graceful_stop_is_stuck() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let signal = |pid: u32| {
-        assert!(Command::new("kill")
-            .args(["-INT", &pid.to_string()])
-            .status()
-            .unwrap()
-            .success())
-    };
     std::thread::sleep(Duration::from_millis(1500));
-    signal(child.id());
+    common::send_signal(&child, "-INT");
     // The run stops at its next tick and writes its outputs until it blocks on the FIFO.
     std::thread::sleep(Duration::from_millis(700));
     assert!(child.try_wait().unwrap().is_none(), "blocked on the FIFO");
     let started = Instant::now();
-    signal(child.id());
+    common::send_signal(&child, "-INT");
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;

@@ -2,6 +2,8 @@
 //! byte; manifests carry the provenance; merge refuses what does not fit; the scheduler's
 //! environment picks the shard; SIGTERM leaves a valid partial shard.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::Duration;
@@ -254,11 +256,7 @@ fn sigterm_leaves_a_valid_partial_shard() {
         .spawn()
         .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
-    assert!(Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
+    common::send_signal(&child, "-TERM");
     let out = child.wait_with_output().unwrap();
     assert_eq!(
         out.status.code(),

@@ -26,6 +26,9 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
+/// A column's name and what it reads from each item, for [`Column::table`].
+pub type NamedColumn<'a, T> = (&'a str, &'a dyn Fn(&T) -> f64);
+
 impl Column {
     /// The column `name` of `f` over `items`.
     pub fn of<T>(name: &str, items: &[T], f: impl Fn(&T) -> f64) -> Self {
@@ -33,6 +36,14 @@ impl Column {
             name: name.into(),
             values: items.iter().map(f).collect(),
         }
+    }
+
+    /// A table over `items`: one column per name and function, in order.
+    pub fn table<T>(items: &[T], columns: &[NamedColumn<T>]) -> Vec<Self> {
+        columns
+            .iter()
+            .map(|(name, f)| Self::of(name, items, f))
+            .collect()
     }
 }
 

@@ -22,6 +22,7 @@ pub mod recording;
 pub mod registry;
 pub mod robot;
 pub mod scenario;
+pub mod study;
 pub mod sweep;
 pub mod twin;
 pub mod vehicle;

@@ -4,7 +4,8 @@
 
 use super::experiment::{BallbotError, BallbotScenario};
 use super::sweeps::sweep_run;
-use crate::lab::{markdown_columns, Column};
+use crate::lab::Column;
+use crate::study::{grid, grid_table};
 
 /// The body mass factors of the study.
 pub const MASS_SCALES: [f64; 5] = [0.5, 0.75, 1.0, 1.5, 2.0];
@@ -27,46 +28,42 @@ pub struct BodyPoint {
 
 /// Every combination of [`MASS_SCALES`] and [`COM_SCALES`] from [`TILT`], 8 s, no path.
 pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, BallbotError> {
-    let mut out = Vec::new();
-    for &com_scale in &COM_SCALES {
-        for &mass_scale in &MASS_SCALES {
-            let mut s = base.clone();
-            s.physics.body_mass_scale = mass_scale;
-            s.physics.body_com_scale = com_scale;
-            s.initial.lean_x = TILT;
-            s.initial.lean_y = 0.0;
-            s.push.time = -1.0;
-            s.path = Vec::new();
-            s.duration = 8.0;
-            s.record_period = s.balance_period;
-            let result = sweep_run(s)?.map(|(e, ok)| (ok, e / TILT));
-            out.push(BodyPoint {
-                mass_scale,
-                com_scale,
-                result,
-            });
-        }
-    }
-    Ok(out)
+    grid(&COM_SCALES, &MASS_SCALES, |com_scale, mass_scale| {
+        let mut s = base.clone();
+        s.physics.body_mass_scale = mass_scale;
+        s.physics.body_com_scale = com_scale;
+        s.initial.lean_x = TILT;
+        s.initial.lean_y = 0.0;
+        s.push.time = -1.0;
+        s.path = Vec::new();
+        s.duration = 8.0;
+        s.record_period = s.balance_period;
+        let result = sweep_run(s)?.map(|(e, ok)| (ok, e / TILT));
+        Ok(BodyPoint {
+            mass_scale,
+            com_scale,
+            result,
+        })
+    })
 }
 
 /// The report's robustness section (Markdown) and its table.
 pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>), BallbotError> {
     let points = body_study(base)?;
     let mut md = format!(
-        "\n### Robustness: the nominal design on another body\n\nThe LQ gain and the planar model keep the URDF's body; the physics' body has its mass scaled (`physics.body_mass_scale`) and its centre of mass raised or lowered above the ball's centre (`physics.body_com_scale`, the inertia with the square), from a lean of {TILT} rad towards +x, no path, 8 s (`twinlab sweep ballbot --over \"physics.body_mass_scale=[0.5,0.75,1,1.5,2]\" --over \"physics.body_com_scale=[0.5,0.75,1,1.5,2]\" --set initial.lean_x={TILT} --set 'path=[]' --set push.time=-1 --set duration=8`). Each cell: recovered (✓, with the nominal model's largest lean error over the first 3 s relative to the tilt) or fell (✗).\n\n| COM height × \\ body mass × |"
+        "\n### Robustness: the nominal design on another body\n\nThe LQ gain and the planar model keep the URDF's body; the physics' body has its mass scaled (`physics.body_mass_scale`) and its centre of mass raised or lowered above the ball's centre (`physics.body_com_scale`, the inertia with the square), from a lean of {TILT} rad towards +x, no path, 8 s (`twinlab sweep ballbot --over \"physics.body_mass_scale=[0.5,0.75,1,1.5,2]\" --over \"physics.body_com_scale=[0.5,0.75,1,1.5,2]\" --set initial.lean_x={TILT} --set 'path=[]' --set push.time=-1 --set duration=8`). Each cell: recovered (✓, with the nominal model's largest lean error over the first 3 s relative to the tilt) or fell (✗).\n\n"
     );
-    md.push_str(&markdown_columns(&MASS_SCALES));
-    for c in COM_SCALES {
-        md.push_str(&format!("| {c} |"));
-        for p in points.iter().filter(|p| p.com_scale == c) {
-            md.push_str(&match p.result {
-                Some((true, e)) => format!(" ✓ {:.0}% |", 100.0 * e),
-                Some((false, _)) | None => " ✗ |".to_string(),
-            });
-        }
-        md.push('\n');
-    }
+    let corner = "COM height × \\ body mass ×";
+    md.push_str(&grid_table(
+        corner,
+        &COM_SCALES,
+        &MASS_SCALES,
+        &points,
+        |p| match p.result {
+            Some((true, e)) => format!(" ✓ {:.0}% |", 100.0 * e),
+            Some((false, _)) | None => " ✗ |".to_string(),
+        },
+    ));
     let recovered = points
         .iter()
         .filter(|p| matches!(p.result, Some((true, _))))
@@ -88,16 +85,16 @@ pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>
         points.len(),
         highest.map_or("none of".to_string(), |c| format!("{c}×"))
     ));
-    let col = |name: &str, f: &dyn Fn(&BodyPoint) -> f64| Column::of(name, &points, f);
-    Ok((
-        md,
-        vec![
-            col("body_mass_scale", &|p| p.mass_scale),
-            col("body_com_scale", &|p| p.com_scale),
-            col("physics_recovered", &|p| {
+    let table = Column::table(
+        &points,
+        &[
+            ("body_mass_scale", &|p| p.mass_scale),
+            ("body_com_scale", &|p| p.com_scale),
+            ("physics_recovered", &|p| {
                 p.result.map_or(0.0, |r| f64::from(u8::from(r.0)))
             }),
-            col("model_error", &|p| p.result.map_or(f64::NAN, |r| r.1)),
+            ("model_error", &|p| p.result.map_or(f64::NAN, |r| r.1)),
         ],
-    ))
+    );
+    Ok((md, table))
 }

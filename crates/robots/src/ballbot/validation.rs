@@ -295,20 +295,20 @@ pub fn physics_linearization(
     })
 }
 
+/// The body-rate commands of the report's kinematics table (rad/s, body frame): about
+/// x, y, a diagonal, the vertical, and all three.
+pub const KINEMATICS_COMMANDS: [[f64; 3]; 5] = [
+    [2.0, 0.0, 0.0],
+    [0.0, 2.0, 0.0],
+    [1.4, 1.4, 0.0],
+    [0.0, 0.0, 2.0],
+    [1.0, -1.0, 1.0],
+];
+
 /// The validation report section.
 pub fn report() -> Result<ReportSection, BallbotError> {
     let exp = BallbotExperiment::new(BallbotScenario::default())?;
-    let kin = kinematics(
-        &exp,
-        &[
-            [2.0, 0.0, 0.0],
-            [0.0, 2.0, 0.0],
-            [1.4, 1.4, 0.0],
-            [0.0, 0.0, 2.0],
-            [1.0, -1.0, 1.0],
-        ],
-        3.0,
-    )?;
+    let kin = kinematics(&exp, &KINEMATICS_COMMANDS, 3.0)?;
     let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s; contacts: ball–roller points per step, mean penetration, mean contact zenith, slip along the rollers' locked direction):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple | contacts | penetration (mm) | zenith (°) | slip |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let f3 = |v: [f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
     for r in &kin {

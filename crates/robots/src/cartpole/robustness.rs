@@ -6,7 +6,8 @@
 use super::experiment::CartPoleError;
 use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
-use crate::lab::{markdown_columns, Column};
+use crate::lab::Column;
+use crate::study::{grid, grid_table};
 
 /// The pole mass factors of the study.
 pub const MASS_SCALES: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
@@ -32,44 +33,42 @@ pub struct RobustnessPoint {
 /// Every combination of [`MASS_SCALES`] and [`LENGTH_SCALES`] from [`START_ANGLE`].
 pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, CartPoleError> {
     let settings = SweepSettings::default();
-    let mut points = Vec::new();
-    for &mass_scale in &MASS_SCALES {
-        for &length_scale in &LENGTH_SCALES {
-            let mut sc = base.clone();
-            sc.initial.theta = START_ANGLE;
-            sc.physics.pole_mass_scale = mass_scale;
-            sc.physics.pole_length_scale = length_scale;
-            let row = evaluate(&sc, &settings)?;
-            points.push(RobustnessPoint {
-                mass_scale,
-                length_scale,
-                recovered: row.physics_recovered,
-                model_error: row.model_error,
-            });
-        }
-    }
-    Ok(points)
+    grid(&MASS_SCALES, &LENGTH_SCALES, |mass_scale, length_scale| {
+        let mut sc = base.clone();
+        sc.initial.theta = START_ANGLE;
+        sc.physics.pole_mass_scale = mass_scale;
+        sc.physics.pole_length_scale = length_scale;
+        let row = evaluate(&sc, &settings)?;
+        Ok(RobustnessPoint {
+            mass_scale,
+            length_scale,
+            recovered: row.physics_recovered,
+            model_error: row.model_error,
+        })
+    })
 }
 
 /// The report's robustness section (Markdown) and its table.
 pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column>), CartPoleError> {
     let points = robustness(base)?;
     let mut md = format!(
-        "\n### Robustness: the nominal design on another pole\n\nThe LQR and the nonlinear model keep the URDF's parameters; the physics' pole has its mass and its length (centre-of-mass distance, inertia with the square) scaled, from θ0 = {START_ANGLE} rad under the same ±{} N (`twinlab sweep cartpole --over \"physics.pole_mass_scale=[0.25,0.5,1,2,4,8]\" --over \"physics.pole_length_scale=[0.5,0.75,1,1.25,1.5,1.75,2]\" --set initial.theta={START_ANGLE}`). Each cell: recovered (✓, with the nominal model's prediction error max |Δθ| / θ0 over the first 3 s) or fell (✗).\n\n| pole mass × \\ length × |",
+        "\n### Robustness: the nominal design on another pole\n\nThe LQR and the nonlinear model keep the URDF's parameters; the physics' pole has its mass and its length (centre-of-mass distance, inertia with the square) scaled, from θ0 = {START_ANGLE} rad under the same ±{} N (`twinlab sweep cartpole --over \"physics.pole_mass_scale=[0.25,0.5,1,2,4,8]\" --over \"physics.pole_length_scale=[0.5,0.75,1,1.25,1.5,1.75,2]\" --set initial.theta={START_ANGLE}`). Each cell: recovered (✓, with the nominal model's prediction error max |Δθ| / θ0 over the first 3 s) or fell (✗).\n\n",
         base.force_limit
     );
-    md.push_str(&markdown_columns(&LENGTH_SCALES));
-    for m in MASS_SCALES {
-        md.push_str(&format!("| {m} |"));
-        for p in points.iter().filter(|p| p.mass_scale == m) {
-            md.push_str(&if p.recovered {
+    let corner = "pole mass × \\ length ×";
+    md.push_str(&grid_table(
+        corner,
+        &MASS_SCALES,
+        &LENGTH_SCALES,
+        &points,
+        |p| {
+            if p.recovered {
                 format!(" ✓ {:.1}% |", 100.0 * p.model_error)
             } else {
                 " ✗ fell |".to_string()
-            });
-        }
-        md.push('\n');
-    }
+            }
+        },
+    ));
     let nominal_mass: Vec<&RobustnessPoint> =
         points.iter().filter(|p| p.mass_scale == 1.0).collect();
     let longest = nominal_mass
@@ -89,12 +88,14 @@ pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column
         "\nAt the URDF's pole mass the nominal LQR still recovers a pole up to {longest}× as long; at its length, a pole up to {heaviest}× as heavy. The nominal model predicts the physics within 10% at {within10} of the {} bodies: well inside the region where the design still works the model is already 10–30% off, so a model error is not yet a controller failure.\n",
         points.len()
     ));
-    let col = |name: &str, f: &dyn Fn(&RobustnessPoint) -> f64| Column::of(name, &points, f);
-    let table = vec![
-        col("pole_mass_scale", &|p| p.mass_scale),
-        col("pole_length_scale", &|p| p.length_scale),
-        col("physics_recovered", &|p| f64::from(u8::from(p.recovered))),
-        col("model_error", &|p| p.model_error),
-    ];
+    let table = Column::table(
+        &points,
+        &[
+            ("pole_mass_scale", &|p| p.mass_scale),
+            ("pole_length_scale", &|p| p.length_scale),
+            ("physics_recovered", &|p| f64::from(u8::from(p.recovered))),
+            ("model_error", &|p| p.model_error),
+        ],
+    );
     Ok((md, table))
 }

@@ -81,15 +81,15 @@ pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column
         "\nThe physics follows the closed form of its true mass within {:.2}% of the move at every mass, so the mass is applied as asked; the loop stays stable for any mass (a PD on a double integrator), but the design's prediction is off by the amounts in the last column — from an overdamped crawl to an underdamped overshoot as the damping ratio falls below 1.\n",
         100.0 * worst_cf
     ));
-    let col = |name: &str, f: &dyn Fn(&MassPoint) -> f64| Column::of(name, &points, f);
-    Ok((
-        md,
-        vec![
-            col("mass_scale", &|p| p.mass_scale),
-            col("damping_ratio", &|p| p.damping_ratio),
-            col("overshoot", &|p| p.overshoot),
-            col("closed_form_error", &|p| p.closed_form_error),
-            col("model_error", &|p| p.model_error),
+    let table = Column::table(
+        &points,
+        &[
+            ("mass_scale", &|p| p.mass_scale),
+            ("damping_ratio", &|p| p.damping_ratio),
+            ("overshoot", &|p| p.overshoot),
+            ("closed_form_error", &|p| p.closed_form_error),
+            ("model_error", &|p| p.model_error),
         ],
-    ))
+    );
+    Ok((md, table))
 }

@@ -4,8 +4,9 @@
 
 use super::experiment::{QuadrotorExperiment, QuadrotorScenario};
 use crate::error::RobotError;
-use crate::lab::{markdown_columns, Column};
+use crate::lab::Column;
 use crate::robot::Experiment as _;
+use crate::study::{grid, grid_table};
 
 /// The airframe mass factors of the study.
 pub const MASS_SCALES: [f64; 7] = [0.7, 0.85, 1.0, 1.15, 1.3, 1.5, 2.0];
@@ -28,9 +29,10 @@ pub struct AirframePoint {
 
 /// Every combination of [`MASS_SCALES`] and [`INERTIA_SCALES`].
 pub fn airframe_study(base: &QuadrotorScenario) -> Result<Vec<AirframePoint>, RobotError> {
-    let mut out = Vec::new();
-    for &inertia_scale in &INERTIA_SCALES {
-        for &mass_scale in &MASS_SCALES {
+    grid(
+        &INERTIA_SCALES,
+        &MASS_SCALES,
+        |inertia_scale, mass_scale| {
             let mut sc = base.clone();
             sc.physics.mass_scale = mass_scale;
             sc.physics.inertia_scale = inertia_scale;
@@ -39,34 +41,33 @@ pub fn airframe_study(base: &QuadrotorScenario) -> Result<Vec<AirframePoint>, Ro
                 .run(None)
                 .ok()
                 .map(|r| (r.metrics.rms_position_error, r.metrics.max_position_error));
-            out.push(AirframePoint {
+            Ok(AirframePoint {
                 mass_scale,
                 inertia_scale,
                 errors,
-            });
-        }
-    }
-    Ok(out)
+            })
+        },
+    )
 }
 
 /// The report's robustness section (Markdown) and its table.
 pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = airframe_study(base)?;
     let mut md = String::from(
-        "\n### Robustness: the nominal cascade on another airframe\n\nThe cascade (hover thrust, attitude and rate gains) and the model keep the URDF's airframe; the physics' base link has its mass and inertia scaled (`physics.mass_scale`, `physics.inertia_scale`; the rotors stay), on the default figure-eight (`twinlab sweep quadrotor --over \"physics.mass_scale=[0.7,0.85,1,1.15,1.3,1.5,2]\" --over \"physics.inertia_scale=[0.5,1,2,4]\"`). Each cell: RMS position error against the reference (cm), or lost (largest error over 1 m), or diverged.\n\n| inertia × \\ mass × |",
+        "\n### Robustness: the nominal cascade on another airframe\n\nThe cascade (hover thrust, attitude and rate gains) and the model keep the URDF's airframe; the physics' base link has its mass and inertia scaled (`physics.mass_scale`, `physics.inertia_scale`; the rotors stay), on the default figure-eight (`twinlab sweep quadrotor --over \"physics.mass_scale=[0.7,0.85,1,1.15,1.3,1.5,2]\" --over \"physics.inertia_scale=[0.5,1,2,4]\"`). Each cell: RMS position error against the reference (cm), or lost (largest error over 1 m), or diverged.\n\n",
     );
-    md.push_str(&markdown_columns(&MASS_SCALES));
-    for i in INERTIA_SCALES {
-        md.push_str(&format!("| {i} |"));
-        for p in points.iter().filter(|p| p.inertia_scale == i) {
-            md.push_str(&match p.errors {
-                Some((_, max)) if max > LOST => " lost |".to_string(),
-                Some((rms, _)) => format!(" {:.1} |", 100.0 * rms),
-                None => " diverged |".to_string(),
-            });
-        }
-        md.push('\n');
-    }
+    let corner = "inertia × \\ mass ×";
+    md.push_str(&grid_table(
+        corner,
+        &INERTIA_SCALES,
+        &MASS_SCALES,
+        &points,
+        |p| match p.errors {
+            Some((_, max)) if max > LOST => " lost |".to_string(),
+            Some((rms, _)) => format!(" {:.1} |", 100.0 * rms),
+            None => " diverged |".to_string(),
+        },
+    ));
     let flown = |p: &&AirframePoint| p.errors.is_some_and(|(_, max)| max <= LOST);
     let mass_range: Vec<f64> = points
         .iter()
@@ -89,18 +90,18 @@ pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Colum
         span(&mass_range),
         span(&inertia_range)
     ));
-    let col = |name: &str, f: &dyn Fn(&AirframePoint) -> f64| Column::of(name, &points, f);
-    Ok((
-        md,
-        vec![
-            col("mass_scale", &|p| p.mass_scale),
-            col("inertia_scale", &|p| p.inertia_scale),
-            col("rms_position_error", &|p| {
+    let table = Column::table(
+        &points,
+        &[
+            ("mass_scale", &|p| p.mass_scale),
+            ("inertia_scale", &|p| p.inertia_scale),
+            ("rms_position_error", &|p| {
                 p.errors.map_or(f64::NAN, |e| e.0)
             }),
-            col("max_position_error", &|p| {
+            ("max_position_error", &|p| {
                 p.errors.map_or(f64::NAN, |e| e.1)
             }),
         ],
-    ))
+    );
+    Ok((md, table))
 }

@@ -4,8 +4,9 @@
 //! same, since it has neither.
 
 use super::{VehicleError, VehicleExperiment, VehicleScenario};
-use crate::lab::{markdown_columns, Column};
+use crate::lab::Column;
 use crate::robot::Experiment as _;
+use crate::study::{grid, grid_table};
 
 /// The chassis mass factors of the study.
 pub const MASS_SCALES: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
@@ -31,24 +32,20 @@ pub struct CarPoint {
 
 /// Every combination of [`MASS_SCALES`] and [`FRICTIONS`] in the [`TURN`].
 pub fn car_study(base: &VehicleScenario) -> Result<Vec<CarPoint>, VehicleError> {
-    let mut out = Vec::new();
-    for &friction in &FRICTIONS {
-        for &mass_scale in &MASS_SCALES {
-            let mut sc = base.clone();
-            (sc.speed, sc.steer) = TURN;
-            sc.friction = friction;
-            sc.physics.chassis_mass_scale = mass_scale;
-            let m = VehicleExperiment::new(sc)?.run(None)?.metrics;
-            out.push(CarPoint {
-                mass_scale,
-                friction,
-                path_error: m.max_path_error,
-                speed: m.physics_speed,
-                curvature_error: m.curvature_error,
-            });
-        }
-    }
-    Ok(out)
+    grid(&FRICTIONS, &MASS_SCALES, |friction, mass_scale| {
+        let mut sc = base.clone();
+        (sc.speed, sc.steer) = TURN;
+        sc.friction = friction;
+        sc.physics.chassis_mass_scale = mass_scale;
+        let m = VehicleExperiment::new(sc)?.run(None)?.metrics;
+        Ok(CarPoint {
+            mass_scale,
+            friction,
+            path_error: m.max_path_error,
+            speed: m.physics_speed,
+            curvature_error: m.curvature_error,
+        })
+    })
 }
 
 /// The report's robustness section (Markdown) and its table.
@@ -56,22 +53,24 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
     let points = car_study(base)?;
     let (v, phi) = TURN;
     let mut md = format!(
-        "\n### Robustness: what the kinematic model does not know\n\nThe same commands ({v} m/s, steering {phi} rad, ±{} N·m of drive) on cars whose chassis mass is scaled (`physics.chassis_mass_scale`) on floors of less grip (`friction`); the kinematic bicycle has neither, so its path is the same for all (`twinlab sweep vehicle --over \"physics.chassis_mass_scale=[0.5,1,2,4]\" --over \"friction=[0.2,0.4,0.6,0.9]\" --set speed={v} --set steer={phi}`). Each cell: the largest distance between the physics' and the model's paths (m), the physics' steady speed (m/s) and its curvature error.\n\n| friction \\ chassis mass × |",
+        "\n### Robustness: what the kinematic model does not know\n\nThe same commands ({v} m/s, steering {phi} rad, ±{} N·m of drive) on cars whose chassis mass is scaled (`physics.chassis_mass_scale`) on floors of less grip (`friction`); the kinematic bicycle has neither, so its path is the same for all (`twinlab sweep vehicle --over \"physics.chassis_mass_scale=[0.5,1,2,4]\" --over \"friction=[0.2,0.4,0.6,0.9]\" --set speed={v} --set steer={phi}`). Each cell: the largest distance between the physics' and the model's paths (m), the physics' steady speed (m/s) and its curvature error.\n\n",
         base.drive_torque_limit
     );
-    md.push_str(&markdown_columns(&MASS_SCALES));
-    for f in FRICTIONS {
-        md.push_str(&format!("| {f} |"));
-        for p in points.iter().filter(|p| p.friction == f) {
-            md.push_str(&format!(
+    let corner = "friction \\ chassis mass ×";
+    md.push_str(&grid_table(
+        corner,
+        &FRICTIONS,
+        &MASS_SCALES,
+        &points,
+        |p| {
+            format!(
                 " {:.2} m, {:.2} m/s, {:.0}% |",
                 p.path_error,
                 p.speed,
                 100.0 * p.curvature_error
-            ));
-        }
-        md.push('\n');
-    }
+            )
+        },
+    ));
     let lateral = v * v * phi.tan()
         / super::VehicleExperiment::new(base.clone())?
             .geometry
@@ -87,15 +86,15 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
         lateral / 9.81,
         100.0 * held
     ));
-    let col = |name: &str, f: &dyn Fn(&CarPoint) -> f64| Column::of(name, &points, f);
-    Ok((
-        md,
-        vec![
-            col("chassis_mass_scale", &|p| p.mass_scale),
-            col("friction", &|p| p.friction),
-            col("max_path_error", &|p| p.path_error),
-            col("physics_speed", &|p| p.speed),
-            col("curvature_error", &|p| p.curvature_error),
+    let table = Column::table(
+        &points,
+        &[
+            ("chassis_mass_scale", &|p| p.mass_scale),
+            ("friction", &|p| p.friction),
+            ("max_path_error", &|p| p.path_error),
+            ("physics_speed", &|p| p.speed),
+            ("curvature_error", &|p| p.curvature_error),
         ],
-    ))
+    );
+    Ok((md, table))
 }
