@@ -230,9 +230,12 @@ pub trait Experiment<R: Robot>: Sized {
     fn drawing(&self) -> Option<Arc<twinlab_sim::UrdfModel>> {
         None
     }
-    /// The robot as a MuJoCo MJCF document (for running it in a peer engine), or `None`
-    /// where it has no export.
-    fn mjcf(&self) -> Result<Option<String>, R::Error> {
+    /// What `export mjcf` writes for running the robot in a peer engine (none: no export):
+    /// the physics plant's URDF, and the options that add what a URDF does not say
+    /// (actuators, floor, contact classes, solver step).
+    fn mjcf_export(
+        &self,
+    ) -> Result<Option<(&twinlab_sim::UrdfModel, twinlab_sim::mjcf::MjcfOptions)>, R::Error> {
         Ok(None)
     }
 }
@@ -516,12 +519,14 @@ impl<R: Robot> LabRobot for Lab<R> {
     }
     fn export_mjcf(&self, v: &toml::Value) -> Result<String, LabError> {
         let exp = self.experiment(v)?;
-        exp.mjcf()
+        let (urdf, options) = exp
+            .mjcf_export()
             .map_err(|e| self.err()(&e))?
             .ok_or_else(|| LabError {
                 robot: self.0.name(),
                 message: "no MJCF export for this robot".into(),
-            })
+            })?;
+        twinlab_sim::mjcf::to_mjcf(urdf, &options).map_err(|e| self.err()(&e))
     }
     fn make_env(
         &self,

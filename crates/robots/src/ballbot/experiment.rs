@@ -29,6 +29,7 @@ use twinlab_control::LqrDesign;
 use twinlab_models::ballbot::{AccelerationDriven, Planar, PlanarBallbot};
 use twinlab_models::Linearization;
 use twinlab_record::{RecordError, Recorder};
+use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::UrdfModel;
 
 /// Everything that can stop a ballbot experiment.
@@ -897,11 +898,7 @@ impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
     fn drawing(&self) -> Option<Arc<UrdfModel>> {
         Some(self.urdf.clone())
     }
-    fn mjcf(&self) -> Result<Option<String>, BallbotError> {
-        let options = self.mjcf_options()?;
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &self.physics_urdf,
-            &options,
-        )?))
+    fn mjcf_export(&self) -> Result<Option<(&UrdfModel, MjcfOptions)>, BallbotError> {
+        Ok(Some((&self.physics_urdf, self.mjcf_options()?)))
     }
 }

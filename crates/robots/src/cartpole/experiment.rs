@@ -18,6 +18,7 @@ use twinlab_control::{Controller, LqrDesign, LqrKind, StateFeedback};
 use twinlab_models::cartpole::{CartPole, CartPoleParams};
 use twinlab_models::LinearModel;
 use twinlab_record::Recorder;
+use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::{UrdfModel, WorldOptions};
 
 /// Everything that can stop a cart-pole experiment.
@@ -137,6 +138,16 @@ pub struct RunResult {
     pub summary: Summary,
     /// Wall-clock timings.
     pub timings: TwinTimings,
+}
+
+impl crate::robot::RobotRun for RunResult {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        let mut plants =
+            crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings);
+        let linear = self.linear.iter().map(|l| (Role::Linear, l));
+        plants.trajectories.extend(linear);
+        plants
+    }
 }
 
 /// Rows of a matrix, for JSON.
@@ -552,21 +563,7 @@ impl crate::robot::Experiment<super::lab::CartPole> for Experiment {
     fn drawing(&self) -> Option<Arc<UrdfModel>> {
         Some(self.urdf.clone())
     }
-    fn mjcf(&self) -> Result<Option<String>, CartPoleError> {
-        let options = self.mjcf_options();
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &self.physics_urdf,
-            &options,
-        )?))
-    }
-}
-
-impl crate::robot::RobotRun for RunResult {
-    fn plants(&self) -> crate::robot::PlantRuns<'_> {
-        let mut plants =
-            crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings);
-        let linear = self.linear.iter().map(|l| (Role::Linear, l));
-        plants.trajectories.extend(linear);
-        plants
+    fn mjcf_export(&self) -> Result<Option<(&UrdfModel, MjcfOptions)>, CartPoleError> {
+        Ok(Some((&self.physics_urdf, self.mjcf_options())))
     }
 }

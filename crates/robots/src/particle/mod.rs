@@ -19,6 +19,7 @@ use twinlab_control::{ConstantInput, Controller, StateFeedback};
 use twinlab_models::particle::Particle;
 use twinlab_record::Recorder;
 use twinlab_sim::kinematics::forward_kinematics;
+use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::{UrdfModel, WorldOptions};
 
 /// The prismatic joint.
@@ -202,6 +203,20 @@ pub struct ParticleRun {
     pub max_model_error: f64,
     /// Where the wall time went.
     pub timings: TwinTimings,
+}
+
+impl crate::robot::RobotRun for ParticleRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+    /// The closed form's position and velocity.
+    fn extra_series(&self) -> Vec<crate::lab::Column> {
+        let column = |name: &str, i: usize| crate::lab::Column {
+            name: format!("closed_form.{name}"),
+            values: self.closed_form.iter().map(|c| c[i]).collect(),
+        };
+        vec![column("position", 0), column("velocity", 1)]
+    }
 }
 
 impl ParticleExperiment {
@@ -394,25 +409,7 @@ impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
     fn drawing(&self) -> Option<Arc<UrdfModel>> {
         Some(self.urdf.clone())
     }
-    fn mjcf(&self) -> Result<Option<String>, ParticleError> {
-        let options = self.mjcf_options();
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &self.physics_urdf,
-            &options,
-        )?))
-    }
-}
-
-impl crate::robot::RobotRun for ParticleRun {
-    fn plants(&self) -> crate::robot::PlantRuns<'_> {
-        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
-    }
-    /// The closed form's position and velocity.
-    fn extra_series(&self) -> Vec<crate::lab::Column> {
-        let column = |name: &str, i: usize| crate::lab::Column {
-            name: format!("closed_form.{name}"),
-            values: self.closed_form.iter().map(|c| c[i]).collect(),
-        };
-        vec![column("position", 0), column("velocity", 1)]
+    fn mjcf_export(&self) -> Result<Option<(&UrdfModel, MjcfOptions)>, ParticleError> {
+        Ok(Some((&self.physics_urdf, self.mjcf_options())))
     }
 }

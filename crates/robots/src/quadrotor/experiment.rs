@@ -18,6 +18,7 @@ use twinlab_control::rpg::mixer::MixerConfig;
 use twinlab_models::quadrotor::QuadrotorBody;
 use twinlab_record::{RecordError, Recorder};
 use twinlab_sim::kinematics::forward_kinematics;
+use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::UrdfModel;
 
 /// Which reference the cascade flies.
@@ -215,6 +216,20 @@ pub struct QuadRun {
     pub metrics: QuadMetrics,
     /// Timings.
     pub timings: TwinTimings,
+}
+
+impl crate::robot::RobotRun for QuadRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+    /// The reference position, axis by axis.
+    fn extra_series(&self) -> Vec<crate::lab::Column> {
+        let axis = |i: usize, name: &str| crate::lab::Column {
+            name: format!("reference.{name}"),
+            values: self.reference.iter().map(|r| r[i]).collect(),
+        };
+        vec![axis(0, "x"), axis(1, "y"), axis(2, "z")]
+    }
 }
 
 impl QuadRun {
@@ -816,25 +831,7 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
     fn drawing(&self) -> Option<Arc<UrdfModel>> {
         Some(self.urdf.clone())
     }
-    fn mjcf(&self) -> Result<Option<String>, QuadrotorError> {
-        let options = self.mjcf_options();
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(
-            &self.physics_urdf,
-            &options,
-        )?))
-    }
-}
-
-impl crate::robot::RobotRun for QuadRun {
-    fn plants(&self) -> crate::robot::PlantRuns<'_> {
-        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
-    }
-    /// The reference position, axis by axis.
-    fn extra_series(&self) -> Vec<crate::lab::Column> {
-        let axis = |i: usize, name: &str| crate::lab::Column {
-            name: format!("reference.{name}"),
-            values: self.reference.iter().map(|r| r[i]).collect(),
-        };
-        vec![axis(0, "x"), axis(1, "y"), axis(2, "z")]
+    fn mjcf_export(&self) -> Result<Option<(&UrdfModel, MjcfOptions)>, QuadrotorError> {
+        Ok(Some((&self.physics_urdf, self.mjcf_options())))
     }
 }

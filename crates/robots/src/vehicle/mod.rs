@@ -19,6 +19,7 @@ use twinlab_control::Controller;
 use twinlab_models::vehicle::KinematicBicycle;
 use twinlab_record::Recorder;
 use twinlab_sim::kinematics::forward_kinematics;
+use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::urdf_rs::JointType;
 use twinlab_sim::{JointDof, MultibodyWorld, SimError, UrdfModel, WorldOptions};
 
@@ -401,6 +402,12 @@ pub struct VehicleRun {
     pub timings: TwinTimings,
 }
 
+impl crate::robot::RobotRun for VehicleRun {
+    fn plants(&self) -> crate::robot::PlantRuns<'_> {
+        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    }
+}
+
 impl VehicleExperiment {
     /// Validates, loads the URDF and reads the geometry from it.
     pub fn new(scenario: VehicleScenario) -> Result<Self, VehicleError> {
@@ -569,14 +576,7 @@ impl crate::robot::Experiment<lab::Vehicle> for VehicleExperiment {
     fn drawing(&self) -> Option<Arc<UrdfModel>> {
         Some(self.urdf.clone())
     }
-    fn mjcf(&self) -> Result<Option<String>, VehicleError> {
-        let options = self.mjcf_options()?;
-        Ok(Some(twinlab_sim::mjcf::to_mjcf(&self.urdf, &options)?))
-    }
-}
-
-impl crate::robot::RobotRun for VehicleRun {
-    fn plants(&self) -> crate::robot::PlantRuns<'_> {
-        crate::robot::PlantRuns::physics_and_model(&self.physics, &self.model, self.timings)
+    fn mjcf_export(&self) -> Result<Option<(&UrdfModel, MjcfOptions)>, VehicleError> {
+        Ok(Some((&self.urdf, self.mjcf_options()?)))
     }
 }
