@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """twinlab against MuJoCo on the same robots, timed alternately in one run.
 
-    python bench/peers/peer_bench.py [--twinlab path/to/twinlab] [--rounds 3] [--json]
+    python bench/peers/peer_bench.py [--twinlab path/to/twinlab] [--baseline other/twinlab]
+                                     [--rounds 3] [--only ballbot,vehicle] [--json]
 
 For every robot, each round times `twinlab bench <robot> --no-recorded-run --json` (the closed
 loop: physics, controller and twin bookkeeping, single thread) and then MuJoCo stepping the
@@ -10,6 +11,9 @@ same robot for the same number of steps of the same size through its C loop
 from the project's files: the cart-pole's URDF as MuJoCo's own importer reads it, and every
 robot as `twinlab export mjcf <robot>` writes it. The table gives the median of the rounds;
 the ratio is twinlab's closed loop over MuJoCo's physics (above 1: twinlab is faster).
+With `--baseline`, a second twinlab binary (for example one built without the project's
+Rapier patch, see vendor/rapier3d/TWINLAB.md) is timed in the same rounds, and the table
+gets its closed loop and its ratio as two more columns.
 
 Needs `mujoco` and `numpy` (pip install mujoco numpy). Not part of the test suite.
 """
@@ -76,6 +80,7 @@ def load(twinlab, robot, source, tmp):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--twinlab", default=str(ROOT / "target" / "release" / "twinlab"))
+    parser.add_argument("--baseline", help="a second twinlab binary, timed in the same rounds")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--only", help="comma-separated robots (default: all)")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON")
@@ -87,8 +92,10 @@ def main():
             if only and robot not in only:
                 continue
             model = load(args.twinlab, robot, source, tmp)
-            closed, engine, mj = [], [], []
+            closed, engine, mj, baseline = [], [], [], []
             for _ in range(args.rounds):
+                if args.baseline:
+                    baseline.append(twinlab_bench(args.baseline, robot, DURATION[robot])[0])
                 c, e, steps, dt = twinlab_bench(args.twinlab, robot, DURATION[robot])
                 if abs(model.opt.timestep - dt) > 1e-9 * dt:
                     # The URDF importer knows no step: give it twinlab's.
@@ -106,20 +113,26 @@ def main():
                 "dofs": model.nv,
             }
             row["ratio"] = row["twinlab_closed_loop"] / row["mujoco"]
+            if baseline:
+                row["baseline_closed_loop"] = statistics.median(baseline)
+                row["baseline_ratio"] = row["baseline_closed_loop"] / row["mujoco"]
             rows.append(row)
             print(f"  {label}: done", file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=2))
         return
     print(f"median of {args.rounds} alternating rounds, single thread, steps/s")
-    print("| robot | dt (ms) | bodies / dofs | twinlab closed loop | twinlab engine alone | MuJoCo | ratio |")
-    print("|---|---|---|---|---|---|---|")
+    extra = " baseline closed loop | baseline ratio |" if args.baseline else ""
+    print(f"| robot | dt (ms) | bodies / dofs | twinlab closed loop | twinlab engine alone | MuJoCo | ratio |{extra}")
+    print("|---|---|---|---|---|---|---|" + ("---|---|" if args.baseline else ""))
     for r in rows:
-        print(
+        line = (
             f"| {r['robot']} | {1e3 * r['dt']:g} | {r['bodies']} / {r['dofs']} | {r['twinlab_closed_loop']:,.0f} "
             f"| {r['twinlab_engine']:,.0f} | {r['mujoco']:,.0f} | {r['ratio']:.2f}× |"
         )
-
+        if "baseline_ratio" in r:
+            line += f" {r['baseline_closed_loop']:,.0f} | {r['baseline_ratio']:.2f}× |"
+        print(line)
 
 if __name__ == "__main__":
     main()

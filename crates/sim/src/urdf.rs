@@ -650,7 +650,7 @@ mod tests {
     <visual><geometry><box size="1 1 1"/></geometry></visual></link>
   <link name="b"><inertial><origin xyz="0 0 0"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
     <visual><geometry><sphere radius="0.1"/></geometry></visual></link>
-  <joint name="f" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1 0 0" rpy="0 0 1.5707963"/></joint>
+  <joint name="f" type="fixed"><parent link="a"/><child link="b"/><origin xyz="1 0 0" rpy="0 0 1.5"/></joint>
 </robot>"#;
         let m = UrdfModel::parse(text, "m.urdf").unwrap();
         let (mass, com, j) = m.composite("a").unwrap();
@@ -664,7 +664,7 @@ mod tests {
         assert_eq!(l.visual.len(), 2);
         assert!(
             (l.visual[1].origin.xyz.0[0] - 1.0).abs() < 1e-12
-                && (l.visual[1].origin.rpy.0[2] - 1.5707963).abs() < 1e-9
+                && (l.visual[1].origin.rpy.0[2] - 1.5).abs() < 1e-9
         );
         let (m2, c2, j2) = merged.composite("a").unwrap();
         assert!((m2 - mass).abs() < 1e-12 && (c2 - com).norm() < 1e-12 && (j2 - j).amax() < 1e-12);
