@@ -33,7 +33,7 @@ use twinlab::robots::recording::{PlotSpec, TwinRecording};
 use twinlab::robots::robot::Experiment as _;
 use twinlab::robots::robot::{Lab, PlantRuns, Robot, RobotRun, Signal, Summary, Timing};
 use twinlab::robots::scenario::{check, check_timing};
-use twinlab::robots::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin};
+use twinlab::robots::twin::{Member, ModelPlant, Role, Trajectory, Twin};
 use twinlab::robots::TwinTimings;
 use twinlab::sim::kinematics::forward_kinematics;
 use twinlab::sim::{UrdfModel, WorldOptions};
@@ -337,28 +337,11 @@ impl twinlab::robots::robot::Experiment<AcrobotRobot> for Experiment {
             extra_views: &[],
             follow: None,
         };
-        if let Some(rec) = rec {
-            layout.setup(rec)?;
-        }
-        let t = AcrobotRobot.timing(e);
-        let every = t.control_ticks_per_record();
-        let limits = Saturation(DVector::from_vec(AcrobotRobot.input_limits(e)));
-        let timings = twin.run(
-            t.duration,
-            t.dt,
-            t.physics_steps_per_control(),
-            &limits,
-            |tick| match rec {
-                Some(rec) if tick.step % every == 0 => {
-                    layout.log_tick(rec, tick).map_err(|e| e.to_string())
-                }
-                _ => Ok(()),
-            },
-        )?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let mut next = || it.next().unwrap_or_default();
+        let timing = AcrobotRobot.timing(e);
+        let limits = AcrobotRobot.input_limits(e);
+        let timings = layout.run(&mut twin, timing, limits, rec, |_, _| Ok(()))?;
         Ok(Run {
-            trajectories: [next(), next(), next()],
+            trajectories: twin.into_trajectories(),
             timings,
         })
     }

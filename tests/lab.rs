@@ -106,6 +106,11 @@ fn run_writes_recording_summary_and_csv() {
         contents.rows.get("/plots/position/physics").copied(),
         Some(101 + 1)
     );
+    assert_eq!(
+        contents.rows.get("/summary").copied(),
+        Some(1),
+        "the lab stores the summary document once"
+    );
     let summary: serde_json::Value =
         serde_json::from_str(&read(&dir.path().join("p.summary.json"))).unwrap();
     assert_eq!(summary["robot"], "particle");

@@ -61,7 +61,8 @@ fn a_short_run_records_every_tick_and_reads_back() {
             );
         }
     }
-    assert_eq!(contents.rows.get("/summary").copied(), Some(1));
+    // The summary document is the lab's (tests/lab.rs): an experiment's run logs none.
+    assert_eq!(contents.rows.get("/summary").copied(), None);
 }
 
 #[test]

@@ -2,7 +2,9 @@
 //! analytic model's ghost in 3D, one plot per state component and input with one series
 //! per plant, a blueprint, and the summary as a document.
 
-use crate::twin::Tick;
+use crate::error::RobotError;
+use crate::robot::Timing;
+use crate::twin::{Saturation, Tick, Twin, TwinTimings};
 use twinlab_record::{standard_blueprint, RecordError, Recorder, Rgba, VisualStyle};
 use twinlab_sim::UrdfModel;
 
@@ -126,5 +128,38 @@ impl TwinRecording<'_> {
             }
         }
         Ok(())
+    }
+
+    /// Runs `twin` over `timing` within the symmetric input `limits`, recording through
+    /// this layout if a recorder is given: its set-up first, then on every
+    /// `timing.control_ticks_per_record()`-th tick the members' samples and poses
+    /// ([`TwinRecording::log_tick`]). `observe` sees every tick, with the recorder on the
+    /// recorded ones (after the layout's samples), to collect or log what is the robot's own.
+    pub fn run(
+        &self,
+        twin: &mut Twin,
+        timing: Timing,
+        limits: Vec<f64>,
+        recorder: Option<&Recorder>,
+        mut observe: impl FnMut(&Tick, Option<&Recorder>) -> Result<(), RecordError>,
+    ) -> Result<TwinTimings, RobotError> {
+        if let Some(rec) = recorder {
+            self.setup(rec)?;
+        }
+        let every = timing.control_ticks_per_record();
+        let limits = Saturation(nalgebra::DVector::from_vec(limits));
+        let timings = twin.run(
+            timing.duration,
+            timing.dt,
+            timing.physics_steps_per_control(),
+            &limits,
+            |tick| {
+                let rec = recorder.filter(|_| tick.step % every == 0);
+                rec.map_or(Ok(()), |rec| self.log_tick(rec, tick))
+                    .and_then(|()| observe(tick, rec))
+                    .map_err(|e| e.to_string())
+            },
+        )?;
+        Ok(timings)
     }
 }

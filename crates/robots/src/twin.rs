@@ -373,6 +373,12 @@ pub struct Tick<'a> {
 }
 
 impl Twin {
+    /// The first `N` members' trajectories, in order (an empty trajectory for a member the
+    /// twin does not have).
+    pub fn into_trajectories<const N: usize>(self) -> [Trajectory; N] {
+        let mut members = self.members.into_iter();
+        std::array::from_fn(|_| members.next().map(|m| m.trajectory).unwrap_or_default())
+    }
     /// A twin of `members` (in order; the first is the one benchmarks time) that keeps
     /// every tick's samples; `state_names` name the state in divergence messages, and any
     /// state component beyond `divergence_bound` in magnitude stops the run.

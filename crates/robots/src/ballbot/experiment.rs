@@ -18,9 +18,10 @@ use super::plant::{
     PHYSICS_STEP, STATES,
 };
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
+use crate::robot::Robot as _;
 use crate::robot::Timing;
 use crate::scenario::check;
-use crate::twin::{Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -28,7 +29,7 @@ use std::sync::Arc;
 use twinlab_control::LqrDesign;
 use twinlab_models::ballbot::{AccelerationDriven, Planar, PlanarBallbot};
 use twinlab_models::Linearization;
-use twinlab_record::{RecordError, Recorder};
+use twinlab_record::Recorder;
 use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::UrdfModel;
 
@@ -795,7 +796,6 @@ impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
     }
     /// Runs physics and model, recording if asked.
     fn run(&self, recorder: Option<&Recorder>) -> Result<BallbotRun, BallbotError> {
-        let s = &self.scenario;
         let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
@@ -809,17 +809,16 @@ impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
             follow: None,
         };
         if let Some(rec) = recorder {
-            layout.setup(rec)?;
             log_reference_path(rec, self.path.duration(), 0.05, |t| {
                 let p = self.path.sample(t).position;
                 [p[0] as f32, p[1] as f32, 0.002]
             })?;
         }
-        let every = (s.record_period / s.dt).round().max(1.0) as usize;
         let mut reference = Vec::new();
         let mut motors = Vec::new();
-        let no_limits = Saturation(DVector::from_element(5, f64::INFINITY));
-        let timings = twin.run(self.duration(), s.dt, 1, &no_limits, |tick| {
+        let timing = super::lab::Ballbot.timing(self);
+        let limits = super::lab::Ballbot.input_limits(self);
+        let timings = layout.run(&mut twin, timing, limits, recorder, |tick, rec| {
             let r = self.path.sample(tick.time);
             reference.push(r);
             let tel = tick.members[0].plant.telemetry();
@@ -837,55 +836,40 @@ impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
                 get("current_2"),
                 get("current_3"),
             ]);
-            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+            let Some(rec) = rec else {
                 return Ok(());
             };
-            let log = || -> Result<(), RecordError> {
-                layout.log_tick(rec, tick)?;
-                rec.scalar("plots/ball_x/reference", r.position[0])?;
-                rec.scalar("plots/ball_y/reference", r.position[1])?;
-                let ctl = tick.members[0].controller.telemetry();
-                for (name, v) in &ctl {
-                    if let Some(i) = name
-                        .strip_prefix("wheel_")
-                        .and_then(|n| n.strip_suffix("_ref"))
-                    {
-                        rec.scalar(&format!("wheels/{i}/reference"), *v)?;
+            rec.scalar("plots/ball_x/reference", r.position[0])?;
+            rec.scalar("plots/ball_y/reference", r.position[1])?;
+            let ctl = tick.members[0].controller.telemetry();
+            for (name, v) in &ctl {
+                if let Some(i) = name
+                    .strip_prefix("wheel_")
+                    .and_then(|n| n.strip_suffix("_ref"))
+                {
+                    rec.scalar(&format!("wheels/{i}/reference"), *v)?;
+                }
+            }
+            if let Some(x) = tick.members[0].trajectory.x.last() {
+                for i in 0..3 {
+                    rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
+                }
+            }
+            // The physics' motors, and the model's where it has drives (`model/<i>`).
+            let model_tel = tick.members[1].plant.telemetry();
+            for (prefix, tel) in [("", &tel), ("model/", &model_tel)] {
+                for (name, v) in tel {
+                    if let Some(i) = name.strip_prefix("voltage_") {
+                        rec.scalar(&format!("motors/voltage/{prefix}{i}"), *v)?;
+                    } else if let Some(i) = name.strip_prefix("current_") {
+                        rec.scalar(&format!("motors/current/{prefix}{i}"), *v)?;
                     }
                 }
-                if let Some(x) = tick.members[0].trajectory.x.last() {
-                    for i in 0..3 {
-                        rec.scalar(&format!("wheels/{}/measured", i + 1), x[10 + i])?;
-                    }
-                }
-                // The physics' motors, and the model's where it has drives (`model/<i>`).
-                let model_tel = tick.members[1].plant.telemetry();
-                for (prefix, tel) in [("", &tel), ("model/", &model_tel)] {
-                    for (name, v) in tel {
-                        if let Some(i) = name.strip_prefix("voltage_") {
-                            rec.scalar(&format!("motors/voltage/{prefix}{i}"), *v)?;
-                        } else if let Some(i) = name.strip_prefix("current_") {
-                            rec.scalar(&format!("motors/current/{prefix}{i}"), *v)?;
-                        }
-                    }
-                }
-                Ok(())
-            };
-            log().map_err(|e| e.to_string())
+            }
+            Ok(())
         })?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
+        let [physics, model] = twin.into_trajectories();
         let metrics = self.metrics(&physics, &model, &reference, &motors);
-        if let Some(rec) = recorder {
-            rec.markdown(
-                "summary",
-                &format!(
-                    "settled (tilt < 0.01 rad) at {:?} s; path RMS error {:.3} m; push: max tilt {:.3} rad, excursion {:.3} m",
-                    metrics.settle_time, metrics.path_rms_error, metrics.push_max_tilt, metrics.push_excursion
-                ),
-            )?;
-        }
         Ok(BallbotRun {
             physics,
             model,

@@ -7,6 +7,7 @@ use super::scenario::{CartPoleScenario, ControllerKind};
 use super::STATE_NAMES;
 use crate::metrics::{max_abs_difference, peak_abs, rms_difference, settling_time};
 use crate::recording::{PlotSpec, TwinRecording};
+use crate::robot::Robot as _;
 use crate::twin::{Member, ModelPlant, Role, Saturation, Trajectory, Twin, TwinError, TwinTimings};
 
 /// The role of the analytic nonlinear model.
@@ -371,31 +372,12 @@ impl Experiment {
             extra_views: &[],
             follow: None,
         };
-        if let Some(rec) = recorder {
-            layout.setup(rec)?;
-        }
-        let every = self.scenario.control_ticks_per_record();
-        let saturation = Saturation(DVector::from_element(1, self.scenario.force_limit));
-        let timings = twin.run(
-            self.scenario.duration,
-            self.scenario.dt,
-            self.scenario.physics_steps_per_control(),
-            &saturation,
-            |tick| match recorder {
-                Some(rec) if tick.step % every == 0 => {
-                    layout.log_tick(rec, tick).map_err(|e| e.to_string())
-                }
-                _ => Ok(()),
-            },
-        )?;
-        let mut members = twin.members.into_iter();
-        let physics = members.next().map(|m| m.trajectory).unwrap_or_default();
-        let model = members.next().map(|m| m.trajectory).unwrap_or_default();
-        let linear = members.next().map(|m| m.trajectory);
+        let timing = super::lab::CartPole.timing(self);
+        let limits = super::lab::CartPole.input_limits(self);
+        let timings = layout.run(&mut twin, timing, limits, recorder, |_, _| Ok(()))?;
+        let [physics, model, linear] = twin.into_trajectories();
+        let linear = with_linear.then_some(linear);
         let summary = self.summarise(&physics, &model);
-        if let Some(rec) = recorder {
-            rec.markdown("summary", &summary_markdown(&summary))?;
-        }
         Ok(RunResult {
             physics,
             model,

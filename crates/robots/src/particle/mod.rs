@@ -9,8 +9,9 @@ mod validation;
 use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, TwinRecording};
+use crate::robot::Robot as _;
 use crate::scenario::{check, ScenarioError};
-use crate::twin::{ModelPlant, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{ModelPlant, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -361,7 +362,6 @@ impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
     }
     /// Runs, recording if asked; the closed form is logged as a third series.
     fn run(&self, recorder: Option<&Recorder>) -> Result<ParticleRun, ParticleError> {
-        let s = &self.scenario;
         let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
@@ -370,31 +370,17 @@ impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
             extra_views: &[],
             follow: None,
         };
-        if let Some(rec) = recorder {
-            layout.setup(rec)?;
-        }
-        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
-        let steps = (s.control_period / s.dt).round() as usize;
-        let timings = twin.run(
-            s.duration,
-            s.dt,
-            steps,
-            &Saturation(DVector::from_element(1, s.force_limit)),
-            |tick| {
-                let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
-                    return Ok(());
-                };
-                let [p, v] = self.closed_form(tick.time);
-                layout
-                    .log_tick(rec, tick)
-                    .and_then(|_| rec.scalar("plots/position/closed_form", p))
-                    .and_then(|_| rec.scalar("plots/velocity/closed_form", v))
-                    .map_err(|e| e.to_string())
-            },
-        )?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
+        let timing = lab::Particle.timing(self);
+        let limits = lab::Particle.input_limits(self);
+        let timings = layout.run(&mut twin, timing, limits, recorder, |tick, rec| {
+            let Some(rec) = rec else {
+                return Ok(());
+            };
+            let [p, v] = self.closed_form(tick.time);
+            rec.scalar("plots/position/closed_form", p)?;
+            rec.scalar("plots/velocity/closed_form", v)
+        })?;
+        let [physics, model] = twin.into_trajectories();
         let closed_form: Vec<[f64; 2]> = physics.t.iter().map(|&t| self.closed_form(t)).collect();
         let cf_p: Vec<f64> = closed_form.iter().map(|c| c[0]).collect();
         Ok(ParticleRun {

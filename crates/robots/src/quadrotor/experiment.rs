@@ -7,16 +7,17 @@ use super::model::ModelQuadrotor;
 use super::plant::{quat, PhysicsQuadrotor, BASE};
 use super::trajectory::Mission;
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
+use crate::robot::Robot as _;
 use crate::robot::Timing;
 use crate::scenario::check;
-use crate::twin::{Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::Arc;
 use twinlab_control::rpg::mixer::MixerConfig;
 use twinlab_models::quadrotor::QuadrotorBody;
-use twinlab_record::{RecordError, Recorder};
+use twinlab_record::Recorder;
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::mjcf::MjcfOptions;
 use twinlab_sim::UrdfModel;
@@ -697,7 +698,6 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
     }
     /// Runs physics and model under their own cascades, recording if asked.
     fn run(&self, recorder: Option<&Recorder>) -> Result<QuadRun, QuadrotorError> {
-        let s = &self.scenario;
         let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
@@ -711,18 +711,17 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
             follow: Some("world/physics/base_link"),
         };
         if let Some(rec) = recorder {
-            layout.setup(rec)?;
             log_reference_path(rec, self.mission.duration(), 0.02, |t| {
                 let p = self.mission.sample(t).p;
                 [p.x as f32, p.y as f32, p.z as f32]
             })?;
         }
-        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
-        let steps = (s.control_period / s.dt).round() as usize;
+        let timing = super::lab::Quadrotor.timing(self);
+        let every = timing.control_ticks_per_record();
         let mut sat = [0usize; 3];
         let mut reference = Vec::new();
-        let limits = Saturation(DVector::from_element(4, self.config.rotor.thrust_limits[1]));
-        let timings = twin.run(self.duration(), s.dt, steps, &limits, |tick| {
+        let limits = super::lab::Quadrotor.input_limits(self);
+        let timings = layout.run(&mut twin, timing, limits, recorder, |tick, rec| {
             let r = self.mission.sample(tick.time).p;
             reference.push(r);
             let tel = tick.members[0].controller.telemetry();
@@ -737,43 +736,37 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
                     sat[k] += 1;
                 }
             }
-            let Some(rec) = recorder.filter(|_| tick.step % every == 0) else {
+            let Some(rec) = rec else {
                 return Ok(());
             };
-            let log = || -> Result<(), RecordError> {
-                layout.log_tick(rec, tick)?;
-                for (axis, v) in ["x", "y", "z"].iter().zip([r.x, r.y, r.z]) {
-                    rec.scalar(&format!("plots/{axis}/reference"), v)?;
-                }
-                for m in tick.members {
-                    if let Some(x) = m.trajectory.x.last() {
-                        let (roll, pitch, yaw) = quat(x, 6).euler_angles();
-                        for (n, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
-                            rec.scalar(&format!("attitude/{n}/{}", m.label), v)?;
-                        }
-                        let e = Vector3::new(x[0], x[1], x[2]) - r;
-                        rec.scalar(&format!("error/position/{}", m.label), e.norm())?;
+            for (axis, v) in ["x", "y", "z"].iter().zip([r.x, r.y, r.z]) {
+                rec.scalar(&format!("plots/{axis}/reference"), v)?;
+            }
+            for m in tick.members {
+                if let Some(x) = m.trajectory.x.last() {
+                    let (roll, pitch, yaw) = quat(x, 6).euler_angles();
+                    for (n, v) in [("roll", roll), ("pitch", pitch), ("yaw", yaw)] {
+                        rec.scalar(&format!("attitude/{n}/{}", m.label), v)?;
                     }
+                    let e = Vector3::new(x[0], x[1], x[2]) - r;
+                    rec.scalar(&format!("error/position/{}", m.label), e.norm())?;
                 }
-                for (name, v) in tel.iter() {
-                    let path = match *name {
-                        "roll_des" | "pitch_des" | "yaw_des" => {
-                            format!("attitude/{}/desired", name.trim_end_matches("_des"))
-                        }
-                        "yaw_saturated" | "thrust_saturated" | "clipped" => {
-                            format!("saturation/{name}")
-                        }
-                        _ => continue,
-                    };
-                    rec.scalar(&path, *v)?;
-                }
-                Ok(())
-            };
-            log().map_err(|e| e.to_string())
+            }
+            for (name, v) in tel.iter() {
+                let path = match *name {
+                    "roll_des" | "pitch_des" | "yaw_des" => {
+                        format!("attitude/{}/desired", name.trim_end_matches("_des"))
+                    }
+                    "yaw_saturated" | "thrust_saturated" | "clipped" => {
+                        format!("saturation/{name}")
+                    }
+                    _ => continue,
+                };
+                rec.scalar(&path, *v)?;
+            }
+            Ok(())
         })?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
+        let [physics, model] = twin.into_trajectories();
         if let Some(rec) = recorder {
             // The flown path as a trail beside the reference path.
             let trail: Vec<[f32; 3]> = physics
@@ -811,15 +804,6 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
             body_rate_gain: k.row_iter().map(|r| r.iter().copied().collect()).collect(),
             feasibility: self.feasibility(),
         };
-        if let Some(rec) = recorder {
-            rec.markdown(
-                "summary",
-                &format!(
-                    "RMS position error {:.3} m; model vs physics {:.3} m",
-                    metrics.rms_position_error, metrics.rms_model_vs_physics
-                ),
-            )?;
-        }
         Ok(QuadRun {
             physics,
             model,

@@ -9,8 +9,9 @@ mod validation;
 pub use validation::{SPEEDS, STEERS};
 
 use crate::recording::{PlotSpec, TwinRecording};
+use crate::robot::Robot as _;
 use crate::scenario::{check, ScenarioError};
-use crate::twin::{LinkPoses, ModelPlant, Plant, Saturation, Trajectory, Twin, TwinTimings};
+use crate::twin::{LinkPoses, ModelPlant, Plant, Trajectory, Twin, TwinTimings};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -538,7 +539,6 @@ impl crate::robot::Experiment<lab::Vehicle> for VehicleExperiment {
     }
     /// Runs, recording if asked.
     fn run(&self, recorder: Option<&Recorder>) -> Result<VehicleRun, VehicleError> {
-        let s = &self.scenario;
         let mut twin = self.twin(true)?;
         let layout = TwinRecording {
             plots: &PLOTS,
@@ -547,24 +547,10 @@ impl crate::robot::Experiment<lab::Vehicle> for VehicleExperiment {
             extra_views: &[],
             follow: Some("world/physics/chassis"),
         };
-        if let Some(rec) = recorder {
-            layout.setup(rec)?;
-        }
-        let every = (s.record_period / s.control_period).round().max(1.0) as usize;
-        let steps = (s.control_period / s.dt).round() as usize;
-        let limits = Saturation(DVector::from_vec(vec![
-            s.max_speed,
-            self.geometry.max_steer,
-        ]));
-        let timings = twin.run(s.duration, s.dt, steps, &limits, |tick| match recorder {
-            Some(rec) if tick.step % every == 0 => {
-                layout.log_tick(rec, tick).map_err(|e| e.to_string())
-            }
-            _ => Ok(()),
-        })?;
-        let mut it = twin.members.into_iter().map(|m| m.trajectory);
-        let physics = it.next().unwrap_or_default();
-        let model = it.next().unwrap_or_default();
+        let timing = lab::Vehicle.timing(self);
+        let limits = lab::Vehicle.input_limits(self);
+        let timings = layout.run(&mut twin, timing, limits, recorder, |_, _| Ok(()))?;
+        let [physics, model] = twin.into_trajectories();
         let metrics = self.metrics(&physics, &model);
         Ok(VehicleRun {
             physics,
