@@ -368,13 +368,8 @@ impl Robot for AcrobotRobot {
 
     const NAME: &'static str = "acrobot";
     const DESCRIPTION: &'static str = "acrobot (Spong; Drake's parameters): LQR at the upright on a Rapier multibody vs the manipulator equation";
-    fn states(&self) -> &'static [Signal] {
-        &STATES
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const INPUTS: [Signal; 1] = [Signal::new("elbow_torque", "N·m")];
-        &INPUTS
-    }
+    const STATES: &'static [Signal] = &STATES;
+    const INPUTS: &'static [Signal] = &[Signal::new("elbow_torque", "N·m")];
     fn timing(&self, e: &Experiment) -> Timing {
         let s = &e.scenario;
         Timing {

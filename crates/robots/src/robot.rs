@@ -31,14 +31,8 @@
 //!     type Error = String;
 //!     const NAME: &'static str = "slider";
 //!     const DESCRIPTION: &'static str = "a double integrator";
-//!     fn states(&self) -> &'static [Signal] {
-//!         const STATES: [Signal; 2] = [Signal::new("position", "m"), Signal::new("velocity", "m/s")];
-//!         &STATES
-//!     }
-//!     fn inputs(&self) -> &'static [Signal] {
-//!         const INPUTS: [Signal; 1] = [Signal::new("force", "N")];
-//!         &INPUTS
-//!     }
+//!     const STATES: &'static [Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+//!     const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
 //!     fn timing(&self, _: &SliderScenario) -> Timing {
 //!         Timing { dt: 0.01, substeps: 1, control_period: 0.01, record_period: 0.01, duration: 5.0 }
 //!     }
@@ -295,9 +289,9 @@ pub trait Robot: Sized + Send + Sync + 'static {
         Self::NAME
     }
     /// The controller's state vector, in order, with units.
-    fn states(&self) -> &'static [Signal];
+    const STATES: &'static [Signal];
     /// The input vector, in order, with units.
-    fn inputs(&self) -> &'static [Signal];
+    const INPUTS: &'static [Signal];
     /// The experiment's timing.
     fn timing(&self, exp: &Self::Experiment) -> Timing;
     /// Symmetric input limits `|u_i| ≤ limit_i` (infinite where the robot saturates
@@ -335,12 +329,12 @@ pub trait Robot: Sized + Send + Sync + 'static {
     /// beyond divergence.
     fn episode_rules(&self, exp: &Self::Experiment) -> EpisodeRules {
         exp.episode_rules().unwrap_or_else(|| {
-            let n = self.states().len();
+            let n = Self::STATES.len();
             EpisodeRules {
                 q: vec![1.0; n],
-                r: vec![0.0; self.inputs().len()],
+                r: vec![0.0; Self::INPUTS.len()],
                 x_ref: vec![0.0; n],
-                u_ref: vec![0.0; self.inputs().len()],
+                u_ref: vec![0.0; Self::INPUTS.len()],
                 bounds: Vec::new(),
             }
         })
@@ -406,7 +400,7 @@ impl<R: Robot> Lab<R> {
             map.entry("robot").or_insert_with(|| self.0.name().into());
             map.insert(
                 "signals".into(),
-                serde_json::json!({ "states": self.0.states(), "inputs": self.0.inputs() }),
+                serde_json::json!({ "states": R::STATES, "inputs": R::INPUTS }),
             );
             let assets: Vec<twinlab_sim::assets::AssetRef> = self
                 .0
@@ -471,8 +465,8 @@ impl<R: Robot> LabRobot for Lab<R> {
             Ok::<_, String>((run, summary))
         })?;
         let (run, summary) = run;
-        let states: Vec<&str> = self.0.states().iter().map(|s| s.name).collect();
-        let inputs: Vec<&str> = self.0.inputs().iter().map(|s| s.name).collect();
+        let states: Vec<&str> = R::STATES.iter().map(|s| s.name).collect();
+        let inputs: Vec<&str> = R::INPUTS.iter().map(|s| s.name).collect();
         let mut series = Vec::new();
         for (i, (role, t)) in run.plants().trajectories.into_iter().enumerate() {
             series.extend(trajectory_columns(

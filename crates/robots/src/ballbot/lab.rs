@@ -15,6 +15,11 @@ use twinlab_models::linearize::jacobians;
 /// The ballbot robot.
 pub struct Ballbot;
 
+const UNITS: [&str; 16] = [
+    "rad", "rad/s", "m", "m/s", "rad", "rad/s", "m", "m/s", "rad", "rad/s", "rad/s", "rad/s",
+    "rad/s", "rad/s", "rad/s", "rad/s",
+];
+
 impl Robot for Ballbot {
     type Scenario = BallbotScenario;
     type Experiment = BallbotExperiment;
@@ -23,24 +28,14 @@ impl Robot for Ballbot {
 
     const NAME: &'static str = "ballbot";
     const DESCRIPTION: &'static str = "ballbot (A. Dach's thesis on a ball-balancing robot): body on a ball, three omniwheels with jointed rollers in Rapier; LQ balance over PID-driven DC motors";
-    fn states(&self) -> &'static [Signal] {
-        const UNITS: [&str; 16] = [
-            "rad", "rad/s", "m", "m/s", "rad", "rad/s", "m", "m/s", "rad", "rad/s", "rad/s",
-            "rad/s", "rad/s", "rad/s", "rad/s", "rad/s",
-        ];
-        const SIGNALS: [Signal; 16] = signals(STATES, UNITS);
-        &SIGNALS
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[
-            Signal::new("wheel_1_ref", "rad/s"),
-            Signal::new("wheel_2_ref", "rad/s"),
-            Signal::new("wheel_3_ref", "rad/s"),
-            Signal::new("a1_ref", "m/s²"),
-            Signal::new("a2_ref", "m/s²"),
-        ];
-        SIGNALS
-    }
+    const STATES: &'static [Signal] = &signals(STATES, UNITS);
+    const INPUTS: &'static [Signal] = &[
+        Signal::new("wheel_1_ref", "rad/s"),
+        Signal::new("wheel_2_ref", "rad/s"),
+        Signal::new("wheel_3_ref", "rad/s"),
+        Signal::new("a1_ref", "m/s²"),
+        Signal::new("a2_ref", "m/s²"),
+    ];
     fn timing(&self, exp: &BallbotExperiment) -> Timing {
         let s = &exp.scenario;
         // The controller runs every physics step (the speed loop) and decimates its

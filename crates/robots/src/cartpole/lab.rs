@@ -21,19 +21,13 @@ impl Robot for CartPole {
 
     const NAME: &'static str = "cartpole";
     const DESCRIPTION: &'static str = "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models";
-    fn states(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[
-            Signal::new("cart_position", "m"),
-            Signal::new("pole_angle", "rad"),
-            Signal::new("cart_velocity", "m/s"),
-            Signal::new("pole_rate", "rad/s"),
-        ];
-        SIGNALS
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[Signal::new("force", "N")];
-        SIGNALS
-    }
+    const STATES: &'static [Signal] = &[
+        Signal::new("cart_position", "m"),
+        Signal::new("pole_angle", "rad"),
+        Signal::new("cart_velocity", "m/s"),
+        Signal::new("pole_rate", "rad/s"),
+    ];
+    const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
     fn timing(&self, exp: &Experiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
     }
@@ -78,7 +72,7 @@ impl Robot for CartPole {
             LinearizationSource::Physics => physics_linearization(exp)?,
         };
         let d = exp.design_on(&lin)?;
-        let states: Vec<&str> = self.states().iter().map(|s| s.name).collect();
+        let states: Vec<&str> = Self::STATES.iter().map(|s| s.name).collect();
         Ok(Some(LinearizationOutput::new(
             source,
             &states,

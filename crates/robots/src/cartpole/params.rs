@@ -37,6 +37,28 @@ fn invalid(
     }))
 }
 
+/// `joint`'s axis is `axis` (after normalising) and its origin has no rotation.
+fn check_axis(
+    urdf: &UrdfModel,
+    name: &str,
+    joint: &twinlab_sim::urdf_rs::Joint,
+    axis: Vector3<f64>,
+    expected: &str,
+) -> Result<(), SimError> {
+    let ax = Vector3::from(joint.axis.xyz.0).normalize();
+    if (ax - axis).norm() > 1e-9 || joint.origin.rpy.0 != [0.0; 3] {
+        return Err(invalid(
+            urdf,
+            "joint",
+            name,
+            "axis/xyz",
+            format!("{:?}", joint.axis.xyz.0),
+            expected,
+        ));
+    }
+    Ok(())
+}
+
 /// Cart mass, pole mass, hinge-to-COM distance and the pole's inertia about its COM
 /// around the hinge axis, from the URDF; checks that the file has the cart-pole's
 /// structure (prismatic cart along x, hinge about y, pole COM above the hinge).
@@ -63,28 +85,20 @@ pub fn params_from_urdf(urdf: &UrdfModel, gravity: f64) -> Result<CartPoleParams
             "cart_slider: rail -> cart, pole_hinge: cart -> pole",
         ));
     }
-    let ax = Vector3::from(slider.axis.xyz.0).normalize();
-    if (ax - Vector3::x()).norm() > 1e-9 || slider.origin.rpy.0 != [0.0; 3] {
-        return Err(invalid(
-            urdf,
-            "joint",
-            CART_JOINT,
-            "axis/xyz",
-            format!("{:?}", slider.axis.xyz.0),
-            "1 0 0 with zero origin rpy (the model's cart moves along +x)",
-        ));
-    }
-    let hx = Vector3::from(hinge.axis.xyz.0).normalize();
-    if (hx - Vector3::y()).norm() > 1e-9 || hinge.origin.rpy.0 != [0.0; 3] {
-        return Err(invalid(
-            urdf,
-            "joint",
-            POLE_JOINT,
-            "axis/xyz",
-            format!("{:?}", hinge.axis.xyz.0),
-            "0 1 0 with zero origin rpy (the model's pole tilts about +y)",
-        ));
-    }
+    check_axis(
+        urdf,
+        CART_JOINT,
+        slider,
+        Vector3::x(),
+        "1 0 0 with zero origin rpy (the model's cart moves along +x)",
+    )?;
+    check_axis(
+        urdf,
+        POLE_JOINT,
+        hinge,
+        Vector3::y(),
+        "0 1 0 with zero origin rpy (the model's pole tilts about +y)",
+    )?;
     let com = Vector3::from(pole.inertial.origin.xyz.0);
     if com.x.abs() > 1e-9 || com.y.abs() > 1e-9 || com.z <= 0.0 {
         return Err(invalid(

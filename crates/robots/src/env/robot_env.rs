@@ -145,11 +145,7 @@ fn build<R: Robot>(
         .collect();
     let mut rules = robot.episode_rules(&exp);
     let (plant_box, inputs, action_limits) = if action == PLANT_INPUT {
-        (
-            member.plant,
-            robot.inputs().to_vec(),
-            robot.input_limits(&exp),
-        )
+        (member.plant, R::INPUTS.to_vec(), robot.input_limits(&exp))
     } else {
         let unknown = || not_offered(robot.name(), "action", action, &actions);
         let level = levels
@@ -170,7 +166,7 @@ fn build<R: Robot>(
         plants,
         action: action.to_string(),
         actions,
-        states: robot.states().to_vec(),
+        states: R::STATES.to_vec(),
         inputs,
         action_limits,
         control_period: timing.dt * timing.physics_steps_per_control() as f64,

@@ -22,14 +22,9 @@ impl Robot for Particle {
 
     const NAME: &'static str = "particle";
     const DESCRIPTION: &'static str = "particle (course notes «Dynamical systems in robotics», §5.1): a mass on a frictionless Rapier prismatic joint vs the double integrator's closed forms";
-    fn states(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
-        SIGNALS
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[Signal::new("force", "N")];
-        SIGNALS
-    }
+    const STATES: &'static [Signal] =
+        &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+    const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
     fn timing(&self, exp: &ParticleExperiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
     }

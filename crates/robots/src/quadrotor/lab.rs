@@ -14,6 +14,10 @@ pub use super::validation::random_initial_states;
 /// The quadrotor robot.
 pub struct Quadrotor;
 
+const UNITS: [&str; 14] = [
+    "m", "m", "m", "m/s", "m/s", "m/s", "1", "1", "1", "1", "rad/s", "rad/s", "rad/s", "V",
+];
+
 impl Robot for Quadrotor {
     type Scenario = QuadrotorScenario;
     type Experiment = QuadrotorExperiment;
@@ -22,22 +26,13 @@ impl Robot for Quadrotor {
 
     const NAME: &'static str = "quadrotor";
     const DESCRIPTION: &'static str = "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag";
-    fn states(&self) -> &'static [Signal] {
-        const UNITS: [&str; 14] = [
-            "m", "m", "m", "m/s", "m/s", "m/s", "1", "1", "1", "1", "rad/s", "rad/s", "rad/s", "V",
-        ];
-        const SIGNALS: [Signal; 14] = signals(STATES, UNITS);
-        &SIGNALS
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[
-            Signal::new("thrust_1", "N"),
-            Signal::new("thrust_2", "N"),
-            Signal::new("thrust_3", "N"),
-            Signal::new("thrust_4", "N"),
-        ];
-        SIGNALS
-    }
+    const STATES: &'static [Signal] = &signals(STATES, UNITS);
+    const INPUTS: &'static [Signal] = &[
+        Signal::new("thrust_1", "N"),
+        Signal::new("thrust_2", "N"),
+        Signal::new("thrust_3", "N"),
+        Signal::new("thrust_4", "N"),
+    ];
     fn timing(&self, exp: &QuadrotorExperiment) -> Timing {
         let s = &exp.scenario;
         Timing::new(s.dt, 1, s.control_period, s.record_period, exp.duration())

@@ -33,18 +33,12 @@ impl Robot for Vehicle {
 
     const NAME: &'static str = "vehicle";
     const DESCRIPTION: &'static str = "vehicle (course notes «Dynamical systems in robotics», §5.3): a Rapier car with tyre friction vs the kinematic bicycle model";
-    fn states(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[
-            Signal::new("x", "m"),
-            Signal::new("y", "m"),
-            Signal::new("heading", "rad"),
-        ];
-        SIGNALS
-    }
-    fn inputs(&self) -> &'static [Signal] {
-        const SIGNALS: &[Signal] = &[Signal::new("speed", "m/s"), Signal::new("steer", "rad")];
-        SIGNALS
-    }
+    const STATES: &'static [Signal] = &[
+        Signal::new("x", "m"),
+        Signal::new("y", "m"),
+        Signal::new("heading", "rad"),
+    ];
+    const INPUTS: &'static [Signal] = &[Signal::new("speed", "m/s"), Signal::new("steer", "rad")];
     fn timing(&self, exp: &VehicleExperiment) -> Timing {
         crate::robot::scenario_timing!(exp.scenario)
     }
