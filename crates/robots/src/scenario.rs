@@ -227,6 +227,11 @@ pub fn check(
     }
 }
 
+/// [`check`] that `value` is finite (any sign).
+pub fn check_finite(key: &str, value: f64) -> Result<(), ScenarioError> {
+    check(value.is_finite(), key, value, "a finite number")
+}
+
 /// Whether `a` is a whole multiple (≥ 1) of `b`.
 pub fn whole_multiple(a: f64, b: f64) -> bool {
     let r = a / b;

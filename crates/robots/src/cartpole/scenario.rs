@@ -1,7 +1,7 @@
 //! What a cart-pole run is made of: a TOML-loadable scenario.
 
 use crate::env::ResetRange;
-use crate::scenario::{check, ScenarioError};
+use crate::scenario::{check, check_finite, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_control::PidGains;
@@ -312,12 +312,7 @@ impl CartPoleScenario {
             self.pid.max_lean,
             "0 < max_lean < 1.5 rad",
         )?;
-        check(
-            fin(self.ghost_offset),
-            "ghost_offset",
-            self.ghost_offset,
-            "a finite number",
-        )?;
+        check_finite("ghost_offset", self.ghost_offset)?;
         Ok(())
     }
 }

@@ -10,7 +10,7 @@ use crate::joint_plant::JointSpacePlant;
 use crate::metrics::max_abs_difference;
 use crate::recording::{PlotSpec, TwinRecording};
 use crate::robot::Robot as _;
-use crate::scenario::{check, ScenarioError};
+use crate::scenario::{check, check_finite, ScenarioError};
 use crate::twin::{ModelPlant, Trajectory, Twin, TwinTimings};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
@@ -159,12 +159,7 @@ impl ParticleScenario {
             self.force_limit,
             "a finite number > 0",
         )?;
-        check(
-            fin(self.ghost_offset),
-            "ghost_offset",
-            self.ghost_offset,
-            "a finite number",
-        )
+        check_finite("ghost_offset", self.ghost_offset)
     }
 }
 
