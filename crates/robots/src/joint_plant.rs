@@ -28,14 +28,11 @@ impl JointSpacePlant {
         x0: &DVector<f64>,
     ) -> Result<Self, SimError> {
         let world = MultibodyWorld::new(urdf, options)?;
-        let joints = joints
-            .iter()
-            .map(|j| world.joint(j))
-            .collect::<Result<Vec<_>, _>>()?;
-        let actuated = actuated
-            .iter()
-            .map(|j| world.joint(j))
-            .collect::<Result<Vec<_>, _>>()?;
+        let dofs = |names: &[&str]| -> Result<Vec<_>, SimError> {
+            names.iter().map(|j| world.joint(j)).collect()
+        };
+        let joints = dofs(joints)?;
+        let actuated = dofs(actuated)?;
         let mut plant = Self {
             world,
             joints,

@@ -15,7 +15,7 @@ use super::params::BallbotParams;
 use super::path::{PathPoint, PathReference, PathSegment};
 use super::plant::{
     speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, CONTACT_SOFTNESS, FLOOR_PATCH_RADIUS,
-    PHYSICS_STEP, STATES,
+    MOTOR_TELEMETRY, PHYSICS_STEP, STATES,
 };
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
 use crate::robot::Robot as _;
@@ -373,15 +373,7 @@ impl crate::robot::RobotRun for BallbotRun {
     fn extra_series(&self) -> Vec<crate::lab::Column> {
         use crate::lab::Column;
         let run = self;
-        let motors = [
-            "voltage_1",
-            "voltage_2",
-            "voltage_3",
-            "current_1",
-            "current_2",
-            "current_3",
-        ];
-        let mut out: Vec<Column> = motors
+        let mut out: Vec<Column> = super::plant::MOTOR_TELEMETRY
             .iter()
             .enumerate()
             .map(|(i, name)| Column {
@@ -828,14 +820,7 @@ impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
                     .map(|(_, v)| *v)
                     .unwrap_or(0.0)
             };
-            motors.push([
-                get("voltage_1"),
-                get("voltage_2"),
-                get("voltage_3"),
-                get("current_1"),
-                get("current_2"),
-                get("current_3"),
-            ]);
+            motors.push(MOTOR_TELEMETRY.map(get));
             let Some(rec) = rec else {
                 return Ok(());
             };

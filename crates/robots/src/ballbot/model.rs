@@ -17,7 +17,7 @@
 use super::generator::BALL;
 use super::inertia::PLANE_AXES;
 use super::kinematics::OmniKinematics;
-use super::plant::{Drive, STATES};
+use super::plant::{motor_telemetry, Drive, STATES};
 use crate::actuator::Actuator;
 use crate::twin::{LinkPoses, ModelPlant, Plant};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -159,14 +159,7 @@ impl Actuator for BallDrive {
     }
     fn telemetry(&self) -> Vec<(&'static str, f64)> {
         match self {
-            Self::Drives { drives, .. } => vec![
-                ("voltage_1", drives[0].last[0]),
-                ("voltage_2", drives[1].last[0]),
-                ("voltage_3", drives[2].last[0]),
-                ("current_1", drives[0].last[1]),
-                ("current_2", drives[1].last[1]),
-                ("current_3", drives[2].last[1]),
-            ],
+            Self::Drives { drives, .. } => motor_telemetry(drives),
             Self::Commanded { .. } => vec![],
         }
     }

@@ -139,6 +139,26 @@ pub struct PhysicsBallbot {
     open_loop: bool,
 }
 
+/// The names of the drives' telemetry: the three motors' voltages (V), then their
+/// currents (A).
+pub const MOTOR_TELEMETRY: [&str; 6] = [
+    "voltage_1",
+    "voltage_2",
+    "voltage_3",
+    "current_1",
+    "current_2",
+    "current_3",
+];
+
+/// The telemetry of three drives, named as in [`MOTOR_TELEMETRY`].
+pub fn motor_telemetry(drives: &[Drive]) -> Vec<(&'static str, f64)> {
+    MOTOR_TELEMETRY
+        .iter()
+        .enumerate()
+        .map(|(k, &name)| (name, drives[k % 3].last[k / 3]))
+        .collect()
+}
+
 /// One motor driver: its speed PID, the motor, what it did last step.
 #[derive(Clone, Debug)]
 pub struct Drive {
@@ -566,14 +586,6 @@ impl Plant for PhysicsBallbot {
         self.world.link_poses()
     }
     fn telemetry(&self) -> Vec<(&'static str, f64)> {
-        let m = self.motors();
-        vec![
-            ("voltage_1", m.voltage[0]),
-            ("voltage_2", m.voltage[1]),
-            ("voltage_3", m.voltage[2]),
-            ("current_1", m.current[0]),
-            ("current_2", m.current[1]),
-            ("current_3", m.current[2]),
-        ]
+        motor_telemetry(&self.drives)
     }
 }

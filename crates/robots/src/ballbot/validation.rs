@@ -16,7 +16,7 @@ use crate::twin::Plant;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use twinlab_models::Linearization;
-use twinlab_sim::rapier3d::prelude::RigidBodyType;
+use twinlab_sim::rapier3d::prelude::{RigidBody, RigidBodyType};
 
 /// One commanded ball rate and what the physics did.
 #[derive(Clone, Debug, Serialize)]
@@ -118,13 +118,7 @@ pub fn kinematics(
             exp.params.clone(),
             exp.physics_settings(),
         )?;
-        let h = p
-            .world
-            .link_handle(BODY)
-            .ok_or_else(|| BallbotError::Config("no body link".into()))?;
-        if let Some(b) = p.world.physics.bodies.get_mut(h) {
-            b.lock_rotations(true, true);
-        }
+        body(&mut p)?.lock_rotations(true, true);
         let w = p.kinematics.wheel_speeds(&Vector3::from(*c));
         p.set_input(&DVector::from_row_slice(&w));
         let n = (seconds / exp.scenario.dt).round() as usize;
@@ -177,13 +171,7 @@ pub fn speed_step(
         |n| n == BALL,
         &nalgebra::Isometry3::translation(5.0, 0.0, 0.0),
     );
-    let h = p
-        .world
-        .link_handle(BODY)
-        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
-    if let Some(b) = p.world.physics.bodies.get_mut(h) {
-        b.set_body_type(RigidBodyType::Fixed, true);
-    }
+    body(&mut p)?.set_body_type(RigidBodyType::Fixed, true);
     p.set_input(&DVector::from_row_slice(&[step_to, 0.0, 0.0]));
     let dt = exp.scenario.dt;
     let inertia = wheel_inertia(exp);
@@ -220,6 +208,19 @@ pub struct PhysicsLinearisation {
     pub thesis: Linearization,
 }
 
+/// The body's rigid body in `p`'s world, to lock or fix it.
+fn body(p: &mut PhysicsBallbot) -> Result<&mut RigidBody, BallbotError> {
+    let h = p
+        .world
+        .link_handle(BODY)
+        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
+    p.world
+        .physics
+        .bodies
+        .get_mut(h)
+        .ok_or_else(|| BallbotError::Config("the body link has no rigid body".into()))
+}
+
 fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
     [-x[0], -x[1], x[2], x[3]]
 }
@@ -243,19 +244,11 @@ pub fn physics_linearization(
     )?;
     base.set_direct_torques(Some([0.0; 3]));
     // Let the contacts settle (the ball sinks into the floor's soft contact) holding the body.
-    let h = base
-        .world
-        .link_handle(BODY)
-        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
-    if let Some(b) = base.world.physics.bodies.get_mut(h) {
-        b.lock_rotations(true, true);
-    }
+    body(&mut base)?.lock_rotations(true, true);
     for _ in 0..200 {
         base.step();
     }
-    if let Some(b) = base.world.physics.bodies.get_mut(h) {
-        b.lock_rotations(false, true);
-    }
+    body(&mut base)?.lock_rotations(false, true);
     let steps = (0.05 / dt).round() as usize;
     let t = steps as f64 * dt;
     let displacement = |lean: f64, tau: f64| -> [f64; 4] {

@@ -56,22 +56,19 @@ pub struct EpisodeRules {
     pub bounds: Vec<Bound>,
 }
 
+/// `Σ wᵢ (vᵢ − refᵢ)²` over the shortest of the three slices.
+fn weighted_square(v: &[f64], reference: &[f64], weights: &[f64]) -> f64 {
+    v.iter()
+        .zip(reference)
+        .zip(weights)
+        .map(|((v, r), w)| w * (v - r) * (v - r))
+        .sum()
+}
+
 impl EpisodeRules {
     /// The reward of reaching `x` with input `u` held.
     pub fn reward(&self, x: &[f64], u: &[f64]) -> f64 {
-        let state: f64 = x
-            .iter()
-            .zip(&self.x_ref)
-            .zip(&self.q)
-            .map(|((x, r), q)| q * (x - r) * (x - r))
-            .sum();
-        let input: f64 = u
-            .iter()
-            .zip(&self.u_ref)
-            .zip(&self.r)
-            .map(|((u, u0), r)| r * (u - u0) * (u - u0))
-            .sum();
-        -(state + input)
+        -(weighted_square(x, &self.x_ref, &self.q) + weighted_square(u, &self.u_ref, &self.r))
     }
 
     /// The first bound `x` crosses, as a reason naming the state and its value.

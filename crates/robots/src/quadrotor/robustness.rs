@@ -68,27 +68,22 @@ pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Colum
             None => " diverged |".to_string(),
         },
     ));
-    let flown = |p: &&AirframePoint| p.errors.is_some_and(|(_, max)| max <= LOST);
-    let mass_range: Vec<f64> = points
-        .iter()
-        .filter(|p| p.inertia_scale == 1.0)
-        .filter(flown)
-        .map(|p| p.mass_scale)
-        .collect();
-    let inertia_range: Vec<f64> = points
-        .iter()
-        .filter(|p| p.mass_scale == 1.0)
-        .filter(flown)
-        .map(|p| p.inertia_scale)
-        .collect();
-    let span = |v: &[f64]| match (v.first(), v.last()) {
-        (Some(a), Some(b)) => format!("{a}–{b}×"),
-        _ => "none".into(),
+    // The scales of `varied` flown along the line where the other scale is nominal.
+    let flown_span = |other: fn(&AirframePoint) -> f64, varied: fn(&AirframePoint) -> f64| {
+        let v: Vec<f64> = points
+            .iter()
+            .filter(|p| other(p) == 1.0 && p.errors.is_some_and(|(_, max)| max <= LOST))
+            .map(varied)
+            .collect();
+        match (v.first(), v.last()) {
+            (Some(a), Some(b)) => format!("{a}–{b}×"),
+            _ => "none".into(),
+        }
     };
     md.push_str(&format!(
         "\nAt the URDF's inertia the nominal cascade flies the eight with {} the mass, at its mass with {} the inertia. The thrust the cascade computes for the nominal mass is off by the mismatch, which its PD position loop (no integral action) turns into an error that grows with it, the same for lighter and heavier; more inertia than designed slows the attitude response until the position loop, tuned on the nominal, loses the eight.\n",
-        span(&mass_range),
-        span(&inertia_range)
+        flown_span(|p| p.inertia_scale, |p| p.mass_scale),
+        flown_span(|p| p.mass_scale, |p| p.inertia_scale)
     ));
     let table = Column::table(
         &points,

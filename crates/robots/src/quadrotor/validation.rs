@@ -160,35 +160,42 @@ pub fn hover_sweeps(exp: &QuadrotorExperiment) -> Result<Vec<Sweep>, RobotError>
             },
         ),
     ];
-    let mut out = Vec::new();
-    for (name, values, set) in cases {
+    // One sweep: the error at each value, from the start state and physics step it sets.
+    let sweep = |name: &str,
+                 values: Vec<f64>,
+                 start: &dyn Fn(f64) -> (DVector<f64>, f64)|
+     -> Result<Sweep, RobotError> {
         let mut points = Vec::new();
         for v in values {
-            let mut x = base();
-            set(&mut x, v);
-            let p = hover_linearisation_error(exp, &x, 1e-3, 1.0)?;
+            let (x, dt) = start(v);
+            let p = hover_linearisation_error(exp, &x, dt, 1.0)?;
             points.push(SweepPoint { value: v, ..p });
         }
-        out.push(Sweep {
+        Ok(Sweep {
             name: name.into(),
             crossing_10: crossing(&points, 0.1),
             points,
-        });
+        })
+    };
+    let mut out = Vec::new();
+    for (name, values, set) in cases {
+        out.push(sweep(name, values, &|v| {
+            let mut x = base();
+            set(&mut x, v);
+            (x, 1e-3)
+        })?);
     }
-    let mut points = Vec::new();
-    for dt in [2.5e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2] {
-        let mut x = base();
-        x[6] = 0.02;
-        x[9] = 0.02;
-        x[11] = 0.02;
-        let p = hover_linearisation_error(exp, &x, dt, 1.0)?;
-        points.push(SweepPoint { value: dt, ..p });
-    }
-    out.push(Sweep {
-        name: "physics step (s) at 0.02 rad roll, 0.02 rad/s roll and yaw rates".into(),
-        crossing_10: crossing(&points, 0.1),
-        points,
-    });
+    out.push(sweep(
+        "physics step (s) at 0.02 rad roll, 0.02 rad/s roll and yaw rates",
+        vec![2.5e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 5e-2],
+        &|dt| {
+            let mut x = base();
+            x[6] = 0.02;
+            x[9] = 0.02;
+            x[11] = 0.02;
+            (x, dt)
+        },
+    )?);
     Ok(out)
 }
 
@@ -395,28 +402,24 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
     })
     .and_then(|e| e.run(None))?
     .metrics;
-    let tail = |comp: bool| -> Result<f64, RobotError> {
-        let sc = QuadrotorScenario {
+    // A hover of `duration` seconds from the base scenario as `edit` changes it.
+    let hover = |duration: f64, edit: &dyn Fn(&mut QuadrotorScenario)| {
+        let mut sc = QuadrotorScenario {
             mission: MissionKind::Hover,
-            duration: 60.0,
-            battery_compensation: comp,
+            duration,
             ..base.clone()
         };
-        Ok(QuadrotorExperiment::new(sc)
-            .and_then(|e| e.run(None))?
-            .late_altitude_rms())
+        edit(&mut sc);
+        QuadrotorExperiment::new(sc).and_then(|e| e.run(None))
+    };
+    let tail = |comp: bool| -> Result<f64, RobotError> {
+        Ok(hover(60.0, &|sc| sc.battery_compensation = comp)?.late_altitude_rms())
     };
     let (bat_with, bat_without) = (tail(true)?, tail(false)?);
     let starts = random_initial_states(10, recovery_seed);
     let mut finals = Vec::new();
     for init in &starts {
-        let sc = QuadrotorScenario {
-            mission: MissionKind::Hover,
-            duration: 8.0,
-            initial: init.clone(),
-            ..base.clone()
-        };
-        let run = QuadrotorExperiment::new(sc).and_then(|e| e.run(None))?;
+        let run = hover(8.0, &|sc| sc.initial = init.clone())?;
         let x = run
             .physics
             .x
@@ -431,17 +434,8 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
     let mut sweeps = hover_sweeps(&exp)?;
     sweeps.push(planar_tilt_sweep(&exp)?);
     let mut md = sweep_markdown(&sweeps);
-    let noise = |on: bool| -> Result<f64, RobotError> {
-        let sc = QuadrotorScenario {
-            mission: MissionKind::Hover,
-            duration: 10.0,
-            sensor_noise: on,
-            ..base.clone()
-        };
-        QuadrotorExperiment::new(sc)
-            .and_then(|e| e.run(None))
-            .map(|r| r.metrics.rms_position_error)
-    };
+    let noise =
+        |on: bool| hover(10.0, &|sc| sc.sensor_noise = on).map(|r| r.metrics.rms_position_error);
     let s = &exp.config.sensor;
     md.push_str(&format!(
             "\nSensor ({} m, {} m/s, {} rad, {} rad/s, seed {}): 10 s hover RMS position error {:.2e} m with noise, {:.2e} m on the true state.\n",
@@ -519,20 +513,14 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
             for (i, s) in sweeps.iter().enumerate() {
                 t.push((
                     format!("quadrotor_sweep_{i}"),
-                    vec![
-                        Column {
-                            name: "value".into(),
-                            values: s.points.iter().map(|p| p.value).collect(),
-                        },
-                        Column {
-                            name: "position_error".into(),
-                            values: s.points.iter().map(|p| p.position_error).collect(),
-                        },
-                        Column {
-                            name: "attitude_error".into(),
-                            values: s.points.iter().map(|p| p.attitude_error).collect(),
-                        },
-                    ],
+                    Column::table(
+                        &s.points,
+                        &[
+                            ("value", &|p| p.value),
+                            ("position_error", &|p| p.position_error),
+                            ("attitude_error", &|p| p.attitude_error),
+                        ],
+                    ),
                 ));
             }
             t

@@ -130,29 +130,33 @@ mod tests {
         for bad in ["0/3", "4/3", "3", "a/b", "1/0"] {
             assert!(Shard::parse(bad, "--shard").unwrap_err().contains(bad));
         }
-        let slurm = env(&[
-            ("SLURM_ARRAY_TASK_ID", "5"),
-            ("SLURM_ARRAY_TASK_COUNT", "4"),
-            ("SLURM_ARRAY_TASK_MIN", "2"),
-        ]);
-        assert_eq!(
-            Shard::from_env(slurm).unwrap(),
-            Some(Shard { index: 4, count: 4 })
-        );
-        let minmax = env(&[
-            ("SLURM_ARRAY_TASK_ID", "0"),
-            ("SLURM_ARRAY_TASK_MIN", "0"),
-            ("SLURM_ARRAY_TASK_MAX", "2"),
-        ]);
-        assert_eq!(
-            Shard::from_env(minmax).unwrap(),
-            Some(Shard { index: 1, count: 3 })
-        );
-        let k8s = env(&[("JOB_COMPLETION_INDEX", "2"), ("TWINLAB_SHARDS", "3")]);
-        assert_eq!(
-            Shard::from_env(k8s).unwrap(),
-            Some(Shard { index: 3, count: 3 })
-        );
+        // SLURM's 0-based task id against its array's minimum (count or max), then the
+        // 0-based completion index of a Kubernetes indexed job with the shard count.
+        let cases: [(&[(&str, &str)], Shard); 3] = [
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "5"),
+                    ("SLURM_ARRAY_TASK_COUNT", "4"),
+                    ("SLURM_ARRAY_TASK_MIN", "2"),
+                ],
+                Shard { index: 4, count: 4 },
+            ),
+            (
+                &[
+                    ("SLURM_ARRAY_TASK_ID", "0"),
+                    ("SLURM_ARRAY_TASK_MIN", "0"),
+                    ("SLURM_ARRAY_TASK_MAX", "2"),
+                ],
+                Shard { index: 1, count: 3 },
+            ),
+            (
+                &[("JOB_COMPLETION_INDEX", "2"), ("TWINLAB_SHARDS", "3")],
+                Shard { index: 3, count: 3 },
+            ),
+        ];
+        for (vars, shard) in cases {
+            assert_eq!(Shard::from_env(env(vars)).unwrap(), Some(shard), "{vars:?}");
+        }
         assert!(Shard::from_env(env(&[("JOB_COMPLETION_INDEX", "2")]))
             .unwrap_err()
             .contains("TWINLAB_SHARDS"));
