@@ -24,6 +24,12 @@ pub fn rms_difference(a: &[f64], b: &[f64]) -> f64 {
     (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / n as f64).sqrt()
 }
 
+/// The largest of `values`, 0 when there are none (figures of merit here are magnitudes:
+/// errors, tilts, speeds). A NaN is passed over, as `f64::max` does.
+pub fn largest(values: impl IntoIterator<Item = f64>) -> f64 {
+    values.into_iter().fold(0.0, f64::max)
+}
+
 /// Largest absolute difference of two equally sampled signals.
 pub fn max_abs_difference(a: &[f64], b: &[f64]) -> f64 {
     a.iter()

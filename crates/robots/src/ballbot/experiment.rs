@@ -17,6 +17,7 @@ use super::plant::{
     speed_loop_steps, BallbotPhysics, Drive, PhysicsBallbot, CONTACT_SOFTNESS, FLOOR_PATCH_RADIUS,
     MOTOR_TELEMETRY, PHYSICS_STEP, STATES,
 };
+use crate::metrics::largest;
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
 use crate::robot::Robot as _;
 use crate::robot::Timing;
@@ -689,7 +690,7 @@ impl BallbotExperiment {
             path_rms_error: (in_path.iter().map(|e| e * e).sum::<f64>()
                 / in_path.len().max(1) as f64)
                 .sqrt(),
-            path_max_error: in_path.iter().copied().fold(0.0, f64::max),
+            path_max_error: largest(in_path.iter().copied()),
             push_max_tilt: after_push
                 .iter()
                 .map(|&k| tilt(&physics.x[k]))
@@ -705,7 +706,7 @@ impl BallbotExperiment {
                 f64::NAN
             },
             max_heading_error: physics.x.iter().map(|x| x[8].abs()).fold(0.0, f64::max),
-            max_voltage: v.iter().copied().fold(0.0, f64::max),
+            max_voltage: largest(v.iter().copied()),
             saturated_fraction: v.iter().filter(|m| **m >= supply - 1e-9).count() as f64
                 / v.len().max(1) as f64,
             model_vs_physics_tilt: first3,

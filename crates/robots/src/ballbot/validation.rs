@@ -12,6 +12,7 @@ use super::plant::{speed_pid, PhysicsBallbot};
 use super::sweeps::{sweep_figure, sweep_markdown};
 pub use super::sweeps::{tilt_sweeps, TiltPoint, TiltSweep};
 use crate::lab::ReportSection;
+use crate::metrics::largest;
 use crate::twin::Plant;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
@@ -320,10 +321,7 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         ));
     }
     let step = speed_step(&exp, 5.0, 1.0)?;
-    let worst = step
-        .iter()
-        .map(|(_, a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
+    let worst = largest(step.iter().map(|(_, a, b)| (a - b).abs()));
     md.push_str(&format!(
         "\nSpeed loop (P {}, I {}, D {}, N {}) on a free wheel, step to 5 rad/s: physics vs the exact motor + PID response, largest difference {:.2e} rad/s over 1 s; speed at 1 s {:.3} (physics) / {:.3} (analytic).\n",
         exp.params.speed_loop.p, exp.params.speed_loop.i, exp.params.speed_loop.d, exp.params.speed_loop.n,
@@ -356,10 +354,7 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         &[[2.0, 0.0, 0.0], [0.0, 0.0, 2.0], [1.0, -1.0, 1.0]],
         3.0,
     )?;
-    let worst = ideal_kin
-        .iter()
-        .map(|r| r.kinematic_error)
-        .fold(0.0, f64::max);
+    let worst = largest(ideal_kin.iter().map(|r| r.kinematic_error));
     md.push_str(&format!(
         "\nIdeal omniwheels, the same kinematics check (rolling about x, spin, both): largest kinematic error {:.2}%.\n",
         100.0 * worst

@@ -10,6 +10,7 @@ use super::sweep::{
 };
 use crate::lab::{Column, Figure, ReportSection};
 use crate::linearize::physics_jacobians;
+use crate::metrics::largest;
 use nalgebra::DMatrix;
 use twinlab_models::cartpole::{seed_accelerations, CartPole};
 use twinlab_models::Linearization;
@@ -147,11 +148,12 @@ pub fn report() -> Result<ReportSection, CartPoleError> {
             "- The linear model's relative error grows as θ0^{slope:.2} between 10° and 25° (least-squares slope on log–log axes). The linearisation replaces sin θ by θ and cos θ by 1 and drops the centripetal term m ℓ θ̇² sin θ: terms of third order in the deviation, so the relative error is expected to grow about as θ0²; it steepens further as the force limit starts to bind. It passes 10% at {}. See `cartpole_error.svg`.\n",
             deg(first_angle_exceeding(&sweep, 0.10))
         ));
-    let worst_model = sweep
-        .iter()
-        .filter(|r| r.physics_recovered)
-        .map(|r| r.model_error)
-        .fold(0.0, f64::max);
+    let worst_model = largest(
+        sweep
+            .iter()
+            .filter(|r| r.physics_recovered)
+            .map(|r| r.model_error),
+    );
     md.push_str(&format!(
             "- Wherever the physics recovers, the nonlinear model stays within {:.2}% of it: the remaining gap is the engine's first-order integration (it halves with each doubling of substeps, see `tests/cartpole_dynamics.rs`), not a modelling assumption.\n",
             100.0 * worst_model

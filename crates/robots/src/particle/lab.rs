@@ -1,15 +1,13 @@
 //! The particle as a [`Robot`].
 
 use super::validation::{metrics, report, summary};
-use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario, SLIDER};
+use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario};
 use crate::env::ResetRange;
-use crate::joint_plant::JointSpacePlant;
 use crate::lab::{rows, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::linearize::physics_jacobians;
 use crate::robot::{Robot, Signal, Summary, Timing};
 use nalgebra::{DMatrix, DVector};
 use twinlab_models::linearize::finite_difference_jacobians;
-use twinlab_sim::WorldOptions;
 
 /// The particle robot.
 pub struct Particle;
@@ -60,19 +58,7 @@ impl Robot for Particle {
                 finite_difference_jacobians(&exp.model, &x0, &u0, 1e-6)?
             }
             LinearizationSource::Physics => {
-                let options = WorldOptions {
-                    dt: s.dt,
-                    substeps: s.substeps,
-                    ..Default::default()
-                };
-                let plant = JointSpacePlant::new(
-                    exp.physics_urdf.clone(),
-                    options,
-                    &[SLIDER],
-                    &[SLIDER],
-                    &x0,
-                )?;
-                physics_jacobians(&plant, &x0, &u0, 1e-2, 1.0)
+                physics_jacobians(&exp.physics_plant(&x0)?, &x0, &u0, 1e-2, 1.0)
             }
         };
         let k = DMatrix::from_row_slice(1, 2, &[s.kp, s.kd]);

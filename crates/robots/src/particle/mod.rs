@@ -216,6 +216,22 @@ impl crate::robot::RobotRun for ParticleRun {
 }
 
 impl ParticleExperiment {
+    /// The physics plant (the slider measured and driven) at state `x0`.
+    pub fn physics_plant(&self, x0: &DVector<f64>) -> Result<JointSpacePlant, ParticleError> {
+        let options = WorldOptions {
+            dt: self.scenario.dt,
+            substeps: self.scenario.substeps,
+            ..Default::default()
+        };
+        Ok(JointSpacePlant::new(
+            self.physics_urdf.clone(),
+            options,
+            &[SLIDER],
+            &[SLIDER],
+            x0,
+        )?)
+    }
+
     /// Validates, loads the URDF and reads the mass from it.
     pub fn new(scenario: ParticleScenario) -> Result<Self, ParticleError> {
         scenario.validate()?;
@@ -327,18 +343,7 @@ impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
     /// The physics and, with `models`, the RK4 model.
     fn twin(&self, models: bool) -> Result<Twin, ParticleError> {
         let s = &self.scenario;
-        let options = WorldOptions {
-            dt: s.dt,
-            substeps: s.substeps,
-            ..Default::default()
-        };
-        let physics = JointSpacePlant::new(
-            self.physics_urdf.clone(),
-            options,
-            &[SLIDER],
-            &[SLIDER],
-            &self.x0(),
-        )?;
+        let physics = self.physics_plant(&self.x0())?;
         let urdf = self.urdf.clone();
         let root = Isometry3::from_parts(
             Translation3::new(0.0, s.ghost_offset, 0.0),

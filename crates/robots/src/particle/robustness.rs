@@ -5,6 +5,7 @@
 
 use super::{ParticleError, ParticleExperiment, ParticleScenario};
 use crate::lab::Column;
+use crate::metrics::largest;
 use crate::metrics::max_abs_difference;
 use crate::robot::Experiment as _;
 use twinlab_models::particle::Particle;
@@ -73,10 +74,7 @@ pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column
             100.0 * p.model_error
         ));
     }
-    let worst_cf = points
-        .iter()
-        .map(|p| p.closed_form_error)
-        .fold(0.0, f64::max);
+    let worst_cf = largest(points.iter().map(|p| p.closed_form_error));
     md.push_str(&format!(
         "\nThe physics follows the closed form of its true mass within {:.2}% of the move at every mass, so the mass is applied as asked; the loop stays stable for any mass (a PD on a double integrator), but the design's prediction is off by the amounts in the last column — from an overdamped crawl to an underdamped overshoot as the damping ratio falls below 1.\n",
         100.0 * worst_cf

@@ -6,6 +6,7 @@ use super::config::{composite_body, QuadrotorConfig};
 use super::model::ModelQuadrotor;
 use super::plant::{quat, PhysicsQuadrotor, BASE};
 use super::trajectory::Mission;
+use crate::metrics::largest;
 use crate::recording::{log_reference_path, PlotSpec, TwinRecording};
 use crate::robot::Robot as _;
 use crate::robot::Timing;
@@ -797,7 +798,7 @@ impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
         let k = self.cascade()?.body_rate().k;
         let metrics = QuadMetrics {
             rms_position_error: rms(&err),
-            max_position_error: err.iter().copied().fold(0.0, f64::max),
+            max_position_error: largest(err.iter().copied()),
             rms_model_vs_physics: rms(&mvp),
             saturation_counts: sat,
             max_reference_speed: self.mission.max_speed(),

@@ -13,6 +13,7 @@ use super::experiment::{MissionKind, QuadInitial, QuadrotorScenario};
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
 use crate::error::RobotError;
 use crate::lab::{Column, Figure, ReportSection};
+use crate::metrics::largest;
 use crate::robot::Experiment as _;
 use crate::twin::Plant;
 use nalgebra::{DVector, Vector3};
@@ -60,11 +61,7 @@ const MOTION_FLOOR: f64 = 1e-4;
 fn relative(model: &[Vector3<f64>], phys: &[Vector3<f64>]) -> f64 {
     let start = phys[0];
     let scale = phys.iter().map(|p| (p - start).norm()).fold(0.0, f64::max);
-    let err = model
-        .iter()
-        .zip(phys)
-        .map(|(a, b)| (a - b).norm())
-        .fold(0.0, f64::max);
+    let err = largest(model.iter().zip(phys).map(|(a, b)| (a - b).norm()));
     err / scale.max(MOTION_FLOOR)
 }
 
@@ -429,7 +426,7 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
         let r = run.reference.last().copied().unwrap_or_default();
         finals.push((nalgebra::Vector3::new(x[0], x[1], x[2]) - r).norm());
     }
-    let worst = finals.iter().copied().fold(0.0, f64::max);
+    let worst = largest(finals.iter().copied());
     let exp = QuadrotorExperiment::new(base.clone())?;
     let mut sweeps = hover_sweeps(&exp)?;
     sweeps.push(planar_tilt_sweep(&exp)?);

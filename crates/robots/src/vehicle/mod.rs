@@ -8,6 +8,7 @@ pub mod robustness;
 mod validation;
 pub use validation::{SPEEDS, STEERS};
 
+use crate::metrics::largest;
 use crate::recording::{PlotSpec, TwinRecording};
 use crate::robot::Robot as _;
 use crate::scenario::{check, ScenarioError};
@@ -505,7 +506,7 @@ impl VehicleExperiment {
             physics_speed,
             predicted_lateral_acceleration: s.speed * s.speed * model_curvature,
             lateral_acceleration: physics_speed * physics_speed * physics_curvature,
-            max_path_error: path.iter().copied().fold(0.0, f64::max),
+            max_path_error: largest(path.iter().copied()),
             distance,
         }
     }

@@ -5,6 +5,7 @@
 
 use super::{VehicleError, VehicleExperiment, VehicleScenario};
 use crate::lab::Column;
+use crate::metrics::largest;
 use crate::robot::Experiment as _;
 use crate::study::{grid, grid_table};
 
@@ -75,12 +76,13 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
         / super::VehicleExperiment::new(base.clone())?
             .geometry
             .wheelbase;
-    let grip = FRICTIONS.iter().copied().fold(0.0, f64::max);
-    let held = points
-        .iter()
-        .filter(|p| p.friction == grip)
-        .map(|p| p.curvature_error)
-        .fold(0.0, f64::max);
+    let grip = largest(FRICTIONS.iter().copied());
+    let held = largest(
+        points
+            .iter()
+            .filter(|p| p.friction == grip)
+            .map(|p| p.curvature_error),
+    );
     md.push_str(&format!(
         "\nThe turn asks for {lateral:.1} m/s² of lateral acceleration, {:.2} g: on floors whose friction is below that the tyres slide and the drive wheels spin, the car neither reaches the commanded speed nor follows the model's circle, whatever its mass. At μ = {grip} the curvature holds within {:.0}% at every mass, and the mass shows in the path error alone (a heavier car runs up more slowly on the same drive torque).\n",
         lateral / 9.81,

@@ -3,6 +3,7 @@
 
 use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleScenario};
 use crate::lab::{Column, Figure, ReportSection};
+use crate::metrics::largest;
 use crate::robot::Experiment as _;
 
 /// The validation grid: speeds × steering angles.
@@ -76,11 +77,11 @@ pub fn report() -> Result<ReportSection, VehicleError> {
     let per_steer: Vec<String> = STEERS
         .iter()
         .map(|&phi| {
-            let worst = grid
-                .iter()
-                .filter(|g| g.1 == phi && g.2.predicted_lateral_acceleration < 0.5 * mu_g)
-                .map(|g| g.2.curvature_error)
-                .fold(0.0, f64::max);
+            let worst = largest(
+                grid.iter()
+                    .filter(|g| g.1 == phi && g.2.predicted_lateral_acceleration < 0.5 * mu_g)
+                    .map(|g| g.2.curvature_error),
+            );
             format!("{:.2}% at φ = {phi}", 100.0 * worst)
         })
         .collect();
