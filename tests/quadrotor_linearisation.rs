@@ -25,6 +25,35 @@ fn tolerance(rows: &nalgebra::DMatrix<f64>, i: usize, dt: f64) -> f64 {
     }
 }
 
+/// Asserts every entry of the physics' matrix within [`tolerance`] of the closed form's,
+/// naming rows by state and columns by `column`; returns the largest gap and its entry.
+fn check_entries(
+    what: &str,
+    physics: &nalgebra::DMatrix<f64>,
+    closed: &nalgebra::DMatrix<f64>,
+    column: impl Fn(usize) -> String,
+) -> (f64, usize, usize) {
+    let mut worst = (0.0f64, 0usize, 0usize);
+    for i in 0..physics.nrows() {
+        let tol = tolerance(closed, i, 1e-3);
+        for j in 0..physics.ncols() {
+            let d = (physics[(i, j)] - closed[(i, j)]).abs();
+            assert!(
+                d <= tol,
+                "{what}[{}, {}]: physics {} vs closed form {}",
+                HOVER_STATES[i],
+                column(j),
+                physics[(i, j)],
+                closed[(i, j)]
+            );
+            if d > worst.0 {
+                worst = (d, i, j);
+            }
+        }
+    }
+    worst
+}
+
 fn experiment() -> QuadrotorExperiment {
     QuadrotorExperiment::new(QuadrotorScenario::default()).expect("default quadrotor loads")
 }
@@ -62,36 +91,8 @@ fn hover_linearisation_three_ways_agrees_entry_by_entry() {
     // Physics by central differences over one 1 ms step of the f32 engine, at the origin
     // where f32 positions are finest; tolerances in `tolerance`.
     let ph = physics(&exp, 1e-3, 1e-3, 1e-2).unwrap();
-    let mut worst = (0.0f64, 0usize, 0usize);
-    for i in 0..12 {
-        for j in 0..12 {
-            let d = (ph.a[(i, j)] - cf.a[(i, j)]).abs();
-            let tol = tolerance(&cf.a, i, 1e-3);
-            assert!(
-                d <= tol,
-                "A[{}, {}]: physics {} vs closed form {}",
-                HOVER_STATES[i],
-                HOVER_STATES[j],
-                ph.a[(i, j)],
-                cf.a[(i, j)]
-            );
-            if d > worst.0 {
-                worst = (d, i, j);
-            }
-        }
-        for j in 0..4 {
-            let d = (ph.b[(i, j)] - cf.b[(i, j)]).abs();
-            let tol = tolerance(&cf.b, i, 1e-3);
-            assert!(
-                d <= tol,
-                "B[{}, f{}]: physics {} vs closed form {}",
-                HOVER_STATES[i],
-                j + 1,
-                ph.b[(i, j)],
-                cf.b[(i, j)]
-            );
-        }
-    }
+    let worst = check_entries("A", &ph.a, &cf.a, |j| HOVER_STATES[j].to_string());
+    check_entries("B", &ph.b, &cf.b, |j| format!("f{}", j + 1));
     println!(
         "hover A, B: closed form = autodiff to {:.1e}/{:.1e}; physics vs closed form: max |ΔA| {:.2e} at ({}, {}), max |ΔB| {:.2e}",
         (&cf.a - &ad.a).amax(),

@@ -36,6 +36,18 @@ fn sweep(definition: &[&str], out: &Path, extra: &[&str], env: &[(&str, &str)]) 
     assert!(twinlab(&args, env).status.success());
 }
 
+/// `twinlab merge PARTS --out OUT EXTRA…`.
+fn merge(parts: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "merge",
+        parts.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend(extra);
+    twinlab(&args, &[])
+}
+
 fn manifest(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
@@ -58,15 +70,7 @@ fn merged_equals_whole(definition: &[&str], shards: usize) -> serde_json::Value 
             &[],
         );
     }
-    let m = twinlab(
-        &[
-            "merge",
-            parts.to_str().unwrap(),
-            "--out",
-            merged.to_str().unwrap(),
-        ],
-        &[],
-    );
+    let m = merge(&parts, &merged, &[]);
     assert!(m.status.success());
     let mut compared = 0;
     for entry in std::fs::read_dir(&whole).unwrap() {
@@ -160,29 +164,12 @@ fn merge_lists_missing_points_and_refuses_parts_of_other_sweeps() {
     let def = ["--over", "initial.theta=0..0.3:4", "--duration", "1"];
     sweep(&def, &parts, &["--shard", "1/2"], &[]);
     let out = dir.path().join("merged");
-    let m = twinlab(
-        &[
-            "merge",
-            parts.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ],
-        &[],
-    );
+    let m = merge(&parts, &out, &[]);
     assert_eq!(m.status.code(), Some(1));
     let err = String::from_utf8_lossy(&m.stderr);
     assert!(err.contains("2 of 4 points are missing: 1, 3"), "{err}");
     assert!(!out.join("cartpole_sweep.csv").exists());
-    let m = twinlab(
-        &[
-            "merge",
-            parts.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--allow-partial",
-        ],
-        &[],
-    );
+    let m = merge(&parts, &out, &["--allow-partial"]);
     assert!(m.status.success());
     let merged = manifest(&out.join("manifest.json"));
     assert_eq!(merged["partial"], true);
