@@ -3,6 +3,40 @@
 
 use crate::lab::markdown_columns;
 
+/// A two-factor study's layout: the rows' factor values, the columns', and the table's corner
+/// cell that names both (`"rows' factor \\ columns' factor"`). One constant serves the study
+/// ([`Grid::run`]) and its table ([`Grid::table`]), so the two cannot disagree.
+#[derive(Clone, Copy, Debug)]
+pub struct Grid {
+    /// The corner cell of the table.
+    pub corner: &'static str,
+    /// The rows' factor values, in order.
+    pub rows: &'static [f64],
+    /// The columns' factor values, in order.
+    pub columns: &'static [f64],
+}
+
+impl Grid {
+    /// A grid of `rows` × `columns` under `corner`.
+    pub const fn new(corner: &'static str, rows: &'static [f64], columns: &'static [f64]) -> Self {
+        Self {
+            corner,
+            rows,
+            columns,
+        }
+    }
+
+    /// [`grid`] over the rows and columns.
+    pub fn run<P, E>(&self, run: impl FnMut(f64, f64) -> Result<P, E>) -> Result<Vec<P>, E> {
+        grid(self.rows, self.columns, run)
+    }
+
+    /// [`grid_table`] of `points` (from [`Grid::run`]) under the corner.
+    pub fn table<P>(&self, points: &[P], cell: impl Fn(&P) -> String) -> String {
+        grid_table(self.corner, self.rows, self.columns, points, cell)
+    }
+}
+
 /// `run(row, column)` for every pair of `rows` × `columns`, rows outer, in that order.
 pub fn grid<P, E>(
     rows: &[f64],

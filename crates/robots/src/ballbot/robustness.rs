@@ -5,12 +5,16 @@
 use super::experiment::{BallbotError, BallbotScenario};
 use super::sweeps::sweep_run;
 use crate::lab::Column;
-use crate::study::{grid, grid_table};
+use crate::study::Grid;
+
+/// The study's grid: rows [`COM_SCALES`], columns [`MASS_SCALES`].
+pub const GRID: Grid = Grid::new("COM height × \\ body mass ×", &COM_SCALES, &MASS_SCALES);
 
 /// The body mass factors of the study.
 pub const MASS_SCALES: [f64; 5] = [0.5, 0.75, 1.0, 1.5, 2.0];
 /// The centre-of-mass height factors of the study.
 pub const COM_SCALES: [f64; 5] = [0.5, 0.75, 1.0, 1.5, 2.0];
+
 /// The initial lean (rad, towards +x).
 pub const TILT: f64 = 0.1;
 
@@ -28,7 +32,7 @@ pub struct BodyPoint {
 
 /// Every combination of [`MASS_SCALES`] and [`COM_SCALES`] from [`TILT`], 8 s, no path.
 pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, BallbotError> {
-    grid(&COM_SCALES, &MASS_SCALES, |com_scale, mass_scale| {
+    GRID.run(|com_scale, mass_scale| {
         let mut s = base.clone();
         s.physics.body_mass_scale = mass_scale;
         s.physics.body_com_scale = com_scale;
@@ -53,17 +57,10 @@ pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>
     let mut md = format!(
         "\n### Robustness: the nominal design on another body\n\nThe LQ gain and the planar model keep the URDF's body; the physics' body has its mass scaled (`physics.body_mass_scale`) and its centre of mass raised or lowered above the ball's centre (`physics.body_com_scale`, the inertia with the square), from a lean of {TILT} rad towards +x, no path, 8 s (`twinlab sweep ballbot --over \"physics.body_mass_scale=[0.5,0.75,1,1.5,2]\" --over \"physics.body_com_scale=[0.5,0.75,1,1.5,2]\" --set initial.lean_x={TILT} --set 'path=[]' --set push.time=-1 --set duration=8`). Each cell: recovered (✓, with the nominal model's largest lean error over the first 3 s relative to the tilt) or fell (✗).\n\n"
     );
-    let corner = "COM height × \\ body mass ×";
-    md.push_str(&grid_table(
-        corner,
-        &COM_SCALES,
-        &MASS_SCALES,
-        &points,
-        |p| match p.result {
-            Some((true, e)) => format!(" ✓ {:.0}% |", 100.0 * e),
-            Some((false, _)) | None => " ✗ |".to_string(),
-        },
-    ));
+    md.push_str(&GRID.table(&points, |p| match p.result {
+        Some((true, e)) => format!(" ✓ {:.0}% |", 100.0 * e),
+        Some((false, _)) | None => " ✗ |".to_string(),
+    }));
     let recovered = points
         .iter()
         .filter(|p| matches!(p.result, Some((true, _))))

@@ -7,12 +7,16 @@ use super::experiment::CartPoleError;
 use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
 use crate::lab::Column;
-use crate::study::{grid, grid_table};
+use crate::study::Grid;
+
+/// The study's grid: rows [`MASS_SCALES`], columns [`LENGTH_SCALES`].
+pub const GRID: Grid = Grid::new("pole mass × \\ length ×", &MASS_SCALES, &LENGTH_SCALES);
 
 /// The pole mass factors of the study.
 pub const MASS_SCALES: [f64; 6] = [0.25, 0.5, 1.0, 2.0, 4.0, 8.0];
 /// The pole length factors of the study.
 pub const LENGTH_SCALES: [f64; 7] = [0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0];
+
 /// The initial pole angle of the study (rad): large enough that the force limit matters.
 pub const START_ANGLE: f64 = 0.5;
 
@@ -33,7 +37,7 @@ pub struct RobustnessPoint {
 /// Every combination of [`MASS_SCALES`] and [`LENGTH_SCALES`] from [`START_ANGLE`].
 pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, CartPoleError> {
     let settings = SweepSettings::default();
-    grid(&MASS_SCALES, &LENGTH_SCALES, |mass_scale, length_scale| {
+    GRID.run(|mass_scale, length_scale| {
         let mut sc = base.clone();
         sc.initial.theta = START_ANGLE;
         sc.physics.pole_mass_scale = mass_scale;
@@ -55,20 +59,13 @@ pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column
         "\n### Robustness: the nominal design on another pole\n\nThe LQR and the nonlinear model keep the URDF's parameters; the physics' pole has its mass and its length (centre-of-mass distance, inertia with the square) scaled, from θ0 = {START_ANGLE} rad under the same ±{} N (`twinlab sweep cartpole --over \"physics.pole_mass_scale=[0.25,0.5,1,2,4,8]\" --over \"physics.pole_length_scale=[0.5,0.75,1,1.25,1.5,1.75,2]\" --set initial.theta={START_ANGLE}`). Each cell: recovered (✓, with the nominal model's prediction error max |Δθ| / θ0 over the first 3 s) or fell (✗).\n\n",
         base.force_limit
     );
-    let corner = "pole mass × \\ length ×";
-    md.push_str(&grid_table(
-        corner,
-        &MASS_SCALES,
-        &LENGTH_SCALES,
-        &points,
-        |p| {
-            if p.recovered {
-                format!(" ✓ {:.1}% |", 100.0 * p.model_error)
-            } else {
-                " ✗ fell |".to_string()
-            }
-        },
-    ));
+    md.push_str(&GRID.table(&points, |p| {
+        if p.recovered {
+            format!(" ✓ {:.1}% |", 100.0 * p.model_error)
+        } else {
+            " ✗ fell |".to_string()
+        }
+    }));
     let nominal_mass: Vec<&RobustnessPoint> =
         points.iter().filter(|p| p.mass_scale == 1.0).collect();
     let longest = nominal_mass

@@ -6,12 +6,16 @@ use super::experiment::{QuadrotorExperiment, QuadrotorScenario};
 use crate::error::RobotError;
 use crate::lab::Column;
 use crate::robot::Experiment as _;
-use crate::study::{grid, grid_table};
+use crate::study::Grid;
+
+/// The study's grid: rows [`INERTIA_SCALES`], columns [`MASS_SCALES`].
+pub const GRID: Grid = Grid::new("inertia × \\ mass ×", &INERTIA_SCALES, &MASS_SCALES);
 
 /// The airframe mass factors of the study.
 pub const MASS_SCALES: [f64; 7] = [0.7, 0.85, 1.0, 1.15, 1.3, 1.5, 2.0];
 /// The airframe inertia factors of the study.
 pub const INERTIA_SCALES: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
+
 /// A flight whose largest position error passes this (m) has lost the figure-eight.
 pub const LOST: f64 = 1.0;
 
@@ -29,25 +33,21 @@ pub struct AirframePoint {
 
 /// Every combination of [`MASS_SCALES`] and [`INERTIA_SCALES`].
 pub fn airframe_study(base: &QuadrotorScenario) -> Result<Vec<AirframePoint>, RobotError> {
-    grid(
-        &INERTIA_SCALES,
-        &MASS_SCALES,
-        |inertia_scale, mass_scale| {
-            let mut sc = base.clone();
-            sc.physics.mass_scale = mass_scale;
-            sc.physics.inertia_scale = inertia_scale;
-            let exp = QuadrotorExperiment::new(sc)?;
-            let errors = exp
-                .run(None)
-                .ok()
-                .map(|r| (r.metrics.rms_position_error, r.metrics.max_position_error));
-            Ok(AirframePoint {
-                mass_scale,
-                inertia_scale,
-                errors,
-            })
-        },
-    )
+    GRID.run(|inertia_scale, mass_scale| {
+        let mut sc = base.clone();
+        sc.physics.mass_scale = mass_scale;
+        sc.physics.inertia_scale = inertia_scale;
+        let exp = QuadrotorExperiment::new(sc)?;
+        let errors = exp
+            .run(None)
+            .ok()
+            .map(|r| (r.metrics.rms_position_error, r.metrics.max_position_error));
+        Ok(AirframePoint {
+            mass_scale,
+            inertia_scale,
+            errors,
+        })
+    })
 }
 
 /// The report's robustness section (Markdown) and its table.
@@ -56,18 +56,11 @@ pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Colum
     let mut md = String::from(
         "\n### Robustness: the nominal cascade on another airframe\n\nThe cascade (hover thrust, attitude and rate gains) and the model keep the URDF's airframe; the physics' base link has its mass and inertia scaled (`physics.mass_scale`, `physics.inertia_scale`; the rotors stay), on the default figure-eight (`twinlab sweep quadrotor --over \"physics.mass_scale=[0.7,0.85,1,1.15,1.3,1.5,2]\" --over \"physics.inertia_scale=[0.5,1,2,4]\"`). Each cell: RMS position error against the reference (cm), or lost (largest error over 1 m), or diverged.\n\n",
     );
-    let corner = "inertia × \\ mass ×";
-    md.push_str(&grid_table(
-        corner,
-        &INERTIA_SCALES,
-        &MASS_SCALES,
-        &points,
-        |p| match p.errors {
-            Some((_, max)) if max > LOST => " lost |".to_string(),
-            Some((rms, _)) => format!(" {:.1} |", 100.0 * rms),
-            None => " diverged |".to_string(),
-        },
-    ));
+    md.push_str(&GRID.table(&points, |p| match p.errors {
+        Some((_, max)) if max > LOST => " lost |".to_string(),
+        Some((rms, _)) => format!(" {:.1} |", 100.0 * rms),
+        None => " diverged |".to_string(),
+    }));
     // The scales of `varied` flown along the line where the other scale is nominal.
     let flown_span = |other: fn(&AirframePoint) -> f64, varied: fn(&AirframePoint) -> f64| {
         let v: Vec<f64> = points

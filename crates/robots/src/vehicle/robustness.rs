@@ -7,12 +7,16 @@ use super::{VehicleError, VehicleExperiment, VehicleScenario};
 use crate::lab::Column;
 use crate::metrics::largest;
 use crate::robot::Experiment as _;
-use crate::study::{grid, grid_table};
+use crate::study::Grid;
+
+/// The study's grid: rows [`FRICTIONS`], columns [`MASS_SCALES`].
+pub const GRID: Grid = Grid::new("friction \\ chassis mass ×", &FRICTIONS, &MASS_SCALES);
 
 /// The chassis mass factors of the study.
 pub const MASS_SCALES: [f64; 4] = [0.5, 1.0, 2.0, 4.0];
 /// The tyre–floor friction coefficients of the study.
 pub const FRICTIONS: [f64; 4] = [0.2, 0.4, 0.6, 0.9];
+
 /// The turn: commanded speed (m/s) and steering angle (rad).
 pub const TURN: (f64, f64) = (3.0, 0.35);
 
@@ -33,7 +37,7 @@ pub struct CarPoint {
 
 /// Every combination of [`MASS_SCALES`] and [`FRICTIONS`] in the [`TURN`].
 pub fn car_study(base: &VehicleScenario) -> Result<Vec<CarPoint>, VehicleError> {
-    grid(&FRICTIONS, &MASS_SCALES, |friction, mass_scale| {
+    GRID.run(|friction, mass_scale| {
         let mut sc = base.clone();
         (sc.speed, sc.steer) = TURN;
         sc.friction = friction;
@@ -57,21 +61,14 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
         "\n### Robustness: what the kinematic model does not know\n\nThe same commands ({v} m/s, steering {phi} rad, ±{} N·m of drive) on cars whose chassis mass is scaled (`physics.chassis_mass_scale`) on floors of less grip (`friction`); the kinematic bicycle has neither, so its path is the same for all (`twinlab sweep vehicle --over \"physics.chassis_mass_scale=[0.5,1,2,4]\" --over \"friction=[0.2,0.4,0.6,0.9]\" --set speed={v} --set steer={phi}`). Each cell: the largest distance between the physics' and the model's paths (m), the physics' steady speed (m/s) and its curvature error.\n\n",
         base.drive_torque_limit
     );
-    let corner = "friction \\ chassis mass ×";
-    md.push_str(&grid_table(
-        corner,
-        &FRICTIONS,
-        &MASS_SCALES,
-        &points,
-        |p| {
-            format!(
-                " {:.2} m, {:.2} m/s, {:.0}% |",
-                p.path_error,
-                p.speed,
-                100.0 * p.curvature_error
-            )
-        },
-    ));
+    md.push_str(&GRID.table(&points, |p| {
+        format!(
+            " {:.2} m, {:.2} m/s, {:.0}% |",
+            p.path_error,
+            p.speed,
+            100.0 * p.curvature_error
+        )
+    }));
     let lateral = v * v * phi.tan()
         / super::VehicleExperiment::new(base.clone())?
             .geometry
