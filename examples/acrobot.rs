@@ -320,7 +320,10 @@ impl Experiment {
 
 const ROLES: [Role; 3] = [Role::Physics, Role::Model("model"), Role::Linear];
 
-impl twinlab::robots::robot::Experiment<AcrobotRobot> for Experiment {
+impl twinlab::robots::robot::Experiment for Experiment {
+    type Scenario = Scenario;
+    type Run = Run;
+
     fn build(s: Scenario) -> Result<Experiment, RobotError> {
         Experiment::new(s)
     }
@@ -361,10 +364,7 @@ impl RobotRun for Run {
 }
 
 impl Robot for AcrobotRobot {
-    type Scenario = Scenario;
     type Experiment = Experiment;
-    type Run = Run;
-    type Error = RobotError;
 
     const NAME: &'static str = "acrobot";
     const DESCRIPTION: &'static str = "acrobot (Spong; Drake's parameters): LQR at the upright on a Rapier multibody vs the manipulator equation";

@@ -43,6 +43,16 @@ pub fn peak_abs(a: &[f64]) -> f64 {
     a.iter().map(|v| v.abs()).fold(0.0, f64::max)
 }
 
+/// `vec![("a".to_string(), s.a), ("b".to_string(), s.b), …]`: figures of merit as sweep
+/// columns, each named as its field in the metrics struct `s`.
+macro_rules! named_fields {
+    ($s:expr => $($field:ident),+ $(,)?) => {{
+        let s = &$s;
+        vec![$((stringify!($field).to_string(), s.$field)),+]
+    }};
+}
+pub(crate) use named_fields;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,6 +8,7 @@
 //!
 //! ```
 //! use twinlab_robots::robot::{Experiment, Lab, PlantRuns, Robot, RobotRun, Signal, Summary, Timing};
+//! use twinlab_robots::error::RobotError;
 //! use twinlab_robots::lab::{LabRobot, ReportSection};
 //! use twinlab_robots::twin::{Member, ModelPlant, Role, Trajectory, Twin, Saturation};
 //! use twinlab_control::StateFeedback;
@@ -25,10 +26,7 @@
 //! struct SliderRun(Trajectory, twinlab_robots::TwinTimings);
 //!
 //! impl Robot for Slider {
-//!     type Scenario = SliderScenario;
 //!     type Experiment = SliderScenario;
-//!     type Run = SliderRun;
-//!     type Error = String;
 //!     const NAME: &'static str = "slider";
 //!     const DESCRIPTION: &'static str = "a double integrator";
 //!     const STATES: &'static [Signal] = &[Signal::new("position", "m"), Signal::new("velocity", "m/s")];
@@ -37,35 +35,39 @@
 //!         Timing { dt: 0.01, substeps: 1, control_period: 0.01, record_period: 0.01, duration: 5.0 }
 //!     }
 //!     fn input_limits(&self, _: &SliderScenario) -> Vec<f64> { vec![10.0] }
-//!     fn summary(&self, _: &SliderScenario, r: &SliderRun) -> Result<Summary, String> {
+//!     fn summary(&self, _: &SliderScenario, r: &SliderRun) -> Result<Summary, RobotError> {
 //!         let end = r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN);
 //!         Ok(Summary { markdown: format!("final position {end:.4} m"), json: serde_json::json!({ "final": end }) })
 //!     }
 //!     fn metrics(&self, s: &SliderScenario, r: &SliderRun) -> Vec<(String, f64)> {
 //!         vec![("final_error".into(), (r.0.x.last().map(|x| x[0]).unwrap_or(f64::NAN) - s.target).abs())]
 //!     }
-//!     fn validate(&self) -> Result<ReportSection, String> { Err("no report".into()) }
+//!     fn validate(&self) -> Result<ReportSection, RobotError> {
+//!         Err(RobotError::Config("no report".into()))
+//!     }
 //! }
 //!
-//! impl Experiment<Slider> for SliderScenario {
-//!     fn build(s: SliderScenario) -> Result<SliderScenario, String> {
-//!         if s.target.is_finite() { Ok(s) } else { Err("target: expected a finite number".into()) }
+//! impl Experiment for SliderScenario {
+//!     type Scenario = SliderScenario;
+//!     type Run = SliderRun;
+//!     fn build(s: SliderScenario) -> Result<SliderScenario, RobotError> {
+//!         twinlab_robots::scenario::check_finite("target", s.target)?;
+//!         Ok(s)
 //!     }
-//!     fn twin(&self, _models: bool) -> Result<Twin, String> {
-//!         let plant = ModelPlant::new(Particle::new(1.0).map_err(|e| e.to_string())?,
-//!             DVector::zeros(2), 0.01, Box::new(|_| Vec::new()));
+//!     fn twin(&self, _models: bool) -> Result<Twin, RobotError> {
+//!         let plant = ModelPlant::new(Particle::new(1.0)?, DVector::zeros(2), 0.01,
+//!             Box::new(|_| Vec::new()));
 //!         let k = DMatrix::from_row_slice(1, 2, &[10.0, 5.0]);
 //!         let pd = StateFeedback { k, x_ref: DVector::from_vec(vec![self.target, 0.0]),
 //!             u_ref: DVector::zeros(1), label: "PD".into() };
 //!         Ok(Twin::new(vec![Member::new(Role::Physics, Box::new(plant), Box::new(pd))],
 //!             &["position", "velocity"], 1e6))
 //!     }
-//!     fn run(&self, _: Option<&twinlab_record::Recorder>) -> Result<SliderRun, String> {
+//!     fn run(&self, _: Option<&twinlab_record::Recorder>) -> Result<SliderRun, RobotError> {
 //!         let mut twin = self.twin(false)?;
 //!         let t = Slider.timing(self);
 //!         let timings = twin.run(t.duration, t.dt, t.physics_steps_per_control(),
-//!             &Saturation(DVector::from_vec(Slider.input_limits(self))), |_| Ok(()))
-//!             .map_err(|e| e.to_string())?;
+//!             &Saturation(DVector::from_vec(Slider.input_limits(self))), |_| Ok(()))?;
 //!         Ok(SliderRun(twin.members.remove(0).trajectory, timings))
 //!     }
 //! }
@@ -84,6 +86,7 @@
 //! ```
 
 use crate::env::{EpisodeRules, ResetRange};
+use crate::error::RobotError;
 use crate::lab::{
     lab_err, trajectory_columns, typed, untyped, BenchOutput, Column, LabError, LabRobot,
     LinearizationOutput, LinearizationSource, ReportSection, RunOutput,
@@ -203,17 +206,21 @@ pub struct Summary {
 /// A robot's prepared experiment (a scenario checked, its URDF loaded, its controller
 /// designed): what the lab builds, runs and draws. Each robot implements it once, on its own
 /// experiment type.
-pub trait Experiment<R: Robot>: Sized {
+pub trait Experiment: Sized {
+    /// The scenario: serde with defaults for every key and `deny_unknown_fields`.
+    type Scenario: Serialize + DeserializeOwned + Default + Clone;
+    /// What one run produced.
+    type Run: RobotRun;
     /// Checks the scenario (ranges, files) and prepares the experiment.
-    fn build(scenario: R::Scenario) -> Result<Self, R::Error>;
+    fn build(scenario: Self::Scenario) -> Result<Self, RobotError>;
     /// The physics plant under its controller, and with `models` every other plant of the
     /// experiment (its models and the linear model it has) under its own: physics first.
     /// `bench` times the physics alone; an [`crate::env`] environment picks its plant from
     /// the whole twin.
-    fn twin(&self, models: bool) -> Result<Twin, R::Error>;
+    fn twin(&self, models: bool) -> Result<Twin, RobotError>;
     /// Runs every plant of the experiment, recording if a recorder is given (its layout
     /// and every recorded tick; the lab also stores the summary document, at `summary`).
-    fn run(&self, recorder: Option<&Recorder>) -> Result<R::Run, R::Error>;
+    fn run(&self, recorder: Option<&Recorder>) -> Result<Self::Run, RobotError>;
     /// An environment's reward and termination rules for this experiment (none: `Q = I`,
     /// `R = 0` about the origin and no bounds beyond divergence).
     fn episode_rules(&self) -> Option<EpisodeRules> {
@@ -229,10 +236,15 @@ pub trait Experiment<R: Robot>: Sized {
     /// (actuators, floor, contact classes, solver step).
     fn mjcf_export(
         &self,
-    ) -> Result<Option<(&twinlab_sim::UrdfModel, twinlab_sim::mjcf::MjcfOptions)>, R::Error> {
+    ) -> Result<Option<(&twinlab_sim::UrdfModel, twinlab_sim::mjcf::MjcfOptions)>, RobotError> {
         Ok(None)
     }
 }
+
+/// A robot's scenario type.
+pub type ScenarioOf<R> = <<R as Robot>::Experiment as Experiment>::Scenario;
+/// What one run of a robot produces.
+pub type RunOf<R> = <<R as Robot>::Experiment as Experiment>::Run;
 
 /// What one run of a robot produced, as the lab reads it.
 pub trait RobotRun {
@@ -271,14 +283,8 @@ impl<'a> PlantRuns<'a> {
 /// and validation, with its [`Experiment`] and its [`RobotRun`]. [`Lab`] derives every lab
 /// command from it.
 pub trait Robot: Sized + Send + Sync + 'static {
-    /// The scenario: serde with defaults for every key and `deny_unknown_fields`.
-    type Scenario: Serialize + DeserializeOwned + Default + Clone;
-    /// A scenario checked and prepared.
-    type Experiment: Experiment<Self>;
-    /// What one run produced.
-    type Run: RobotRun;
-    /// Why building or running failed.
-    type Error: std::fmt::Display;
+    /// A scenario checked and prepared: it names the scenario type and what a run produces.
+    type Experiment: Experiment;
 
     /// The name on the command line.
     const NAME: &'static str;
@@ -321,7 +327,7 @@ pub trait Robot: Sized + Send + Sync + 'static {
         _level: &str,
         _role: Role,
         _plant: Box<dyn crate::twin::Plant>,
-    ) -> Result<Option<crate::env::InnerLoop>, Self::Error> {
+    ) -> Result<Option<crate::env::InnerLoop>, RobotError> {
         Ok(None)
     }
     /// An environment's reward and termination rules for this experiment: the
@@ -340,12 +346,12 @@ pub trait Robot: Sized + Send + Sync + 'static {
         })
     }
     /// The run's summary.
-    fn summary(&self, exp: &Self::Experiment, run: &Self::Run) -> Result<Summary, Self::Error>;
+    fn summary(&self, exp: &Self::Experiment, run: &RunOf<Self>) -> Result<Summary, RobotError>;
     /// Named figures of merit of a run (the columns of a sweep).
-    fn metrics(&self, exp: &Self::Experiment, run: &Self::Run) -> Vec<(String, f64)>;
+    fn metrics(&self, exp: &Self::Experiment, run: &RunOf<Self>) -> Vec<(String, f64)>;
     /// Figures of merit of a scenario, by default [`Robot::metrics`] of a run without
     /// recording; a robot whose sweep metric needs more plants or runs overrides it.
-    fn evaluate(&self, exp: &Self::Experiment) -> Result<Vec<(String, f64)>, Self::Error> {
+    fn evaluate(&self, exp: &Self::Experiment) -> Result<Vec<(String, f64)>, RobotError> {
         let run = exp.run(None)?;
         Ok(self.metrics(exp, &run))
     }
@@ -358,14 +364,14 @@ pub trait Robot: Sized + Send + Sync + 'static {
         &self,
         _exp: &Self::Experiment,
         _source: LinearizationSource,
-    ) -> Result<Option<LinearizationOutput>, Self::Error> {
+    ) -> Result<Option<LinearizationOutput>, RobotError> {
         Ok(None)
     }
     /// The robot's section of the validation report (deterministic).
-    fn validate(&self) -> Result<ReportSection, Self::Error>;
+    fn validate(&self) -> Result<ReportSection, RobotError>;
     /// The same with every seed of the report's random numbers replaced by `seed`
     /// (`twinlab validate --seed`); a robot without random numbers ignores it.
-    fn validate_seeded(&self, _seed: u64) -> Result<ReportSection, Self::Error> {
+    fn validate_seeded(&self, _seed: u64) -> Result<ReportSection, RobotError> {
         self.validate()
     }
     /// What `bench` ran, in one line.
@@ -390,7 +396,7 @@ impl<R: Robot> Lab<R> {
     }
 
     fn experiment(&self, v: &toml::Value) -> Result<R::Experiment, LabError> {
-        let s: R::Scenario = typed(self.0.name(), v)?;
+        let s: ScenarioOf<R> = typed(self.0.name(), v)?;
         R::Experiment::build(s).map_err(|e| self.err()(&e))
     }
 
@@ -431,11 +437,11 @@ impl<R: Robot> LabRobot for Lab<R> {
         R::DESCRIPTION
     }
     fn default_scenario(&self) -> toml::Value {
-        untyped(self.0.name(), &R::Scenario::default())
+        untyped(self.0.name(), &ScenarioOf::<R>::default())
             .unwrap_or(toml::Value::Table(Default::default()))
     }
     fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError> {
-        crate::scenario::parse_value::<R::Scenario>(text, source_name).map_err(|e| self.err()(&e))
+        crate::scenario::parse_value::<ScenarioOf<R>>(text, source_name).map_err(|e| self.err()(&e))
     }
     fn check_scenario(&self, v: &toml::Value) -> Result<(), LabError> {
         self.experiment(v).map(|_| ())

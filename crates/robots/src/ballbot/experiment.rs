@@ -755,7 +755,10 @@ pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
     crate::env::ResetRange::new("initial.lean_y", -0.1, 0.1, "rad"),
 ];
 
-impl crate::robot::Experiment<super::lab::Ballbot> for BallbotExperiment {
+impl crate::robot::Experiment for BallbotExperiment {
+    type Scenario = BallbotScenario;
+    type Run = BallbotRun;
+
     fn build(scenario: BallbotScenario) -> Result<Self, BallbotError> {
         Self::new(scenario)
     }

@@ -1,7 +1,7 @@
 //! The ballbot as a [`Robot`].
 
 use super::controller::design;
-use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun, BallbotScenario};
+use super::experiment::{summary, BallbotError, BallbotExperiment, BallbotRun};
 use super::plant::STATES;
 use super::validation;
 use crate::env::{ActionLevel, InnerLoop, ResetRange};
@@ -21,10 +21,7 @@ const UNITS: [&str; 16] = [
 ];
 
 impl Robot for Ballbot {
-    type Scenario = BallbotScenario;
     type Experiment = BallbotExperiment;
-    type Run = BallbotRun;
-    type Error = BallbotError;
 
     const NAME: &'static str = "ballbot";
     const DESCRIPTION: &'static str = "ballbot (A. Dach's thesis on a ball-balancing robot): body on a ball, three omniwheels with jointed rollers in Rapier; LQ balance over PID-driven DC motors";
@@ -65,13 +62,8 @@ impl Robot for Ballbot {
         summary(exp, run)
     }
     fn metrics(&self, _exp: &BallbotExperiment, run: &BallbotRun) -> Vec<(String, f64)> {
-        let m = &run.metrics;
-        vec![
-            ("max_tilt".into(), m.max_tilt),
-            ("final_tilt".into(), m.final_tilt),
-            ("path_rms_error".into(), m.path_rms_error),
-            ("push_excursion".into(), m.push_excursion),
-        ]
+        crate::metrics::named_fields!(run.metrics =>
+            max_tilt, final_tilt, path_rms_error, push_excursion)
     }
     fn linearize(
         &self,

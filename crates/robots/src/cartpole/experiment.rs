@@ -525,7 +525,10 @@ pub fn summary_markdown(s: &Summary) -> String {
     out
 }
 
-impl crate::robot::Experiment<super::lab::CartPole> for Experiment {
+impl crate::robot::Experiment for Experiment {
+    type Scenario = CartPoleScenario;
+    type Run = RunResult;
+
     fn build(scenario: CartPoleScenario) -> Result<Self, CartPoleError> {
         Self::new(scenario)
     }

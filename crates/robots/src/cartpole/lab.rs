@@ -2,7 +2,6 @@
 //! bench it.
 
 use super::experiment::{summary_markdown, CartPoleError, Experiment, RunResult};
-use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
 use crate::env::ResetRange;
@@ -14,10 +13,7 @@ use twinlab_models::Linearization;
 pub struct CartPole;
 
 impl Robot for CartPole {
-    type Scenario = CartPoleScenario;
     type Experiment = Experiment;
-    type Run = RunResult;
-    type Error = CartPoleError;
 
     const NAME: &'static str = "cartpole";
     const DESCRIPTION: &'static str = "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models";

@@ -1,7 +1,7 @@
 //! The particle as a [`Robot`].
 
 use super::validation::{metrics, report, summary};
-use super::{ParticleError, ParticleExperiment, ParticleRun, ParticleScenario};
+use super::{ParticleError, ParticleExperiment, ParticleRun};
 use crate::env::ResetRange;
 use crate::lab::{rows, LinearizationOutput, LinearizationSource, ReportSection};
 use crate::linearize::physics_jacobians;
@@ -13,10 +13,7 @@ use twinlab_models::linearize::finite_difference_jacobians;
 pub struct Particle;
 
 impl Robot for Particle {
-    type Scenario = ParticleScenario;
     type Experiment = ParticleExperiment;
-    type Run = ParticleRun;
-    type Error = ParticleError;
 
     const NAME: &'static str = "particle";
     const DESCRIPTION: &'static str = "particle (course notes «Dynamical systems in robotics», §5.1): a mass on a frictionless Rapier prismatic joint vs the double integrator's closed forms";

@@ -321,7 +321,10 @@ pub const RESET_RANGES: [crate::env::ResetRange; 2] = [
     crate::env::ResetRange::new("v0", -1.0, 1.0, "m/s"),
 ];
 
-impl crate::robot::Experiment<lab::Particle> for ParticleExperiment {
+impl crate::robot::Experiment for ParticleExperiment {
+    type Scenario = ParticleScenario;
+    type Run = ParticleRun;
+
     fn build(scenario: ParticleScenario) -> Result<Self, ParticleError> {
         Self::new(scenario)
     }

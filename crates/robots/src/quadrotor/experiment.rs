@@ -650,7 +650,10 @@ pub const RESET_RANGES: [crate::env::ResetRange; 6] = [
     crate::env::ResetRange::new("initial.rpy[2]", -0.5, 0.5, "rad"),
 ];
 
-impl crate::robot::Experiment<super::lab::Quadrotor> for QuadrotorExperiment {
+impl crate::robot::Experiment for QuadrotorExperiment {
+    type Scenario = QuadrotorScenario;
+    type Run = QuadRun;
+
     fn build(scenario: QuadrotorScenario) -> Result<Self, QuadrotorError> {
         Self::new(scenario)
     }

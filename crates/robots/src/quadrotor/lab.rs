@@ -1,6 +1,6 @@
 //! The quadrotor as a [`Robot`].
 
-use super::experiment::{QuadRun, QuadrotorExperiment, QuadrotorScenario, STATES};
+use super::experiment::{QuadRun, QuadrotorExperiment, STATES};
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::validation::report;
 use crate::env::{ActionLevel, InnerLoop, ResetRange};
@@ -19,10 +19,7 @@ const UNITS: [&str; 14] = [
 ];
 
 impl Robot for Quadrotor {
-    type Scenario = QuadrotorScenario;
     type Experiment = QuadrotorExperiment;
-    type Run = QuadRun;
-    type Error = RobotError;
 
     const NAME: &'static str = "quadrotor";
     const DESCRIPTION: &'static str = "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag";
@@ -81,12 +78,8 @@ impl Robot for Quadrotor {
         Ok(Summary { markdown, json })
     }
     fn metrics(&self, _exp: &QuadrotorExperiment, run: &QuadRun) -> Vec<(String, f64)> {
-        let m = &run.metrics;
-        vec![
-            ("rms_position_error".into(), m.rms_position_error),
-            ("max_position_error".into(), m.max_position_error),
-            ("rms_model_vs_physics".into(), m.rms_model_vs_physics),
-        ]
+        crate::metrics::named_fields!(run.metrics =>
+            rms_position_error, max_position_error, rms_model_vs_physics)
     }
     fn linearize(
         &self,

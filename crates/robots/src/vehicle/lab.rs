@@ -1,7 +1,7 @@
 //! The vehicle as a [`Robot`].
 
 use super::validation::report;
-use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleRun, VehicleScenario};
+use super::{VehicleError, VehicleExperiment, VehicleRun};
 use crate::lab::{LinearizationOutput, LinearizationSource, ReportSection};
 use crate::robot::{Robot, Signal, Summary, Timing};
 use nalgebra::DVector;
@@ -10,26 +10,8 @@ use twinlab_models::linearize::finite_difference_jacobians;
 /// The vehicle robot.
 pub struct Vehicle;
 
-fn metric_list(m: &VehicleMetrics) -> Vec<(String, f64)> {
-    vec![
-        ("curvature_error".into(), m.curvature_error),
-        ("physics_curvature".into(), m.physics_curvature),
-        ("model_curvature".into(), m.model_curvature),
-        ("physics_speed".into(), m.physics_speed),
-        (
-            "predicted_lateral_acceleration".into(),
-            m.predicted_lateral_acceleration,
-        ),
-        ("lateral_acceleration".into(), m.lateral_acceleration),
-        ("max_path_error".into(), m.max_path_error),
-    ]
-}
-
 impl Robot for Vehicle {
-    type Scenario = VehicleScenario;
     type Experiment = VehicleExperiment;
-    type Run = VehicleRun;
-    type Error = VehicleError;
 
     const NAME: &'static str = "vehicle";
     const DESCRIPTION: &'static str = "vehicle (course notes «Dynamical systems in robotics», §5.3): a Rapier car with tyre friction vs the kinematic bicycle model";
@@ -67,7 +49,9 @@ impl Robot for Vehicle {
         Ok(Summary { markdown, json })
     }
     fn metrics(&self, _exp: &VehicleExperiment, run: &VehicleRun) -> Vec<(String, f64)> {
-        metric_list(&run.metrics)
+        crate::metrics::named_fields!(run.metrics =>
+            curvature_error, physics_curvature, model_curvature, physics_speed,
+            predicted_lateral_acceleration, lateral_acceleration, max_path_error)
     }
     fn linearization_sources(&self) -> Vec<LinearizationSource> {
         vec![LinearizationSource::Analytic, LinearizationSource::Seed]

@@ -512,7 +512,10 @@ impl VehicleExperiment {
     }
 }
 
-impl crate::robot::Experiment<lab::Vehicle> for VehicleExperiment {
+impl crate::robot::Experiment for VehicleExperiment {
+    type Scenario = VehicleScenario;
+    type Run = VehicleRun;
+
     fn build(scenario: VehicleScenario) -> Result<Self, VehicleError> {
         Self::new(scenario)
     }
