@@ -236,9 +236,7 @@ pub trait LabRobot: Send + Sync {
     /// Runs a scenario without recording and returns named figures of merit (for sweeps).
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
     /// The linearisation sources this robot has (`linearize --source all` uses these).
-    fn linearization_sources(&self) -> Vec<LinearizationSource> {
-        LinearizationSource::ALL.to_vec()
-    }
+    fn linearization_sources(&self) -> Vec<LinearizationSource>;
     /// The linearisation of `source` at the scenario's operating point.
     fn linearize(
         &self,
