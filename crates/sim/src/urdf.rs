@@ -190,30 +190,25 @@ impl UrdfModel {
 
     /// The link called `name`, or an error saying who needed it.
     pub fn link(&self, name: &str, why: &str) -> Result<&urdf_rs::Link, SimError> {
-        self.robot
-            .links
-            .iter()
-            .find(|l| l.name == name)
-            .ok_or_else(|| SimError::Missing {
-                path: self.path.clone(),
-                element: "link",
-                name: name.to_string(),
-                why: why.to_string(),
-            })
+        let found = self.robot.links.iter().find(|l| l.name == name);
+        found.ok_or_else(|| self.missing("link", name, why))
     }
 
     /// The joint called `name`, or an error saying who needed it.
     pub fn joint(&self, name: &str, why: &str) -> Result<&urdf_rs::Joint, SimError> {
-        self.robot
-            .joints
-            .iter()
-            .find(|j| j.name == name)
-            .ok_or_else(|| SimError::Missing {
-                path: self.path.clone(),
-                element: "joint",
-                name: name.to_string(),
-                why: why.to_string(),
-            })
+        let found = self.robot.joints.iter().find(|j| j.name == name);
+        found.ok_or_else(|| self.missing("joint", name, why))
+    }
+
+    /// The error for an `element` (`link` or `joint`) called `name` that this file lacks,
+    /// saying `why` it was needed.
+    pub fn missing(&self, element: &'static str, name: &str, why: &str) -> SimError {
+        SimError::Missing {
+            path: self.path.clone(),
+            element,
+            name: name.to_string(),
+            why: why.to_string(),
+        }
     }
 
     /// How far joint `name` may travel either way from zero: the smaller magnitude of its

@@ -515,15 +515,10 @@ impl MultibodyWorld {
 
     /// The moving joint called `name`.
     pub fn joint(&self, name: &str) -> Result<JointDof, SimError> {
-        self.joints
-            .get(name)
-            .cloned()
-            .ok_or_else(|| SimError::Missing {
-                path: self.urdf.path.clone(),
-                element: "joint",
-                name: name.to_string(),
-                why: "a moving (revolute, continuous or prismatic) joint of this name".into(),
-            })
+        self.joints.get(name).cloned().ok_or_else(|| {
+            let why = "a moving (revolute, continuous or prismatic) joint of this name";
+            self.urdf.missing("joint", name, why)
+        })
     }
 
     /// Joint coordinate (m or rad).
