@@ -150,12 +150,13 @@ pub const MOTOR_TELEMETRY: [&str; 6] = [
     "current_3",
 ];
 
-/// The telemetry of three drives, named as in [`MOTOR_TELEMETRY`].
+/// The telemetry of three drives, named as in [`MOTOR_TELEMETRY`] (NaN for a drive that is
+/// not there).
 pub fn motor_telemetry(drives: &[Drive]) -> Vec<(&'static str, f64)> {
     MOTOR_TELEMETRY
         .iter()
         .enumerate()
-        .map(|(k, &name)| (name, drives[k % 3].last[k / 3]))
+        .map(|(k, &name)| (name, drives.get(k % 3).map_or(f64::NAN, |d| d.last[k / 3])))
         .collect()
 }
 
