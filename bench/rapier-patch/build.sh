@@ -8,9 +8,10 @@
 #    cargo's own registry cache;
 # 2. its source is copied into target/rapier-patch/rapier3d-<version> and the diff is applied
 #    there (`patch -p1`; the copy is made fresh on every call);
-# 3. twinlab is built with Cargo's `--config 'patch.crates-io.rapier3d.path="…"'` into its
-#    own target directory, target/rapier-patched, so that the default build in target/ is
-#    left alone: the binary is target/rapier-patched/release/twinlab.
+# 3. twinlab is built with Cargo's `--config 'patch.crates-io.rapier3d.path="…"'` in the
+#    workspace's target directory (every other dependency is reused: only Rapier and what
+#    depends on it compile), and the binary is copied to target/rapier-patched/release/twinlab.
+#    The next default build relinks target/release/twinlab against the published crate.
 #
 # With --test, the patched crate's own unit tests of the change are run first
 # (`restricted_products_equal_the_dense_ones_bit_for_bit`). Cargo.lock is restored
@@ -47,5 +48,7 @@ config="patch.crates-io.rapier3d.path=\"$root/$patched\""
 if [[ $run_tests == 1 ]]; then
     (cd "$patched" && cargo test --quiet --lib --target-dir "$root/target/rapier-patched" restricted_product)
 fi
-cargo build --release --bin twinlab --config "$config" --target-dir target/rapier-patched "$@"
+cargo build --release --bin twinlab --config "$config" "$@"
+mkdir -p target/rapier-patched/release
+cp target/release/twinlab target/rapier-patched/release/twinlab
 echo "target/rapier-patched/release/twinlab"
