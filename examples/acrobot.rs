@@ -1,56 +1,39 @@
-//! A robot from outside twinlab: the acrobot, written in this one file against the public
-//! [`Robot`] trait and joined to every lab command through the registry.
+//! A robot from outside twinlab, in this one file: the acrobot (Drake's parameters, after
+//! Spong) written against the lab core's [`Robot`] trait alone and given every lab command
+//! through a registry. `cargo run --release --example acrobot [-- validate | linearize |
+//! sweep --over initial.shoulder=0.02..0.3 | bench]`.
 //!
-//! ```sh
-//! cargo run --release --example acrobot                       # run: acrobot.rrd + summary
-//! cargo run --release --example acrobot -- validate --out acrobot_report
-//! cargo run --release --example acrobot -- linearize
-//! cargo run --release --example acrobot -- sweep --over initial.shoulder=0.02..0.3 --steps 8
-//! cargo run --release --example acrobot -- bench
-//! ```
-//!
-//! The robot: `assets/acrobot.urdf` (Drake's acrobot parameters, after Spong) in Rapier, a
-//! passive shoulder and a driven elbow; the analytic model is the manipulator equation
-//! `M(q) q̈ + C(q, q̇) q̇ + G(q) = [0, τ]` with the URDF's masses, lengths and inertias,
-//! generic over the scalar so that automatic differentiation gives its exact upright
-//! linearisation; a discrete LQR designed on that linearisation balances the physics, the
-//! nonlinear model and the linear model side by side.
+//! `assets/acrobot.urdf` in Rapier (a passive shoulder, a driven elbow) beside the
+//! manipulator equation `M q̈ + C q̇ + G = [0, τ]` with the URDF's parameters, generic over the
+//! scalar so that automatic differentiation gives its exact upright linearisation; a
+//! discrete LQR designed on it balances the physics, the model and the linear model.
 
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use std::sync::Arc;
 use twinlab::control::{LqrDesign, StateFeedback};
+use twinlab::lab::joint_plant::JointSpacePlant;
+use twinlab::lab::linearize::physics_jacobians;
+use twinlab::lab::outputs::rows;
+use twinlab::lab::prelude::*;
+use twinlab::lab::scenario::{check, check_positive, check_within};
+use twinlab::lab::twin::{Member, ModelPlant, Trajectory};
+use twinlab::lab::{Column, Figure, Lab, Registry};
 use twinlab::models::linearize::jacobians;
-use twinlab::models::{Dynamics, LinearModel, Scalar};
-use twinlab::robots::error::RobotError;
-use twinlab::robots::joint_plant::JointSpacePlant;
-use twinlab::robots::lab::{
-    rows, Column, Figure, LinearizationOutput, LinearizationSource, ReportSection,
-};
-use twinlab::robots::linearize::physics_jacobians;
-use twinlab::robots::recording::{PlotSpec, TwinRecording};
-use twinlab::robots::robot::Experiment as _;
-use twinlab::robots::robot::{Lab, PlantRuns, Robot, RobotRun, Signal, Summary, Timing};
-use twinlab::robots::scenario::{check, check_timing};
-use twinlab::robots::twin::{Member, ModelPlant, Role, Trajectory, Twin};
-use twinlab::robots::TwinTimings;
+use twinlab::models::{Dynamics, Linearization, Scalar};
 use twinlab::sim::kinematics::forward_kinematics;
 use twinlab::sim::{UrdfModel, WorldOptions};
 
 /// The example's own copy of its URDF, for the default `builtin:acrobot.urdf`.
 const URDF: &str = include_str!("../assets/acrobot.urdf");
 const JOINTS: [&str; 2] = ["shoulder", "elbow"];
-const STATES: [Signal; 4] = [
-    Signal::new("shoulder", "rad"),
-    Signal::new("elbow", "rad"),
-    Signal::new("shoulder_rate", "rad/s"),
-    Signal::new("elbow_rate", "rad/s"),
-];
+const STATES: [Signal; 4] =
+    signals(["shoulder", "elbow", "shoulder_rate", "elbow_rate"], ["rad", "rad", "rad/s", "rad/s"]);
 
 /// The acrobot's parameters, read from the URDF.
 #[derive(Clone, Copy, Debug, Serialize)]
-pub struct Acrobot {
+pub struct AcrobotModel {
     /// Link masses (kg).
     pub m: [f64; 2],
     /// Shoulder to elbow (m).
@@ -63,9 +46,9 @@ pub struct Acrobot {
     pub g: f64,
 }
 
-impl Acrobot {
+impl AcrobotModel {
     /// Reads masses, COM offsets, inertias and the shoulder–elbow distance from `urdf`.
-    pub fn from_urdf(urdf: &UrdfModel, g: f64) -> Result<Self, RobotError> {
+    pub fn from_urdf(urdf: &UrdfModel, g: f64) -> RobotResult<Self> {
         let link = |name| urdf.link(name, "the acrobot needs it");
         let (upper, lower) = (link("upper_link")?, link("lower_link")?);
         let elbow = urdf.joint("elbow", "the acrobot needs it")?;
@@ -79,7 +62,7 @@ impl Acrobot {
     }
 }
 
-impl Dynamics for Acrobot {
+impl Dynamics for AcrobotModel {
     fn state_dim(&self) -> usize {
         4
     }
@@ -110,7 +93,7 @@ impl Dynamics for Acrobot {
     }
 }
 
-/// Initial angles and rates.
+/// Initial angles (the rates start at zero).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Initial {
@@ -122,10 +105,7 @@ pub struct Initial {
 
 impl Default for Initial {
     fn default() -> Self {
-        Self {
-            shoulder: 0.05,
-            elbow: 0.0,
-        }
+        Self { shoulder: 0.05, elbow: 0.0 }
     }
 }
 
@@ -175,392 +155,189 @@ impl Default for Scenario {
     }
 }
 
-/// A prepared acrobot experiment.
-pub struct Experiment {
+/// A prepared acrobot experiment: the robot as the lab sees it.
+pub struct Acrobot {
     scenario: Scenario,
     urdf: Arc<UrdfModel>,
-    model: Acrobot,
-    linear: LinearModel,
+    model: AcrobotModel,
+    lin: Linearization,
     lqr: LqrDesign,
 }
 
-/// What a run produced.
-pub struct Run {
-    trajectories: [Trajectory; 3],
-    timings: TwinTimings,
-}
+impl Acrobot {
+    fn physics(&self, x0: &DVector<f64>) -> RobotResult<JointSpacePlant> {
+        let (s, fixed_root) = (&self.scenario, true);
+        let (dt, substeps, gravity) = (s.dt, s.substeps, [0.0, 0.0, -s.gravity]);
+        let options = WorldOptions { dt, substeps, gravity, fixed_root, ..Default::default() };
+        Ok(JointSpacePlant::new(self.urdf.clone(), options, &JOINTS, &["elbow"], x0)?)
+    }
 
-/// The acrobot robot.
-pub struct AcrobotRobot;
-
-const PLOTS: [PlotSpec; 3] = [
-    PlotSpec::state("shoulder (rad)", "plots/shoulder", 0),
-    PlotSpec::state("elbow (rad)", "plots/elbow", 1),
-    PlotSpec::input("elbow torque (N·m)", "plots/torque", 0),
-];
-
-impl Experiment {
-    fn new(s: Scenario) -> Result<Self, RobotError> {
-        check_timing(
-            s.duration,
-            s.dt,
-            s.substeps,
-            s.control_period,
-            s.record_period,
-        )?;
-        check(
-            s.torque_limit > 0.0 && s.torque_limit.is_finite(),
-            "torque_limit",
-            s.torque_limit,
-            "> 0 N·m",
-        )?;
-        check(
-            s.initial.shoulder.abs() <= 1.5,
-            "initial.shoulder",
-            s.initial.shoulder,
-            "|θ| <= 1.5 rad",
-        )?;
-        check(
-            s.initial.elbow.abs() <= 3.0,
-            "initial.elbow",
-            s.initial.elbow,
-            "|θ| <= 3 rad",
-        )?;
-        check(
-            s.q.iter().all(|v| *v >= 0.0) && s.r > 0.0,
-            "q, r",
-            format!("{:?}, {}", s.q, s.r),
-            "q >= 0, r > 0",
-        )?;
-        check(
-            s.gravity.is_finite() && s.gravity > 0.0,
-            "gravity",
-            s.gravity,
-            "> 0 m/s²",
-        )?;
-        let urdf = Arc::new(if s.urdf.as_os_str() == "builtin:acrobot.urdf" {
-            UrdfModel::parse(URDF, &s.urdf)?
-        } else {
-            UrdfModel::load(&s.urdf)?
-        });
-        let model = Acrobot::from_urdf(&urdf, s.gravity)?;
-        twinlab::models::dynamics::check_positive(&[
-            ("m1", model.m[0]),
-            ("m2", model.m[1]),
-            ("l1", model.l1),
-        ])?;
-        let (x0, u0) = (DVector::zeros(4), DVector::zeros(1));
-        let linear = jacobians::<_, 5>(&model, &x0, &u0)?.into_model(&model, &x0, &u0)?;
+    /// The scenario's discrete LQR on any linearisation.
+    fn design(s: &Scenario, lin: &Linearization) -> RobotResult<LqrDesign> {
         let q = DMatrix::from_diagonal(&DVector::from_row_slice(&s.q));
-        let lqr = LqrDesign::discrete(
-            &linear.a,
-            &linear.b,
-            &q,
-            &DMatrix::from_element(1, 1, s.r),
-            s.control_period,
-        )?;
-        Ok(Self {
-            scenario: s,
-            urdf,
-            model,
-            linear,
-            lqr,
-        })
+        let r = DMatrix::from_element(1, 1, s.r);
+        Ok(LqrDesign::discrete(&lin.a, &lin.b, &q, &r, s.control_period)?)
     }
 
-    fn x0(&self) -> DVector<f64> {
-        let i = &self.scenario.initial;
-        DVector::from_vec(vec![i.shoulder, i.elbow, 0.0, 0.0])
-    }
-
-    fn physics(&self, x0: &DVector<f64>) -> Result<JointSpacePlant, RobotError> {
-        let s = &self.scenario;
-        let options = WorldOptions {
-            dt: s.dt,
-            substeps: s.substeps,
-            gravity: [0.0, 0.0, -s.gravity],
-            fixed_root: true,
-            ..Default::default()
-        };
-        Ok(JointSpacePlant::new(
-            self.urdf.clone(),
-            options,
-            &JOINTS,
-            &["elbow"],
-            x0,
-        )?)
-    }
-
-    fn member(&self, role: Role) -> Result<Member, RobotError> {
-        let lqr = Box::new(StateFeedback::regulator(self.lqr.k.clone(), "LQR"));
-        let (s, x0) = (&self.scenario, self.x0());
-        let urdf = self.urdf.clone();
-        let poses = Box::new(move |x: &DVector<f64>| {
-            let root = Isometry3::from_parts(Translation3::new(0.0, 0.6, 0.0), Default::default());
-            forward_kinematics(&urdf, root, |j| {
-                JOINTS.iter().position(|n| *n == j).map(|i| x[i])
-            })
-        });
-        let plant: Box<dyn twinlab::robots::Plant> = match role {
+    fn member(&self, role: Role) -> RobotResult<Member> {
+        let (s, urdf) = (&self.scenario, self.urdf.clone());
+        let x0 = DVector::from_vec(vec![s.initial.shoulder, s.initial.elbow, 0.0, 0.0]);
+        let root = Isometry3::from_parts(Translation3::new(0.0, 0.6, 0.0), Default::default());
+        let joint = |x: &DVector<f64>, j: &str| JOINTS.iter().position(|n| *n == j).map(|i| x[i]);
+        let poses =
+            Box::new(move |x: &DVector<f64>| forward_kinematics(&urdf, root, |j| joint(x, j)));
+        let plant: Box<dyn twinlab::lab::Plant> = match role {
             Role::Physics => Box::new(self.physics(&x0)?),
-            Role::Model(_) => Box::new(ModelPlant::new(self.model, x0, s.dt, poses)),
-            Role::Linear => Box::new(ModelPlant::new(self.linear.clone(), x0, s.dt, poses)),
+            Role::Linear => {
+                let (x_op, u_op) = (DVector::zeros(4), DVector::zeros(1));
+                let linear = self.lin.clone().into_model(&self.model, &x_op, &u_op)?;
+                Box::new(ModelPlant::new(linear, x0, s.dt, poses))
+            }
+            _ => Box::new(ModelPlant::new(self.model, x0, s.dt, poses)),
         };
-        Ok(Member::new(role, plant, lqr))
-    }
-
-    fn twin_of(&self, roles: &[Role]) -> Result<Twin, RobotError> {
-        let members = roles
-            .iter()
-            .map(|r| self.member(*r))
-            .collect::<Result<_, _>>()?;
-        Ok(Twin::new(members, &STATES.map(|s| s.name), 1e4))
+        Ok(Member::new(role, plant, Box::new(StateFeedback::regulator(self.lqr.k.clone(), "LQR"))))
     }
 }
 
-const ROLES: [Role; 3] = [Role::Physics, Role::Model("model"), Role::Linear];
-
-impl twinlab::robots::robot::Experiment for Experiment {
+impl Robot for Acrobot {
     type Scenario = Scenario;
-    type Run = Run;
-
-    fn build(s: Scenario) -> Result<Experiment, RobotError> {
-        Experiment::new(s)
-    }
-    fn twin(&self, models: bool) -> Result<Twin, RobotError> {
-        self.twin_of(if models { &ROLES } else { &ROLES[..1] })
-    }
-    fn run(&self, rec: Option<&twinlab::record::Recorder>) -> Result<Run, RobotError> {
-        let e = self;
-        let mut twin = e.twin_of(&ROLES)?;
-        let layout = TwinRecording {
-            plots: &PLOTS,
-            urdf: &e.urdf,
-            labels: ROLES.map(|r| r.label().to_string()).to_vec(),
-            extra_views: &[],
-            follow: None,
-        };
-        let timing = AcrobotRobot.timing(e);
-        let limits = AcrobotRobot.input_limits(e);
-        let timings = layout.run(&mut twin, timing, limits, rec, |_, _| Ok(()))?;
-        Ok(Run {
-            trajectories: twin.into_trajectories(),
-            timings,
-        })
-    }
-}
-
-impl RobotRun for Run {
-    fn plants(&self) -> PlantRuns<'_> {
-        PlantRuns {
-            trajectories: ROLES
-                .iter()
-                .copied()
-                .zip(self.trajectories.iter())
-                .collect(),
-            timings: self.timings,
-        }
-    }
-}
-
-impl Robot for AcrobotRobot {
-    type Experiment = Experiment;
 
     const NAME: &'static str = "acrobot";
     const DESCRIPTION: &'static str = "acrobot (Spong; Drake's parameters): LQR at the upright on a Rapier multibody vs the manipulator equation";
     const STATES: &'static [Signal] = &STATES;
     const INPUTS: &'static [Signal] = &[Signal::new("elbow_torque", "N·m")];
-    fn timing(&self, e: &Experiment) -> Timing {
-        let s = &e.scenario;
-        Timing {
-            dt: s.dt,
-            substeps: s.substeps,
-            control_period: s.control_period,
-            record_period: s.record_period,
-            duration: s.duration,
-        }
-    }
-    fn input_limits(&self, e: &Experiment) -> Vec<f64> {
-        vec![e.scenario.torque_limit]
-    }
-    fn assets(&self, e: &Experiment) -> Vec<PathBuf> {
-        vec![e.scenario.urdf.clone()]
-    }
-    fn summary(&self, e: &Experiment, run: &Run) -> Result<Summary, RobotError> {
-        let m = self.metrics(e, run);
-        let k: Vec<String> = e.lqr.k.iter().map(|v| format!("{v:.2}")).collect();
-        let markdown = format!(
-            "# acrobot: LQR from shoulder {} rad, elbow {} rad\n\nK = [{}] (discrete, {} s)\n\n| quantity | value |\n|---|---|\n{}",
-            e.scenario.initial.shoulder, e.scenario.initial.elbow, k.join(", "), e.scenario.control_period,
-            m.iter().map(|(n, v)| format!("| {n} | {v:.4e} |\n")).collect::<String>()
-        );
-        let json = serde_json::json!({
-            "parameters": serde_json::to_value(e.model).map_err(|x| RobotError::Config(x.to_string()))?,
-            "k": rows(&e.lqr.k),
-            "metrics": m.iter().map(|(n, v)| (n.clone(), serde_json::json!(v))).collect::<serde_json::Map<_, _>>(),
+    const LINEARIZATION_SOURCES: &'static [LinearizationSource] =
+        &[LinearizationSource::Analytic, LinearizationSource::Physics];
+
+    fn build(s: Scenario) -> RobotResult<Self> {
+        twinlab::lab::scenario_timing!(s).check()?;
+        check_positive("torque_limit", s.torque_limit, 1e4, "N·m")?;
+        check_within("initial.shoulder", s.initial.shoulder, -1.5, 1.5, "rad")?;
+        check_within("initial.elbow", s.initial.elbow, -3.0, 3.0, "rad")?;
+        check_positive("r", s.r, 1e6, "")?;
+        check(s.q.iter().all(|v| *v >= 0.0), "q", format!("{:?}", s.q), "every q >= 0")?;
+        check_positive("gravity", s.gravity, 100.0, "m/s²")?;
+        let urdf = Arc::new(match s.urdf.as_os_str() == "builtin:acrobot.urdf" {
+            true => UrdfModel::parse(URDF, &s.urdf)?,
+            false => UrdfModel::load(&s.urdf)?,
         });
-        Ok(Summary { markdown, json })
+        let model = AcrobotModel::from_urdf(&urdf, s.gravity)?;
+        let parameters = [("m1", model.m[0]), ("m2", model.m[1]), ("l1", model.l1)];
+        twinlab::models::dynamics::check_positive(&parameters)?;
+        let lin = jacobians::<_, 5>(&model, &DVector::zeros(4), &DVector::zeros(1))?;
+        let lqr = Self::design(&s, &lin)?;
+        Ok(Self { scenario: s, urdf, model, lin, lqr })
+    }
+    fn timing(&self) -> Timing {
+        twinlab::lab::scenario_timing!(self.scenario)
+    }
+    fn input_limits(&self) -> Vec<f64> {
+        vec![self.scenario.torque_limit]
+    }
+    fn twin(&self, models: bool) -> RobotResult<Twin> {
+        let roles = [Role::Physics, Role::Model("model"), Role::Linear];
+        let roles = if models { &roles[..] } else { &roles[..1] };
+        let members = roles.iter().map(|r| self.member(*r)).collect::<Result<_, _>>()?;
+        Ok(Twin::new(members, &STATES.map(|s| s.name), 1e4))
+    }
+    fn summary(&self, run: &Run) -> RobotResult<Summary> {
+        let (s, k) = (&self.scenario, &self.lqr.k);
+        let heading = format!("acrobot: LQR from shoulder {} rad", s.initial.shoulder);
+        let gain = format!("K = {:.2} (discrete, {} s)", k.row(0), s.control_period);
+        let json = serde_json::json!({ "parameters": self.model, "k": rows(k) });
+        Ok(Summary::of_metrics(&heading, &gain, &self.metrics(run), json))
     }
     /// The models' largest joint-angle error against the physics, relative to the largest
     /// joint angle the physics reaches (the LQR swings the elbow far beyond the initial
     /// shoulder angle, and this scale is defined at a zero initial angle too), and the
     /// physics' final distance from upright.
-    fn metrics(&self, _e: &Experiment, run: &Run) -> Vec<(String, f64)> {
-        let [phys, model, lin] = &run.trajectories;
+    fn metrics(&self, run: &Run) -> Vec<(String, f64)> {
+        let phys = run.physics();
         let angles = |t: &Trajectory, k: usize| t.x.get(k).map(|x| x.rows(0, 2).into_owned());
         let scale = (0..phys.x.len())
             .filter_map(|k| angles(phys, k))
             .map(|q| q.amax())
             .fold(1e-3, f64::max);
         let error = |other: &Trajectory| {
-            (0..phys.x.len())
-                .filter_map(|k| Some((angles(phys, k)? - angles(other, k)?).amax()))
-                .fold(0.0, f64::max)
-                / scale
+            let gap = |k| Some((angles(phys, k)? - angles(other, k)?).amax());
+            (0..phys.x.len()).filter_map(gap).fold(0.0, f64::max) / scale
         };
         let last = phys.x.last().map(|x| x.amax()).unwrap_or(f64::NAN);
         vec![
-            ("model_error".into(), error(model)),
-            ("linear_error".into(), error(lin)),
+            ("model_error".into(), error(run.model())),
+            ("linear_error".into(), error(run.trajectory(Role::Linear))),
             ("largest_joint_angle".into(), scale),
             ("physics_final_deviation".into(), last),
         ]
     }
-    fn linearization_sources(&self) -> Vec<LinearizationSource> {
-        vec![LinearizationSource::Analytic, LinearizationSource::Physics]
+    fn assets(&self) -> Vec<PathBuf> {
+        vec![self.scenario.urdf.clone()]
     }
-    fn linearize(
-        &self,
-        e: &Experiment,
-        source: LinearizationSource,
-    ) -> Result<Option<LinearizationOutput>, RobotError> {
+    fn description(&self) -> Option<Description<'_>> {
+        let mjcf = Err(RobotError::Config("no MJCF export for the acrobot".into()));
+        Some(Description { drawn: &self.urdf, physics: &self.urdf, mjcf })
+    }
+    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
+        let (x0, u0) = (DVector::zeros(4), DVector::zeros(1));
         let lin = match source {
-            LinearizationSource::Analytic => twinlab::models::Linearization {
-                a: e.linear.a.clone(),
-                b: e.linear.b.clone(),
-            },
+            LinearizationSource::Analytic => self.lin.clone(),
             LinearizationSource::Physics => {
-                let x0 = DVector::zeros(4);
-                physics_jacobians(&e.physics(&x0)?, &x0, &DVector::zeros(1), 1e-3, 1e-1)
+                physics_jacobians(&self.physics(&x0)?, &x0, &u0, 1e-3, 0.1)
             }
             LinearizationSource::Seed => return Ok(None),
         };
-        let q = DMatrix::from_diagonal(&DVector::from_row_slice(&e.scenario.q));
-        let d = LqrDesign::discrete(
-            &lin.a,
-            &lin.b,
-            &q,
-            &DMatrix::from_element(1, 1, e.scenario.r),
-            e.scenario.control_period,
-        )?;
-        Ok(Some(LinearizationOutput {
-            source: source.name(),
-            states: STATES.iter().map(|s| s.name.to_string()).collect(),
-            inputs: vec!["elbow_torque".into()],
-            a: rows(&lin.a),
-            b: rows(&lin.b),
-            k: Some(rows(&d.k)),
-            closed_loop_poles: Some(d.continuous_poles().iter().map(|c| [c.re, c.im]).collect()),
-        }))
+        let d = Self::design(&self.scenario, &lin)?;
+        Ok(Some(linearization::<Self>(source, &lin, Some(&d))))
     }
     /// Where the upright linearisation stops holding: the initial shoulder angle swept
     /// from 0.005 to 0.15 rad under the same LQR and torque limit.
-    fn validate(&self) -> Result<ReportSection, RobotError> {
-        let angles: Vec<f64> = (1..=30).map(|k| 0.005 * k as f64).collect();
-        let mut table = vec![Vec::new(); 5];
-        for &a in &angles {
-            let e = Experiment::new(Scenario {
-                initial: Initial {
-                    shoulder: a,
-                    elbow: 0.0,
-                },
-                ..Default::default()
-            })?;
-            let m = self.metrics(&e, &e.run(None)?);
-            for (col, v) in table.iter_mut().zip([
-                a,
-                m[0].1,
-                m[1].1,
-                m[2].1,
-                f64::from(u8::from(m[3].1 < 1e-2)),
-            ]) {
-                col.push(v);
-            }
+    fn validate() -> RobotResult<Option<ReportSection>> {
+        let mut points = Vec::new(); // [angle, model error, linear error, swing, recovered]
+        for a in (1..=30).map(|k| 0.005 * k as f64) {
+            let mut scenario = Scenario::default();
+            scenario.initial.shoulder = a;
+            let e = Acrobot::build(scenario)?;
+            let m: Vec<f64> = e
+                .metrics(&twinlab::lab::runner::run(&e, None)?)
+                .into_iter()
+                .map(|(_, v)| v)
+                .collect();
+            points.push([a, m[0], m[1], m[2], f64::from(u8::from(m[3] < 1e-2))]);
         }
-        let first = |t: f64| {
-            table[2]
-                .iter()
-                .zip(&angles)
-                .find(|(v, _)| **v > t)
-                .map(|(_, a)| format!("{a:.3} rad"))
-                .unwrap_or_else(|| "beyond 0.15 rad".into())
-        };
-        // The largest initial angle of an unbroken run of recoveries from the smallest.
-        let recovered = angles
-            .iter()
-            .zip(&table[4])
-            .take_while(|(_, r)| **r > 0.5)
-            .last()
-            .map(|(a, _)| *a);
-        // The nonlinear model's worst error over the runs the physics recovers from.
-        let worst = angles
-            .iter()
-            .zip(&table[1])
-            .take_while(|(a, _)| Some(**a) <= recovered)
-            .map(|(_, e)| *e)
-            .fold(0.0, f64::max);
-        let at_smallest = table[1].first().copied().unwrap_or(f64::NAN);
-        let swing = table[3].first().zip(angles.first()).map(|(q, a)| q / a);
-        let s = Scenario::default();
+        let beyond = |t: f64| points.iter().find(|p| p[2] > t).map(|p| p[0]);
+        let first = |t: f64| beyond(t).map_or("beyond 0.15".into(), |a| format!("{a:.3}"));
+        // The unbroken run of recoveries from the smallest angle, and the model's worst error there.
+        let recovered: Vec<&[f64; 5]> = points.iter().take_while(|p| p[4] > 0.5).collect();
+        let largest = recovered.last().map_or(f64::NAN, |p| p[0]);
+        let worst = recovered.iter().map(|p| p[1]).fold(0.0, f64::max);
+        let (s, p0) = (Scenario::default(), points[0]);
         let markdown = format!(
-            "Deviation: the initial shoulder angle from upright (elbow 0), swept 0.005–0.15 rad. Metric: the largest joint-angle difference between model and physics over {} s, divided by the largest joint angle the physics reaches, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s) and the same ±{} N·m elbow torque limit. The physics recovers when both joints are within 0.01 rad of upright at the end.\n\n| model | error > 5% from | > 10% from | > 25% from |\n|---|---|---|---|\n| linear (upright) | {} | {} | {} |\n\nLargest initial shoulder angle from which the LQR recovers the physics: {}.\n\nFindings:\n\n- The LQR recovers the shoulder by swinging the elbow through {:.0}× the initial shoulder angle, so the upright linearisation is left far sooner than the initial angle suggests: the linear model's error passes 10% from {}.\n- The nonlinear manipulator equation follows the physics within {:.3}% at the smallest angle and within {:.1}% wherever the physics recovers, the worst at the edge of recovery, where the swing is largest and most sensitive: the two are the same dynamics, and the gap is the engine's first-order integration. See `acrobot_error.svg`.\n",
-            s.duration, s.q, s.r, s.control_period, s.torque_limit,
-            first(0.05), first(0.10), first(0.25),
-            recovered.map(|a| format!("{a:.3} rad")).unwrap_or_else(|| "none in the sweep".into()),
-            swing.unwrap_or(f64::NAN), first(0.10),
-            100.0 * at_smallest,
-            100.0 * worst
+            "Deviation: the initial shoulder angle from upright (elbow 0), swept 0.005–0.15 rad. Metric: the largest joint-angle difference between model and physics over {} s, divided by the largest joint angle the physics reaches, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s) and the same ±{} N·m elbow torque limit. The physics recovers when both joints are within 0.01 rad of upright at the end.\n\n| model | error > 5% from | > 10% from | > 25% from |\n|---|---|---|---|\n| linear (upright) | {} rad | {} rad | {} rad |\n\nLargest initial shoulder angle from which the LQR recovers the physics: {largest:.3} rad.\n\nFindings:\n\n- The LQR recovers the shoulder by swinging the elbow through {:.0}× the initial shoulder angle, so the upright linearisation is left far sooner than the initial angle suggests: the linear model's error passes 10% from {} rad.\n- The nonlinear manipulator equation follows the physics within {:.3}% at the smallest angle and within {:.1}% wherever the physics recovers, the worst at the edge of recovery, where the swing is largest and most sensitive: the two are the same dynamics, and the gap is the engine's first-order integration. See `acrobot_error.svg`.\n",
+            s.duration, s.q, s.r, s.control_period, s.torque_limit, first(0.05), first(0.10), first(0.25),
+            p0[3] / p0[0], first(0.10), 100.0 * p0[1], 100.0 * worst
         );
-        let names = [
-            "shoulder0_rad",
-            "model_error",
-            "linear_error",
-            "largest_joint_angle",
-            "physics_recovered",
-        ];
-        let columns: Vec<Column> = names
-            .iter()
-            .zip(&table)
-            .map(|(n, v)| Column {
-                name: n.to_string(),
-                values: v.clone(),
-            })
-            .collect();
+        let names = ["shoulder0_rad", "model_error", "linear_error", "largest_joint_angle"];
+        let names = [names[0], names[1], names[2], names[3], "physics_recovered"];
+        let column = |i: usize| Column::of(names[i], &points, |p| p[i]);
+        let series = |i: usize, label: &str| (label.to_string(), column(i).values);
         let figure = Figure::Lines {
             name: "acrobot_error".into(),
             title: "acrobot: model error vs initial shoulder angle".into(),
             x_label: "initial shoulder angle (rad)".into(),
             y_label: "max |Δθ1| / θ1(0)".into(),
-            x: angles.clone(),
-            series: vec![
-                ("linear model".into(), table[2].clone()),
-                ("nonlinear model".into(), table[1].clone()),
-            ],
+            x: column(0).values,
+            series: vec![series(2, "linear model"), series(1, "nonlinear model")],
             log_y: true,
             thresholds: vec![("10%".into(), 0.1)],
         };
-        Ok(ReportSection {
-            title: "Acrobot".into(),
-            markdown,
-            figures: vec![figure],
-            tables: vec![("acrobot_sweep".into(), columns)],
-        })
+        let tables = vec![("acrobot_sweep".into(), (0..5).map(column).collect())];
+        Ok(Some(ReportSection { title: "Acrobot".into(), markdown, figures: vec![figure], tables }))
     }
 }
 
-/// The built-in robots and the acrobot.
-pub fn registry() -> twinlab_cli::Registry {
-    twinlab::robots::registry::builtin().with(Box::new(Lab(AcrobotRobot)))
+/// A registry of the acrobot alone: every lab command, on this robot.
+pub fn registry() -> Registry {
+    Registry::new().with(Lab::<Acrobot>::boxed())
 }
 
 #[allow(dead_code)]

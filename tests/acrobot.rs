@@ -1,6 +1,8 @@
 //! A robot from outside the crate joins every lab command through the registry: the
 //! acrobot of `examples/acrobot.rs`, driven here in-process exactly as its `main` drives it.
 
+// Formatted with the examples (examples/rustfmt.toml), not as a part of this test.
+#[rustfmt::skip]
 #[path = "../examples/acrobot.rs"]
 mod acrobot;
 
@@ -76,7 +78,7 @@ fn the_acrobot_linearises_and_its_physics_meets_the_analytic_jacobian() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("acrobot.rrd");
     assert_eq!(lab(&["linearize"]), ExitCode::SUCCESS);
-    use twinlab::robots::lab::LinearizationSource;
+    use twinlab::lab::LinearizationSource;
     let registry = acrobot::registry();
     let robot = registry.get("acrobot").unwrap();
     let sc = robot.default_scenario();

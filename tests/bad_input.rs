@@ -1,8 +1,9 @@
 //! Bad input to the cart-pole gets an error naming what is wrong and where, never a panic.
 
 use std::path::PathBuf;
-use twinlab::robots::cartpole::{CartPoleScenario, Experiment};
-use twinlab::robots::scenario::{apply_override, ScenarioError};
+use twinlab::lab::scenario::{apply_override, ScenarioError};
+use twinlab::lab::Robot as _;
+use twinlab::robots::cartpole::{CartPoleExperiment, CartPoleScenario};
 
 fn mutated_urdf(dir: &tempfile::TempDir, name: &str, from: &str, to: &str) -> PathBuf {
     let text = twinlab::sim::assets::builtin_text("cartpole.urdf")
@@ -22,7 +23,7 @@ fn error_for(urdf: PathBuf) -> String {
         urdf,
         ..Default::default()
     };
-    match Experiment::new(sc) {
+    match CartPoleExperiment::build(sc) {
         Ok(_) => panic!("a broken URDF was accepted"),
         Err(e) => format!("{e:#}"),
     }
@@ -129,7 +130,7 @@ fn bad_scenario_values_are_rejected_with_the_key_and_range() {
     ];
     for (assignment, key) in cases {
         let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
-        let msg = match Experiment::new(sc) {
+        let msg = match CartPoleExperiment::build(sc) {
             Ok(_) => panic!("{assignment} was accepted"),
             Err(e) => e.to_string(),
         };
@@ -153,7 +154,7 @@ fn a_scenario_file_with_an_unknown_key_names_the_file_and_line() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("bad.toml");
     std::fs::write(&path, "duration = 3.0\nforce_limt = 5.0\n").unwrap();
-    let e = twinlab::robots::scenario::load::<CartPoleScenario>(&path)
+    let e = twinlab::lab::scenario::load::<CartPoleScenario>(&path)
         .unwrap_err()
         .to_string();
     assert!(
@@ -227,7 +228,7 @@ fn bad_ballbot_parameter_files_name_the_file_and_key() {
 
 #[test]
 fn bad_ballbot_scenarios_name_the_key_and_range() {
-    use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+    use twinlab::robots::ballbot::{BallbotExperiment, BallbotScenario};
     refuse_overrides(
         &BallbotScenario::default(),
         &[
@@ -243,7 +244,7 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
             ("preload=-5", "`preload`"),
             ("preload=nan", "`preload`"),
         ],
-        BallbotExperiment::new,
+        BallbotExperiment::build,
     );
     // An unknown roller shape is refused while the override is read, naming the choices.
     let e = apply_override(&BallbotScenario::default(), "roller_shape=\"cube\"")
@@ -254,7 +255,7 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
         "{e}"
     );
     // The ideal-omniwheel plant refuses a URDF that still has rollers, naming the file.
-    let exp = BallbotExperiment::new(BallbotScenario {
+    let exp = BallbotExperiment::build(BallbotScenario {
         wheels: twinlab::robots::ballbot::generator::WheelKind::Ideal,
         ideal_urdf: twinlab::robots::asset("ballbot.urdf"),
         ..Default::default()
@@ -290,7 +291,7 @@ fn huge_files_are_refused_before_they_are_read() {
         .unwrap()
         .set_len(1 << 30)
         .unwrap();
-    let e = twinlab::robots::scenario::load::<CartPoleScenario>(&toml)
+    let e = twinlab::lab::scenario::load::<CartPoleScenario>(&toml)
         .unwrap_err()
         .to_string();
     assert!(e.contains("huge.toml") && e.contains("limit"), "{e}");
@@ -327,9 +328,8 @@ fn bad_quadrotor_sidecars_name_the_file_and_key() {
 
 #[test]
 fn bad_quadrotor_scenarios_name_the_key_and_range() {
-    use twinlab::robots::quadrotor::experiment::{
-        MissionKind, QuadrotorExperiment, QuadrotorScenario,
-    };
+    use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+    use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
     // A waypoint mission, so that an empty waypoint list is an error too.
     let base = QuadrotorScenario {
         mission: MissionKind::Waypoints,
@@ -347,7 +347,7 @@ fn bad_quadrotor_scenarios_name_the_key_and_range() {
             ("initial.rpy=[0,0,1e3]", "initial.*"),
             ("waypoints=[]", "`waypoints`"),
         ],
-        QuadrotorExperiment::new,
+        QuadrotorExperiment::build,
     );
 }
 

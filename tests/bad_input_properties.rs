@@ -8,8 +8,9 @@
 
 use proptest::prelude::*;
 use std::path::Path;
-use twinlab::robots::cartpole::{CartPoleScenario, Experiment};
-use twinlab::robots::scenario::{apply_override, valid_keys};
+use twinlab::lab::scenario::{apply_override, valid_keys};
+use twinlab::lab::Robot as _;
+use twinlab::robots::cartpole::{CartPoleExperiment, CartPoleScenario};
 
 /// `cases` cases from a fixed seed, so that CI runs the same inputs every time; set
 /// `PROPTEST_RNG_SEED` (and `PROPTEST_CASES`) to explore others.
@@ -94,11 +95,11 @@ fn load_and_run(dir: &Path, text: &str) -> Result<(), TestCaseError> {
         duration: 0.3,
         ..Default::default()
     };
-    let result = Experiment::new(scenario);
+    let result = CartPoleExperiment::build(scenario);
     match result {
         Ok(exp) => {
             // A run may end in a divergence error (that is loud and fine); it must not panic.
-            let _ = exp.run_plants(None, true);
+            let _ = twinlab::lab::Runs::run(&exp, None);
         }
         Err(e) => {
             let msg = format!("{e:#}");
@@ -136,7 +137,7 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("mutant.urdf");
         std::fs::write(&path, &text[..at]).unwrap();
-        let result = Experiment::new(CartPoleScenario { urdf: path, ..Default::default() });
+        let result = CartPoleExperiment::build(CartPoleScenario { urdf: path, ..Default::default() });
         match result {
             Ok(_) => prop_assert!(false, "a URDF cut at byte {at} of {end} was accepted"),
             Err(e) => {
@@ -179,7 +180,7 @@ proptest! {
         let assignment = format!("{key}={value}");
         match apply_override(&base, &assignment) {
             Err(e) => prop_assert!(e.to_string().contains(key.split('.').next_back().unwrap()) || e.to_string().contains("--set"), "{assignment}: {e}"),
-            Ok(sc) => match Experiment::new(sc.clone()) {
+            Ok(sc) => match CartPoleExperiment::build(sc.clone()) {
                 // Out-of-range values name the key and range; values in range that make
                 // the design impossible (an LQR weight of 1e17) say which design failed; a
                 // file that cannot be read is named.
@@ -194,7 +195,7 @@ proptest! {
                     // Accepted values are in range: the run cannot take longer than its
                     // (validated) duration at its (validated) step; it may diverge loudly.
                     if sc.duration / sc.dt <= 2.0e5 {
-                        let _ = exp.run_plants(None, true);
+                        let _ = twinlab::lab::Runs::run(&exp, None);
                     }
                 }
             },

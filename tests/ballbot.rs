@@ -3,16 +3,16 @@
 //! linearisation, and where the planar model stops holding. Numbers print with
 //! `cargo test --release --test ballbot -- --nocapture`.
 
-use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+use twinlab::lab::Robot as _;
 use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, RollerShape, WheelKind};
 use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
     kinematics, physics_linearization, speed_step, tilt_sweeps, KINEMATICS_COMMANDS,
 };
-use twinlab::robots::robot::Experiment as _;
+use twinlab::robots::ballbot::{BallbotExperiment, BallbotScenario};
 
 fn experiment() -> BallbotExperiment {
-    BallbotExperiment::new(BallbotScenario::default()).expect("default ballbot loads")
+    BallbotExperiment::build(BallbotScenario::default()).expect("default ballbot loads")
 }
 
 #[test]
@@ -37,7 +37,7 @@ fn the_committed_urdf_is_the_generators_output() {
     let exp = experiment();
     println!("planar parameters from the URDF: {:?}", exp.planar);
     // The ideal variant is the same robot: same masses and COM height.
-    let ideal_exp = BallbotExperiment::new(BallbotScenario {
+    let ideal_exp = BallbotExperiment::build(BallbotScenario {
         wheels: WheelKind::Ideal,
         ..Default::default()
     })
@@ -103,7 +103,7 @@ fn sphere_rollers_show_where_the_spin_error_comes_from() {
     // barrels' scallop-free rim then takes it to 0.6%.)
     let commands = [[2.0, 0.0, 0.0], [0.0, 0.0, 2.0]];
     let sphere = |contact_frequency| {
-        BallbotExperiment::new(BallbotScenario {
+        BallbotExperiment::build(BallbotScenario {
             roller_shape: RollerShape::Sphere,
             contact_frequency,
             ..Default::default()
@@ -141,7 +141,7 @@ fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
         contact_frequency: 100.0,
         ..Default::default()
     };
-    let exp = BallbotExperiment::new(barrel.clone()).unwrap();
+    let exp = BallbotExperiment::build(barrel.clone()).unwrap();
     let zenith = exp.params.wheel.contact_zenith_deg;
     let rows = kinematics(&exp, &[[2.0, 0.0, 0.0], [0.0, 0.0, 2.0]], 3.0).unwrap();
     for r in &rows {
@@ -154,9 +154,9 @@ fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
     // scallop for the lean to jitter on, so the tilt settles (measured 1.55 s, the ideal
     // omniwheels' 1.48 s) and the planar model with drives follows the physics' lean to
     // 0.0032 rad over the first 3 s (spheres: 0.0143). Bounds: 2.5 s and 0.006 rad.
-    let exp = BallbotExperiment::new(BallbotScenario {
+    let exp = BallbotExperiment::build(BallbotScenario {
         path: vec![twinlab::robots::ballbot::path::PathSegment::Hold { duration: 6.0 }],
-        push: twinlab::robots::ballbot::experiment::Push {
+        push: twinlab::robots::ballbot::scenario::Push {
             time: -1.0,
             ..Default::default()
         },
@@ -164,7 +164,7 @@ fn barrel_rollers_with_stiff_contacts_match_the_kinematics_and_the_model() {
         ..barrel
     })
     .unwrap();
-    let m = exp.run(None).unwrap().metrics;
+    let m = exp.run_metrics().unwrap().1;
     println!(
         "barrels at 100 Hz: settled at {:?} s, lean model - physics {:.4} rad, final tilt {:.4} rad",
         m.settle_time, m.model_vs_physics_tilt, m.final_tilt
@@ -197,9 +197,9 @@ fn the_speed_loop_matches_the_motor_and_pid_response() {
 
 #[test]
 fn balances_from_the_theses_initial_tilt() {
-    let exp = BallbotExperiment::new(BallbotScenario {
+    let exp = BallbotExperiment::build(BallbotScenario {
         path: vec![twinlab::robots::ballbot::path::PathSegment::Hold { duration: 8.0 }],
-        push: twinlab::robots::ballbot::experiment::Push {
+        push: twinlab::robots::ballbot::scenario::Push {
             time: -1.0,
             ..Default::default()
         },
@@ -207,8 +207,8 @@ fn balances_from_the_theses_initial_tilt() {
         ..Default::default()
     })
     .unwrap();
-    let run = exp.run(None).unwrap();
-    let m = &run.metrics;
+    let (run, m) = exp.run_metrics().unwrap();
+    let m = &m;
     println!(
         "from 0.1 rad in both planes: settled (tilt < 0.01 rad) at {:?} s, largest tilt {:.3} rad, ball {:.3} m from its start at 8 s, final tilt {:.4} rad",
         m.settle_time, m.max_tilt, m.final_error, m.final_tilt
@@ -218,10 +218,10 @@ fn balances_from_the_theses_initial_tilt() {
     // their scalloped rim made it 2.39 s, the ideal omniwheels 1.48 s).
     assert!(settle < 2.5, "{settle}");
     let late = run
-        .physics
+        .physics()
         .t
         .iter()
-        .zip(&run.physics.x)
+        .zip(&run.physics().x)
         .filter(|(t, _)| **t >= 2.0)
         .map(|(_, x)| x[0].abs().max(x[4].abs()))
         .fold(0.0, f64::max);
@@ -276,7 +276,7 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
     // Where the gap of the URDF's sphere rollers on the engine's soft (30 Hz), recycled
     // contacts came from: their lean row is 16–22% slower than the model (measured
     // A[θ̈, θ] 24.9, B[θ̈] 5.8 against 29.7 and 6.9).
-    let spheres = BallbotExperiment::new(BallbotScenario {
+    let spheres = BallbotExperiment::build(BallbotScenario {
         roller_shape: RollerShape::Sphere,
         contact_frequency: 30.0,
         ..Default::default()
@@ -340,7 +340,7 @@ fn the_ideal_omniwheel_plant_matches_the_kinematics_and_the_model_with_inertia()
     // The comparison plant: no rollers, each rim held on the ball by the engine-side
     // ideal-omniwheel constraint (no slip along the rolling direction, free along the
     // axle). Two independent checks against it:
-    let exp = BallbotExperiment::new(BallbotScenario {
+    let exp = BallbotExperiment::build(BallbotScenario {
         wheels: WheelKind::Ideal,
         ..Default::default()
     })
@@ -378,12 +378,9 @@ fn the_ideal_omniwheel_plant_matches_the_kinematics_and_the_model_with_inertia()
         assert!(((p - m) / m).abs() < 0.05, "{name}: {p} vs {m}");
     }
     // And it balances from the thesis's 0.1 rad in both planes.
-    let run = exp.run(None).unwrap();
-    println!(
-        "ideal omniwheel: settled at {:?} s",
-        run.metrics.settle_time
-    );
-    assert!(run.metrics.settle_time.is_some_and(|t| t < 3.0));
+    let m = exp.run_metrics().unwrap().1;
+    println!("ideal omniwheel: settled at {:?} s", m.settle_time);
+    assert!(m.settle_time.is_some_and(|t| t < 3.0));
 }
 
 #[test]

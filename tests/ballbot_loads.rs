@@ -3,15 +3,16 @@
 //! (`twinlab::robots::ballbot::loads`; docs/robots/ballbot.md, "Why the rollers recover
 //! less"). `cargo test --release --test ballbot_loads -- --nocapture` prints the figures.
 
-use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
+use twinlab::lab::twin::Plant;
+use twinlab::lab::Robot as _;
 use twinlab::robots::ballbot::generator::{WheelKind, BODY};
 use twinlab::robots::ballbot::loads::{fall_loads, static_wheel_load, FallLoads, WheelLoad};
-use twinlab::robots::twin::Plant;
+use twinlab::robots::ballbot::{BallbotExperiment, BallbotScenario};
 
 /// The wheel loads after 1 s with the body held upright (rotations locked) and the wheels
 /// braked by their speed loops at zero.
 fn held_upright(wheels: WheelKind, preload: f64) -> ([WheelLoad; 3], f64, f64) {
-    let exp = BallbotExperiment::new(BallbotScenario {
+    let exp = BallbotExperiment::build(BallbotScenario {
         wheels,
         preload,
         ..Default::default()

@@ -10,19 +10,22 @@
 
 use nalgebra::{DMatrix, DVector};
 use twinlab::control::lqr::zoh;
-use twinlab::robots::cartpole::{CartPoleScenario, ControllerKind, Experiment, PidSettings};
-use twinlab::robots::twin::Role;
+use twinlab::lab::twin::Role;
+use twinlab::lab::Robot as _;
+use twinlab::robots::cartpole::{
+    CartPoleExperiment, CartPoleScenario, ControllerKind, PidSettings,
+};
 
 /// The physics trajectory at the control ticks (the default record period is one tick).
 fn run_physics(sc: CartPoleScenario) -> Vec<DVector<f64>> {
-    let exp = Experiment::new(sc).unwrap();
+    let exp = CartPoleExperiment::build(sc).unwrap();
     let mut twin = exp.twin_of(&[Role::Physics]).unwrap();
     exp.run_twin(&mut twin).unwrap();
     twin.members.pop().unwrap().trajectory.x
 }
 
 /// The ZOH model of the experiment's analytic linearisation at its control period.
-fn sampled_model(exp: &Experiment) -> (DMatrix<f64>, DMatrix<f64>) {
+fn sampled_model(exp: &CartPoleExperiment) -> (DMatrix<f64>, DMatrix<f64>) {
     zoh(&exp.linear.a, &exp.linear.b, exp.scenario.control_period)
 }
 
@@ -58,7 +61,7 @@ fn settling_index(a: &[DVector<f64>], i: usize, level: f64) -> usize {
 }
 
 /// The closed loop of the sampled model under `u = −K x`, tick by tick.
-fn lqr_prediction(exp: &Experiment) -> Vec<DVector<f64>> {
+fn lqr_prediction(exp: &CartPoleExperiment) -> Vec<DVector<f64>> {
     let sc = &exp.scenario;
     let (ad, bd) = sampled_model(exp);
     let closed = &ad - &bd * &exp.lqr.k;
@@ -93,7 +96,7 @@ impl LoopByHand {
 }
 
 /// The sampled model closed by the PD cascade written out above.
-fn pid_prediction(exp: &Experiment) -> Vec<DVector<f64>> {
+fn pid_prediction(exp: &CartPoleExperiment) -> Vec<DVector<f64>> {
     let sc = &exp.scenario;
     let g = &sc.pid;
     assert_eq!(
@@ -132,9 +135,9 @@ fn pid_prediction(exp: &Experiment) -> Vec<DVector<f64>> {
 /// How far the physics strays from a prediction: max |Δθ| / θ0 and max |Δp| / peak |p|.
 fn gaps_to_prediction(
     sc: &CartPoleScenario,
-    predict: fn(&Experiment) -> Vec<DVector<f64>>,
+    predict: fn(&CartPoleExperiment) -> Vec<DVector<f64>>,
 ) -> (f64, f64) {
-    let exp = Experiment::new(sc.clone()).unwrap();
+    let exp = CartPoleExperiment::build(sc.clone()).unwrap();
     let predicted = predict(&exp);
     let physics = run_physics(sc.clone());
     // Rapier holds positions in f32: the start is applied to within its 6e-8 resolution.
@@ -152,7 +155,7 @@ fn gaps_to_prediction(
 fn first_order_gaps(
     what: &str,
     sc: &CartPoleScenario,
-    predict: fn(&Experiment) -> Vec<DVector<f64>>,
+    predict: fn(&CartPoleExperiment) -> Vec<DVector<f64>>,
 ) -> (f64, f64) {
     let full = gaps_to_prediction(sc, predict);
     let half_step = CartPoleScenario {
@@ -180,7 +183,7 @@ fn first_order_gaps(
 fn follows_the_prediction(
     what: &str,
     sc: &CartPoleScenario,
-    predict: fn(&Experiment) -> Vec<DVector<f64>>,
+    predict: fn(&CartPoleExperiment) -> Vec<DVector<f64>>,
     (angle_bound, cart_bound): (f64, f64),
 ) {
     let (angle_gap, cart_gap) = first_order_gaps(what, sc, predict);
@@ -192,7 +195,7 @@ fn follows_the_prediction(
         cart_gap < cart_bound,
         "{what}: cart position off the prediction by {cart_gap:.3e}"
     );
-    let predicted = predict(&Experiment::new(sc.clone()).unwrap());
+    let predicted = predict(&CartPoleExperiment::build(sc.clone()).unwrap());
     let physics = run_physics(sc.clone());
     let level = 0.01 * sc.initial.theta;
     let (promised, measured) = (
@@ -233,7 +236,7 @@ fn cascaded_pid_on_the_physics_follows_its_closed_loop_linear_prediction() {
 
 #[test]
 fn the_discrete_lqr_gain_is_the_limit_of_the_riccati_recursion_and_keeps_its_promises() {
-    let exp = Experiment::new(CartPoleScenario::default()).unwrap();
+    let exp = CartPoleExperiment::build(CartPoleScenario::default()).unwrap();
     let (ad, bd) = sampled_model(&exp);
     let q = DMatrix::from_diagonal(&DVector::from_row_slice(&exp.scenario.lqr.q));
     let r = DMatrix::from_element(1, 1, exp.scenario.lqr.r);

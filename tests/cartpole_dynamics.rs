@@ -4,20 +4,21 @@
 use nalgebra::{DMatrix, DVector, Isometry3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use twinlab::lab::Plant;
+use twinlab::lab::Robot as _;
 use twinlab::models::cartpole::CartPole;
 use twinlab::models::integrate::rk4_step;
 use twinlab::models::Dynamics;
 use twinlab::robots::cartpole::{
-    model_link_poses, physics_cartpole, CartPoleScenario, Experiment, PhysicsCartPole,
+    model_link_poses, physics_cartpole, CartPoleExperiment, CartPoleScenario, PhysicsCartPole,
 };
-use twinlab::robots::Plant;
 use twinlab::sim::WorldOptions;
 
-fn experiment() -> Experiment {
-    Experiment::new(CartPoleScenario::default()).expect("built-in cart-pole loads")
+fn experiment() -> CartPoleExperiment {
+    CartPoleExperiment::build(CartPoleScenario::default()).expect("built-in cart-pole loads")
 }
 
-fn physics(exp: &Experiment, x0: &DVector<f64>, substeps: usize) -> PhysicsCartPole {
+fn physics(exp: &CartPoleExperiment, x0: &DVector<f64>, substeps: usize) -> PhysicsCartPole {
     let options = WorldOptions {
         substeps,
         ..exp.world_options()
@@ -114,7 +115,7 @@ fn engine_link_poses_match_the_urdf_kinematics_of_the_state() {
 
 /// Largest pole-angle error over `horizon` of a passive (F = 0) release from `theta0`,
 /// physics with `substeps` against RK4 at 0.1 ms.
-fn release_error(exp: &Experiment, theta0: f64, horizon: f64, substeps: usize) -> f64 {
+fn release_error(exp: &CartPoleExperiment, theta0: f64, horizon: f64, substeps: usize) -> f64 {
     let x0 = DVector::from_vec(vec![0.0, theta0, 0.0, 0.0]);
     let mut p = physics(exp, &x0, substeps);
     let mut x = x0.clone();
@@ -196,8 +197,11 @@ fn physics_linearisation_matches_the_analytic_upright_jacobians() {
 
 /// The physics' upright Jacobians (finite differences of one engine step) against
 /// `analytic`, entry by entry within the bias a first-order step gives (below).
-fn assert_physics_linearisation_is(exp: &Experiment, analytic: &twinlab::models::Linearization) {
-    use twinlab::robots::linearize::physics_jacobians;
+fn assert_physics_linearisation_is(
+    exp: &CartPoleExperiment,
+    analytic: &twinlab::models::Linearization,
+) {
+    use twinlab::lab::linearize::physics_jacobians;
     let (x0, u0) = CartPole::upright();
     let p = physics_cartpole(exp.physics_urdf.clone(), exp.world_options(), &x0).unwrap();
     let engine = physics_jacobians(&p, &x0, &u0, 1e-2, 1e-1);
@@ -253,7 +257,7 @@ fn a_scaled_physics_body_has_the_scaled_parameters_and_their_dynamics() {
     scenario.physics.cart_mass_scale = 1.2;
     scenario.physics.pole_mass_scale = 0.7;
     scenario.physics.pole_length_scale = 1.3;
-    let exp = Experiment::new(scenario).unwrap();
+    let exp = CartPoleExperiment::build(scenario).unwrap();
     let nominal = exp.model.params;
     let scaled = params_from_urdf(&exp.physics_urdf, exp.scenario.gravity).unwrap();
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs();

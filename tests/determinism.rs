@@ -1,8 +1,8 @@
 //! Determinism: the same scenario (and seed) gives bit-identical state trajectories and the
 //! same recording, run after run (sweeps on 1 and 2 threads: tests/lab.rs).
 
+use twinlab::lab::scenario::apply_override_value;
 use twinlab::robots::registry::robot;
-use twinlab::robots::scenario::apply_override_value;
 
 fn twice(name: &str, overrides: &[&str]) {
     let r = robot(name).unwrap();

@@ -1,10 +1,11 @@
 //! The environments: every robot's every plant steps; a seeded reset repeats; the vector
 //! environment equals single ones; the physics environment is the lab's physics plant.
 
-use twinlab::robots::env::{Env, EnvError, VectorEnv};
-use twinlab::robots::lab::LinearizationSource;
+use twinlab::lab::env::{Env, EnvError, VectorEnv};
+use twinlab::lab::scenario::apply_override_value;
+use twinlab::lab::LinearizationSource;
+use twinlab::lab::Robot as _;
 use twinlab::robots::registry::{builtin, robot};
-use twinlab::robots::scenario::apply_override_value;
 
 /// An action inside the limits that keeps a plant near where it starts: zero, except the
 /// quadrotor's hover thrust.
@@ -287,7 +288,7 @@ fn an_environment_records_its_episodes() {
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("env.rrd");
-    let mut rec = twinlab::robots::env::EnvRecorder::create(&*env, &path).unwrap();
+    let mut rec = twinlab::lab::env::EnvRecorder::create(&*env, &path).unwrap();
     for steps in [20, 10] {
         for _ in 0..steps {
             let out = env.step(&[1.0]).unwrap();
@@ -313,9 +314,9 @@ fn the_ballbot_voltage_level_replays_its_speed_loop_bit_for_bit() {
     // wheel-speed references, the LQ off) and the environment at the `voltages` level fed,
     // step by step, the voltages those loops chose. The motors then see the same terminal
     // voltage and the engine the same torques, so the states agree to the bit.
-    use twinlab::robots::ballbot::experiment::{BallbotExperiment, BallbotScenario};
-    use twinlab::robots::twin::Plant;
-    let exp = BallbotExperiment::new(BallbotScenario::default()).unwrap();
+    use twinlab::lab::twin::Plant;
+    use twinlab::robots::ballbot::{BallbotExperiment, BallbotScenario};
+    let exp = BallbotExperiment::build(BallbotScenario::default()).unwrap();
     let mut loops = exp.physics().unwrap();
     let lab = robot("ballbot").unwrap();
     let mut env = lab

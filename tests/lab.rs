@@ -148,7 +148,7 @@ fn bad_arguments_fail_with_a_non_zero_exit() {
 #[test]
 fn linearize_sources_agree_for_the_cartpole() {
     assert!(twinlab(&["linearize", "cartpole", "--json"]));
-    use twinlab::robots::lab::LinearizationSource;
+    use twinlab::lab::LinearizationSource;
     let registry = twinlab::robots::registry::builtin();
     let r = registry.get("cartpole").unwrap();
     let sc = r.default_scenario();

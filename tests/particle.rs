@@ -1,7 +1,8 @@
 //! The particle (the course notes §5.1): Rapier's prismatic joint against the closed forms.
 
+use twinlab::lab::Robot as _;
+use twinlab::lab::Runs as _;
 use twinlab::robots::particle::{ParticleExperiment, ParticleMode, ParticleScenario};
-use twinlab::robots::robot::Experiment as _;
 
 #[test]
 fn constant_force_matches_the_closed_form_5_3_5_4() {
@@ -12,20 +13,20 @@ fn constant_force_matches_the_closed_form_5_3_5_4() {
         duration: 5.0,
         ..Default::default()
     };
-    let exp = ParticleExperiment::new(sc.clone()).unwrap();
+    let exp = ParticleExperiment::build(sc.clone()).unwrap();
     let run = exp.run(None).unwrap();
     // Rapier integrates the joint with semi-implicit Euler in f32: v += a·h, then p += v·h,
     // h = dt/substeps. Replayed here in f32 (the force over the model's mass, which the
     // model read from the URDF) and in f64 at every recorded sample.
     let h = sc.dt / sc.substeps as f64;
     let a = sc.force / exp.model.mass;
-    let per_sample = (run.physics.t[1] / h).round() as usize;
+    let per_sample = (run.physics().t[1] / h).round() as usize;
     let (mut p32, mut v32) = (sc.p0 as f32, sc.v0 as f32);
     let (mut p64, mut v64) = (sc.p0, sc.v0);
     let (mut engine_vs_f32, mut rounding, mut discretisation_gap) = (0.0f64, 0.0f64, 0.0f64);
     let mut worst_closed_form: f64 = 0.0;
     let mut allowed: f64 = 0.0;
-    for (x, &t) in run.physics.x.iter().zip(&run.physics.t).skip(1) {
+    for (x, &t) in run.physics().x.iter().zip(&run.physics().t).skip(1) {
         for _ in 0..per_sample {
             v32 += a as f32 * h as f32;
             p32 += v32 * h as f32;
@@ -54,8 +55,13 @@ fn constant_force_matches_the_closed_form_5_3_5_4() {
     // The engine is that scheme in f32, operation for operation (measured: identical bits);
     // four ulps of the largest |p| leave room for a reordered sum, nothing more. A force,
     // mass or step wrong by 1e-6 relative breaks it.
-    let ulp =
-        f64::from(f32::EPSILON) * run.physics.x.iter().map(|x| x[0].abs()).fold(1.0, f64::max);
+    let ulp = f64::from(f32::EPSILON)
+        * run
+            .physics()
+            .x
+            .iter()
+            .map(|x| x[0].abs())
+            .fold(1.0, f64::max);
     assert!(
         engine_vs_f32 <= 4.0 * ulp,
         "engine vs f32 replica: {engine_vs_f32:e}"
@@ -72,19 +78,20 @@ fn constant_force_matches_the_closed_form_5_3_5_4() {
 fn pd_move_from_0_to_1_matches_the_closed_form_5_5() {
     let sc = ParticleScenario::default();
     assert_eq!(sc.mode, ParticleMode::Pd);
-    let exp = ParticleExperiment::new(sc.clone()).unwrap();
+    let exp = ParticleExperiment::build(sc.clone()).unwrap();
     let run = exp.run(None).unwrap();
+    let (max_position_error, max_model_error) = twinlab::robots::particle::position_errors(&run);
     // Physics vs the RK4 model under the same 1 kHz discrete PD: only the engine's
     // integration differs, O(h) with h = 0.25 ms on a 1 m move.
     println!(
         "PD move: max |p_physics − p_model| = {:.3e} m, max |p_physics − p_closed_form| = {:.3e} m",
-        run.max_model_error, run.max_position_error
+        max_model_error, max_position_error
     );
-    assert!(run.max_model_error < 1e-3, "{}", run.max_model_error);
+    assert!(max_model_error < 1e-3, "{}", max_model_error);
     // Against the continuous closed form the zero-order hold of a 1 ms controller adds a
     // delay of ~dt/2: |Δp| ≲ max|v|·dt/2 + the above; max|v| < 1 m/s here, so 2e-3 m.
-    assert!(run.max_position_error < 2e-3, "{}", run.max_position_error);
-    let end = run.physics.x.last().unwrap();
+    assert!(max_position_error < 2e-3, "{}", max_position_error);
+    let end = run.physics().x.last().unwrap();
     assert!(
         (end[0] - 1.0).abs() < 1e-3,
         "the move ends at the target: {}",

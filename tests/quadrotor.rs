@@ -3,11 +3,11 @@
 use nalgebra::{DVector, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 use twinlab::control::rpg::mixer::MixerConfig;
-use twinlab::robots::quadrotor::cascade::hover;
+use twinlab::lab::twin::{Member, Role, Saturation, Trajectory, Twin};
+use twinlab::robots::quadrotor::controller::hover;
 use twinlab::robots::quadrotor::{
     composite_body, Cascade, CascadeGains, PhysicsQuadrotor, QuadrotorConfig,
 };
-use twinlab::robots::twin::{Member, Role, Saturation, Trajectory, Twin};
 use twinlab::sim::UrdfModel;
 
 fn load() -> (Arc<UrdfModel>, QuadrotorConfig) {
@@ -86,9 +86,7 @@ fn recover(roll: f64, pitch: f64, v0: [f64; 3], w0: [f64; 3]) -> Trajectory {
         1e3,
     );
     twin.run(
-        6.0,
-        1e-3,
-        5,
+        &twinlab::lab::Timing::new(1e-3, 1, 5e-3, 5e-3, 6.0),
         &Saturation(DVector::from_element(4, cfg.rotor.thrust_limits[1])),
         |_| Ok(()),
     )
@@ -133,26 +131,29 @@ fn the_cascade_recovers_the_rapier_quadrotor_to_hover() {
     }
 }
 
-use twinlab::robots::quadrotor::experiment::{MissionKind, QuadrotorExperiment, QuadrotorScenario};
-use twinlab::robots::quadrotor::lab::random_initial_states;
-use twinlab::robots::robot::Experiment as _;
-use twinlab::robots::Plant;
+use twinlab::lab::Plant;
+use twinlab::lab::Robot as _;
+use twinlab::lab::Runs as _;
+use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+use twinlab::robots::quadrotor::model::QuadrotorModel as _;
+use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
+use twinlab::robots::quadrotor::validation::random_initial_states;
 
 #[test]
 fn rotor_drag_compensation_reduces_the_tracking_error_on_a_fast_figure_eight() {
-    let with = QuadrotorExperiment::new(QuadrotorScenario::default())
+    let with = QuadrotorExperiment::build(QuadrotorScenario::default())
         .unwrap()
-        .run(None)
+        .run_metrics()
         .unwrap()
-        .metrics;
-    let without = QuadrotorExperiment::new(QuadrotorScenario {
+        .1;
+    let without = QuadrotorExperiment::build(QuadrotorScenario {
         drag_compensation: false,
         ..Default::default()
     })
     .unwrap()
-    .run(None)
+    .run_metrics()
     .unwrap()
-    .metrics;
+    .1;
     println!(
         "figure-eight at up to {:.2} m/s: RMS position error {:.4} m with drag compensation, {:.4} m without",
         with.max_reference_speed, with.rms_position_error, without.rms_position_error
@@ -187,7 +188,7 @@ fn rotor_drag_compensation_reduces_the_tracking_error_on_a_fast_figure_eight() {
 
 #[test]
 fn the_cascade_recovers_from_ten_random_initial_states() {
-    use twinlab::robots::quadrotor::plant::quat;
+    use twinlab::robots::quadrotor::state::quat;
     for (k, init) in random_initial_states(10, 2026).into_iter().enumerate() {
         let sc = QuadrotorScenario {
             mission: MissionKind::Hover,
@@ -195,13 +196,12 @@ fn the_cascade_recovers_from_ten_random_initial_states() {
             initial: init.clone(),
             ..Default::default()
         };
-        let run = QuadrotorExperiment::new(sc.clone())
-            .unwrap()
-            .run(None)
-            .unwrap();
+        let exp = QuadrotorExperiment::build(sc.clone()).unwrap();
+        let full = exp.run(None).unwrap();
+        let run = full.physics();
         // The start was applied to the physics: attitude, velocity and body rates as asked
         // (Rapier holds them in f32: 1e-6 is ten times its rounding).
-        let x0 = &run.physics.x[0];
+        let x0 = &run.x[0];
         let asked = UnitQuaternion::from_euler_angles(init.rpy[0], init.rpy[1], init.rpy[2]);
         let up = |q: UnitQuaternion<f64>| (q * Vector3::z()).z.clamp(-1.0, 1.0).acos();
         let (tilt, tilt_asked) = (up(quat(x0, 6)), up(asked));
@@ -218,17 +218,16 @@ fn the_cascade_recovers_from_ten_random_initial_states() {
         );
         // Time to recover: after it, the position stays within 1 cm of the hover point.
         let errors: Vec<f64> = run
-            .physics
             .x
             .iter()
-            .zip(&run.reference)
-            .map(|(x, r)| (Vector3::new(x[0], x[1], x[2]) - r).norm())
+            .zip(&run.t)
+            .map(|(x, &t)| (Vector3::new(x[0], x[1], x[2]) - exp.mission.sample(t).p).norm())
             .collect();
         let recovered_at = errors
             .iter()
             .rposition(|e| *e > 0.01)
-            .map_or(0.0, |i| run.physics.t[i + 1]);
-        let x = run.physics.x.last().unwrap();
+            .map_or(0.0, |i| run.t[i + 1]);
+        let x = run.x.last().unwrap();
         let speed = Vector3::new(x[3], x[4], x[5]).norm();
         let (_, _, yaw) = quat(x, 6).euler_angles();
         println!(
@@ -258,7 +257,7 @@ fn the_cascade_recovers_from_ten_random_initial_states() {
         // Quaternions stay unit in both plants through the tumble (states 6..10): Rapier
         // renormalises its own, the model integrates exactly (204); 1e-6 is far above the
         // f32 engine's rounding (~1e-7) and far below any visible distortion.
-        for (who, traj) in [("physics", &run.physics), ("model", &run.model)] {
+        for (who, traj) in [("physics", full.physics()), ("model", full.model())] {
             let worst = traj
                 .x
                 .iter()
@@ -280,7 +279,7 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
         duration: 9.0,
         ..Default::default()
     };
-    let exp = QuadrotorExperiment::new(sc.clone()).unwrap();
+    let exp = QuadrotorExperiment::build(sc.clone()).unwrap();
     let run = exp.run(None).unwrap();
     let per_tick = (sc.control_period / sc.dt).round() as usize;
     let mut worst_p: f64 = 0.0;
@@ -288,12 +287,12 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
     let horizon = (2.0 / sc.control_period) as usize; // open loop drifts: compare 2 s from the start of the loop
     let start = (4.5 / sc.control_period) as usize;
     // Bring the model to the physics state at the start of the window.
-    let mut x0 = run.physics.x[start].clone();
+    let mut x0 = run.physics().x[start].clone();
     let n = x0.rows(6, 4).norm();
     for i in 6..10 {
         x0[i] /= n;
     }
-    let model = twinlab::robots::quadrotor::model::ModelQuadrotor::hovering(
+    let model = twinlab::robots::quadrotor::model::hovering(
         exp.body,
         mixer_of(&exp),
         exp.config.motor.time_constant,
@@ -306,7 +305,7 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
     let hover = exp.body.mass * sc.gravity / 4.0;
     let mut motors = [hover; 4];
     let k = 1.0 - (-sc.dt / exp.config.motor.time_constant).exp();
-    for u in &run.physics.u[..start] {
+    for u in &run.physics().u[..start] {
         for _ in 0..per_tick {
             for i in 0..4 {
                 motors[i] += (u[i] - motors[i]) * k;
@@ -316,11 +315,11 @@ fn the_quaternion_model_follows_the_rapier_body_under_the_same_thrust_history() 
     let mut model = model.with_battery(exp.config.battery.clone());
     model.set_thrusts(motors);
     for k in start..start + horizon {
-        model.set_input(&run.physics.u[k]);
+        model.set_input(&run.physics().u[k]);
         for _ in 0..per_tick {
             model.step();
         }
-        let (a, b) = (&model.state(), &run.physics.x[k + 1]);
+        let (a, b) = (&model.state(), &run.physics().x[k + 1]);
         worst_p = worst_p.max(Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm());
         let qa = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(a[6], a[7], a[8], a[9]));
         let qb = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(b[6], b[7], b[8], b[9]));
@@ -358,13 +357,13 @@ fn torque_free_spin_precesses_as_euler_s_equations_say() {
     let sc = QuadrotorScenario {
         mission: MissionKind::Hover,
         duration: 2.0,
-        initial: twinlab::robots::quadrotor::experiment::QuadInitial {
+        initial: twinlab::robots::quadrotor::scenario::QuadInitial {
             body_rates: [1.0, 0.5, 2.0],
             ..Default::default()
         },
         ..Default::default()
     };
-    let exp = QuadrotorExperiment::new(sc).unwrap();
+    let exp = QuadrotorExperiment::build(sc).unwrap();
     let mut physics = exp.physics().unwrap();
     let mut model = exp.model();
     let hover = exp.body.mass * 9.81 / 4.0;
@@ -401,12 +400,15 @@ fn battery_compensation_holds_altitude_as_the_voltage_sags() {
             battery_compensation: comp,
             ..Default::default()
         };
-        QuadrotorExperiment::new(sc).unwrap().run(None).unwrap()
+        let exp = QuadrotorExperiment::build(sc).unwrap();
+        let run = exp.run(None).unwrap();
+        (exp, run)
     };
     let (with, without) = (run(true), run(false));
     // Altitude error over the last 30 s, when the battery has sagged most.
-    let tail_rms = |r: &twinlab::robots::quadrotor::experiment::QuadRun| r.late_altitude_rms();
-    let v_end = with.physics.x.last().unwrap()[13];
+    let tail_rms =
+        |(exp, run): &(QuadrotorExperiment, twinlab::lab::Run)| exp.late_altitude_rms(run);
+    let v_end = with.1.physics().x.last().unwrap()[13];
     println!(
         "60 s hover, battery 12.6 → {v_end:.2} V: altitude RMS error over the last 30 s {:.2e} m with eq. 65, {:.2e} m without",
         tail_rms(&with),
@@ -430,11 +432,11 @@ fn the_state_predictor_compensates_command_latency() {
             latency_compensation: comp,
             ..Default::default()
         };
-        QuadrotorExperiment::new(sc)
+        QuadrotorExperiment::build(sc)
             .unwrap()
-            .run(None)
+            .run_metrics()
             .unwrap()
-            .metrics
+            .1
             .rms_position_error
     };
     let (none, with, without) = (run(0.0, true), run(0.04, true), run(0.04, false));
@@ -448,11 +450,10 @@ fn the_state_predictor_compensates_command_latency() {
 
 #[test]
 fn the_cascade_flies_on_a_noisy_measured_state_reproducibly() {
-    use twinlab::robots::quadrotor::experiment::{
-        MissionKind, QuadrotorExperiment, QuadrotorScenario,
-    };
+    use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+    use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
     let run = |noise: bool, seed: u64| {
-        let exp = QuadrotorExperiment::new(QuadrotorScenario {
+        let exp = QuadrotorExperiment::build(QuadrotorScenario {
             mission: MissionKind::Hover,
             duration: 10.0,
             sensor_noise: noise,
@@ -460,36 +461,32 @@ fn the_cascade_flies_on_a_noisy_measured_state_reproducibly() {
             ..Default::default()
         })
         .unwrap();
-        exp.run(None).unwrap()
+        exp.run_metrics().unwrap()
     };
     let (clean, noisy, again, other) = (run(false, 7), run(true, 7), run(true, 7), run(true, 8));
-    let (c, n) = (
-        clean.metrics.rms_position_error,
-        noisy.metrics.rms_position_error,
-    );
+    let (c, n) = (clean.1.rms_position_error, noisy.1.rms_position_error);
     println!("10 s hover: RMS position error {c:.2e} m on the true state, {n:.2e} m with the sidecar's sensor noise");
     // The noise reaches the plant (the error grows) but the loop filters it: the RMS error
     // stays below the 2 mm position σ plus what 1 cm/s of velocity noise can push.
     assert!(n > 2.0 * c, "noise has no effect: {n} vs {c}");
     assert!(n < 0.01, "noisy hover RMS {n}");
     // Same seed, same run, bit for bit; another seed, another run.
-    assert_eq!(noisy.physics.x, again.physics.x);
-    assert_ne!(noisy.physics.x, other.physics.x);
+    assert_eq!(noisy.0.physics().x, again.0.physics().x);
+    assert_ne!(noisy.0.physics().x, other.0.physics().x);
 }
 
 #[test]
 fn a_minimum_snap_waypoint_mission_is_checked_for_feasibility_and_tracked() {
-    use twinlab::robots::quadrotor::experiment::{
-        MissionKind, QuadrotorExperiment, QuadrotorScenario,
-    };
-    let exp = QuadrotorExperiment::new(QuadrotorScenario {
+    use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+    use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
+    let exp = QuadrotorExperiment::build(QuadrotorScenario {
         mission: MissionKind::Waypoints,
         ..Default::default()
     })
     .unwrap();
     let report = exp.feasibility();
     assert!(report.feasible(), "{report:?}");
-    let m = exp.run(None).unwrap().metrics;
+    let m = exp.run_metrics().unwrap().1;
     println!(
         "minimum-snap mission: largest speed {:.2} m/s, roll/pitch rate {:.2} rad/s, RMS position error {:.4} m",
         report.max_speed, report.max_roll_pitch_rate, m.rms_position_error
@@ -497,7 +494,7 @@ fn a_minimum_snap_waypoint_mission_is_checked_for_feasibility_and_tracked() {
     assert!(m.rms_position_error < 0.05, "{}", m.rms_position_error);
     // Four times the speed: the same path asks for more than the rotors can give, and the
     // report says what and when.
-    let fast = QuadrotorExperiment::new(QuadrotorScenario {
+    let fast = QuadrotorExperiment::build(QuadrotorScenario {
         mission: MissionKind::Waypoints,
         waypoint_speed: 12.0,
         ..Default::default()
@@ -514,22 +511,17 @@ fn a_minimum_snap_waypoint_mission_is_checked_for_feasibility_and_tracked() {
 
 #[test]
 fn an_empty_battery_stops_the_run_with_an_error_that_says_so() {
-    use twinlab::robots::quadrotor::experiment::{
-        MissionKind, QuadrotorExperiment, QuadrotorScenario,
-    };
+    use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+    use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
     // The sidecar's battery drains ~0.025 V/s at hover: from 12.6 V it reaches the 9 V
     // cutoff after ~2.4 minutes.
-    let exp = QuadrotorExperiment::new(QuadrotorScenario {
+    let exp = QuadrotorExperiment::build(QuadrotorScenario {
         mission: MissionKind::Hover,
         duration: 400.0,
         ..Default::default()
     })
     .unwrap();
-    let err = exp
-        .run(None)
-        .err()
-        .expect("the battery runs out")
-        .to_string();
+    let err = exp.run(None).expect_err("the battery runs out").to_string();
     println!("{err}");
     assert!(
         err.contains("battery empty") && err.contains("physics"),
@@ -541,11 +533,10 @@ fn an_empty_battery_stops_the_run_with_an_error_that_says_so() {
 fn a_latency_below_half_a_control_period_is_flown_not_a_crash() {
     // It rounds to no tick in flight: the predictor has no pending command to apply (this
     // once indexed an empty queue). The flight must match the zero-latency one.
-    use twinlab::robots::quadrotor::experiment::{
-        MissionKind, QuadrotorExperiment, QuadrotorScenario,
-    };
+    use twinlab::robots::quadrotor::experiment::QuadrotorExperiment;
+    use twinlab::robots::quadrotor::scenario::{MissionKind, QuadrotorScenario};
     let fly = |latency: f64| {
-        QuadrotorExperiment::new(QuadrotorScenario {
+        QuadrotorExperiment::build(QuadrotorScenario {
             mission: MissionKind::Hover,
             duration: 1.0,
             latency,
@@ -553,9 +544,9 @@ fn a_latency_below_half_a_control_period_is_flown_not_a_crash() {
             ..Default::default()
         })
         .unwrap()
-        .run(None)
+        .run_metrics()
         .unwrap()
-        .metrics
+        .1
         .rms_position_error
     };
     let (short, none) = (fly(0.001), fly(0.0));

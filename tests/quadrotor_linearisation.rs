@@ -3,11 +3,12 @@
 //! `cargo test --release --test quadrotor_linearisation -- --nocapture`.
 
 use nalgebra::DVector;
-use twinlab::robots::quadrotor::experiment::{QuadrotorExperiment, QuadrotorScenario};
+use twinlab::lab::Robot as _;
 use twinlab::robots::quadrotor::linear::{analytic, closed_form, physics, HOVER_STATES};
 use twinlab::robots::quadrotor::validation::{
     hover_sweeps, planar_drone, planar_replay, planar_tilt_sweep, without_rotor_drag,
 };
+use twinlab::robots::quadrotor::{QuadrotorExperiment, QuadrotorScenario};
 use twinlab_models::linearize::jacobians;
 
 /// Tolerance for physics-vs-closed-form entry `(i, ·)` of a 12-state Jacobian whose
@@ -55,7 +56,7 @@ fn check_entries(
 }
 
 fn experiment() -> QuadrotorExperiment {
-    QuadrotorExperiment::new(QuadrotorScenario::default()).expect("default quadrotor loads")
+    QuadrotorExperiment::build(QuadrotorScenario::default()).expect("default quadrotor loads")
 }
 
 /// The default quadrotor with every rotor-drag effect (D, k_h, A, B) off, plant and model.

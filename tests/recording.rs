@@ -1,8 +1,10 @@
 //! Validation 5: a run writes a Rerun recording that decodes back with the expected
 //! entities and row counts.
 
+use twinlab::lab::Robot as _;
+use twinlab::lab::Runs as _;
 use twinlab::record::{read_back, Recorder};
-use twinlab::robots::cartpole::{CartPoleScenario, Experiment};
+use twinlab::robots::cartpole::{CartPoleExperiment, CartPoleScenario};
 
 #[test]
 fn a_short_run_records_every_tick_and_reads_back() {
@@ -14,12 +16,12 @@ fn a_short_run_records_every_tick_and_reads_back() {
         record_period: 0.02,
         ..Default::default()
     };
-    let exp = Experiment::new(sc).unwrap();
+    let exp = CartPoleExperiment::build(sc).unwrap();
     let rec = Recorder::create("twinlab_test", &path).unwrap();
-    let result = exp.run_plants(Some(&rec), true).unwrap();
+    let result = exp.run(Some(&rec)).unwrap();
     rec.finish().unwrap();
     // 0.5 s at 100 Hz control = 51 ticks (t = 0 included); recorded every 2nd → 26 rows.
-    assert_eq!(result.physics.t.len(), 51);
+    assert_eq!(result.physics().t.len(), 51);
     let expected_rows = 26;
     let contents = read_back(&path).unwrap();
     assert!(
@@ -75,10 +77,10 @@ fn a_recording_cut_short_is_still_readable() {
         duration: 0.2,
         ..Default::default()
     };
-    let exp = Experiment::new(sc).unwrap();
+    let exp = CartPoleExperiment::build(sc).unwrap();
     {
         let rec = Recorder::create("twinlab_test", &path).unwrap();
-        exp.run_plants(Some(&rec), false).unwrap();
+        exp.run(Some(&rec)).unwrap();
     }
     let contents = read_back(&path).unwrap();
     assert_eq!(
@@ -93,7 +95,7 @@ struct Exploding {
     steps: u64,
 }
 
-impl twinlab::robots::Plant for Exploding {
+impl twinlab::lab::Plant for Exploding {
     fn state(&self) -> nalgebra::DVector<f64> {
         nalgebra::DVector::from_element(1, self.x)
     }
@@ -102,17 +104,20 @@ impl twinlab::robots::Plant for Exploding {
         self.x *= 2.0;
         self.steps += 1;
     }
+    fn step_size(&self) -> f64 {
+        1e-3
+    }
     fn time(&self) -> f64 {
         self.steps as f64 * 1e-3
     }
-    fn link_poses(&self) -> twinlab::robots::twin::LinkPoses {
+    fn link_poses(&self) -> twinlab::lab::twin::LinkPoses {
         Vec::new()
     }
 }
 
 #[test]
 fn a_diverging_run_names_the_step_and_quantity_and_keeps_its_recording() {
-    use twinlab::robots::twin::{Member, Role, Saturation, Twin, TwinError};
+    use twinlab::lab::twin::{Member, Role, Saturation, Twin, TwinError};
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("diverged.rrd");
     let rec = Recorder::create("twinlab_test", &path).unwrap();
@@ -127,9 +132,7 @@ fn a_diverging_run_names_the_step_and_quantity_and_keeps_its_recording() {
     );
     let err = twin
         .run(
-            10.0,
-            1e-3,
-            1,
+            &twinlab::lab::Timing::new(1e-3, 1, 1e-3, 1e-3, 10.0),
             &Saturation(nalgebra::DVector::from_element(1, 1.0)),
             |tick| {
                 rec.set_time(tick.time);

@@ -1,6 +1,6 @@
 //! The kinematic vehicle (the course notes §5.3) against the Rapier car.
 
-use twinlab::robots::robot::Experiment as _;
+use twinlab::lab::Robot as _;
 use twinlab::robots::vehicle::{VehicleExperiment, VehicleScenario};
 
 fn run(speed: f64, steer: f64) -> twinlab::robots::vehicle::VehicleMetrics {
@@ -9,11 +9,7 @@ fn run(speed: f64, steer: f64) -> twinlab::robots::vehicle::VehicleMetrics {
         steer,
         ..Default::default()
     };
-    VehicleExperiment::new(sc)
-        .unwrap()
-        .run(None)
-        .unwrap()
-        .metrics
+    VehicleExperiment::build(sc).unwrap().run_metrics().unwrap()
 }
 
 #[test]
@@ -81,7 +77,7 @@ fn steering_beyond_the_urdf_limit_is_rejected() {
         steer: 0.7,
         ..Default::default()
     };
-    let e = VehicleExperiment::new(sc)
+    let e = VehicleExperiment::build(sc)
         .err()
         .expect("0.7 rad exceeds the 0.6 rad joint limit")
         .to_string();

@@ -1,12 +1,11 @@
 //! The subcommands.
 
+use crate::args::{build_scenario, Command, ScenarioArgs};
 use crate::output::{matrix, max_diff, say, write_csv, write_figure, write_parquet};
-use crate::{Command, ScenarioArgs};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use twinlab_robots::lab::{LabRobot, LinearizationSource, Registry};
-use twinlab_robots::scenario::apply_override_value;
+use twinlab_lab::{LabRobot, LinearizationSource, Registry};
 
 pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
     match cmd {
@@ -149,26 +148,6 @@ fn write_text_or_print(text: &str, out: &std::path::Path, what: &str) -> Result<
     Ok(())
 }
 
-/// Default scenario, then the file, then `--duration`, then every `--set`; validated.
-pub fn build_scenario(robot: &dyn LabRobot, args: &ScenarioArgs) -> Result<toml::Value> {
-    let mut v = match &args.scenario {
-        Some(path) => {
-            let text = twinlab_robots::scenario::read_toml_text(path)
-                .map_err(|e| anyhow!("{}: cannot read scenario: {e}", path.display()))?;
-            robot.parse_scenario(&text, &path.display().to_string())?
-        }
-        None => robot.default_scenario(),
-    };
-    if let Some(d) = args.duration {
-        v = apply_override_value(&v, &format!("duration={d}"))?;
-    }
-    for s in &args.set {
-        v = apply_override_value(&v, s)?;
-    }
-    robot.check_scenario(&v)?;
-    Ok(v)
-}
-
 fn flat(prefix: &str, v: &toml::Value, out: &mut Vec<String>) {
     match v {
         toml::Value::Table(t) => {
@@ -201,7 +180,7 @@ fn run(
         return Ok(());
     }
     let sc = build_scenario(robot, args)?;
-    let _scope = twinlab_robots::twin::simulating();
+    let _scope = twinlab_lab::twin::simulating();
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
     let result = robot.run(&sc, Some(&out))?;
     let summary = out.with_extension("summary.json");
@@ -276,12 +255,12 @@ fn validate(
     } else {
         vec![registry.get(which).map_err(|e| anyhow!(e))?]
     };
-    let _scope = twinlab_robots::twin::simulating();
+    let _scope = twinlab_lab::twin::simulating();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut index = format!(
         "# twinlab validation report\n\nMade by `{}` ({}). Every run is deterministic — fixed steps, and the only random numbers come from {}: the quadrotor's sensor noise and its ten random initial states; no other run draws any — so running the command again gives the same numbers. Parameters are each robot's default scenario (listed per section) and its built-in assets.\n\n",
-        twinlab_robots::provenance::command_line().join(" "),
-        twinlab_robots::provenance::markdown(),
+        twinlab_lab::provenance::command_line().join(" "),
+        twinlab_lab::provenance::markdown(),
         match seed {
             Some(s) => format!("seed {s} (`--seed`)"),
             None => "fixed seeds (the sensor's scenario key `seed` = 7; the initial states' 2026)".into(),
@@ -289,7 +268,7 @@ fn validate(
     );
     let index_path = out.join("index.md");
     for r in &robots {
-        if twinlab_robots::twin::interrupt_requested() {
+        if twinlab_lab::twin::interrupt_requested() {
             index.push_str(&format!(
                 "\n**Interrupted**: `{}` and the robots after it were not validated.\n",
                 r.name()
@@ -313,7 +292,7 @@ fn validate(
             None => r.validate()?,
         };
         let mut files = Vec::new();
-        if twinlab_robots::twin::interrupt_requested() {
+        if twinlab_lab::twin::interrupt_requested() {
             index.push_str(&format!(
                 "## {} (interrupted: its runs were cut short, the numbers below are not valid)\n\n",
                 section.title
@@ -356,8 +335,8 @@ fn validate(
         say(&serde_json::to_string_pretty(&serde_json::json!({
             "report": index_path.display().to_string(),
             "robots": done,
-            "interrupted": twinlab_robots::twin::interrupt_requested(),
-            "provenance": twinlab_robots::provenance::json(),
+            "interrupted": twinlab_lab::twin::interrupt_requested(),
+            "provenance": twinlab_lab::provenance::json(),
         }))?);
     } else if !quiet {
         say(&format!("wrote {}", index_path.display()));
@@ -373,10 +352,7 @@ fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs
         "physics" => vec![LinearizationSource::Physics],
         _ => robot.linearization_sources(),
     };
-    let outs = sources
-        .iter()
-        .map(|s| robot.linearize(&sc, *s))
-        .collect::<Result<Vec<_>, _>>()?;
+    let outs = robot.linearizations(&sc, &sources)?;
     let reference = &outs[0];
     // Only sources with the same states and inputs are compared; otherwise the reason is
     // given instead of numbers (e.g. the ballbot's physics takes a torque where its
@@ -478,7 +454,7 @@ fn bench_worlds(
         bail!("--repeat {repeat}: expected 1..=100");
     }
     let sc = build_scenario(robot, args)?;
-    let _scope = twinlab_robots::twin::simulating();
+    let _scope = twinlab_lab::twin::simulating();
     let batch = |parallel: bool| -> Result<(u64, f64)> {
         let started = std::time::Instant::now();
         let runs: Vec<_> = if parallel {

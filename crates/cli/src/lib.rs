@@ -8,253 +8,18 @@
 
 #![warn(missing_docs)]
 
+mod args;
 mod commands;
 mod merge;
 mod output;
 pub mod svg;
 mod sweep;
 
-use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
-use std::path::PathBuf;
+use args::named_robot;
+pub use args::{Cli, Command, ScenarioArgs};
+use clap::{CommandFactory, FromArgMatches};
 use std::process::ExitCode;
-pub use twinlab_robots::lab::Registry;
-
-/// Scenario selection shared by the subcommands that run one.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct ScenarioArgs {
-    /// Scenario file (TOML); keys not in it keep their defaults.
-    #[arg(long)]
-    pub scenario: Option<PathBuf>,
-    /// Override a scenario key, e.g. `--set initial.theta=0.3` (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
-    /// Simulated duration (s); the same as `--set duration=…`.
-    #[arg(long)]
-    pub duration: Option<f64>,
-}
-
-#[derive(Parser, Debug)]
-#[command(
-    name = "twinlab",
-    version,
-    about = "Digital twins of textbook robots: Rapier physics vs the textbook models"
-)]
-#[command(
-    after_help = "Examples:\n  twinlab run cartpole --set initial.theta=0.3 --out cp.rrd --csv cp.csv\n  twinlab validate all --out report/\n  twinlab sweep cartpole --over initial.theta=0..0.8 --steps 17 --over initial.theta_dot=-2..2\n  twinlab linearize cartpole --source physics --json\n  twinlab bench cartpole"
-)]
-struct Cli {
-    #[command(subcommand)]
-    command: Command,
-}
-
-#[derive(Subcommand, Debug)]
-enum Command {
-    /// Run one scenario: physics and models in lockstep, a Rerun recording, a summary.
-    #[command(
-        after_help = "Examples:\n  twinlab run cartpole\n  twinlab run cartpole --scenario assets/scenarios/cartpole_large_angle.toml --csv run.csv\n  twinlab run particle --set mode=constant_force --set force=2 --duration 3\n  twinlab run cartpole --list-keys"
-    )]
-    Run {
-        /// Robot name.
-        robot: String,
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-        /// Recording to write (default `<robot>.rrd`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Also write the time series as CSV.
-        #[arg(long)]
-        csv: Option<PathBuf>,
-        /// Also write the time series as Parquet (units in the field metadata, the
-        /// scenario and provenance in the schema's).
-        #[arg(long)]
-        parquet: Option<PathBuf>,
-        /// The seed of the run's random numbers (`--set seed=…`, for robots that draw any).
-        #[arg(long)]
-        seed: Option<u64>,
-        /// Print the summary as JSON instead of Markdown.
-        #[arg(long)]
-        json: bool,
-        /// Print every scenario key with its default and exit.
-        #[arg(long)]
-        list_keys: bool,
-    },
-    /// Run every model-vs-physics comparison and write a report (Markdown, SVG, CSV).
-    #[command(
-        after_help = "Examples:\n  twinlab validate\n  twinlab validate cartpole --out report/"
-    )]
-    Validate {
-        /// Robot name, or `all`.
-        #[arg(default_value = "all")]
-        robot: String,
-        /// Report directory.
-        #[arg(long, default_value = "report")]
-        out: PathBuf,
-        /// No progress lines.
-        #[arg(long)]
-        quiet: bool,
-        /// Print what was written, per robot, as JSON (files, seconds, provenance).
-        #[arg(long)]
-        json: bool,
-        /// Draw the report's random numbers (the quadrotor's sensor noise and random
-        /// initial states) from this seed instead of the fixed ones.
-        #[arg(long)]
-        seed: Option<u64>,
-    },
-    /// Sweep scenario keys on a grid or a sampled design; write CSV, a manifest, figures.
-    #[command(
-        after_help = "Examples:\n  twinlab sweep cartpole --over initial.theta=0.05..0.8 --steps 16\n  twinlab sweep cartpole --over initial.theta=0..0.8 --over initial.theta_dot=-3..3 --steps 21 --out roa/\n  twinlab sweep particle --over kd=1..10 --steps 10 --threads 1"
-    )]
-    Sweep {
-        /// Robot name.
-        robot: String,
-        /// An axis, repeatable: `key=start..end:count`, `key=start..end` (`--steps`
-        /// values, or a range for `--sample`) or `key=[v1, v2, …]`.
-        #[arg(long, required = true, value_name = "AXIS")]
-        over: Vec<String>,
-        /// Values of a range axis given without `:count`.
-        #[arg(long, default_value_t = 11)]
-        steps: usize,
-        /// Run N points sampled over the axes' ranges instead of the grid.
-        #[arg(long, value_name = "N")]
-        sample: Option<usize>,
-        /// The sampled design: lhs (Latin hypercube), sobol (scrambled) or uniform.
-        #[arg(long, default_value = "lhs", value_parser = ["lhs", "sobol", "uniform"])]
-        design: String,
-        /// Seed of the sampled design.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Run only shard K of N (1-based); default: the SLURM array task or Kubernetes
-        /// Indexed Job index from the environment, else the whole sweep.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-        /// Output directory.
-        #[arg(long, default_value = "sweep")]
-        out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar and no summary.
-        #[arg(long)]
-        quiet: bool,
-        /// Print the manifest as JSON instead of the summary.
-        #[arg(long)]
-        json: bool,
-        /// The table's format: csv, or parquet (written beside the CSV, which merge reads).
-        #[arg(long, default_value = "csv", value_parser = ["csv", "parquet"])]
-        format: String,
-    },
-    /// Join the shards of a sweep (their output directories or manifests) into its table.
-    #[command(
-        after_help = "Examples:\n  twinlab merge shards/\n  twinlab merge part1/ part2/ part3/ --out merged/\n  twinlab merge shards/ --allow-partial"
-    )]
-    Merge {
-        /// Shard output directories (or manifest files).
-        #[arg(required = true)]
-        parts: Vec<PathBuf>,
-        /// Where the merged table, manifest and figures go.
-        #[arg(long, default_value = "merged")]
-        out: PathBuf,
-        /// Write the table even if points are missing (the manifest lists them).
-        #[arg(long)]
-        allow_partial: bool,
-        /// Print the merged manifest as JSON instead of the summary.
-        #[arg(long)]
-        json: bool,
-    },
-    /// A, B, K and closed-loop poles from one or all sources, side by side.
-    #[command(
-        after_help = "Examples:\n  twinlab linearize cartpole\n  twinlab linearize cartpole --source physics --json"
-    )]
-    Linearize {
-        /// Robot name.
-        robot: String,
-        /// analytic, seed, physics or all.
-        #[arg(long, default_value = "all", value_parser = ["analytic", "seed", "physics", "all"])]
-        source: String,
-        /// JSON output.
-        #[arg(long)]
-        json: bool,
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-    },
-    /// Write the ballbot's URDF from its parameter file (the committed assets/ballbot.urdf is
-    /// this output; a test checks it).
-    #[command(
-        name = "generate-urdf",
-        after_help = "Examples:\n  twinlab generate-urdf\n  twinlab generate-urdf --ideal --out assets/ballbot_ideal.urdf\n  twinlab generate-urdf --params my_ballbot.toml --out my_ballbot.urdf"
-    )]
-    GenerateUrdf {
-        /// Parameter file.
-        #[arg(long, default_value = "assets/ballbot.toml")]
-        params: PathBuf,
-        /// URDF to write (`-` for standard output).
-        #[arg(long, default_value = "assets/ballbot.urdf")]
-        out: PathBuf,
-        /// The ideal-omniwheel variant: no rollers, their mass in the hubs (for
-        /// `--set wheels="ideal"`).
-        #[arg(long)]
-        ideal: bool,
-    },
-    /// Write a robot for a peer engine: `mjcf` is MuJoCo's format (the same tree, inertials,
-    /// joints, limits and actuators as the URDF and scenario).
-    #[command(
-        after_help = "Examples:\n  twinlab export mjcf cartpole --out cartpole.xml\n  twinlab export mjcf quadrotor --set gravity=9.80665\n  twinlab export mjcf particle --out -"
-    )]
-    Export {
-        /// The format.
-        #[arg(value_parser = ["mjcf"])]
-        format: String,
-        /// Robot name.
-        robot: String,
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-        /// File to write (`-`, the default, for standard output).
-        #[arg(long, default_value = "-")]
-        out: PathBuf,
-    },
-    /// Steps per second, real-time factor, time per step in physics, controller, recording.
-    #[command(
-        after_help = "Examples:\n  twinlab bench cartpole\n  twinlab bench particle --duration 60\n  twinlab bench ballbot --duration 20 --repeat 5"
-    )]
-    Bench {
-        /// Robot name.
-        robot: String,
-        #[command(flatten)]
-        scenario: ScenarioArgs,
-        /// JSON output.
-        #[arg(long)]
-        json: bool,
-        /// Run the benchmark this many times and report the median run (and every run's
-        /// steps/s): wall-clock figures on a shared machine scatter from run to run.
-        #[arg(long, default_value_t = 1)]
-        repeat: usize,
-        /// Skip the second, recorded run (what recording costs is then not measured): for
-        /// timing the closed loop alone, under a profiler or beside a peer engine.
-        #[arg(long)]
-        no_recorded_run: bool,
-        /// Batch throughput instead: this many independent copies of the closed loop, run
-        /// one after the other and then side by side on every core; prints both aggregate
-        /// rates and their ratio (no recorded run; with `--repeat`, the two alternate and
-        /// the medians are reported).
-        #[arg(long, default_value_t = 1)]
-        worlds: usize,
-    },
-}
-
-/// The robot a command names, if it names one (`validate` may say `all`).
-fn named_robot(cmd: &Command) -> Option<&str> {
-    match cmd {
-        Command::Run { robot, .. }
-        | Command::Sweep { robot, .. }
-        | Command::Linearize { robot, .. }
-        | Command::Bench { robot, .. }
-        | Command::Export { robot, .. } => Some(robot.as_str()),
-        Command::Validate { robot, .. } => Some(robot.as_str()).filter(|r| *r != "all"),
-        Command::GenerateUrdf { .. } | Command::Merge { .. } => None,
-    }
-}
+pub use twinlab_lab::Registry;
 
 /// The command line's grammar with the registry's robots in its help.
 fn grammar(registry: &Registry) -> clap::Command {
@@ -285,7 +50,7 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
 /// (while a file is still being opened) or a second signal ends the process at once (130).
 pub fn main_with_registry(args: impl IntoIterator<Item = String>, registry: &Registry) -> ExitCode {
     // A second handler cannot be installed (e.g. in tests calling this twice): ignore.
-    let _ = ctrlc::set_handler(twinlab_robots::twin::on_signal);
+    let _ = ctrlc::set_handler(twinlab_lab::twin::on_signal);
     let mut grammar = grammar(registry);
     let cli = match grammar
         .try_get_matches_from_mut(args)
@@ -309,7 +74,7 @@ pub fn main_with_registry(args: impl IntoIterator<Item = String>, registry: &Reg
         }
     }
     let result = commands::dispatch(cli.command, registry);
-    if twinlab_robots::twin::interrupt_requested() {
+    if twinlab_lab::twin::interrupt_requested() {
         if let Err(e) = &result {
             eprintln!("error: {e:#}");
         }

@@ -3,13 +3,12 @@
 //! `--allow-partial`), and a point found twice must have the same row both times. The
 //! merged table is the one the same sweep writes unsharded, byte for byte.
 
-use crate::output::say;
-use crate::sweep::{draw, host_name, now, write_atomically};
+use crate::output::{draw, host_name, now, say, write_atomically};
 use anyhow::{anyhow, bail, Context, Result};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use twinlab_robots::lab::Column;
-use twinlab_robots::sweep::{Manifest, Shard};
+use twinlab_lab::sweep::{Manifest, Shard};
+use twinlab_lab::Column;
 
 /// The manifests in `paths`: each a manifest file, or a directory holding `manifest*.json`.
 fn manifest_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
@@ -42,7 +41,7 @@ fn manifest_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>> {
 
 /// A manifest's text, read with a bound (64 MiB) like every input.
 fn twinlab_sim_read(path: &Path) -> Result<String> {
-    twinlab_robots::scenario::read_bounded(path, 64 << 20)
+    twinlab_lab::scenario::read_bounded(path, 64 << 20)
         .map_err(|e| anyhow!("reading {}: {e}", path.display()))
 }
 
@@ -186,7 +185,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
     failed.dedup_by_key(|f| f.point);
     let merged = Manifest {
         shard: Shard::WHOLE,
-        command_line: twinlab_robots::provenance::command_line(),
+        command_line: twinlab_lab::provenance::command_line(),
         host: format!("{} (merged on {})", hosts.join(", "), host_name()),
         started: parts
             .iter()
@@ -228,7 +227,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
             .with_extension("parquet")
             .exists()
     }) {
-        files.push(crate::sweep::write_table_parquet(
+        files.push(crate::output::write_table_parquet(
             &table_path,
             &cols,
             &merged,

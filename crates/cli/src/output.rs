@@ -1,8 +1,9 @@
 //! Writing files: CSV tables, figures, JSON; and formatting matrices for the terminal.
 
-use anyhow::{Context, Result};
-use std::path::Path;
-use twinlab_robots::lab::{Column, Figure};
+use anyhow::{anyhow, Context, Result};
+use std::path::{Path, PathBuf};
+use twinlab_lab::sweep::{Design, Manifest};
+use twinlab_lab::{Column, Figure};
 
 /// Writes columns as a CSV table (columns may differ in length; short ones leave blanks).
 pub fn write_csv(path: &Path, columns: &[Column]) -> Result<()> {
@@ -126,4 +127,96 @@ pub fn write_parquet(
     w.write(&batch)
         .and_then(|_| w.close().map(|_| ()))
         .with_context(|| format!("writing {}", path.display()))
+}
+
+/// The machine's name, for manifests.
+pub fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .ok()
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Now, as RFC 3339 in UTC.
+pub fn now() -> String {
+    jiff::Timestamp::now().to_string()
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so that a reader (or a
+/// kill) never sees half a file.
+pub fn write_atomically(path: &Path, text: &str) -> Result<()> {
+    let tmp = path.with_extension("json.partial");
+    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
+}
+
+/// The table as Parquet beside its CSV (`.parquet`), the manifest in the schema metadata
+/// (`twinlab.manifest`) and the base scenario as TOML (`twinlab.scenario`); returns the file.
+pub fn write_table_parquet(csv: &Path, cols: &[Column], manifest: &Manifest) -> Result<String> {
+    let path = csv.with_extension("parquet");
+    write_parquet(
+        &path,
+        cols,
+        &|_| None,
+        &[
+            ("twinlab.manifest", serde_json::to_string(manifest)?),
+            (
+                "twinlab.scenario",
+                toml::to_string(&manifest.base_scenario)?,
+            ),
+            ("twinlab.robot", manifest.robot.clone()),
+        ],
+    )?;
+    Ok(path.display().to_string())
+}
+
+/// Draws a whole sweep's metrics: a line per metric over one grid axis, a heat map over
+/// two; other sweeps (sampled, three axes or more) are left to the table. Returns the
+/// files written.
+pub fn draw(name: &str, manifest: &Manifest, cols: &[Column], out: &Path) -> Result<Vec<String>> {
+    let Design::Grid { default_count } = manifest.design else {
+        return Ok(Vec::new());
+    };
+    let grids: Vec<Vec<f64>> = manifest
+        .axes
+        .iter()
+        .map(|a| a.grid_values(default_count))
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow!(e))?;
+    let n = manifest.axes.len();
+    let mut files: Vec<PathBuf> = Vec::new();
+    for (k, m) in manifest.metrics.iter().enumerate() {
+        let Some(col) = cols.get(1 + n + k) else {
+            continue;
+        };
+        // Place each row by its point index, so a partial table leaves gaps (NaN).
+        let mut z = vec![f64::NAN; manifest.total_points];
+        for (p, v) in cols[0].values.iter().zip(&col.values) {
+            if let Some(slot) = z.get_mut(*p as usize) {
+                *slot = *v;
+            }
+        }
+        let svg = match (manifest.axes.as_slice(), grids.as_slice()) {
+            ([x], [xv]) => crate::svg::line_chart(
+                &format!("{name}: {m}"),
+                &x.key,
+                m,
+                xv,
+                &[(m.clone(), z)],
+                false,
+                &[],
+            ),
+            ([x, y], [xv, yv]) => {
+                let grid: Vec<Vec<f64>> = z.chunks(xv.len()).map(|c| c.to_vec()).collect();
+                crate::svg::heat_map(&format!("{name}: {m}"), &x.key, &y.key, xv, yv, &grid)
+            }
+            _ => return Ok(Vec::new()),
+        };
+        let file = out.join(format!("{name}_{m}.svg"));
+        std::fs::write(&file, svg).with_context(|| format!("writing {}", file.display()))?;
+        files.push(file);
+    }
+    Ok(files.iter().map(|f| f.display().to_string()).collect())
 }

@@ -1,15 +1,14 @@
 //! `twinlab sweep`: the points of a sweep definition (or of one shard of it), run in
 //! parallel, written as a table with a manifest beside it, and drawn.
 
-use crate::commands::build_scenario;
-use crate::output::{say, write_csv};
-use crate::ScenarioArgs;
+use crate::args::{build_scenario, ScenarioArgs};
+use crate::output::{draw, host_name, now, say, write_atomically, write_csv, write_table_parquet};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
-use twinlab_robots::lab::{Column, LabRobot};
-use twinlab_robots::scenario::{apply_override_value, valid_keys};
-use twinlab_robots::sweep::{Axis, Design, FailedPoint, Manifest, Sampling, Shard};
+use std::path::Path;
+use twinlab_lab::scenario::{apply_override_value, valid_keys};
+use twinlab_lab::sweep::{Axis, Design, FailedPoint, Manifest, Sampling, Shard};
+use twinlab_lab::{Column, LabRobot};
 
 /// One point's figures of merit, or why its run failed.
 type PointResult = Result<Vec<(String, f64)>, String>;
@@ -48,29 +47,6 @@ fn chosen_shard(arg: Option<&str>) -> Result<Shard> {
     Ok(Shard::from_env(|k| std::env::var(k).ok())
         .map_err(|e| anyhow!(e))?
         .unwrap_or(Shard::WHOLE))
-}
-
-/// The machine's name, for manifests.
-pub(crate) fn host_name() -> String {
-    std::fs::read_to_string("/proc/sys/kernel/hostname")
-        .ok()
-        .or_else(|| std::env::var("HOSTNAME").ok())
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .unwrap_or_else(|| "unknown".into())
-}
-
-/// Now, as RFC 3339 in UTC.
-pub(crate) fn now() -> String {
-    jiff::Timestamp::now().to_string()
-}
-
-/// Writes `text` to `path` through a temporary file and a rename, so that a reader (or a
-/// kill) never sees half a file.
-pub(crate) fn write_atomically(path: &Path, text: &str) -> Result<()> {
-    let tmp = path.with_extension("json.partial");
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("writing {}", path.display()))
 }
 
 pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> Result<()> {
@@ -127,7 +103,7 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
         .collect::<Result<_>>()?;
     let assets = robot.assets(&base)?;
     std::fs::create_dir_all(req.out).with_context(|| format!("creating {}", req.out.display()))?;
-    let _scope = twinlab_robots::twin::simulating();
+    let _scope = twinlab_lab::twin::simulating();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(req.threads.unwrap_or(0))
         .build()?;
@@ -147,12 +123,12 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
         scenarios
             .par_iter()
             .map(|sc| {
-                if twinlab_robots::twin::interrupt_requested() {
+                if twinlab_lab::twin::interrupt_requested() {
                     return None;
                 }
                 let r = robot.evaluate(sc).map_err(|e| e.to_string());
                 bar.inc(1);
-                if twinlab_robots::twin::interrupt_requested() {
+                if twinlab_lab::twin::interrupt_requested() {
                     return None;
                 }
                 Some(r)
@@ -205,7 +181,7 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
         .filter(|(_, r)| r.is_none())
         .map(|(i, _)| *i)
         .collect();
-    let interrupted = twinlab_robots::twin::interrupt_requested();
+    let interrupted = twinlab_lab::twin::interrupt_requested();
     // The design's seed, and the robot's for the base scenario (a swept `seed` key gives
     // each point its own: the table has it).
     let mut seeds = match design {
@@ -214,18 +190,18 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
     };
     seeds.extend(robot.seeds(&base)?);
     let manifest = Manifest {
-        format: twinlab_robots::sweep::manifest::MANIFEST_FORMAT,
+        format: twinlab_lab::sweep::manifest::MANIFEST_FORMAT,
         robot: name.into(),
         axes: axes.clone(),
         design: design.clone(),
         total_points: points.len(),
         shard,
         base_scenario: base.clone(),
-        twinlab_version: twinlab_robots::provenance::VERSION.into(),
-        git_commit: twinlab_robots::provenance::GIT_COMMIT.into(),
+        twinlab_version: twinlab_lab::provenance::VERSION.into(),
+        git_commit: twinlab_lab::provenance::GIT_COMMIT.into(),
         assets,
         seeds,
-        command_line: twinlab_robots::provenance::command_line(),
+        command_line: twinlab_lab::provenance::command_line(),
         host: host_name(),
         started,
         finished: now(),
@@ -278,82 +254,4 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
         say(&format!("wrote {}", files.join(", ")));
     }
     Ok(())
-}
-
-/// The table as Parquet beside its CSV (`.parquet`), the manifest in the schema metadata
-/// (`twinlab.manifest`) and the base scenario as TOML (`twinlab.scenario`); returns the file.
-pub(crate) fn write_table_parquet(
-    csv: &Path,
-    cols: &[Column],
-    manifest: &Manifest,
-) -> Result<String> {
-    let path = csv.with_extension("parquet");
-    crate::output::write_parquet(
-        &path,
-        cols,
-        &|_| None,
-        &[
-            ("twinlab.manifest", serde_json::to_string(manifest)?),
-            (
-                "twinlab.scenario",
-                toml::to_string(&manifest.base_scenario)?,
-            ),
-            ("twinlab.robot", manifest.robot.clone()),
-        ],
-    )?;
-    Ok(path.display().to_string())
-}
-
-/// Draws a whole sweep's metrics: a line per metric over one grid axis, a heat map over
-/// two; other sweeps (sampled, three axes or more) are left to the table. Returns the
-/// files written.
-pub(crate) fn draw(
-    name: &str,
-    manifest: &Manifest,
-    cols: &[Column],
-    out: &Path,
-) -> Result<Vec<String>> {
-    let Design::Grid { default_count } = manifest.design else {
-        return Ok(Vec::new());
-    };
-    let grids: Vec<Vec<f64>> = manifest
-        .axes
-        .iter()
-        .map(|a| a.grid_values(default_count))
-        .collect::<Result<_, _>>()
-        .map_err(|e| anyhow!(e))?;
-    let n = manifest.axes.len();
-    let mut files: Vec<PathBuf> = Vec::new();
-    for (k, m) in manifest.metrics.iter().enumerate() {
-        let Some(col) = cols.get(1 + n + k) else {
-            continue;
-        };
-        // Place each row by its point index, so a partial table leaves gaps (NaN).
-        let mut z = vec![f64::NAN; manifest.total_points];
-        for (p, v) in cols[0].values.iter().zip(&col.values) {
-            if let Some(slot) = z.get_mut(*p as usize) {
-                *slot = *v;
-            }
-        }
-        let svg = match (manifest.axes.as_slice(), grids.as_slice()) {
-            ([x], [xv]) => crate::svg::line_chart(
-                &format!("{name}: {m}"),
-                &x.key,
-                m,
-                xv,
-                &[(m.clone(), z)],
-                false,
-                &[],
-            ),
-            ([x, y], [xv, yv]) => {
-                let grid: Vec<Vec<f64>> = z.chunks(xv.len()).map(|c| c.to_vec()).collect();
-                crate::svg::heat_map(&format!("{name}: {m}"), &x.key, &y.key, xv, yv, &grid)
-            }
-            _ => return Ok(Vec::new()),
-        };
-        let file = out.join(format!("{name}_{m}.svg"));
-        std::fs::write(&file, svg).with_context(|| format!("writing {}", file.display()))?;
-        files.push(file);
-    }
-    Ok(files.iter().map(|f| f.display().to_string()).collect())
 }

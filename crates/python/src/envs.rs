@@ -9,7 +9,7 @@ use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
-use twinlab_robots::env::{Env, EnvError, EnvRecorder, VectorEnv};
+use twinlab_lab::env::{Env, EnvError, EnvRecorder, VectorEnv};
 
 /// An `EnvError` as Python sees it: bad actions and bad scenarios are `ValueError`, a step
 /// after the end of an episode is `RuntimeError`.
@@ -83,7 +83,7 @@ pub struct NativeEnv {
     spec_json: String,
 }
 
-fn record_error(e: twinlab_robots::env::RecordingError) -> PyErr {
+fn record_error(e: twinlab_lab::env::RecordingError) -> PyErr {
     PyRuntimeError::new_err(format!("recording: {e}"))
 }
 

@@ -51,10 +51,10 @@ pub fn interruptible<T: Send + 'static>(
             }
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
                 if let Err(interrupt) = py.check_signals() {
-                    twinlab_robots::twin::request_interrupt();
+                    twinlab_lab::twin::request_interrupt();
                     let _ = py.detach(move || rx_now.recv());
                     let _ = worker.join();
-                    twinlab_robots::twin::clear_interrupt();
+                    twinlab_lab::twin::clear_interrupt();
                     return Err(interrupt);
                 }
                 rx = Some(rx_now);

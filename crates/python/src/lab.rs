@@ -6,7 +6,7 @@ use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use twinlab_robots::lab::LinearizationSource;
+use twinlab_lab::LinearizationSource;
 
 /// The robots: `(name, one line about it)`.
 #[pyfunction]

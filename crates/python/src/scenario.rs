@@ -2,8 +2,8 @@
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use twinlab_robots::lab::{LabRobot, Registry};
-use twinlab_robots::scenario::set_value;
+use twinlab_lab::scenario::set_value;
+use twinlab_lab::{LabRobot, Registry};
 
 /// The built-in robots, built once.
 pub fn registry() -> &'static Registry {
@@ -51,8 +51,9 @@ fn to_toml(key: &str, v: &serde_json::Value) -> PyResult<toml::Value> {
 }
 
 /// The robot's default scenario with `overrides` (a JSON object of dotted keys) applied,
-/// checked as the command line checks `--set`: an unknown key lists the valid ones, a value
-/// out of range names the key and its range.
+/// checked as the command line checks `--set`: an unknown key lists the valid ones, a wrong
+/// type names the key (a value out of range is refused, naming the key and its range, by
+/// the call that prepares the experiment from it, once).
 pub fn scenario(lab: &dyn LabRobot, overrides: &str) -> PyResult<toml::Value> {
     let parsed: serde_json::Value = serde_json::from_str(overrides)
         .map_err(|e| PyValueError::new_err(format!("scenario: {e}")))?;
@@ -65,6 +66,5 @@ pub fn scenario(lab: &dyn LabRobot, overrides: &str) -> PyResult<toml::Value> {
         tree = set_value(&tree, key, value)
             .map_err(|e| PyValueError::new_err(format!("{}: {e}", lab.name())))?;
     }
-    lab.check_scenario(&tree).map_err(value_error)?;
     Ok(tree)
 }

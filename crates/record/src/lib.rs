@@ -1,6 +1,6 @@
 //! Rerun recording for twinlab.
 //!
-//! A [`Recorder`] writes a headless `.rrd` file: the robot's link shapes from its URDF and
+//! A [`Recorder`] writes a headless `.rrd` file: a robot's link shapes (plain data, [`VisualShape`]) and
 //! their poses over simulated time, a translucent "ghost" for an analytic model's robot,
 //! scalar series with names and colours, and a blueprint that opens the file laid out.
 //! Data reaches the file as it is logged (Rerun's file sink streams), so a run that stops
@@ -16,4 +16,4 @@ mod shapes;
 
 pub use readback::{read_back, RecordingContents};
 pub use recorder::{standard_blueprint, RecordError, Recorder, SIM_TIME};
-pub use shapes::{Rgba, VisualStyle};
+pub use shapes::{Geometry, Rgba, VisualShape, VisualStyle};

@@ -1,10 +1,9 @@
 //! The recording stream and what twinlab logs into it.
 
-use crate::shapes::{self, Rgba, VisualStyle};
+use crate::shapes::{self, Rgba, VisualShape, VisualStyle};
 use nalgebra::Isometry3;
 use rerun::RecordingStream;
 use std::path::{Path, PathBuf};
-use twinlab_sim::UrdfModel;
 
 /// The timeline every twinlab recording uses: simulated time in seconds.
 pub const SIM_TIME: &str = "sim_time";
@@ -155,14 +154,14 @@ impl Recorder {
         Ok(())
     }
 
-    /// Logs a robot's URDF shapes (static) under `root`.
+    /// Logs a robot's shapes (static) under `root`.
     pub fn log_robot_shapes(
         &self,
         root: &str,
-        urdf: &UrdfModel,
+        shapes: &[VisualShape],
         style: VisualStyle,
     ) -> Result<(), RecordError> {
-        shapes::log_urdf_visuals(&self.rec, root, urdf, style).map_err(|e| self.err(e))
+        shapes::log_visuals(&self.rec, root, shapes, style).map_err(|e| self.err(e))
     }
 
     /// Logs link poses (world frame) at the current time under `root/<link>`.
@@ -200,6 +199,13 @@ impl Recorder {
                     .with_colors([color.to_rerun()])
                     .with_widths([width]),
             )
+            .map_err(|e| self.err(e))
+    }
+
+    /// Names a scalar series (static, once per series), leaving its colour to the viewer.
+    pub fn name_series(&self, path: &str, name: &str) -> Result<(), RecordError> {
+        self.rec
+            .log_static(path, &rerun::SeriesLines::new().with_names([name]))
             .map_err(|e| self.err(e))
     }
 

@@ -1,9 +1,8 @@
-//! URDF visual geometry drawn as Rerun primitives.
+//! Visual shapes as plain data, drawn as Rerun primitives. The caller turns its own robot
+//! description (a URDF, for twinlab) into [`VisualShape`]s; this crate knows no file format.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3};
 use rerun::{RecordingStream, RecordingStreamResult};
-use twinlab_sim::urdf_rs::{self, Geometry};
-use twinlab_sim::UrdfModel;
 
 /// An RGBA colour, components in 0..=1.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,20 +19,60 @@ impl Rgba {
 /// How a robot's shapes are drawn.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum VisualStyle {
-    /// The URDF's own material colours (grey where none is given).
+    /// Each shape's own colour.
     Solid,
     /// One translucent colour for every shape: the analytic-model ghost.
     Ghost(Rgba),
 }
 
-/// The pose of a URDF origin element.
-pub fn origin_to_isometry(origin: &urdf_rs::Pose) -> Isometry3<f64> {
-    let [x, y, z] = origin.xyz.0;
-    let [r, p, yaw] = origin.rpy.0;
-    Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(r, p, yaw),
-    )
+/// A shape's geometry, in its own frame (SI units).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// A box centred on the frame, with these full edge lengths along x, y, z.
+    Box {
+        /// Edge lengths (m).
+        size: [f64; 3],
+    },
+    /// A cylinder along z, centred on the frame.
+    Cylinder {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// A capsule along z, centred on the frame: `length` between the centres of its caps.
+    Capsule {
+        /// Radius (m).
+        radius: f64,
+        /// Length (m).
+        length: f64,
+    },
+    /// A sphere centred on the frame.
+    Sphere {
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A mesh file, named but not drawn.
+    Mesh {
+        /// The file's name as the robot description gives it.
+        filename: String,
+    },
+}
+
+/// One shape of a robot: the link it moves with, its pose in the link's frame, its geometry
+/// and colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisualShape {
+    /// The link (the entity `root/<link>` whose pose is logged over time).
+    pub link: String,
+    /// Its index among the link's shapes (`root/<link>/visual_<index>`).
+    pub index: usize,
+    /// Its pose relative to the link frame.
+    pub origin: Isometry3<f64>,
+    /// What it is.
+    pub geometry: Geometry,
+    /// Its colour, for [`VisualStyle::Solid`].
+    pub color: Rgba,
 }
 
 /// A Rerun transform from an isometry.
@@ -46,91 +85,65 @@ pub fn transform(iso: &Isometry3<f64>) -> rerun::Transform3D {
     )
 }
 
-fn material_color(urdf: &UrdfModel, m: Option<&urdf_rs::Material>) -> Rgba {
-    let named = |name: &str| {
-        urdf.robot
-            .materials
-            .iter()
-            .find(|g| g.name == name)
-            .and_then(|g| g.color.as_ref())
-    };
-    let c = m.and_then(|m| m.color.as_ref().or_else(|| named(&m.name)));
-    match c {
-        Some(c) => {
-            let v = c.rgba.0;
-            Rgba([v[0] as f32, v[1] as f32, v[2] as f32, v[3] as f32])
-        }
-        None => Rgba([0.6, 0.6, 0.6, 1.0]),
-    }
-}
-
-/// Logs every `<visual>` of every link as static shapes under `root/<link>/visual_<i>`,
-/// each with its URDF origin as a static transform relative to the link frame.
-pub fn log_urdf_visuals(
+/// Logs every shape as static data under `root/<link>/visual_<i>`, each with its origin as
+/// a static transform relative to the link frame.
+pub fn log_visuals(
     rec: &RecordingStream,
     root: &str,
-    urdf: &UrdfModel,
+    shapes: &[VisualShape],
     style: VisualStyle,
 ) -> RecordingStreamResult<()> {
-    for link in &urdf.robot.links {
-        for (i, vis) in link.visual.iter().enumerate() {
-            let path = format!("{root}/{}/visual_{i}", link.name);
-            let color = match style {
-                VisualStyle::Solid => material_color(urdf, vis.material.as_ref()),
-                VisualStyle::Ghost(c) => c,
-            }
-            .to_rerun();
-            let mut pose = origin_to_isometry(&vis.origin);
-            match &vis.geometry {
-                Geometry::Box { size } => {
-                    let h = size.0.map(|v| (v / 2.0) as f32);
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Boxes3D::from_half_sizes([(h[0], h[1], h[2])])
-                            .with_colors([color])
-                            .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                Geometry::Cylinder { radius, length } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Cylinders3D::from_lengths_and_radii(
-                            [*length as f32],
-                            [*radius as f32],
-                        )
+    for shape in shapes {
+        let path = format!("{root}/{}/visual_{}", shape.link, shape.index);
+        let color = match style {
+            VisualStyle::Solid => shape.color,
+            VisualStyle::Ghost(c) => c,
+        }
+        .to_rerun();
+        let mut pose = shape.origin;
+        match &shape.geometry {
+            Geometry::Box { size } => {
+                let h = size.map(|v| (v / 2.0) as f32);
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::Boxes3D::from_half_sizes([(h[0], h[1], h[2])])
                         .with_colors([color])
                         .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                Geometry::Capsule { radius, length } => {
-                    // Rerun's capsule starts at the origin and extends along +z; URDF's is centred.
-                    pose *= Translation3::new(0.0, 0.0, -length / 2.0);
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Capsules3D::from_lengths_and_radii(
-                            [*length as f32],
-                            [*radius as f32],
-                        )
-                        .with_colors([color]),
-                    )?;
-                }
-                Geometry::Sphere { radius } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::Ellipsoids3D::from_radii([*radius as f32])
-                            .with_colors([color])
-                            .with_fill_mode(rerun::FillMode::Solid),
-                    )?;
-                }
-                Geometry::Mesh { filename, .. } => {
-                    rec.log_static(
-                        path.as_str(),
-                        &rerun::TextDocument::new(format!("mesh {filename} (not drawn)")),
-                    )?;
-                }
+                )?;
             }
-            rec.log_static(path.as_str(), &transform(&pose))?;
+            Geometry::Cylinder { radius, length } => {
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::Cylinders3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                        .with_colors([color])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                )?;
+            }
+            Geometry::Capsule { radius, length } => {
+                // Rerun's capsule starts at the origin and extends along +z; this one is centred.
+                pose *= Translation3::new(0.0, 0.0, -length / 2.0);
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::Capsules3D::from_lengths_and_radii([*length as f32], [*radius as f32])
+                        .with_colors([color]),
+                )?;
+            }
+            Geometry::Sphere { radius } => {
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::Ellipsoids3D::from_radii([*radius as f32])
+                        .with_colors([color])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                )?;
+            }
+            Geometry::Mesh { filename } => {
+                rec.log_static(
+                    path.as_str(),
+                    &rerun::TextDocument::new(format!("mesh {filename} (not drawn)")),
+                )?;
+            }
         }
+        rec.log_static(path.as_str(), &transform(&pose))?;
     }
     Ok(())
 }

@@ -1,36 +1,20 @@
-//! The twinlab robots: one module per robot, each the only place that knows that robot.
+//! The twinlab robots: one module per robot, each the only place that knows that robot,
+//! each a [`twinlab_lab::Robot`] implemented on its prepared experiment; and
+//! [`registry`], the one file that lists them.
 //!
-//! [`twin`] is the shared loop: several plants (the Rapier physics, the analytic
-//! nonlinear model, its linearisation) driven in lockstep from the same initial state, each
-//! by its own instance of the same controller, with the same input saturation.
+//! Every robot folder has the same files for the same jobs: `scenario.rs` (the TOML keys
+//! and their checks), `experiment.rs` (the prepared experiment: URDF loaded, controller
+//! designed, plants built), `robot.rs` (the `Robot` implementation), `plants.rs`,
+//! `controller.rs`, `validation.rs` (the report section) and `robustness.rs` (the study of a
+//! wrong model); a robot with more has more files.
 
 #![warn(missing_docs)]
 
-pub mod actuator;
 pub mod ballbot;
 pub mod cartpole;
-pub mod env;
-pub mod error;
-pub mod joint_plant;
-pub mod lab;
-pub mod linearize;
-pub mod metrics;
 pub mod particle;
-pub mod provenance;
 pub mod quadrotor;
-pub mod recording;
 pub mod registry;
-pub mod robot;
-pub mod scenario;
-pub mod study;
-pub mod sweep;
-pub mod twin;
 pub mod vehicle;
 
-pub use twin::{Plant, Trajectory, Twin, TwinError, TwinTimings};
-
-/// The path naming built-in asset `name` (`builtin:<name>`, a file of the repository's
-/// `assets/` folder built into the library): what every default scenario loads.
-pub fn asset(name: &str) -> std::path::PathBuf {
-    twinlab_sim::assets::builtin(name)
-}
+pub use twinlab_lab::asset;

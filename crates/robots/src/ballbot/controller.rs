@@ -100,6 +100,8 @@ pub struct BallbotController {
     velocity: [f64; 2],
     max_speed: f64,
     last: [f64; 5],
+    /// The path's position at the last call (m).
+    last_reference: [f64; 2],
 }
 
 impl BallbotController {
@@ -131,6 +133,7 @@ impl BallbotController {
             velocity: [0.0; 2],
             max_speed,
             last: [0.0; 5],
+            last_reference: [f64::NAN; 2],
         }
     }
 
@@ -162,6 +165,7 @@ impl Controller for BallbotController {
         }
         self.ticks += 1;
         let r = self.path.sample(t);
+        self.last_reference = r.position;
         for k in 0..2 {
             let s = self.plane(x, k, t);
             // The commanded deviation from the path's own acceleration.
@@ -206,39 +210,10 @@ impl Controller for BallbotController {
             ("a2_ref", self.last[4]),
             ("ball_vx_cmd", self.velocity[0]),
             ("ball_vy_cmd", self.velocity[1]),
+            ("ref_x", self.last_reference[0]),
+            ("ref_y", self.last_reference[1]),
         ]
     }
-}
-
-/// The designs a summary lists: name, model, linearisation, gain.
-pub fn design_table(
-    exp: &super::experiment::BallbotExperiment,
-) -> Result<serde_json::Value, crate::error::RobotError> {
-    let s = &exp.scenario;
-    let mut out = serde_json::Map::new();
-    for (name, lin) in [
-        (
-            "thesis",
-            twinlab_models::ballbot::PlanarBallbot::thesis().upright_linearization(),
-        ),
-        ("urdf", exp.planar.upright_linearization()),
-        (
-            "kinematic",
-            kinematic_linearization(exp.planar.length, s.gravity),
-        ),
-    ] {
-        let d = design(&lin, s.q, s.r)?;
-        let poles: Vec<[f64; 2]> = d
-            .closed_loop_eigenvalues
-            .iter()
-            .map(|c| [c.re, c.im])
-            .collect();
-        out.insert(
-            name.into(),
-            serde_json::json!({ "a": crate::lab::rows(&lin.a), "b": crate::lab::rows(&lin.b), "k": crate::lab::rows(&d.k), "closed_loop_poles": poles }),
-        );
-    }
-    Ok(serde_json::Value::Object(out))
 }
 
 #[cfg(test)]

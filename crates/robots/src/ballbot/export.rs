@@ -15,8 +15,9 @@
 //! engine-side constraint) and the ball clamp (`preload`, an engine-side force) have no
 //! export at all.
 
-use super::experiment::{BallbotError, BallbotExperiment};
+use super::experiment::BallbotExperiment;
 use super::generator::{wheel_joint, WheelKind, BALL};
+use twinlab_lab::RobotError;
 use twinlab_sim::mjcf::{MjcfActuator, MjcfContactClass, MjcfFloor, MjcfFloorPair, MjcfOptions};
 
 /// Contact bits: rollers (1) meet the ball and the floor; the ball (2) meets the rollers;
@@ -26,15 +27,15 @@ const FLOOR_BITS: (u32, u32) = (4, 1);
 
 impl BallbotExperiment {
     /// The MuJoCo export's options (module docs).
-    pub fn mjcf_options(&self) -> Result<MjcfOptions, BallbotError> {
+    pub fn mjcf_options(&self) -> Result<MjcfOptions, RobotError> {
         let s = &self.scenario;
         if s.wheels == WheelKind::Ideal {
-            return Err(BallbotError::Config(
+            return Err(RobotError::Config(
                 "wheels = ideal: the ideal omniwheel is an engine-side constraint with no MJCF export; export the jointed rollers (wheels = \"rollers\")".into(),
             ));
         }
         if s.preload > 0.0 {
-            return Err(BallbotError::Config(format!(
+            return Err(RobotError::Config(format!(
                 "preload = {}: the ball clamp is an engine-side force with no MJCF export; export with preload = 0",
                 s.preload
             )));
@@ -54,7 +55,6 @@ impl BallbotExperiment {
             m.motor_constant * m.supply_voltage / m.resistance * m.gear_ratio * m.gear_efficiency;
         let time_constant = (1.0 / (std::f64::consts::TAU * s.contact_frequency)).max(2.0 * s.dt);
         Ok(MjcfOptions {
-            timestep: s.dt,
             gravity: [0.0, 0.0, -s.gravity],
             floating_root: true,
             friction: [mu, 0.005, 0.0001],

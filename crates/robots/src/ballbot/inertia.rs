@@ -1,22 +1,23 @@
 //! The ballbot's inertias read from its URDF and parameter file, and the planar models
 //! with inertia built from them ([`InertialPlanar`], one per plane).
 
-use super::experiment::{BallbotError, BallbotExperiment};
 use super::generator::BALL;
 use super::kinematics::OmniKinematics;
+use super::params::BallbotParams;
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
-use twinlab_models::ballbot::InertialPlanar;
+use twinlab_lab::RobotError;
+use twinlab_models::ballbot::{InertialPlanar, PlanarBallbot};
+use twinlab_sim::UrdfModel;
 
 /// A wheel's inertia about its axle: hub (with the gearmotor's rotor reflected through
 /// the gear, `J_rotor N²`) and every roller (its own inertia plus m d² from the axle).
-pub fn wheel_inertia(exp: &BallbotExperiment) -> f64 {
-    let w = &exp.params.wheel;
-    let axial =
-        w.hub_inertia + exp.params.motor.rotor_inertia * exp.params.motor.gear_ratio.powi(2);
+pub fn wheel_inertia(params: &BallbotParams) -> f64 {
+    let w = &params.wheel;
+    let axial = w.hub_inertia + params.motor.rotor_inertia * params.motor.gear_ratio.powi(2);
     let mut total = axial;
     for r in 0..w.rows {
         for k in 0..w.rollers_per_row {
-            let (c, _, _) = super::generator::roller_geometry(&exp.params, r, k);
+            let (c, _, _) = super::generator::roller_geometry(params, r, k);
             total += w.roller_inertia + w.roller_mass * (c.y * c.y + c.z * c.z);
         }
     }
@@ -25,15 +26,14 @@ pub fn wheel_inertia(exp: &BallbotExperiment) -> f64 {
 
 /// The inertia of everything but the ball (body, wheels, rollers at zero joint angles)
 /// about its centre of mass, in the body frame, from the URDF.
-pub fn body_inertia(exp: &BallbotExperiment) -> Result<Matrix3<f64>, BallbotError> {
-    let poses =
-        twinlab_sim::kinematics::forward_kinematics(&exp.urdf, Isometry3::identity(), |_| None);
+pub fn body_inertia(urdf: &UrdfModel) -> Result<Matrix3<f64>, RobotError> {
+    let poses = twinlab_sim::kinematics::forward_kinematics(urdf, Isometry3::identity(), |_| None);
     let mut parts = Vec::new();
     for (name, pose) in &poses {
         if name == BALL {
             continue;
         }
-        let link = exp.urdf.link(name, "the ballbot's body inertia")?;
+        let link = urdf.link(name, "the ballbot's body inertia")?;
         let i = &link.inertial;
         let local = Matrix3::new(
             i.inertia.ixx,
@@ -90,22 +90,27 @@ pub fn wheel_spin_terms(kinematics: &OmniKinematics, axial: f64, e: &Vector3<f64
 }
 
 /// The planar models with the ball's, body's and wheels' inertia of the XZ and YZ planes,
-/// all from the URDF and the parameter file.
-pub fn inertial_planars(exp: &BallbotExperiment) -> Result<[InertialPlanar; 2], BallbotError> {
-    let body = body_inertia(exp)?;
-    let ball = &exp.params.ball;
-    let kinematics = OmniKinematics::new(&exp.params);
-    let axial = wheel_inertia(exp);
+/// all from the URDF and the parameter file: `planar` gives the body's mass and centre of
+/// mass height (read from the same URDF).
+pub fn inertial_planars(
+    urdf: &UrdfModel,
+    params: &BallbotParams,
+    planar: &PlanarBallbot,
+) -> Result<[InertialPlanar; 2], RobotError> {
+    let body = body_inertia(urdf)?;
+    let ball = &params.ball;
+    let kinematics = OmniKinematics::new(params);
+    let axial = wheel_inertia(params);
     Ok(PLANE_AXES.map(|e| {
         let (wheel_inertia, wheel_coupling) = wheel_spin_terms(&kinematics, axial, &e);
         InertialPlanar {
             ball_mass: ball.mass,
             ball_inertia: ball.inertia_factor * ball.mass * ball.radius * ball.radius,
             ball_radius: ball.radius,
-            body_mass: exp.planar.body_mass,
+            body_mass: planar.body_mass,
             body_inertia: (e.transpose() * body * e)[0],
-            length: exp.planar.length,
-            gravity: exp.scenario.gravity,
+            length: planar.length,
+            gravity: planar.gravity,
             wheel_inertia,
             wheel_coupling,
         }

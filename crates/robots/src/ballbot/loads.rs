@@ -3,11 +3,14 @@
 //! the contact normal (which may pull, since that lock is bilateral). What a recovery from
 //! a large tilt asks of the wheels' grip follows from it ([`fall_loads`]).
 
-use super::experiment::{BallbotError, BallbotExperiment, BallbotScenario};
+use super::experiment::BallbotExperiment;
 use super::generator::{WheelKind, BALL};
-use super::plant::PhysicsBallbot;
-use crate::twin::Plant;
+use super::plants::PhysicsBallbot;
+use super::scenario::BallbotScenario;
 use serde::Serialize;
+use twinlab_lab::twin::Plant;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 use twinlab_sim::Omniwheel;
 
 /// One wheel's grip on the ball over the last physics step.
@@ -114,13 +117,13 @@ pub fn fall_loads(
     tilt: f64,
     seconds: f64,
     window: f64,
-) -> Result<FallLoads, BallbotError> {
+) -> Result<FallLoads, RobotError> {
     let mut s = base.clone();
     s.initial.lean_x = tilt;
     s.initial.lean_y = 0.0;
     s.push.time = -1.0;
     s.path = Vec::new();
-    let exp = BallbotExperiment::new(s)?;
+    let exp = BallbotExperiment::build(s)?;
     let mut plant = exp.physics()?;
     let mut controller = exp.chosen_controller();
     let static_load = static_wheel_load(
@@ -188,7 +191,7 @@ pub const LIFT_OFF_PLANTS: [(&str, WheelKind, f64); 4] = [
 /// The validation report's lift-off section: for every plant of [`LIFT_OFF_PLANTS`] and
 /// tilt of [`LIFT_OFF_TILTS`], whether it recovered and what its wheels' loads did over the
 /// first second.
-pub fn lift_off_markdown(base: &BallbotScenario) -> Result<String, BallbotError> {
+pub fn lift_off_markdown(base: &BallbotScenario) -> Result<String, RobotError> {
     let mut md = String::from(
         "\nWhy the rollers recover less: the wheels' normal loads from the solver over the first second of a recovery from a lean towards +x (6 s, no path; the clamp holds the ball up into the wheels, `preload`). Each cell: recovered or fell; the smallest load of any wheel (N; < 0 is a pull, which only the ideal omniwheel's bilateral lock can give); the share of steps in which some wheel had no roller on the ball (rollers) or pulled (ideal).\n\n| tilt (rad) |",
     );

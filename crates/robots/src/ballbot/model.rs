@@ -12,16 +12,16 @@
 //!   component. The planes stay decoupled: spin about the vertical is not modelled.
 //!
 //! Both integrate with RK4 over the physics step, the actuator's output held
-//! ([`crate::twin::ModelPlant`]).
+//! ([`twinlab_lab::twin::ModelPlant`]).
 
 use super::generator::BALL;
 use super::inertia::PLANE_AXES;
 use super::kinematics::OmniKinematics;
-use super::plant::{motor_telemetry, Drive, STATES};
-use crate::actuator::Actuator;
-use crate::twin::{LinkPoses, ModelPlant, Plant};
+use super::plants::{motor_telemetry, Drive, STATES};
 use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
+use twinlab_lab::actuator::Actuator;
+use twinlab_lab::twin::{LinkPoses, ModelPlant, Plant};
 use twinlab_models::ballbot::{InertialPlanar, Planar, TwoPlanes};
 use twinlab_models::{Dynamics, Scalar};
 use twinlab_sim::kinematics::forward_kinematics;
@@ -259,6 +259,9 @@ impl Plant for ModelBallbot {
     }
     fn fault(&self) -> Option<String> {
         self.plant.fault()
+    }
+    fn step_size(&self) -> f64 {
+        self.plant.step_size()
     }
     fn time(&self) -> f64 {
         self.plant.time()

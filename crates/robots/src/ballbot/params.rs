@@ -129,7 +129,7 @@ pub struct BallbotParams {
 impl BallbotParams {
     /// Reads and checks the file; errors name the file, and the key with its valid range.
     pub fn load(path: &Path) -> Result<Self, String> {
-        let text = crate::scenario::read_toml_text(path)
+        let text = twinlab_lab::scenario::read_toml_text(path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         let p: Self = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         p.validate()

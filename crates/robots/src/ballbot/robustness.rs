@@ -2,10 +2,11 @@
 //! body, the physics' is heavier or lighter (`physics.body_mass_scale`) and carries its
 //! centre of mass lower or higher (`physics.body_com_scale`), from one tilt.
 
-use super::experiment::{BallbotError, BallbotScenario};
+use super::scenario::BallbotScenario;
 use super::sweeps::sweep_run;
-use crate::lab::Column;
-use crate::study::Grid;
+use twinlab_lab::outputs::Column;
+use twinlab_lab::study::Grid;
+use twinlab_lab::RobotError;
 
 /// The study's grid: rows [`COM_SCALES`], columns [`MASS_SCALES`].
 pub const GRID: Grid = Grid::new("COM height × \\ body mass ×", &COM_SCALES, &MASS_SCALES);
@@ -31,7 +32,7 @@ pub struct BodyPoint {
 }
 
 /// Every combination of [`MASS_SCALES`] and [`COM_SCALES`] from [`TILT`], 8 s, no path.
-pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, BallbotError> {
+pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, RobotError> {
     GRID.run(|com_scale, mass_scale| {
         let mut s = base.clone();
         s.physics.body_mass_scale = mass_scale;
@@ -52,7 +53,7 @@ pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, BallbotError
 }
 
 /// The report's robustness section (Markdown) and its table.
-pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>), BallbotError> {
+pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = body_study(base)?;
     let mut md = format!(
         "\n### Robustness: the nominal design on another body\n\nThe LQ gain and the planar model keep the URDF's body; the physics' body has its mass scaled (`physics.body_mass_scale`) and its centre of mass raised or lowered above the ball's centre (`physics.body_com_scale`, the inertia with the square), from a lean of {TILT} rad towards +x, no path, 8 s (`twinlab sweep ballbot --over \"physics.body_mass_scale=[0.5,0.75,1,1.5,2]\" --over \"physics.body_com_scale=[0.5,0.75,1,1.5,2]\" --set initial.lean_x={TILT} --set 'path=[]' --set push.time=-1 --set duration=8`). Each cell: recovered (✓, with the nominal model's largest lean error over the first 3 s relative to the tilt) or fell (✗).\n\n"

@@ -1,14 +1,14 @@
 //! Validation 3: where the decoupled planar models stop holding — closed-loop runs from a
 //! tilt, physics against each planar model under its own controller, and their report.
 
-use super::experiment::{
-    BallbotError, BallbotExperiment, BallbotInitial, BallbotScenario, ModelKind, Push,
-};
+use super::experiment::BallbotExperiment;
 use super::path::PathSegment;
-use crate::lab::{Column, Figure};
-use crate::robot::Experiment as _;
+use super::scenario::{BallbotInitial, BallbotScenario, ModelKind, Push};
 use nalgebra::DVector;
 use serde::Serialize;
+use twinlab_lab::outputs::{Column, Figure};
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 
 /// One point of a tilt sweep.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -47,24 +47,25 @@ pub struct TiltSweep {
 
 /// One closed-loop run of a sweep: the largest lean difference over the first 3 s (rad)
 /// and whether the physics recovered; `None` when the run failed (diverged).
-pub(crate) fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, BallbotError> {
-    let exp = BallbotExperiment::new(s)?;
-    let Ok(run) = exp.run(None) else {
+pub(crate) fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, RobotError> {
+    let exp = BallbotExperiment::build(s)?;
+    let Ok(run) = twinlab_lab::runner::run(&exp, None) else {
         return Ok(None);
     };
-    let n = run.physics.x.len().min(run.model.x.len());
+    let (physics, model) = (run.physics(), run.model());
+    let n = physics.x.len().min(model.x.len());
     let e = (0..n)
-        .filter(|&k| run.physics.t[k] <= 3.0)
+        .filter(|&k| physics.t[k] <= 3.0)
         .map(|k| {
-            let (p, m) = (&run.physics.x[k], &run.model.x[k]);
+            let (p, m) = (&physics.x[k], &model.x[k]);
             ((p[0] - m[0]).powi(2) + (p[4] - m[4]).powi(2)).sqrt()
         })
         .fold(0.0, f64::max);
     // Upright at the end and never fallen on the way (a robot upside down has small
     // sines: judge by the angles themselves).
     let lean = |x: &DVector<f64>| x[0].abs().max(x[4].abs());
-    let fell = run.physics.x.iter().any(|x| lean(x) > 1.0);
-    let last = run.physics.x.last().map(lean).unwrap_or(f64::NAN);
+    let fell = physics.x.iter().any(|x| lean(x) > 1.0);
+    let last = physics.x.last().map(lean).unwrap_or(f64::NAN);
     Ok(Some((e, !fell && last < 0.02)))
 }
 
@@ -74,7 +75,7 @@ pub(crate) fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, Ballb
 /// plant `base.wheels` says. Metric: largest
 /// |lean_model − lean_physics| over the first 3 s divided by the initial tilt (both leans
 /// together when both planes start tilted: `√2 tilt`).
-pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, BallbotError> {
+pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, RobotError> {
     type Case = (&'static str, fn(f64) -> BallbotInitial, bool);
     let cases: [Case; 4] = [
         (

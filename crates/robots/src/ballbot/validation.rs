@@ -3,19 +3,22 @@
 //! motor's exact response, the physics' own linearisation against the planar models, and
 //! sweeps of where the decoupled planar model stops holding ([`super::sweeps`]).
 
-use super::experiment::{BallbotError, BallbotExperiment, BallbotScenario};
+use super::experiment::BallbotExperiment;
 use super::generator::{WheelKind, BALL, BODY};
 use super::inertia::{inertial_planars, wheel_inertia};
 use super::loads::{lift_off_markdown, roller_wheel};
 use super::motor::DcMotor;
-use super::plant::{speed_pid, PhysicsBallbot};
+use super::plants::{speed_pid, PhysicsBallbot};
+use super::scenario::BallbotScenario;
 use super::sweeps::{sweep_figure, sweep_markdown};
 pub use super::sweeps::{tilt_sweeps, TiltPoint, TiltSweep};
-use crate::lab::ReportSection;
-use crate::metrics::largest;
-use crate::twin::Plant;
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
+use twinlab_lab::metrics::largest;
+use twinlab_lab::outputs::ReportSection;
+use twinlab_lab::twin::Plant;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 use twinlab_models::Linearization;
 use twinlab_sim::rapier3d::prelude::{RigidBody, RigidBodyType};
 
@@ -111,7 +114,7 @@ pub fn kinematics(
     exp: &BallbotExperiment,
     commands: &[[f64; 3]],
     seconds: f64,
-) -> Result<Vec<KinematicsRow>, BallbotError> {
+) -> Result<Vec<KinematicsRow>, RobotError> {
     let mut rows = Vec::new();
     for c in commands {
         let mut p = PhysicsBallbot::new(
@@ -162,7 +165,7 @@ pub fn speed_step(
     exp: &BallbotExperiment,
     step_to: f64,
     seconds: f64,
-) -> Result<Vec<(f64, f64, f64)>, BallbotError> {
+) -> Result<Vec<(f64, f64, f64)>, RobotError> {
     let mut p = PhysicsBallbot::new(
         exp.physics_urdf.clone(),
         exp.params.clone(),
@@ -175,7 +178,7 @@ pub fn speed_step(
     body(&mut p)?.set_body_type(RigidBodyType::Fixed, true);
     p.set_input(&DVector::from_row_slice(&[step_to, 0.0, 0.0]));
     let dt = exp.scenario.dt;
-    let inertia = wheel_inertia(exp);
+    let inertia = wheel_inertia(&exp.params);
     let mut pid = speed_pid(&exp.params, dt);
     let mut motor = DcMotor::new(exp.params.motor.clone());
     let mut w = 0.0;
@@ -210,16 +213,16 @@ pub struct PhysicsLinearisation {
 }
 
 /// The body's rigid body in `p`'s world, to lock or fix it.
-fn body(p: &mut PhysicsBallbot) -> Result<&mut RigidBody, BallbotError> {
+fn body(p: &mut PhysicsBallbot) -> Result<&mut RigidBody, RobotError> {
     let h = p
         .world
         .link_handle(BODY)
-        .ok_or_else(|| BallbotError::Config("no body link".into()))?;
+        .ok_or_else(|| RobotError::Config("no body link".into()))?;
     p.world
         .physics
         .bodies
         .get_mut(h)
-        .ok_or_else(|| BallbotError::Config("the body link has no rigid body".into()))
+        .ok_or_else(|| RobotError::Config("the body link has no rigid body".into()))
 }
 
 fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
@@ -236,7 +239,7 @@ fn planar_xz(x: &DVector<f64>) -> [f64; 4] {
 pub fn physics_linearization(
     exp: &BallbotExperiment,
     tilt: f64,
-) -> Result<PhysicsLinearisation, BallbotError> {
+) -> Result<PhysicsLinearisation, RobotError> {
     let dt = exp.scenario.dt;
     let mut base = PhysicsBallbot::new(
         exp.physics_urdf.clone(),
@@ -277,7 +280,7 @@ pub fn physics_linearization(
     }
     let p = &exp.planar;
     let ball = &exp.params.ball;
-    let [inertial_xz, _] = inertial_planars(exp)?;
+    let [inertial_xz, _] = inertial_planars(&exp.urdf, &exp.params, &exp.planar)?;
     let inertial = inertial_xz.upright_linearization();
     let mut thesis = p.upright_linearization();
     let per_torque = 1.0 / ((p.body_mass + p.ball_mass) * ball.radius);
@@ -300,8 +303,8 @@ pub const KINEMATICS_COMMANDS: [[f64; 3]; 5] = [
 ];
 
 /// The validation report section.
-pub fn report() -> Result<ReportSection, BallbotError> {
-    let exp = BallbotExperiment::new(BallbotScenario::default())?;
+pub fn report() -> Result<ReportSection, RobotError> {
+    let exp = BallbotExperiment::build(BallbotScenario::default())?;
     let kin = kinematics(&exp, &KINEMATICS_COMMANDS, 3.0)?;
     let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s; contacts: ball–roller points per step, mean penetration, mean contact zenith, slip along the rollers' locked direction):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple | contacts | penetration (mm) | zenith (°) | slip |\n|---|---|---|---|---|---|---|---|---|---|\n");
     let f3 = |v: [f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
@@ -328,7 +331,7 @@ pub fn report() -> Result<ReportSection, BallbotError> {
         worst, step.last().map(|s| s.1).unwrap_or(f64::NAN), step.last().map(|s| s.2).unwrap_or(f64::NAN)
     ));
     let lin = physics_linearization(&exp, 0.02)?;
-    let ideal = BallbotExperiment::new(BallbotScenario {
+    let ideal = BallbotExperiment::build(BallbotScenario {
         wheels: WheelKind::Ideal,
         ..exp.scenario.clone()
     })?;

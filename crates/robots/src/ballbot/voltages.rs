@@ -1,10 +1,11 @@
 //! The ballbot driven by raw motor commands: the three DC motors' terminal voltages, with
 //! the wheel-speed loops bypassed.
 
-use super::experiment::{BallbotError, BallbotExperiment};
-use crate::env::{ActionLevel, InnerLoop};
-use crate::robot::{signals, Signal};
-use crate::twin::Role;
+use super::experiment::BallbotExperiment;
+use twinlab_lab::env::{ActionLevel, InnerLoop};
+use twinlab_lab::twin::Role;
+use twinlab_lab::RobotError;
+use twinlab_lab::{signals, Signal};
 
 /// Inputs of the voltage level.
 pub const VOLTAGE_INPUTS: [Signal; 3] =
@@ -24,12 +25,12 @@ pub fn inner_loop(
     exp: &BallbotExperiment,
     level: &str,
     role: Role,
-) -> Result<Option<InnerLoop>, BallbotError> {
+) -> Result<Option<InnerLoop>, RobotError> {
     if level != VOLTAGE_LEVEL.name {
         return Ok(None);
     }
     if role != Role::Physics {
-        return Err(BallbotError::Config(format!(
+        return Err(RobotError::Config(format!(
             "action `voltages` drives the physics plant's motors; the `{role}` plant has none to drive"
         )));
     }

@@ -1,10 +1,10 @@
 //! The cart-pole as a Rapier plant, and link poses of the analytic model for drawing.
 
 use super::params::{CART_JOINT, POLE_JOINT};
-use crate::joint_plant::JointSpacePlant;
-use crate::twin::LinkPoses;
 use nalgebra::{DVector, Isometry3};
 use std::sync::Arc;
+use twinlab_lab::joint_plant::JointSpacePlant;
+use twinlab_lab::twin::LinkPoses;
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::{SimError, UrdfModel, WorldOptions};
 

@@ -3,11 +3,11 @@
 //! shorter (`physics.pole_mass_scale`, `physics.pole_length_scale`), from one demanding
 //! start. Each point also says how far the nominal model's prediction is off.
 
-use super::experiment::CartPoleError;
 use super::scenario::CartPoleScenario;
 use super::sweep::{evaluate, SweepSettings};
-use crate::lab::Column;
-use crate::study::Grid;
+use twinlab_lab::outputs::Column;
+use twinlab_lab::study::Grid;
+use twinlab_lab::RobotError;
 
 /// The study's grid: rows [`MASS_SCALES`], columns [`LENGTH_SCALES`].
 pub const GRID: Grid = Grid::new("pole mass × \\ length ×", &MASS_SCALES, &LENGTH_SCALES);
@@ -35,7 +35,7 @@ pub struct RobustnessPoint {
 }
 
 /// Every combination of [`MASS_SCALES`] and [`LENGTH_SCALES`] from [`START_ANGLE`].
-pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, CartPoleError> {
+pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, RobotError> {
     let settings = SweepSettings::default();
     GRID.run(|mass_scale, length_scale| {
         let mut sc = base.clone();
@@ -53,7 +53,7 @@ pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, CartP
 }
 
 /// The report's robustness section (Markdown) and its table.
-pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column>), CartPoleError> {
+pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = robustness(base)?;
     let mut md = format!(
         "\n### Robustness: the nominal design on another pole\n\nThe LQR and the nonlinear model keep the URDF's parameters; the physics' pole has its mass and its length (centre-of-mass distance, inertia with the square) scaled, from θ0 = {START_ANGLE} rad under the same ±{} N (`twinlab sweep cartpole --over \"physics.pole_mass_scale=[0.25,0.5,1,2,4,8]\" --over \"physics.pole_length_scale=[0.5,0.75,1,1.25,1.5,1.75,2]\" --set initial.theta={START_ANGLE}`). Each cell: recovered (✓, with the nominal model's prediction error max |Δθ| / θ0 over the first 3 s) or fell (✗).\n\n",

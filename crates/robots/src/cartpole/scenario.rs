@@ -1,10 +1,10 @@
 //! What a cart-pole run is made of: a TOML-loadable scenario.
 
-use crate::env::ResetRange;
-use crate::scenario::{check, check_finite, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_control::PidGains;
+use twinlab_lab::env::ResetRange;
+use twinlab_lab::scenario::{check, check_finite, ScenarioError};
 
 /// Which controller balances the pole.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -230,7 +230,7 @@ impl CartPoleScenario {
     /// Range checks of every key.
     pub fn validate(&self) -> Result<(), ScenarioError> {
         let fin = |v: f64| v.is_finite();
-        crate::robot::scenario_timing!(self).check()?;
+        twinlab_lab::scenario_timing!(self).check()?;
         check(
             fin(self.force_limit) && self.force_limit > 0.0,
             "force_limit",

@@ -8,11 +8,13 @@
 //! "recovers" when, by the end of `recovery_time`, |θ| < 0.01 rad and |p| < 0.05 m, having
 //! never tipped past |θ| = π/2 nor left the rail.
 
-use super::experiment::{CartPoleError, Experiment};
+use super::experiment::CartPoleExperiment;
 use super::scenario::{CartPoleScenario, ControllerKind};
-use crate::metrics::{max_abs_difference, peak_abs};
-use crate::twin::{Role, Trajectory, TwinError};
 use serde::Serialize;
+use twinlab_lab::metrics::{max_abs_difference, peak_abs};
+use twinlab_lab::twin::{Role, Trajectory, TwinError};
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 
 /// How the sweep is run.
 #[derive(Clone, Debug, Serialize)]
@@ -66,7 +68,7 @@ impl SweepRow {
     }
 }
 
-fn run_one(exp: &Experiment, which: Role) -> Result<(Trajectory, bool), CartPoleError> {
+fn run_one(exp: &CartPoleExperiment, which: Role) -> Result<(Trajectory, bool), RobotError> {
     let mut twin = exp.twin_of(&[which])?;
     let diverged = match exp.run_twin(&mut twin) {
         Ok(_) => false,
@@ -118,10 +120,10 @@ fn relative_error(
 /// Runs the three plants from the scenario's initial state, each for `recovery_time`
 /// under the scenario's controller, and compares them over `horizon`. The relative error
 /// divides by |θ0|, or by [`ANGLE_FLOOR`] when |θ0| is smaller.
-pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, CartPoleError> {
+pub fn evaluate(sc: &CartPoleScenario, s: &SweepSettings) -> Result<SweepRow, RobotError> {
     let mut sc = sc.clone();
     sc.duration = s.recovery_time;
-    let exp = Experiment::new(sc)?;
+    let exp = CartPoleExperiment::build(sc)?;
     let (phys, phys_div) = run_one(&exp, Role::Physics)?;
     let (model, model_div) = run_one(&exp, super::experiment::MODEL)?;
     let (lin, lin_div) = run_one(&exp, Role::Linear)?;
@@ -142,7 +144,7 @@ pub fn linearisation_sweep(
     base: &CartPoleScenario,
     angles_deg: &[f64],
     s: &SweepSettings,
-) -> Result<Vec<SweepRow>, CartPoleError> {
+) -> Result<Vec<SweepRow>, RobotError> {
     angles_deg
         .iter()
         .map(|&angle| evaluate(&scenario_at(base, angle, s), s))
@@ -154,8 +156,8 @@ pub fn physics_recovers(
     base: &CartPoleScenario,
     angle_deg: f64,
     s: &SweepSettings,
-) -> Result<bool, CartPoleError> {
-    let exp = Experiment::new(scenario_at(base, angle_deg, s))?;
+) -> Result<bool, RobotError> {
+    let exp = CartPoleExperiment::build(scenario_at(base, angle_deg, s))?;
     let (t, d) = run_one(&exp, Role::Physics)?;
     Ok(recovered(&t, d, s))
 }
@@ -169,7 +171,7 @@ pub fn recoverable_angle(
     step_deg: f64,
     max_deg: f64,
     resolution_deg: f64,
-) -> Result<Option<f64>, CartPoleError> {
+) -> Result<Option<f64>, RobotError> {
     let mut good = 0.0;
     let mut angle = step_deg;
     while angle <= max_deg + 1e-9 {

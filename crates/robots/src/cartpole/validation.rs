@@ -1,23 +1,25 @@
 //! The cart-pole's section of the validation report: where the upright linearisation stops
 //! holding, how far the LQR recovers the physics, and the linearisations side by side.
 
-use super::experiment::{CartPoleError, Experiment};
-use super::physics_cartpole;
+use super::experiment::CartPoleExperiment;
+use super::plants::physics_cartpole;
 use super::scenario::CartPoleScenario;
 use super::sweep::{
     first_angle_exceeding, linearisation_sweep, recoverable_angle, sweep_table, SweepRow,
     SweepSettings,
 };
-use crate::lab::{Column, Figure, ReportSection};
-use crate::linearize::physics_jacobians;
-use crate::metrics::largest;
 use nalgebra::DMatrix;
+use twinlab_lab::linearize::physics_jacobians;
+use twinlab_lab::metrics::largest;
+use twinlab_lab::outputs::{Column, Figure, ReportSection};
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 use twinlab_models::cartpole::{seed_accelerations, CartPole};
 use twinlab_models::Linearization;
 
 /// The upright linearisation of the seed's own equation (5.8, corrected), by central
 /// differences in the seed's coordinates mapped to ours (`θ = π/2 − q2`).
-pub fn seed_linearization(exp: &Experiment) -> Linearization {
+pub fn seed_linearization(exp: &CartPoleExperiment) -> Linearization {
     let p = exp.params;
     let f = |x: &[f64; 4], u: f64| {
         let [q1dd, q2dd] =
@@ -44,7 +46,7 @@ pub fn seed_linearization(exp: &Experiment) -> Linearization {
 }
 
 /// The Rapier plant's upright linearisation.
-pub fn physics_linearization(exp: &Experiment) -> Result<Linearization, CartPoleError> {
+pub fn physics_linearization(exp: &CartPoleExperiment) -> Result<Linearization, RobotError> {
     let (x0, u0) = CartPole::upright();
     let plant = physics_cartpole(exp.physics_urdf.clone(), exp.world_options(), &x0)?;
     Ok(physics_jacobians(&plant, &x0, &u0, 1e-2, 1e-1))
@@ -69,7 +71,7 @@ fn log_log_slope(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// The cart-pole's report section (deterministic: the same every run).
-pub fn report() -> Result<ReportSection, CartPoleError> {
+pub fn report() -> Result<ReportSection, RobotError> {
     let sc = CartPoleScenario::default();
     let s = SweepSettings::default();
     let angles: Vec<f64> = (1..=50).map(|a| a as f64).collect();
@@ -80,7 +82,7 @@ pub fn report() -> Result<ReportSection, CartPoleError> {
     };
     let rec_weak = recoverable_angle(&sc, &s, 1.0, 89.0, 0.1)?;
     let rec_strong = recoverable_angle(&strong, &s, 1.0, 89.0, 0.1)?;
-    let exp = Experiment::new(sc.clone())?;
+    let exp = CartPoleExperiment::build(sc.clone())?;
     let phys = physics_linearization(&exp)?;
     let seed = seed_linearization(&exp);
     let da = (&phys.a - &exp.linear.a).amax();

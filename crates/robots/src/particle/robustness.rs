@@ -3,11 +3,12 @@
 //! the true mass says what the physics should do; the nominal model, what the design
 //! expected.
 
-use super::{ParticleError, ParticleExperiment, ParticleScenario};
-use crate::lab::Column;
-use crate::metrics::largest;
-use crate::metrics::max_abs_difference;
-use crate::robot::Experiment as _;
+use super::experiment::{position_errors, ParticleExperiment};
+use super::scenario::ParticleScenario;
+use twinlab_lab::metrics::{largest, max_abs_difference};
+use twinlab_lab::outputs::Column;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 use twinlab_models::particle::Particle;
 
 /// The mass factors of the study.
@@ -29,36 +30,37 @@ pub struct MassPoint {
 }
 
 /// The default PD move (0 → 1 m, 5 s) on each mass of [`MASS_SCALES`].
-pub fn mass_study(base: &ParticleScenario) -> Result<Vec<MassPoint>, ParticleError> {
+pub fn mass_study(base: &ParticleScenario) -> Result<Vec<MassPoint>, RobotError> {
     let mut out = Vec::new();
     for &mass_scale in &MASS_SCALES {
         let mut sc = base.clone();
         sc.physics.mass_scale = mass_scale;
-        let exp = ParticleExperiment::new(sc)?;
-        let run = exp.run(None)?;
+        let exp = ParticleExperiment::build(sc)?;
+        let run = twinlab_lab::runner::run(&exp, None)?;
+        let (_, model_error) = position_errors(&run);
         let s = &exp.scenario;
         let truth = Particle::new(exp.model.mass * mass_scale)?;
         let closed: Vec<f64> = run
-            .physics
+            .physics()
             .t
             .iter()
             .map(|&t| truth.pd_response(s.kp, s.kd, s.target, s.p0, s.v0, t)[0])
             .collect();
         let size = (s.target - s.p0).abs();
-        let p = run.physics.component(0);
+        let p = run.physics().component(0);
         out.push(MassPoint {
             mass_scale,
             damping_ratio: s.kd / (2.0 * (s.kp * truth.mass).sqrt()),
             overshoot: p.iter().map(|x| (x - s.target) / size).fold(0.0, f64::max),
             closed_form_error: max_abs_difference(&p, &closed) / size,
-            model_error: run.max_model_error / size,
+            model_error: model_error / size,
         });
     }
     Ok(out)
 }
 
 /// The report's robustness section (Markdown) and its table.
-pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column>), ParticleError> {
+pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = mass_study(base)?;
     let mut md = format!(
         "\n### Robustness: the nominal PD on another mass\n\nThe PD gains (kP = {}, kD = {}) and the model keep the URDF's mass; the physics' particle has it scaled (`physics.mass_scale`), the move 0 → {} m over {} s. The closed form of the true mass predicts the physics; the nominal model is what the design expected.\n\n| mass × | damping ratio | overshoot | physics vs closed form (true mass) | physics vs nominal model |\n|---|---|---|---|---|\n",
@@ -79,15 +81,7 @@ pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column
         "\nThe physics follows the closed form of its true mass within {:.2}% of the move at every mass, so the mass is applied as asked; the loop stays stable for any mass (a PD on a double integrator), but the design's prediction is off by the amounts in the last column — from an overdamped crawl to an underdamped overshoot as the damping ratio falls below 1.\n",
         100.0 * worst_cf
     ));
-    let table = Column::table(
-        &points,
-        &[
-            ("mass_scale", &|p| p.mass_scale),
-            ("damping_ratio", &|p| p.damping_ratio),
-            ("overshoot", &|p| p.overshoot),
-            ("closed_form_error", &|p| p.closed_form_error),
-            ("model_error", &|p| p.model_error),
-        ],
-    );
+    let table = twinlab_lab::field_columns!(points =>
+        mass_scale, damping_ratio, overshoot, closed_form_error, model_error);
     Ok((md, table))
 }

@@ -1,10 +1,11 @@
 //! The particle's section of the validation report: the relative error against the closed
 //! form for every size of motion.
 
-use super::{ParticleError, ParticleExperiment, ParticleMode, ParticleRun, ParticleScenario};
-use crate::lab::{Column, Figure, ReportSection};
-use crate::robot::Experiment as _;
-use crate::robot::Summary;
+use super::experiment::{position_errors, ParticleExperiment};
+use super::scenario::{ParticleMode, ParticleScenario};
+use twinlab_lab::outputs::{Column, Figure, ReportSection};
+use twinlab_lab::Robot as _;
+use twinlab_lab::{RobotError, Run, Summary};
 
 /// The smallest size of motion the relative errors divide by (m): a motion of nothing (a
 /// PD move to where the mass already is) gives the error over 1 mm instead of over zero.
@@ -12,7 +13,8 @@ pub const SIZE_FLOOR: f64 = 1e-3;
 
 /// Relative errors of one run: against the closed form and against the RK4 model,
 /// divided by the size of the motion (the PD step or ½ a T²), at least [`SIZE_FLOOR`].
-pub fn metrics(exp: &ParticleExperiment, run: &ParticleRun) -> Vec<(String, f64)> {
+pub fn metrics(exp: &ParticleExperiment, run: &Run) -> Vec<(String, f64)> {
+    let (max_position_error, max_model_error) = position_errors(run);
     let s = &exp.scenario;
     let size = match s.mode {
         ParticleMode::Pd => (s.target - s.p0).abs(),
@@ -21,20 +23,20 @@ pub fn metrics(exp: &ParticleExperiment, run: &ParticleRun) -> Vec<(String, f64)
     }
     .max(SIZE_FLOOR);
     vec![
-        ("closed_form_error".into(), run.max_position_error / size),
-        ("model_error".into(), run.max_model_error / size),
-        ("max_position_error_m".into(), run.max_position_error),
+        ("closed_form_error".into(), max_position_error / size),
+        ("model_error".into(), max_model_error / size),
+        ("max_position_error_m".into(), max_position_error),
     ]
 }
 
-fn closed_form_error(sc: ParticleScenario) -> Result<f64, ParticleError> {
-    let exp = ParticleExperiment::new(sc)?;
-    let run = exp.run(None)?;
+fn closed_form_error(sc: ParticleScenario) -> Result<f64, RobotError> {
+    let exp = ParticleExperiment::build(sc)?;
+    let run = twinlab_lab::runner::run(&exp, None)?;
     Ok(metrics(&exp, &run)[0].1)
 }
 
 /// The particle's report section.
-pub fn report() -> Result<ReportSection, ParticleError> {
+pub fn report() -> Result<ReportSection, RobotError> {
     let amplitudes = [0.1, 0.3, 1.0, 3.0, 10.0];
     let mut pd = Vec::new();
     let mut cf = Vec::new();
@@ -54,7 +56,7 @@ pub fn report() -> Result<ReportSection, ParticleError> {
     }
     // The slider's travel (the URDF's joint limit): the double integrator has no rail ends,
     // so a motion that reaches one leaves the model by construction.
-    let exp = ParticleExperiment::new(ParticleScenario::default())?;
+    let exp = ParticleExperiment::build(ParticleScenario::default())?;
     let rail = exp.rail_limit();
     let travel = |mode: ParticleMode, a: f64| match mode {
         ParticleMode::Pd | ParticleMode::None => a,
@@ -141,23 +143,24 @@ pub fn report() -> Result<ReportSection, ParticleError> {
 }
 
 /// The run's summary: Markdown and JSON.
-pub fn summary(exp: &ParticleExperiment, run: &ParticleRun) -> Result<Summary, ParticleError> {
+pub fn summary(exp: &ParticleExperiment, run: &Run) -> Result<Summary, RobotError> {
     let s = &exp.scenario;
+    let (max_position_error, max_model_error) = position_errors(run);
     let markdown = format!(
             "# particle: {:?}, m = {} kg (from {})\n\n| quantity | value |\n|---|---|\n| largest position error vs the closed form | {:.3e} m |\n| largest position error vs the RK4 model | {:.3e} m |\n| final position (physics) | {:.6} m |\n",
             s.mode,
             exp.model.mass,
             s.urdf.display(),
-            run.max_position_error,
-            run.max_model_error,
-            run.physics.x.last().map(|x| x[0]).unwrap_or(f64::NAN)
+            max_position_error,
+            max_model_error,
+            run.physics().x.last().map(|x| x[0]).unwrap_or(f64::NAN)
         );
     let json = serde_json::json!({
         "robot": "particle",
         "scenario": serde_json::to_value(s)?,
         "mass": exp.model.mass,
-        "max_position_error_vs_closed_form": run.max_position_error,
-        "max_position_error_vs_model": run.max_model_error,
+        "max_position_error_vs_closed_form": max_position_error,
+        "max_position_error_vs_model": max_model_error,
     });
     Ok(Summary { markdown, json })
 }

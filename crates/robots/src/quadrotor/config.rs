@@ -97,7 +97,7 @@ pub struct QuadrotorConfig {
 impl QuadrotorConfig {
     /// Reads the sidecar TOML (errors name the file, line and key).
     pub fn load(path: &Path) -> Result<Self, String> {
-        let text = crate::scenario::read_toml_text(path)
+        let text = twinlab_lab::scenario::read_toml_text(path)
             .map_err(|e| format!("{}: {e}", path.display()))?;
         let c: Self = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         let [lo, hi] = c.rotor.thrust_limits;

@@ -12,12 +12,13 @@
 
 use super::config::{composite_body, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
-use super::plant::{quat, PhysicsQuadrotor, BASE};
-use crate::error::RobotError;
-use crate::twin::Plant;
+use super::plants::{PhysicsQuadrotor, BASE};
+use super::state::quat;
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};
 use twinlab_control::rpg::mixer::MixerConfig;
 use twinlab_control::rpg::rotor::RotorModel;
+use twinlab_lab::twin::Plant;
+use twinlab_lab::RobotError;
 use twinlab_models::linearize::jacobians;
 use twinlab_models::quadrotor::QuadrotorBody;
 use twinlab_models::Linearization;
@@ -89,7 +90,7 @@ pub fn closed_form(body: &QuadrotorBody, mixer: &MixerConfig) -> Linearization {
     // Rotor i at (±s, ±s): η = Σ r_i × f_i e_z + spin_i (κf)' f_i e_z.
     let xs = [s, s, -s, -s];
     let ys = [s, -s, -s, s];
-    let spin = super::plant::SPIN;
+    let spin = super::plants::SPIN;
     let mut b = DMatrix::zeros(12, 4);
     for i in 0..4 {
         b[(5, i)] = 1.0 / body.mass;

@@ -6,22 +6,26 @@
 //! Validation against the analytic models (quaternion model, 12-state hover linearisation,
 //! the planar 2D drone of the course notes) lives in [`linear`] and `tests/quadrotor*.rs`.
 
-pub mod cascade;
 pub mod config;
+pub mod controller;
 pub mod delay;
 pub mod experiment;
-pub mod lab;
 pub mod linear;
 pub mod min_snap;
 pub mod model;
-pub mod plant;
+pub mod plants;
 pub mod powertrain;
 pub mod rates;
+mod robot;
 pub mod robustness;
+pub mod scenario;
 pub mod sensor;
+pub mod state;
 pub mod trajectory;
 pub mod validation;
 
-pub use cascade::{Cascade, CascadeGains};
 pub use config::{composite_body, QuadrotorConfig};
-pub use plant::PhysicsQuadrotor;
+pub use controller::{Cascade, CascadeGains};
+pub use experiment::{QuadMetrics, QuadrotorExperiment};
+pub use plants::PhysicsQuadrotor;
+pub use scenario::QuadrotorScenario;

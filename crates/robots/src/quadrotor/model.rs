@@ -3,12 +3,12 @@
 //! (188–194, with rotor drag 8) integrated by RK4 for position, velocity and rates and by
 //! the exact zero-order quaternion update (204) with the step's mid-point rates.
 
-use super::plant::quat;
 use super::powertrain::Powertrain;
-use crate::actuator::Actuator;
-use crate::twin::{ModelPlant, PoseFn};
+use super::state::quat;
 use nalgebra::DVector;
 use twinlab_control::rpg::mixer::MixerConfig;
+use twinlab_lab::actuator::Actuator;
+use twinlab_lab::twin::{ModelPlant, PoseFn};
 use twinlab_models::integrate::rk4_step;
 use twinlab_models::quadrotor::{integrate_quaternion, QuadrotorBody};
 use twinlab_models::ModelError;
@@ -83,32 +83,46 @@ pub fn rk4_exact_attitude(
     Ok(next)
 }
 
-impl ModelQuadrotor {
-    /// A model from state `x0 = [p, v, q, ω]` (and optionally the voltage a battery
-    /// attached later starts at) with rotors at hover thrust.
-    pub fn hovering(
-        body: QuadrotorBody,
-        mixer: MixerConfig,
-        alpha: f64,
-        x0: DVector<f64>,
-        dt: f64,
-        poses: PoseFn,
-    ) -> Self {
-        let hover = body.mass * body.gravity / 4.0;
-        let drive = RotorDrive {
-            power: Powertrain::new(alpha, dt, [hover; 4]),
-            mixer,
-            start_voltage: x0.get(13).copied().unwrap_or(0.0),
-            out: DVector::zeros(4),
-            voltage: [0.0],
-        };
-        let x = x0.rows(0, 13).into_owned();
-        ModelPlant::driven(body, drive, x, dt, poses).with_step_rule(rk4_exact_attitude)
-    }
+/// A model from state `x0 = [p, v, q, ω]` (and optionally the voltage a battery attached
+/// later starts at) with rotors at hover thrust.
+pub fn hovering(
+    body: QuadrotorBody,
+    mixer: MixerConfig,
+    alpha: f64,
+    x0: DVector<f64>,
+    dt: f64,
+    poses: PoseFn,
+) -> ModelQuadrotor {
+    let hover = body.mass * body.gravity / 4.0;
+    let drive = RotorDrive {
+        power: Powertrain::new(alpha, dt, [hover; 4]),
+        mixer,
+        start_voltage: x0.get(13).copied().unwrap_or(0.0),
+        out: DVector::zeros(4),
+        voltage: [0.0],
+    };
+    let x = x0.rows(0, 13).into_owned();
+    ModelPlant::driven(body, drive, x, dt, poses)
+        .with_step_rule(rk4_exact_attitude)
+        .with_state_telemetry(super::state::attitude)
+}
 
+/// What the model plant adds to [`ModelPlant`] for the quadrotor: its battery and latency,
+/// and access to its motors (a trait, since the plant type is the lab core's).
+pub trait QuadrotorModel: Sized {
     /// Gives the model the same battery as the physics. The voltage starts at full charge
     /// unless the initial state gave one.
-    pub fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
+    fn with_battery(self, battery: super::config::BatterySection) -> Self;
+    /// Delays every command by `latency` seconds (0 for none), as the physics does.
+    fn with_latency(self, latency: f64) -> Self;
+    /// The motor thrusts now (N).
+    fn thrusts(&self) -> [f64; 4];
+    /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
+    fn set_thrusts(&mut self, thrusts: [f64; 4]);
+}
+
+impl QuadrotorModel for ModelQuadrotor {
+    fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
         let drive = self.actuator_mut();
         let v = if drive.start_voltage <= 0.0 {
             battery.full_voltage
@@ -119,21 +133,15 @@ impl ModelQuadrotor {
         drive.voltage = [v];
         self
     }
-
-    /// Delays every command by `latency` seconds (0 for none), as the physics does.
-    pub fn with_latency(mut self, latency: f64) -> Self {
+    fn with_latency(mut self, latency: f64) -> Self {
         let drive = self.actuator_mut();
         drive.power = drive.power.clone().with_latency(latency);
         self
     }
-
-    /// The motor thrusts now (N).
-    pub fn thrusts(&self) -> [f64; 4] {
+    fn thrusts(&self) -> [f64; 4] {
         self.actuator().thrusts()
     }
-
-    /// Sets the motors' current thrusts (N), e.g. to match another plant's motor state.
-    pub fn set_thrusts(&mut self, thrusts: [f64; 4]) {
+    fn set_thrusts(&mut self, thrusts: [f64; 4]) {
         self.actuator_mut().set_thrusts(thrusts);
     }
 }

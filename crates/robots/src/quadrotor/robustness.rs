@@ -2,11 +2,12 @@
 //! URDF's airframe, the physics' is heavier or lighter (`physics.mass_scale`) and has more
 //! or less inertia (`physics.inertia_scale`), on the default figure-eight.
 
-use super::experiment::{QuadrotorExperiment, QuadrotorScenario};
-use crate::error::RobotError;
-use crate::lab::Column;
-use crate::robot::Experiment as _;
-use crate::study::Grid;
+use super::experiment::QuadrotorExperiment;
+use super::scenario::QuadrotorScenario;
+use twinlab_lab::outputs::Column;
+use twinlab_lab::study::Grid;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 
 /// The study's grid: rows [`INERTIA_SCALES`], columns [`MASS_SCALES`].
 pub const GRID: Grid = Grid::new("inertia × \\ mass ×", &INERTIA_SCALES, &MASS_SCALES);
@@ -37,11 +38,11 @@ pub fn airframe_study(base: &QuadrotorScenario) -> Result<Vec<AirframePoint>, Ro
         let mut sc = base.clone();
         sc.physics.mass_scale = mass_scale;
         sc.physics.inertia_scale = inertia_scale;
-        let exp = QuadrotorExperiment::new(sc)?;
+        let exp = QuadrotorExperiment::build(sc)?;
         let errors = exp
-            .run(None)
+            .run_metrics()
             .ok()
-            .map(|r| (r.metrics.rms_position_error, r.metrics.max_position_error));
+            .map(|(_, m)| (m.rms_position_error, m.max_position_error));
         Ok(AirframePoint {
             mass_scale,
             inertia_scale,

@@ -2,7 +2,7 @@
 //! position, velocity, attitude (a small random rotation) and body rates, delayed by whole
 //! control ticks. Same seed, same noise: runs stay reproducible.
 
-use super::plant::quat;
+use super::state::quat;
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;

@@ -9,17 +9,17 @@
 
 use super::config::{DragSection, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
-use super::experiment::{MissionKind, QuadInitial, QuadrotorScenario};
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
-use crate::error::RobotError;
-use crate::lab::{Column, Figure, ReportSection};
-use crate::metrics::largest;
-use crate::robot::Experiment as _;
-use crate::twin::Plant;
+use super::scenario::{MissionKind, QuadInitial, QuadrotorScenario};
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
 use serde::Serialize;
 use twinlab_control::lqr::zoh;
+use twinlab_lab::metrics::largest;
+use twinlab_lab::outputs::{Column, Figure, ReportSection};
+use twinlab_lab::twin::Plant;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 use twinlab_models::drone2d::PlanarDrone;
 use twinlab_models::integrate::rk4_step;
 
@@ -390,15 +390,13 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
         base.seed = s;
     }
     let recovery_seed = seed.unwrap_or(RECOVERY_SEED);
-    let with = QuadrotorExperiment::new(base.clone())
-        .and_then(|e| e.run(None))?
-        .metrics;
-    let without = QuadrotorExperiment::new(QuadrotorScenario {
+    let with = QuadrotorExperiment::build(base.clone())?.run_metrics()?.1;
+    let without = QuadrotorExperiment::build(QuadrotorScenario {
         drag_compensation: false,
         ..base.clone()
-    })
-    .and_then(|e| e.run(None))?
-    .metrics;
+    })?
+    .run_metrics()?
+    .1;
     // A hover of `duration` seconds from the base scenario as `edit` changes it.
     let hover = |duration: f64, edit: &dyn Fn(&mut QuadrotorScenario)| {
         let mut sc = QuadrotorScenario {
@@ -407,42 +405,48 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
             ..base.clone()
         };
         edit(&mut sc);
-        QuadrotorExperiment::new(sc).and_then(|e| e.run(None))
+        let exp = QuadrotorExperiment::build(sc)?;
+        let (run, metrics) = exp.run_metrics()?;
+        Ok::<_, RobotError>((exp, run, metrics))
     };
     let tail = |comp: bool| -> Result<f64, RobotError> {
-        Ok(hover(60.0, &|sc| sc.battery_compensation = comp)?.late_altitude_rms())
+        let (exp, run, _) = hover(60.0, &|sc| sc.battery_compensation = comp)?;
+        Ok(exp.late_altitude_rms(&run))
     };
     let (bat_with, bat_without) = (tail(true)?, tail(false)?);
     let starts = random_initial_states(10, recovery_seed);
     let mut finals = Vec::new();
     for init in &starts {
-        let run = hover(8.0, &|sc| sc.initial = init.clone())?;
-        let x = run
-            .physics
+        let (exp, run, _) = hover(8.0, &|sc| sc.initial = init.clone())?;
+        let physics = run.physics();
+        let x = physics
             .x
             .last()
             .cloned()
             .unwrap_or_else(|| DVector::zeros(13));
-        let r = run.reference.last().copied().unwrap_or_default();
+        let r = physics
+            .t
+            .last()
+            .map(|&t| exp.mission.sample(t).p)
+            .unwrap_or_default();
         finals.push((nalgebra::Vector3::new(x[0], x[1], x[2]) - r).norm());
     }
     let worst = largest(finals.iter().copied());
-    let exp = QuadrotorExperiment::new(base.clone())?;
+    let exp = QuadrotorExperiment::build(base.clone())?;
     let mut sweeps = hover_sweeps(&exp)?;
     sweeps.push(planar_tilt_sweep(&exp)?);
     let mut md = sweep_markdown(&sweeps);
-    let noise =
-        |on: bool| hover(10.0, &|sc| sc.sensor_noise = on).map(|r| r.metrics.rms_position_error);
+    let noise = |on: bool| hover(10.0, &|sc| sc.sensor_noise = on).map(|r| r.2.rms_position_error);
     let s = &exp.config.sensor;
     md.push_str(&format!(
             "\nSensor ({} m, {} m/s, {} rad, {} rad/s, seed {}): 10 s hover RMS position error {:.2e} m with noise, {:.2e} m on the true state.\n",
             s.position, s.velocity, s.attitude, s.rate, base.seed, noise(true)?, noise(false)?
         ));
-    let wp = QuadrotorExperiment::new(QuadrotorScenario {
+    let wp = QuadrotorExperiment::build(QuadrotorScenario {
         mission: MissionKind::Waypoints,
         ..base.clone()
     })?;
-    let wp_run = wp.run(None)?.metrics;
+    let wp_run = wp.run_metrics()?.1;
     let f = &wp_run.feasibility;
     md.push_str(&format!(
             "\nMinimum-snap path through {} waypoints at {} m/s mean: largest speed {:.2} m/s, collective thrust {:.2}–{:.2} m/s² (limits {:.2}–{:.2}), roll/pitch rate up to {:.2} rad/s (eq. 84; limit {}), {}; RMS position error {:.3} m.\n\n",
@@ -454,7 +458,7 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
         ));
     md.push_str(&format!(
             "Figure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed {recovery_seed}): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
-            with.max_reference_speed, QuadrotorExperiment::new(base.clone())?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
+            with.max_reference_speed, QuadrotorExperiment::build(base.clone())?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
             if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
         ));
     let mut figures: Vec<Figure> = sweeps

@@ -3,12 +3,14 @@
 //! torques as motors (the plant's steering servo is a PD on those torques), limited by the
 //! URDF's `effort`.
 
-use super::{VehicleError, VehicleExperiment, REAR_WHEELS, STEER};
+use super::experiment::VehicleExperiment;
+use super::plants::{REAR_WHEELS, STEER};
+use twinlab_lab::RobotError;
 use twinlab_sim::mjcf::{MjcfActuator, MjcfFloor, MjcfOptions};
 
 impl VehicleExperiment {
     /// The MuJoCo export's options (module docs).
-    pub fn mjcf_options(&self) -> Result<MjcfOptions, VehicleError> {
+    pub fn mjcf_options(&self) -> Result<MjcfOptions, RobotError> {
         let s = &self.scenario;
         let motor = |joint: &str, limit: f64| MjcfActuator::JointMotor {
             joint: joint.into(),
@@ -21,7 +23,6 @@ impl VehicleExperiment {
             steer.push(motor(j, effort));
         }
         Ok(MjcfOptions {
-            timestep: s.dt,
             floating_root: true,
             friction: [s.friction, 0.005, 0.0001],
             actuators: drive.into_iter().chain(steer).collect(),

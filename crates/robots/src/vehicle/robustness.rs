@@ -3,11 +3,13 @@
 //! grip (`friction`), under the same commands, in a hard turn; the model's path stays the
 //! same, since it has neither.
 
-use super::{VehicleError, VehicleExperiment, VehicleScenario};
-use crate::lab::Column;
-use crate::metrics::largest;
-use crate::robot::Experiment as _;
-use crate::study::Grid;
+use super::experiment::VehicleExperiment;
+use super::scenario::VehicleScenario;
+use twinlab_lab::metrics::largest;
+use twinlab_lab::outputs::Column;
+use twinlab_lab::study::Grid;
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 
 /// The study's grid: rows [`FRICTIONS`], columns [`MASS_SCALES`].
 pub const GRID: Grid = Grid::new("friction \\ chassis mass ×", &FRICTIONS, &MASS_SCALES);
@@ -24,37 +26,37 @@ pub const TURN: (f64, f64) = (3.0, 0.35);
 #[derive(Clone, Copy, Debug)]
 pub struct CarPoint {
     /// Chassis mass factor.
-    pub mass_scale: f64,
+    pub chassis_mass_scale: f64,
     /// Friction coefficient.
     pub friction: f64,
     /// Largest distance between the physics' and the model's paths (m).
-    pub path_error: f64,
+    pub max_path_error: f64,
     /// The physics' speed over the steady window (m/s).
-    pub speed: f64,
+    pub physics_speed: f64,
     /// |κ_physics − κ_model| / κ_model.
     pub curvature_error: f64,
 }
 
 /// Every combination of [`MASS_SCALES`] and [`FRICTIONS`] in the [`TURN`].
-pub fn car_study(base: &VehicleScenario) -> Result<Vec<CarPoint>, VehicleError> {
+pub fn car_study(base: &VehicleScenario) -> Result<Vec<CarPoint>, RobotError> {
     GRID.run(|friction, mass_scale| {
         let mut sc = base.clone();
         (sc.speed, sc.steer) = TURN;
         sc.friction = friction;
         sc.physics.chassis_mass_scale = mass_scale;
-        let m = VehicleExperiment::new(sc)?.run(None)?.metrics;
+        let m = VehicleExperiment::build(sc)?.run_metrics()?;
         Ok(CarPoint {
-            mass_scale,
+            chassis_mass_scale: mass_scale,
             friction,
-            path_error: m.max_path_error,
-            speed: m.physics_speed,
+            max_path_error: m.max_path_error,
+            physics_speed: m.physics_speed,
             curvature_error: m.curvature_error,
         })
     })
 }
 
 /// The report's robustness section (Markdown) and its table.
-pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>), VehicleError> {
+pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = car_study(base)?;
     let (v, phi) = TURN;
     let mut md = format!(
@@ -64,15 +66,12 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
     md.push_str(&GRID.table(&points, |p| {
         format!(
             " {:.2} m, {:.2} m/s, {:.0}% |",
-            p.path_error,
-            p.speed,
+            p.max_path_error,
+            p.physics_speed,
             100.0 * p.curvature_error
         )
     }));
-    let lateral = v * v * phi.tan()
-        / super::VehicleExperiment::new(base.clone())?
-            .geometry
-            .wheelbase;
+    let lateral = v * v * phi.tan() / VehicleExperiment::build(base.clone())?.geometry.wheelbase;
     let grip = largest(FRICTIONS.iter().copied());
     let held = largest(
         points
@@ -85,15 +84,7 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
         lateral / 9.81,
         100.0 * held
     ));
-    let table = Column::table(
-        &points,
-        &[
-            ("chassis_mass_scale", &|p| p.mass_scale),
-            ("friction", &|p| p.friction),
-            ("max_path_error", &|p| p.path_error),
-            ("physics_speed", &|p| p.speed),
-            ("curvature_error", &|p| p.curvature_error),
-        ],
-    );
+    let table = twinlab_lab::field_columns!(points =>
+        chassis_mass_scale, friction, max_path_error, physics_speed, curvature_error);
     Ok((md, table))
 }

@@ -1,10 +1,12 @@
 //! The vehicle's section of the validation report: where the kinematic bicycle's no-slip
 //! assumption stops holding, as a function of the lateral acceleration.
 
-use super::{VehicleError, VehicleExperiment, VehicleMetrics, VehicleScenario};
-use crate::lab::{Column, Figure, ReportSection};
-use crate::metrics::largest;
-use crate::robot::Experiment as _;
+use super::experiment::{VehicleExperiment, VehicleMetrics};
+use super::scenario::VehicleScenario;
+use twinlab_lab::metrics::largest;
+use twinlab_lab::outputs::{Column, Figure, ReportSection};
+use twinlab_lab::Robot as _;
+use twinlab_lab::RobotError;
 
 /// The validation grid: speeds × steering angles.
 pub const SPEEDS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0];
@@ -12,7 +14,7 @@ pub const SPEEDS: [f64; 6] = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0];
 pub const STEERS: [f64; 4] = [0.1, 0.2, 0.35, 0.5];
 
 /// The vehicle's report section.
-pub fn report() -> Result<ReportSection, VehicleError> {
+pub fn report() -> Result<ReportSection, RobotError> {
     let base = VehicleScenario::default();
     let mut grid = Vec::new();
     for &steer in &STEERS {
@@ -22,8 +24,8 @@ pub fn report() -> Result<ReportSection, VehicleError> {
                 steer,
                 ..base.clone()
             };
-            let run = VehicleExperiment::new(sc).and_then(|e| e.run(None))?;
-            grid.push((speed, steer, run.metrics));
+            let metrics = VehicleExperiment::build(sc)?.run_metrics()?;
+            grid.push((speed, steer, metrics));
         }
     }
     let mut by_lat: Vec<&(f64, f64, VehicleMetrics)> = grid.iter().collect();
@@ -106,9 +108,7 @@ pub fn report() -> Result<ReportSection, VehicleError> {
                 steer: phi,
                 ..base.clone()
             };
-            let m = VehicleExperiment::new(sc)
-                .and_then(|e| e.run(None))?
-                .metrics;
+            let m = VehicleExperiment::build(sc).and_then(|e| e.run_metrics())?;
             if m.curvature_error > 0.10 {
                 hi = mid;
             } else {
@@ -118,7 +118,7 @@ pub fn report() -> Result<ReportSection, VehicleError> {
         let v = 0.5 * (lo + hi);
         Some((
             v,
-            v * v * phi.tan() / VehicleExperiment::new(base.clone())?.geometry.wheelbase,
+            v * v * phi.tan() / VehicleExperiment::build(base.clone())?.geometry.wheelbase,
         ))
     } else {
         None

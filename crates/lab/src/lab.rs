@@ -1,0 +1,239 @@
+//! [`Lab`]: the one implementation of the lab commands, for any [`Robot`].
+
+use crate::bench::bench_twin;
+use crate::env::{Env, RobotEnv};
+use crate::interface::LabRobot;
+use crate::outputs::{
+    lab_err, typed, untyped, BenchOutput, LabError, LinearizationOutput, LinearizationSource,
+    ReportSection, RunOutput,
+};
+use crate::robot::Robot;
+use crate::run::Run;
+use crate::twin::Saturation;
+use std::marker::PhantomData;
+use std::path::Path;
+use twinlab_sim::assets::AssetRef;
+
+/// Any [`Robot`] as a [`LabRobot`]: `run` with a recording finished even when the run
+/// fails, CSV columns named `<role>.<signal>`, the summary JSON with signals and
+/// provenance, `evaluate` for sweeps, `linearize`, `validate`, `bench`, `export mjcf` and
+/// environments.
+pub struct Lab<R>(PhantomData<fn() -> R>);
+
+impl<R: Robot> Default for Lab<R> {
+    fn default() -> Self {
+        Self(PhantomData)
+    }
+}
+
+impl<R: Robot> Lab<R> {
+    /// The lab of robot `R`.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The lab of robot `R`, boxed for a [`crate::interface::Registry`].
+    pub fn boxed() -> Box<dyn LabRobot> {
+        Box::new(Self::new())
+    }
+
+    fn err(&self) -> impl Fn(&dyn std::fmt::Display) -> LabError {
+        lab_err(R::NAME)
+    }
+
+    /// The prepared experiment of a scenario value.
+    pub fn experiment(&self, v: &toml::Value) -> Result<R, LabError> {
+        R::build(typed(R::NAME, v)?).map_err(|e| self.err()(&e))
+    }
+
+    /// The summary JSON with the robot's signals, the run's telemetry and its provenance
+    /// added.
+    fn summary_json(&self, exp: &R, run: &Run, mut json: serde_json::Value) -> serde_json::Value {
+        if let serde_json::Value::Object(map) = &mut json {
+            map.entry("robot").or_insert_with(|| R::NAME.into());
+            let telemetry: serde_json::Map<String, serde_json::Value> = run
+                .plants
+                .iter()
+                .map(|p| {
+                    let names: Vec<&str> = p.telemetry.iter().map(|c| c.name.as_str()).collect();
+                    (p.label.clone(), serde_json::json!(names))
+                })
+                .collect();
+            map.insert(
+                "signals".into(),
+                serde_json::json!({ "states": R::STATES, "inputs": R::INPUTS, "telemetry": telemetry }),
+            );
+            if let Some(t) = run.timings.interrupted_at {
+                map.insert(
+                    "interrupted".into(),
+                    serde_json::json!({ "at": t, "reason": "stopped by a signal" }),
+                );
+            }
+            let assets: Vec<AssetRef> = exp.assets().iter().map(|p| AssetRef::of(p)).collect();
+            let mut provenance = crate::provenance::json();
+            provenance["assets"] = serde_json::json!(assets);
+            provenance["seeds"] = exp
+                .seeds()
+                .into_iter()
+                .map(|(what, seed)| (what, serde_json::json!(seed)))
+                .collect::<serde_json::Map<_, _>>()
+                .into();
+            map.insert("provenance".into(), provenance);
+        }
+        json
+    }
+
+    /// A report section, or the error of a robot without one.
+    fn section(
+        &self,
+        s: Result<Option<ReportSection>, crate::RobotError>,
+    ) -> Result<ReportSection, LabError> {
+        s.map_err(|e| self.err()(&e))?.ok_or_else(|| LabError {
+            robot: R::NAME,
+            message: "no validation report for this robot".into(),
+        })
+    }
+}
+
+/// Runs `run` with a recorder writing `rrd` (if given), finishing the recording even when
+/// the run fails so that what was logged stays readable; errors name `robot`.
+pub fn record_run<T, E: std::fmt::Display>(
+    robot: &'static str,
+    app_id: &str,
+    rrd: Option<&Path>,
+    run: impl FnOnce(Option<&twinlab_record::Recorder>) -> Result<T, E>,
+) -> Result<T, LabError> {
+    let rec = rrd
+        .map(|p| twinlab_record::Recorder::create(app_id, p))
+        .transpose()
+        .map_err(|e| lab_err(robot)(&e))?;
+    let result = run(rec.as_ref());
+    if let Some(rec) = rec {
+        rec.finish().map_err(|e| lab_err(robot)(&e))?;
+    }
+    result.map_err(|e| lab_err(robot)(&e))
+}
+
+impl<R: Robot> LabRobot for Lab<R> {
+    fn name(&self) -> &'static str {
+        R::NAME
+    }
+    fn describe(&self) -> &'static str {
+        R::DESCRIPTION
+    }
+    fn default_scenario(&self) -> toml::Value {
+        untyped(R::NAME, &R::Scenario::default()).unwrap_or(toml::Value::Table(Default::default()))
+    }
+    fn parse_scenario(&self, text: &str, source_name: &str) -> Result<toml::Value, LabError> {
+        crate::scenario::parse_value::<R::Scenario>(text, source_name).map_err(|e| self.err()(&e))
+    }
+    fn check_scenario(&self, v: &toml::Value) -> Result<(), LabError> {
+        self.experiment(v).map(|_| ())
+    }
+    fn seeds(&self, v: &toml::Value) -> Result<Vec<(String, u64)>, LabError> {
+        Ok(self.experiment(v)?.seeds())
+    }
+    fn assets(&self, v: &toml::Value) -> Result<Vec<AssetRef>, LabError> {
+        Ok(self
+            .experiment(v)?
+            .assets()
+            .iter()
+            .map(|p| AssetRef::of(p))
+            .collect())
+    }
+    fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
+        let exp = self.experiment(v)?;
+        let app_id = format!("twinlab_{}", R::NAME);
+        let (run, summary) = record_run(R::NAME, &app_id, rrd, |rec| {
+            let run = crate::runner::run(&exp, rec).map_err(|e| e.to_string())?;
+            let summary = exp.summary(&run).map_err(|e| e.to_string())?;
+            if let Some(rec) = rec {
+                rec.markdown("summary", &summary.markdown)
+                    .map_err(|e| e.to_string())?;
+            }
+            Ok::<_, String>((run, summary))
+        })?;
+        Ok(RunOutput {
+            markdown: summary.markdown,
+            json: self.summary_json(&exp, &run, summary.json),
+            series: run.columns(R::STATES, R::INPUTS),
+        })
+    }
+    fn evaluate(&self, v: &toml::Value) -> Result<Vec<(String, f64)>, LabError> {
+        let exp = self.experiment(v)?;
+        let own = exp.evaluate().map_err(|e| self.err()(&e))?;
+        match own {
+            Some(metrics) => Ok(metrics),
+            None => {
+                let run = crate::runner::run(&exp, None).map_err(|e| self.err()(&e))?;
+                Ok(exp.metrics(&run))
+            }
+        }
+    }
+    fn linearizations(
+        &self,
+        v: &toml::Value,
+        sources: &[LinearizationSource],
+    ) -> Result<Vec<LinearizationOutput>, LabError> {
+        let exp = self.experiment(v)?;
+        sources
+            .iter()
+            .map(|source| {
+                exp.linearize(*source)
+                    .map_err(|e| self.err()(&e))?
+                    .ok_or_else(|| LabError {
+                        robot: R::NAME,
+                        message: format!("no `{}` linearisation for this robot", source.name()),
+                    })
+            })
+            .collect()
+    }
+    fn linearization_sources(&self) -> Vec<LinearizationSource> {
+        R::LINEARIZATION_SOURCES.to_vec()
+    }
+    fn validate(&self) -> Result<ReportSection, LabError> {
+        self.section(R::validate())
+    }
+    fn validate_seeded(&self, seed: u64) -> Result<ReportSection, LabError> {
+        self.section(R::validate_seeded(seed))
+    }
+    fn export_mjcf(&self, v: &toml::Value) -> Result<String, LabError> {
+        let exp = self.experiment(v)?;
+        let description = exp.description().ok_or_else(|| LabError {
+            robot: R::NAME,
+            message: "no MJCF export for this robot".into(),
+        })?;
+        let mut options = description.mjcf.map_err(|e| self.err()(&e))?;
+        // The step the engine integrates: the physics step over its substeps, from the one
+        // source of timing (a robot's options do not set it).
+        let t = exp.timing();
+        options.timestep = t.dt / t.substeps as f64;
+        twinlab_sim::mjcf::to_mjcf(description.physics, &options).map_err(|e| self.err()(&e))
+    }
+    fn make_env(
+        &self,
+        scenario: &toml::Value,
+        plant: &str,
+        action: &str,
+    ) -> Result<Box<dyn Env + '_>, LabError> {
+        Ok(Box::new(RobotEnv::<R>::new(scenario, plant, action)?))
+    }
+    fn bench(&self, v: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError> {
+        let exp = self.experiment(v)?;
+        let twin = exp.twin(false).map_err(|e| self.err()(&e))?;
+        let limits = Saturation(nalgebra::DVector::from_vec(exp.input_limits()));
+        bench_twin(
+            R::NAME,
+            exp.bench_description(),
+            twin,
+            &exp.timing(),
+            &limits,
+            recorded_run,
+            |rec| {
+                crate::runner::run(&exp, Some(rec))
+                    .map(|r| r.timings)
+                    .map_err(|e| e.to_string())
+            },
+        )
+    }
+}

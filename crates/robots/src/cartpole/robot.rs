@@ -1,0 +1,139 @@
+//! The cart-pole as a [`Robot`]: what the lab needs to run, sweep, linearise, validate and
+//! bench it.
+
+use super::experiment::{design, CartPoleExperiment, MODEL, STATES};
+use super::params::{params_from_urdf, CART_JOINT, CART_LINK, POLE_LINK};
+use super::scenario::{CartPoleScenario, RESET_RANGES};
+use super::summary::{summarise, summary_markdown};
+use super::sweep::{evaluate, SweepSettings};
+use super::validation::{physics_linearization, report, seed_linearization};
+use std::sync::Arc;
+use twinlab_lab::prelude::*;
+use twinlab_models::cartpole::CartPole;
+use twinlab_models::Linearization;
+use twinlab_sim::UrdfModel;
+
+impl Robot for CartPoleExperiment {
+    type Scenario = CartPoleScenario;
+
+    const NAME: &'static str = "cartpole";
+    const DESCRIPTION: &'static str = "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models";
+    const STATES: &'static [Signal] = &STATES;
+    const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
+    const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
+    const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
+
+    /// Validates the scenario, loads the URDF, reads the model's parameters from it and
+    /// designs the LQR on the upright linearisation.
+    fn build(scenario: CartPoleScenario) -> RobotResult<Self> {
+        scenario.validate()?;
+        let urdf = Arc::new(UrdfModel::load(&scenario.urdf)?);
+        let params = params_from_urdf(&urdf, scenario.gravity)?;
+        let scales = &scenario.physics;
+        let physics_urdf = if scales.is_nominal() {
+            urdf.clone()
+        } else {
+            let cart = urdf.with_link_scaled(CART_LINK, scales.cart_mass_scale, 1.0)?;
+            Arc::new(cart.with_link_scaled(
+                POLE_LINK,
+                scales.pole_mass_scale,
+                scales.pole_length_scale,
+            )?)
+        };
+        let model = CartPole::new(params)?;
+        let (x0, u0) = CartPole::upright();
+        let lin = model.linearize(&x0, &u0)?;
+        let lqr = design(&scenario, &lin)?;
+        let linear = lin.into_model(&model, &x0, &u0)?;
+        Ok(Self {
+            scenario,
+            urdf,
+            physics_urdf,
+            params,
+            model,
+            linear,
+            lqr,
+        })
+    }
+    fn timing(&self) -> Timing {
+        CartPoleExperiment::timing(self)
+    }
+    fn input_limits(&self) -> Vec<f64> {
+        vec![self.scenario.force_limit]
+    }
+    /// The physics alone, or physics, nonlinear model and linear model.
+    fn twin(&self, models: bool) -> RobotResult<Twin> {
+        match models {
+            true => self.twin_of(&[Role::Physics, MODEL, Role::Linear]),
+            false => self.twin_of(&[Role::Physics]),
+        }
+    }
+    fn summary(&self, run: &Run) -> RobotResult<Summary> {
+        let s = summarise(self, run.physics(), run.model());
+        Ok(Summary {
+            markdown: summary_markdown(&s),
+            json: serde_json::to_value(&s)?,
+        })
+    }
+    /// None of a single run: the sweep's metrics need each plant run on its own
+    /// ([`Robot::evaluate`]).
+    fn metrics(&self, _run: &Run) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+    fn assets(&self) -> Vec<std::path::PathBuf> {
+        vec![self.scenario.urdf.clone()]
+    }
+    /// The sweep's metrics: each plant run on its own (a model diverging does not stop
+    /// the physics), the models' errors over the first 3 s and the recovery verdicts.
+    fn evaluate(&self) -> RobotResult<Option<Vec<(String, f64)>>> {
+        let sc = &self.scenario;
+        let s = SweepSettings {
+            recovery_time: sc.duration,
+            horizon: sc.duration.min(3.0),
+            ..Default::default()
+        };
+        Ok(Some(evaluate(sc, &s)?.metrics()))
+    }
+    /// An environment's rules: the LQR's own weights about upright, and the episode ends
+    /// when the pole passes horizontal or the cart reaches the rail's end.
+    fn episode_rules(&self) -> EpisodeRules {
+        let lqr = &self.scenario.lqr;
+        EpisodeRules {
+            q: lqr.q.to_vec(),
+            r: vec![lqr.r],
+            x_ref: vec![0.0; 4],
+            u_ref: vec![0.0],
+            bounds: vec![
+                Bound {
+                    state: 0,
+                    limit: self.urdf.travel(CART_JOINT),
+                    reason: "the cart reached the rail's end",
+                },
+                Bound {
+                    state: 1,
+                    limit: std::f64::consts::FRAC_PI_2,
+                    reason: "the pole fell past horizontal",
+                },
+            ],
+        }
+    }
+    fn description(&self) -> Option<Description<'_>> {
+        let mjcf = Ok(self.mjcf_options());
+        Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))
+    }
+    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
+        let lin = match source {
+            LinearizationSource::Analytic => Linearization {
+                a: self.linear.a.clone(),
+                b: self.linear.b.clone(),
+            },
+            LinearizationSource::Seed => seed_linearization(self),
+            LinearizationSource::Physics => physics_linearization(self)?,
+        };
+        let d = self.design_on(&lin)?;
+        Ok(Some(linearization::<Self>(source, &lin, Some(&d))))
+    }
+    fn validate() -> RobotResult<Option<ReportSection>> {
+        report().map(Some)
+    }
+}

@@ -1,0 +1,214 @@
+//! The Rapier quadrotor: a free multibody (base link + rotor links on fixed joints) with
+//! rotor thrusts applied at the rotor positions, first-order motor dynamics (eq. 6), the
+//! thrust-dependent drag torque κ(f)·f about the body z axis (eqs. 1, 5), the rotor drag
+//! force `−m R D Rᵀ v` (eq. 8), the thrust gain with horizontal speed `m k_h v_h² z_B`
+//! (eq. 13) and the rotor-drag torques `−A Rᵀ v − B ω` (eqs. 10, 12).
+//!
+//! State `[p, v, q = (w, x, y, z), ω, v_bat]`: centre-of-mass position and velocity
+//! (world), attitude, body rates (body frame) — the state of the analytic model — and the
+//! measured battery voltage. Input: desired rotor
+//! thrusts `f_1…f_4` (N); the motors reach them with time constant α_mot.
+
+use super::config::QuadrotorConfig;
+use nalgebra::{DVector, Isometry3, Vector3};
+use std::sync::Arc;
+use twinlab_control::rpg::rotor::RotorModel;
+use twinlab_lab::twin::{LinkPoses, Plant};
+use twinlab_sim::{MultibodyWorld, SimError, UrdfModel, WorldOptions};
+
+/// The body link.
+pub const BASE: &str = "base_link";
+/// Yaw-torque sign of each rotor (eq. 1: +κf for rotors 1 and 3).
+pub const SPIN: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+
+/// The physics quadrotor.
+pub struct PhysicsQuadrotor {
+    /// The world (the body merged into one rigid body).
+    pub world: MultibodyWorld,
+    /// The URDF as written, for drawing every link.
+    urdf: Arc<UrdfModel>,
+    rotor_positions: [Vector3<f64>; 4],
+    rotor: RotorModel,
+    drag: super::config::DragSection,
+    mass: f64,
+    /// Centre of mass of the whole body (base and rotors) in the base frame.
+    com_body: Vector3<f64>,
+    power: super::powertrain::Powertrain,
+}
+
+impl PhysicsQuadrotor {
+    /// Builds the world with the body at `pose` (link frame) and velocities, rotors at the
+    /// hover thrust `m g / 4`.
+    pub fn new(
+        urdf: Arc<UrdfModel>,
+        cfg: &QuadrotorConfig,
+        dt: f64,
+        gravity: f64,
+        pose: Isometry3<f64>,
+        linvel: [f64; 3],
+        angvel_body: [f64; 3],
+    ) -> Result<Self, SimError> {
+        let mut rotor_positions = [Vector3::zeros(); 4];
+        for (i, p) in rotor_positions.iter_mut().enumerate() {
+            let j = urdf.joint(
+                &format!("rotor_{}_mount", i + 1),
+                "the quadrotor's rotor positions",
+            )?;
+            *p = Vector3::from(j.origin.xyz.0);
+        }
+        let (mass, com_body, _) = super::config::composite_body(&urdf, BASE)?;
+        let options = WorldOptions {
+            dt,
+            substeps: 1,
+            gravity: [0.0, 0.0, -gravity],
+            fixed_root: false,
+            ..Default::default()
+        };
+        // The rotor links are rigidly attached: simulate one rigid body with the composite
+        // inertial (several times cheaper than a multibody of fixed links), draw the links
+        // from the original URDF's kinematics.
+        let merged = Arc::new(urdf.merged_fixed(BASE)?);
+        let mut world = MultibodyWorld::new(merged, options)?;
+        let w_world = pose.rotation * Vector3::from(angvel_body);
+        world.set_root_state(&pose, linvel, [w_world.x, w_world.y, w_world.z]);
+        let hover = mass * gravity / 4.0;
+        Ok(Self {
+            world,
+            urdf,
+            rotor_positions,
+            rotor: cfg.rotor_model(),
+            drag: cfg.drag.clone(),
+            mass,
+            com_body,
+            power: super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [hover; 4])
+                .with_battery(cfg.battery.clone(), cfg.battery.full_voltage),
+        })
+    }
+
+    /// Delays every command by `latency` seconds (0 for none).
+    pub fn with_latency(mut self, latency: f64) -> Self {
+        self.power = self.power.with_latency(latency);
+        self
+    }
+
+    /// The rotor thrusts the motors produce now (N).
+    pub fn thrusts(&self) -> [f64; 4] {
+        self.power.thrusts()
+    }
+
+    /// Sets the motors' state and command (N): the rotors produce `thrusts` from the next
+    /// step on, without the first-order lag — for linearisations and replays that take
+    /// rotor thrusts as the input.
+    pub fn set_motor_thrusts(&mut self, thrusts: [f64; 4]) {
+        self.power.set_thrusts(thrusts);
+    }
+
+    fn pose(&self) -> Isometry3<f64> {
+        self.world
+            .link_pose(BASE)
+            .unwrap_or_else(Isometry3::identity)
+    }
+
+    /// World positions of the whole body's COM and of the base link's COM (where the
+    /// engine applies the wrench), and the whole body's COM velocity.
+    fn centres(&self) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let pose = self.pose();
+        let c_all = pose.translation.vector + pose.rotation * self.com_body;
+        let c_base = Vector3::from(self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]));
+        let (v, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let v_all = Vector3::from(v) + Vector3::from(w).cross(&(c_all - c_base));
+        (c_all, c_base, v_all)
+    }
+}
+
+impl Plant for PhysicsQuadrotor {
+    fn state(&self) -> DVector<f64> {
+        let pose = self.pose();
+        let (c, _, v) = self.centres();
+        let (_, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let wb = pose.rotation.inverse() * Vector3::from(w);
+        let q = pose.rotation.quaternion();
+        DVector::from_vec(vec![
+            c.x,
+            c.y,
+            c.z,
+            v.x,
+            v.y,
+            v.z,
+            q.w,
+            q.i,
+            q.j,
+            q.k,
+            wb.x,
+            wb.y,
+            wb.z,
+            self.power.voltage(),
+        ])
+    }
+    fn set_input(&mut self, u: &DVector<f64>) {
+        self.power.send([u[0], u[1], u[2], u[3]]);
+    }
+    fn step(&mut self) {
+        // Latency, first-order motors (eq. 6) and the battery's thrust scaling.
+        let produced = self.power.step();
+        let pose = self.pose();
+        let r = pose.rotation;
+        let zb = r * Vector3::z();
+        let (c_all, c_base, v) = self.centres();
+        let mut force = Vector3::zeros();
+        let mut torque = Vector3::zeros();
+        for ((thrust, position), spin) in produced.iter().zip(&self.rotor_positions).zip(SPIN) {
+            let f = *thrust * zb;
+            let at = pose.translation.vector + r * position;
+            force += f;
+            torque += (at - c_base).cross(&f) + spin * self.rotor.kappa(*thrust) * *thrust * zb;
+        }
+        // Rotor drag (eq. 8, mass-normalised there) acts at the whole body's COM; the engine
+        // applies forces at the base link's COM, so move it there with its moment.
+        let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag.d));
+        let rm = r.to_rotation_matrix().into_inner();
+        let body_v = rm.transpose() * v;
+        let vh = body_v.x + body_v.y;
+        let drag = -self.mass * rm * d * body_v + self.mass * self.drag.kh * vh * vh * zb;
+        force += drag;
+        torque += (c_all - c_base).cross(&drag);
+        let (_, w) = self
+            .world
+            .link_velocity(BASE)
+            .unwrap_or(([0.0; 3], [0.0; 3]));
+        let wb = rm.transpose() * Vector3::from(w);
+        let [a01, a10] = self.drag.torque_a;
+        let b = self.drag.torque_b;
+        let tau_body = -Vector3::new(
+            a01 * body_v.y + b[0] * wb.x,
+            a10 * body_v.x + b[1] * wb.y,
+            b[2] * wb.z,
+        );
+        torque += rm * tau_body;
+        self.world.set_link_wrench(
+            BASE,
+            [force.x, force.y, force.z],
+            [torque.x, torque.y, torque.z],
+        );
+        self.world.step();
+    }
+    fn world(&self) -> Option<&MultibodyWorld> {
+        Some(&self.world)
+    }
+    fn link_poses(&self) -> LinkPoses {
+        twinlab_sim::kinematics::forward_kinematics(&self.urdf, self.pose(), |_| None)
+    }
+    /// The attitude as roll, pitch and yaw.
+    fn telemetry(&self) -> Vec<(&'static str, f64)> {
+        super::state::attitude(&self.state())
+    }
+    fn fault(&self) -> Option<String> {
+        self.power.fault()
+    }
+}
