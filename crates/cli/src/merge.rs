@@ -50,30 +50,100 @@ fn read_manifest(path: &Path) -> Result<Manifest> {
     serde_json::from_str(&text).with_context(|| format!("{}: not a sweep manifest", path.display()))
 }
 
-/// One table's rows by point index, as the fields were written.
-fn read_rows(path: &Path, header: &[String]) -> Result<Vec<(usize, Vec<String>)>> {
-    let mut r =
-        csv::Reader::from_path(path).with_context(|| format!("reading {}", path.display()))?;
-    let got: Vec<String> = r.headers()?.iter().map(String::from).collect();
+/// One table's rows by point index, as the fields were written, every cell checked: the
+/// point index a whole number below `total`, every other cell a number (`NaN` allowed), the
+/// axis values those of the sweep's design at that point (`expected[point]`, as the sweep
+/// writes them), and the file ending with a whole row. Errors name the file, the line and
+/// the column.
+fn read_rows(
+    path: &Path,
+    header: &[String],
+    expected: &[Vec<String>],
+) -> Result<Vec<(usize, Vec<String>)>> {
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    if !bytes.is_empty() && !bytes.ends_with(b"\n") {
+        bail!(
+            "{}: the last line is cut short (the file does not end with a whole row): the table was not written to the end",
+            path.display()
+        );
+    }
+    let mut r = csv::Reader::from_reader(bytes.as_slice());
+    let got: Vec<String> = r
+        .headers()
+        .with_context(|| format!("{}: line 1", path.display()))?
+        .iter()
+        .map(String::from)
+        .collect();
     if got != header {
         bail!(
-            "{}: columns {:?} differ from the manifest's {:?}",
+            "{}: line 1: columns {:?} differ from the manifest's {:?}",
             path.display(),
             got,
             header
         );
     }
     let mut rows = Vec::new();
-    for (line, rec) in r.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: row {}", path.display(), line + 2))?;
+    for (k, rec) in r.records().enumerate() {
+        let line = k + 2;
+        let at = |column: &str| format!("{}: line {line}, column `{column}`", path.display());
+        let rec = rec.with_context(|| format!("{}: line {line}", path.display()))?;
         let fields: Vec<String> = rec.iter().map(String::from).collect();
-        let point = fields
-            .first()
-            .and_then(|p| p.parse::<usize>().ok())
-            .ok_or_else(|| anyhow!("{}: row {}: no point index", path.display(), line + 2))?;
+        let point = fields[0]
+            .parse::<usize>()
+            .ok()
+            .filter(|p| *p < expected.len())
+            .ok_or_else(|| {
+                anyhow!(
+                    "{}: `{}` is not a point of the sweep (0 to {})",
+                    at("point"),
+                    short(&fields[0]),
+                    expected.len().saturating_sub(1)
+                )
+            })?;
+        for (c, (name, cell)) in header.iter().zip(&fields).enumerate().skip(1) {
+            if cell.parse::<f64>().map_or(true, |v| v.is_infinite()) {
+                bail!("{}: `{}` is not a number", at(name), short(cell));
+            }
+            if let Some(want) = expected[point].get(c - 1) {
+                if cell != want {
+                    bail!(
+                        "{}: point {point} has {name} = {} here, but the sweep's design gives {want}",
+                        at(name),
+                        short(cell)
+                    );
+                }
+            }
+        }
         rows.push((point, fields));
     }
     Ok(rows)
+}
+
+/// A cell as quoted in an error: at most 40 characters.
+fn short(cell: &str) -> String {
+    match cell.char_indices().nth(40) {
+        Some((i, _)) => format!("{}… ({} characters)", &cell[..i], cell.chars().count()),
+        None => cell.to_string(),
+    }
+}
+
+/// The table a manifest names, which must be a file beside it (a manifest cannot point a
+/// merge at any other file).
+fn table_of(manifest_path: &Path, m: &Manifest) -> Result<PathBuf> {
+    let name = Path::new(&m.table);
+    let plain = name.components().count() == 1
+        && matches!(
+            name.components().next(),
+            Some(std::path::Component::Normal(_))
+        );
+    if !plain {
+        bail!(
+            "{}: table `{}` is not a file name beside the manifest",
+            manifest_path.display(),
+            short(&m.table)
+        );
+    }
+    Ok(manifest_path.parent().unwrap_or(Path::new(".")).join(name))
 }
 
 pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> Result<()> {
@@ -100,6 +170,23 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
         .unwrap_or_default();
     let mut header: Vec<String> = vec!["point".into()];
     header.extend(first.axes.iter().map(|a| a.key.clone()));
+    // Every point's axis values as the sweep writes them, from the design the manifests
+    // agree on.
+    let expected: Vec<Vec<String>> = first
+        .design
+        .points(&first.axes)
+        .map_err(|e| anyhow!("{}: {e}", first_path.display()))?
+        .iter()
+        .map(|p| p.iter().map(|v| format!("{v}")).collect())
+        .collect();
+    if expected.len() != first.total_points {
+        bail!(
+            "{}: total_points {} is not the design's {} points",
+            first_path.display(),
+            first.total_points,
+            expected.len()
+        );
+    }
     let mut rows: BTreeMap<usize, Vec<String>> = BTreeMap::new();
     let mut duplicated = Vec::new();
     for (path, m) in &parts {
@@ -111,17 +198,10 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
                 metrics
             );
         }
-        let table = path.parent().unwrap_or(Path::new(".")).join(&m.table);
+        let table = table_of(path, m)?;
         let mut own_header = header.clone();
         own_header.extend(m.metrics.iter().cloned());
-        for (point, mut fields) in read_rows(&table, &own_header)? {
-            if point >= first.total_points {
-                bail!(
-                    "{}: point {point} is beyond the sweep's {}",
-                    table.display(),
-                    first.total_points
-                );
-            }
+        for (point, mut fields) in read_rows(&table, &own_header, &expected)? {
             // A part whose every point failed has no metric columns: NaN, as the sweep writes.
             fields.resize(header.len() + metrics.len(), "NaN".into());
             match rows.get(&point) {
@@ -183,6 +263,12 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
     let mut failed: Vec<_> = parts.iter().flat_map(|(_, m)| m.failed.clone()).collect();
     failed.sort_by_key(|f| f.point);
     failed.dedup_by_key(|f| f.point);
+    let mut undefined: Vec<_> = parts
+        .iter()
+        .flat_map(|(_, m)| m.undefined.clone())
+        .collect();
+    undefined.sort_by(|a, b| (a.point, &a.metric).cmp(&(b.point, &b.metric)));
+    undefined.dedup();
     let merged = Manifest {
         shard: Shard::WHOLE,
         command_line: twinlab_lab::provenance::command_line(),
@@ -197,6 +283,7 @@ pub fn merge(paths: &[PathBuf], out: &Path, allow_partial: bool, json: bool) -> 
         metrics: metrics.clone(),
         points_done: rows.len(),
         failed,
+        undefined,
         partial: !missing.is_empty(),
         interrupted: None,
         missing: missing.clone(),

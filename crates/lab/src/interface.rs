@@ -34,6 +34,8 @@ pub trait LabRobot: Send + Sync {
     fn run(&self, scenario: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError>;
     /// Runs a scenario without recording and returns named figures of merit (for sweeps).
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
+    /// Why a metric can be NaN at a point that did not fail, per metric name.
+    fn metric_notes(&self) -> &'static [(&'static str, &'static str)];
     /// The linearisation sources this robot has (`linearize --source all` uses these).
     fn linearization_sources(&self) -> Vec<LinearizationSource>;
     /// The linearisations from `sources` at the scenario's operating point, in order, from

@@ -188,6 +188,9 @@ impl<R: Robot> LabRobot for Lab<R> {
             })
             .collect()
     }
+    fn metric_notes(&self) -> &'static [(&'static str, &'static str)] {
+        R::METRIC_NOTES
+    }
     fn linearization_sources(&self) -> Vec<LinearizationSource> {
         R::LINEARIZATION_SOURCES.to_vec()
     }

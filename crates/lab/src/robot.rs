@@ -167,6 +167,9 @@ pub trait Robot: Sized + Send + Sync + 'static {
     const ACTION_LEVELS: &'static [ActionLevel] = &[];
     /// The linearisation sources the robot has, in the order `linearize` lists them.
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &[];
+    /// Why a metric can be NaN at a point that did not fail, per metric name (a sweep's
+    /// manifest quotes it for every such value).
+    const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[];
 
     /// Checks the scenario (ranges, files) and prepares the experiment.
     fn build(scenario: Self::Scenario) -> RobotResult<Self>;

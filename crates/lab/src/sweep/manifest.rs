@@ -20,6 +20,17 @@ pub struct FailedPoint {
     pub error: String,
 }
 
+/// A metric without a finite value at a point that did not fail, and why.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UndefinedValue {
+    /// The point's index in the whole sweep.
+    pub point: usize,
+    /// The metric.
+    pub metric: String,
+    /// Why (the robot's note for the metric).
+    pub reason: String,
+}
+
 /// One sweep's or shard's manifest (`manifest.json`, or `manifest.shard-K-of-N.json`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
@@ -61,6 +72,10 @@ pub struct Manifest {
     pub points_done: usize,
     /// The points whose run failed (their metrics are NaN in the table).
     pub failed: Vec<FailedPoint>,
+    /// Metrics written as NaN at points that did not fail, with the reason: a table never
+    /// holds an infinity, and a NaN is always explained here or by `failed`.
+    #[serde(default)]
+    pub undefined: Vec<UndefinedValue>,
     /// This part's points that were not computed (interrupted): not in the table.
     pub missing: Vec<usize>,
     /// Whether the part stopped before all its points (then `interrupted` says why).

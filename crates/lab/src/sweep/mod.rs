@@ -10,5 +10,5 @@ pub mod shard;
 
 pub use axis::{Axis, AxisValues};
 pub use design::{Design, Sampling};
-pub use manifest::{FailedPoint, Manifest};
+pub use manifest::{FailedPoint, Manifest, UndefinedValue};
 pub use shard::Shard;

@@ -13,6 +13,9 @@ use twinlab_models::cartpole::CartPole;
 use twinlab_models::Linearization;
 use twinlab_sim::UrdfModel;
 
+/// Why a model's error is NaN at a point.
+const DIVERGED_BEFORE_HORIZON: &str = "NaN: the model diverged (a state beyond 10^4) before the end of the comparison window, so its prediction error has no finite value";
+
 impl Robot for CartPoleExperiment {
     type Scenario = CartPoleScenario;
 
@@ -22,6 +25,10 @@ impl Robot for CartPoleExperiment {
     const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
     const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
+    const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[
+        ("linear_error", DIVERGED_BEFORE_HORIZON),
+        ("model_error", DIVERGED_BEFORE_HORIZON),
+    ];
 
     /// Validates the scenario, loads the URDF, reads the model's parameters from it and
     /// designs the LQR on the upright linearisation.

@@ -110,7 +110,9 @@ fn relative_error(
     theta0: f64,
 ) -> f64 {
     if diverged && model.t.len() < n {
-        return f64::INFINITY;
+        // The model left every bound before the horizon: its prediction error has no
+        // finite value (the metric's note says so in a sweep's manifest).
+        return f64::NAN;
     }
     let n = n.min(model.t.len()).min(physics.t.len());
     max_abs_difference(&model.component(1)[..n], &physics.component(1)[..n])
