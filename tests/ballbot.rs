@@ -7,7 +7,7 @@ use twinlab::lab::Robot as _;
 use twinlab::robots::ballbot::generator::{ideal_urdf, urdf, RollerShape, WheelKind};
 use twinlab::robots::ballbot::params::BallbotParams;
 use twinlab::robots::ballbot::validation::{
-    kinematics, physics_linearization, speed_step, tilt_sweeps, KINEMATICS_COMMANDS,
+    kinematics, physics_linearization, speed_step, tilt_sweeps, TiltCase, KINEMATICS_COMMANDS,
 };
 use twinlab::robots::ballbot::{BallbotExperiment, BallbotScenario};
 
@@ -295,7 +295,11 @@ fn the_physics_linearisation_is_near_the_inertial_model_and_far_from_the_thesis_
 #[test]
 fn where_the_planar_model_stops_holding() {
     let exp = experiment();
-    let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.05, 0.1, 0.15, 0.2, 0.3]).unwrap();
+    // The report's tilts are 0.02–0.3 rad in six steps (`twinlab validate ballbot`); four
+    // carry every claim below: 0.02 (the floor while driving), the thesis's 0.1, 0.15 (the
+    // largest recovered in one plane, where the model is furthest off) and 0.3 (recovered
+    // by no case).
+    let sweeps = tilt_sweeps(&exp.scenario, &[0.02, 0.1, 0.15, 0.3], &TiltCase::ALL).unwrap();
     print_sweeps("jointed rollers", &sweeps);
     // The controller recovers the thesis's 0.1 rad in both planes under the 12 V supply.
     assert!(sweeps[1].largest_recovered.unwrap_or(0.0) >= 0.1);
@@ -397,7 +401,8 @@ fn with_ideal_omniwheels_the_planar_model_holds_until_the_planes_couple() {
         ..Default::default()
     };
     let tilts = [0.05, 0.1, 0.2, 0.3];
-    let sweeps = tilt_sweeps(&base, &tilts).unwrap();
+    let cases = [TiltCase::OnePlane, TiltCase::BothPlanes];
+    let sweeps = tilt_sweeps(&base, &tilts, &cases).unwrap();
     print_sweeps("ideal omniwheels", &sweeps);
     let (one, both) = (&sweeps[0], &sweeps[1]);
     for s in [one, both] {

@@ -69,55 +69,70 @@ pub(crate) fn sweep_run(s: BallbotScenario) -> Result<Option<(f64, bool)>, Robot
     Ok(Some((e, !fell && last < 0.02)))
 }
 
-/// Validation 3: closed-loop runs from a tilt (one plane; both planes; both with a yaw
-/// rate of 1 rad/s; one plane while driving 2.5 m in 5 s), physics against each planar
-/// model (with drives; with the commanded acceleration) under its own controller, on the
-/// plant `base.wheels` says. Metric: largest
-/// |lean_model − lean_physics| over the first 3 s divided by the initial tilt (both leans
-/// together when both planes start tilted: `√2 tilt`).
-pub fn tilt_sweeps(base: &BallbotScenario, tilts: &[f64]) -> Result<Vec<TiltSweep>, RobotError> {
-    type Case = (&'static str, fn(f64) -> BallbotInitial, bool);
-    let cases: [Case; 4] = [
-        (
-            "one plane (lean towards +x)",
-            |t| BallbotInitial {
-                lean_x: t,
-                lean_y: 0.0,
-                ..Default::default()
-            },
-            false,
-        ),
-        (
-            "both planes",
-            |t| BallbotInitial {
-                lean_x: t,
-                lean_y: t,
-                ..Default::default()
-            },
-            false,
-        ),
-        (
-            "both planes, yaw rate 1 rad/s",
-            |t| BallbotInitial {
-                lean_x: t,
-                lean_y: t,
-                yaw: 0.0,
-                yaw_rate: 1.0,
-            },
-            false,
-        ),
-        (
-            "one plane, driving 2.5 m in 5 s",
-            |t| BallbotInitial {
-                lean_x: t,
-                lean_y: 0.0,
-                ..Default::default()
-            },
-            true,
-        ),
+/// The cases of a tilt sweep: what starts tilted, and whether the robot drives meanwhile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TiltCase {
+    /// Leaning towards +x only.
+    OnePlane,
+    /// Leaning by the same angle in both planes.
+    BothPlanes,
+    /// Both planes, spinning about the vertical at 1 rad/s.
+    BothPlanesYawing,
+    /// One plane, while driving 2.5 m in 5 s.
+    OnePlaneDriving,
+}
+
+impl TiltCase {
+    /// Every case, in the order of the report's columns.
+    pub const ALL: [TiltCase; 4] = [
+        TiltCase::OnePlane,
+        TiltCase::BothPlanes,
+        TiltCase::BothPlanesYawing,
+        TiltCase::OnePlaneDriving,
     ];
+
+    /// The case's name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            TiltCase::OnePlane => "one plane (lean towards +x)",
+            TiltCase::BothPlanes => "both planes",
+            TiltCase::BothPlanesYawing => "both planes, yaw rate 1 rad/s",
+            TiltCase::OnePlaneDriving => "one plane, driving 2.5 m in 5 s",
+        }
+    }
+
+    fn initial(self, tilt: f64) -> BallbotInitial {
+        let both = !matches!(self, TiltCase::OnePlane | TiltCase::OnePlaneDriving);
+        BallbotInitial {
+            lean_x: tilt,
+            lean_y: if both { tilt } else { 0.0 },
+            yaw: 0.0,
+            yaw_rate: if self == TiltCase::BothPlanesYawing {
+                1.0
+            } else {
+                0.0
+            },
+        }
+    }
+
+    fn driving(self) -> bool {
+        self == TiltCase::OnePlaneDriving
+    }
+}
+
+/// Validation 3: closed-loop runs from a tilt, for each of `cases` ([`TiltCase::ALL`] in
+/// the report), physics against each planar model (with drives; with the commanded
+/// acceleration) under its own controller, on the plant `base.wheels` says. Metric:
+/// largest |lean_model − lean_physics| over the first 3 s divided by the initial tilt
+/// (both leans together when both planes start tilted: `√2 tilt`).
+pub fn tilt_sweeps(
+    base: &BallbotScenario,
+    tilts: &[f64],
+    cases: &[TiltCase],
+) -> Result<Vec<TiltSweep>, RobotError> {
     let mut out = Vec::new();
-    for (name, init, driving) in cases {
+    for &case in cases {
+        let (name, init, driving) = (case.name(), |t| case.initial(t), case.driving());
         let scenario = |t: f64, model: ModelKind| BallbotScenario {
             duration: 8.0,
             initial: init(t),

@@ -11,7 +11,7 @@ use super::motor::DcMotor;
 use super::plants::{speed_pid, PhysicsBallbot};
 use super::scenario::BallbotScenario;
 use super::sweeps::{sweep_figure, sweep_markdown};
-pub use super::sweeps::{tilt_sweeps, TiltPoint, TiltSweep};
+pub use super::sweeps::{tilt_sweeps, TiltCase, TiltPoint, TiltSweep};
 use nalgebra::{DMatrix, DVector, Vector3};
 use serde::Serialize;
 use twinlab_lab::metrics::largest;
@@ -378,7 +378,7 @@ pub fn report() -> Result<ReportSection, RobotError> {
             wheels,
             ..exp.scenario.clone()
         };
-        let sweeps = tilt_sweeps(&base, &tilts)?;
+        let sweeps = tilt_sweeps(&base, &tilts, &TiltCase::ALL)?;
         sweep_markdown(&mut md, plant, &sweeps, &tilts);
         let (figure, table) = sweep_figure(file, plant, &sweeps, &tilts);
         figures.push(figure);
