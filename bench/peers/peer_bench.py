@@ -6,14 +6,16 @@
 
 For every robot, each round times `twinlab bench <robot> --no-recorded-run --json` (the closed
 loop: physics, controller and twin bookkeeping, single thread) and then MuJoCo stepping the
-same robot for the same number of steps of the same size through its C loop
-(`mj_step(model, data, nstep)`: physics only, zero input, default solver). The robots come
+same robot for the same simulated time through its C loop (`mj_step(model, data, nstep)`:
+physics only, zero input, default solver). The robots come
 from the project's files: the cart-pole's URDF as MuJoCo's own importer reads it, and every
 robot as `twinlab export mjcf <robot>` writes it. The table gives the median of the rounds;
 the ratio is twinlab's closed loop over MuJoCo's physics (above 1: twinlab is faster).
-With `--baseline`, a second twinlab binary (for example one built without the project's
-Rapier patch, see vendor/rapier3d/TWINLAB.md) is timed in the same rounds, and the table
-gets its closed loop and its ratio as two more columns.
+Each engine steps at the step it integrates: an export's timestep is twinlab's
+`dt / substeps`, so MuJoCo takes `substeps` steps per twinlab physics step, and the ratio is
+of real-time factors (the same simulated time). With `--baseline`, a second twinlab binary
+(for example the build against the patched Rapier, bench/rapier-patch/build.sh) is timed in
+the same rounds, and the table gets its closed loop and its ratio as two more columns.
 
 Needs `mujoco` and `numpy` (pip install mujoco numpy). Not part of the test suite.
 """
@@ -47,7 +49,8 @@ DURATION = {"cartpole": 60.0, "particle": 60.0, "quadrotor": 60.0, "vehicle": 20
 
 
 def twinlab_bench(twinlab, robot, duration):
-    """One `twinlab bench` run: (closed-loop steps/s, engine-alone steps/s, steps, dt)."""
+    """One `twinlab bench` run: (closed-loop steps/s, engine-alone steps/s, steps, dt), the
+    steps being twinlab's physics steps (each of `substeps` solver substeps)."""
     out = subprocess.run(
         [twinlab, "bench", robot, "--duration", str(duration), "--no-recorded-run", "--json"],
         check=True,
@@ -59,13 +62,16 @@ def twinlab_bench(twinlab, robot, duration):
     return b["steps_per_second"], 1e6 / b["physics_us_per_step"], b["physics_steps"], dt
 
 
-def mujoco_rate(model, steps):
-    """MuJoCo physics steps per second over `steps` steps from the model's start."""
+def mujoco_rate(model, simulated):
+    """MuJoCo's real-time factor (simulated seconds per wall second) and steps per second
+    over `simulated` seconds from the model's start, at the model's own step."""
+    steps = max(1, round(simulated / model.opt.timestep))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     started = time.perf_counter()
     mujoco.mj_step(model, data, nstep=steps)
-    return steps / (time.perf_counter() - started)
+    wall = time.perf_counter() - started
+    return simulated / wall, steps / wall
 
 
 def load(twinlab, robot, source, tmp):
@@ -92,42 +98,48 @@ def main():
             if only and robot not in only:
                 continue
             model = load(args.twinlab, robot, source, tmp)
-            closed, engine, mj, baseline = [], [], [], []
+            closed, engine, mj, mj_steps, baseline = [], [], [], [], []
             for _ in range(args.rounds):
                 if args.baseline:
                     baseline.append(twinlab_bench(args.baseline, robot, DURATION[robot])[0])
                 c, e, steps, dt = twinlab_bench(args.twinlab, robot, DURATION[robot])
-                if abs(model.opt.timestep - dt) > 1e-9 * dt:
+                if source != "export":
                     # The URDF importer knows no step: give it twinlab's.
                     model.opt.timestep = dt
-                closed.append(c)
+                closed.append(c * dt)
                 engine.append(e)
-                mj.append(mujoco_rate(model, steps))
+                rtf, rate = mujoco_rate(model, steps * dt)
+                mj.append(rtf)
+                mj_steps.append(rate)
             row = {
                 "robot": label,
-                "dt": model.opt.timestep,
-                "twinlab_closed_loop": statistics.median(closed),
+                "dt": dt,
+                "mujoco_dt": model.opt.timestep,
+                "twinlab_closed_loop": statistics.median(closed) / dt,
                 "twinlab_engine": statistics.median(engine),
-                "mujoco": statistics.median(mj),
+                "mujoco": statistics.median(mj_steps),
                 "bodies": model.nbody - 1,
                 "dofs": model.nv,
             }
-            row["ratio"] = row["twinlab_closed_loop"] / row["mujoco"]
+            # The ratio of real-time factors: the same simulated time, each engine at the
+            # step it integrates (an export's is twinlab's dt / substeps).
+            row["ratio"] = statistics.median(closed) / statistics.median(mj)
             if baseline:
                 row["baseline_closed_loop"] = statistics.median(baseline)
-                row["baseline_ratio"] = row["baseline_closed_loop"] / row["mujoco"]
+                row["baseline_ratio"] = statistics.median(baseline) * dt / statistics.median(mj)
             rows.append(row)
             print(f"  {label}: done", file=sys.stderr)
     if args.json:
         print(json.dumps(rows, indent=2))
         return
-    print(f"median of {args.rounds} alternating rounds, single thread, steps/s")
+    print(f"median of {args.rounds} alternating rounds, single thread; steps/s at each engine's step;"
+          " ratio = twinlab's real-time factor over MuJoCo's")
     extra = " baseline closed loop | baseline ratio |" if args.baseline else ""
-    print(f"| robot | dt (ms) | bodies / dofs | twinlab closed loop | twinlab engine alone | MuJoCo | ratio |{extra}")
+    print(f"| robot | twinlab dt / MuJoCo step (ms) | bodies / dofs | twinlab closed loop | twinlab engine alone | MuJoCo | ratio |{extra}")
     print("|---|---|---|---|---|---|---|" + ("---|---|" if args.baseline else ""))
     for r in rows:
         line = (
-            f"| {r['robot']} | {1e3 * r['dt']:g} | {r['bodies']} / {r['dofs']} | {r['twinlab_closed_loop']:,.0f} "
+            f"| {r['robot']} | {1e3 * r['dt']:g} / {1e3 * r['mujoco_dt']:g} | {r['bodies']} / {r['dofs']} | {r['twinlab_closed_loop']:,.0f} "
             f"| {r['twinlab_engine']:,.0f} | {r['mujoco']:,.0f} | {r['ratio']:.2f}× |"
         )
         if "baseline_ratio" in r:

@@ -1,9 +1,9 @@
 //! The joint-space mass matrix Rapier factors for each multibody equals the one rebuilt
 //! densely from its public API: `M = Σ_links Jᵀ diag(m, I_world) J + diag(armature)`.
 //!
-//! twinlab builds Rapier with a change to `Multibody::update_mass_matrix` that assembles
-//! each link's `Jᵀ M J` on its ancestors' degrees of freedom only (vendor/rapier3d/TWINLAB.md);
-//! this test rebuilds the whole matrix with dense products over every degree of freedom, an
+//! The project keeps a change to `Multibody::update_mass_matrix` that assembles each link's
+//! `Jᵀ M J` on its ancestors' degrees of freedom only (bench/rapier-patch, built on demand);
+//! the default build uses the published crate. This test, run against either, rebuilds the whole matrix with dense products over every degree of freedom, an
 //! independent computation, on the two robots whose multibodies are trees of several links:
 //! the ballbot (three wheels, each a free hub with six rollers) and the vehicle (a chassis
 //! with steered and driven wheels).
