@@ -222,6 +222,51 @@ mod tests {
     }
 
     #[test]
+    fn every_sampled_design_pairs_its_axes_independently() {
+        // A design that fills each axis's margin but ties the axes together (a Latin
+        // hypercube whose strata are paired i with i on every axis: a diagonal) passes the
+        // margin tests above. Independent coordinates have a pairwise correlation of mean 0
+        // and standard deviation 1/√n over n points; the bound is 4/√n = 0.25 at n = 256
+        // (a diagonal gives 1). Three seeds, every pair of four axes, all three samplings.
+        let n = 256;
+        let a = axes(&["a=0..1", "b=-1..1", "c=10..20", "d=0..1"]);
+        for sampling in [Sampling::Lhs, Sampling::Sobol, Sampling::Uniform] {
+            for seed in [1, 2, 3] {
+                let p = Design::Sampled {
+                    sampling,
+                    points: n,
+                    seed,
+                }
+                .points(&a)
+                .unwrap();
+                let column = |d: usize| p.iter().map(|x| x[d]).collect::<Vec<f64>>();
+                for i in 0..a.len() {
+                    for j in i + 1..a.len() {
+                        let r = correlation(&column(i), &column(j));
+                        assert!(
+                            r.abs() < 4.0 / (n as f64).sqrt(),
+                            "{sampling:?}, seed {seed}: axes {i} and {j} correlate, r = {r}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    /// Pearson's correlation of two samples.
+    fn correlation(x: &[f64], y: &[f64]) -> f64 {
+        let n = x.len() as f64;
+        let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+        let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+        for (a, b) in x.iter().zip(y) {
+            sxy += (a - mx) * (b - my);
+            sxx += (a - mx) * (a - mx);
+            syy += (b - my) * (b - my);
+        }
+        sxy / (sxx * syy).sqrt()
+    }
+
+    #[test]
     fn sobol_and_uniform_points_fill_the_ranges_evenly() {
         // Mean of each coordinate over n points of the unit square: 1/2 within the
         // design's error — ~1/√(12 n) = 0.009 for uniform at n = 1024 (bound 4σ), far less
