@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::Watched;
 use std::process::Command;
 use std::time::{Duration, Instant};
 use twinlab::record::read_back;
@@ -12,39 +13,42 @@ fn interrupt_a_long_run(signal: &str) {
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("long.rrd");
     let csv = dir.path().join("long.csv");
-    // 3000 s of simulated cart-pole: minutes of wall time, far longer than we wait.
-    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args(["run", "cartpole", "--duration", "3000", "--out"])
-        .arg(&rrd)
-        .arg("--csv")
-        .arg(&csv)
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
+    // 3000 s of simulated cart-pole: minutes of wall time, far longer than we wait. The
+    // signal goes as soon as the command says it is running (`run: …` on stderr): from that
+    // line on the stop is graceful however early it comes, on a machine however loaded.
+    let mut child = Watched::spawn(
+        Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(["run", "cartpole", "--duration", "3000", "--out"])
+            .arg(&rrd)
+            .arg("--csv")
+            .arg(&csv),
+    );
+    child.wait_for_line("run: cartpole");
     let started = Instant::now();
-    common::send_signal(&child, signal);
-    let out = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    child.signal(signal);
+    let (status, stderr) = child.finish();
     println!(
         "{signal}: stopped {:.2} s after the signal; stderr: {stderr}",
         started.elapsed().as_secs_f64()
     );
-    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert_eq!(status.code(), Some(130), "{stderr}");
     assert!(stderr.contains("interrupted"), "{stderr}");
     // Everything up to the stop is on disk and reads back.
     let contents = read_back(&rrd).expect("the recording reads back");
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
-    let summary = std::fs::read_to_string(rrd.with_extension("summary.json")).unwrap();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(rrd.with_extension("summary.json")).unwrap())
+            .unwrap();
     println!(
         "recording: {} entities; CSV: {rows} lines",
         contents.rows.len()
     );
     assert!(!contents.rows.is_empty());
-    // More than the header and fewer than the 3000 s at 100 Hz a full run would give.
-    assert!(rows > 10 && rows < 300_000, "{rows}");
-    assert!(summary.contains("\"robot\""));
+    // The header and at least the initial state, and fewer rows than the 3000 s at 100 Hz
+    // a full run would give.
+    assert!((2..300_000).contains(&rows), "{rows}");
+    assert_eq!(summary["robot"], "cartpole");
+    assert!(summary["interrupted"]["at"].as_f64().is_some(), "{summary}");
 }
 
 #[test]
@@ -72,7 +76,9 @@ fn a_signal_while_blocked_on_a_fifo_exits_at_once() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(Duration::from_millis(800));
+    // Signal once the process is blocked in `open` (its handler is installed before it
+    // reads any input), however long a loaded machine takes to get it there.
+    common::wait_until_blocked_on_a_fifo(&child);
     let started = Instant::now();
     common::send_signal(&child, "-TERM");
     let out = child.wait_with_output().unwrap();
@@ -90,21 +96,20 @@ fn a_second_signal_exits_at_once_when_the_graceful_stop_is_stuck() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("series.csv");
     common::make_fifo(&fifo);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args(["run", "cartpole", "--duration", "3000", "--csv"])
-        .arg(&fifo)
-        .current_dir(dir.path())
-        .stderr(std::process::Stdio::null())
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    common::send_signal(&child, "-INT");
+    let mut watched = Watched::spawn(
+        Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(["run", "cartpole", "--duration", "3000", "--csv"])
+            .arg(&fifo)
+            .current_dir(dir.path()),
+    );
+    watched.wait_for_line("run: cartpole");
+    watched.signal("-INT");
     // The run stops at its next tick and writes its outputs until it blocks on the FIFO.
-    std::thread::sleep(Duration::from_millis(700));
+    common::wait_until_blocked_on_a_fifo(&watched.child);
+    let child = &mut watched.child;
     assert!(child.try_wait().unwrap().is_none(), "blocked on the FIFO");
     let started = Instant::now();
-    common::send_signal(&child, "-INT");
+    common::send_signal(child, "-INT");
     let status = loop {
         if let Some(s) = child.try_wait().unwrap() {
             break s;
@@ -120,4 +125,26 @@ fn a_second_signal_exits_at_once_when_the_graceful_stop_is_stuck() {
         started.elapsed().as_secs_f64()
     );
     assert_eq!(status.code(), Some(130));
+}
+
+/// `validate` stopped by a signal as soon as it reports that it started: the robot it was
+/// on finishes its section with its runs cut short, the report says so, and the command
+/// exits with 130.
+#[test]
+fn sigterm_during_validate_leaves_a_report_that_says_it_was_interrupted() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let mut child = Watched::spawn(
+        Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(["validate", "all", "--out"])
+            .arg(&out),
+    );
+    child.wait_for_line("validate: ");
+    child.signal("-TERM");
+    let (status, stderr) = child.finish();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted"), "{stderr}");
+    let index = std::fs::read_to_string(out.join("index.md")).expect("a partial index.md");
+    println!("{}", index.lines().take(12).collect::<Vec<_>>().join("\n"));
+    assert!(index.to_lowercase().contains("interrupted"), "{index}");
 }

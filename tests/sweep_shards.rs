@@ -6,7 +6,6 @@ mod common;
 
 use std::path::Path;
 use std::process::{Command, Output};
-use std::time::Duration;
 
 fn twinlab(args: &[&str], env: &[(&str, &str)]) -> Output {
     let out = Command::new(env!("CARGO_BIN_EXE_twinlab"))
@@ -222,53 +221,60 @@ fn the_scheduler_environment_picks_the_shard() {
 
 #[test]
 fn sigterm_leaves_a_valid_partial_shard() {
-    let dir = tempfile::tempdir().unwrap();
-    // 1600 points of 10 s: minutes of work, far longer than we wait.
-    let child = Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args([
-            "sweep",
-            "cartpole",
-            "--quiet",
-            "--shard",
-            "1/2",
-            "--over",
-            "initial.theta=0..0.6:40",
-            "--over",
-            "initial.theta_dot=-2..2:40",
-            "--out",
-        ])
-        .arg(dir.path())
-        .stderr(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    std::thread::sleep(Duration::from_millis(1500));
-    common::send_signal(&child, "-TERM");
-    let out = child.wait_with_output().unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    // 1600 points of 10 s: minutes of work, far longer than we wait; the signal goes at
+    // the command's opening line, however long a loaded machine took to get there.
+    let (done, missing, rows) = interrupt_a_sweep(
+        &["initial.theta=0..0.6:40", "initial.theta_dot=-2..2:40"],
+        &[],
     );
-    let m = manifest(&dir.path().join("manifest.shard-1-of-2.json"));
-    assert_eq!(m["partial"], true);
-    assert!(m["interrupted"].as_str().unwrap().contains("signal"));
-    let done = m["points_done"].as_u64().unwrap() as usize;
-    let missing = m["missing"].as_array().unwrap().len();
     assert_eq!(
         done + missing,
         800,
         "the shard's 800 points are done or listed missing"
     );
-    let rows = std::fs::read_to_string(dir.path().join("cartpole_sweep.shard-1-of-2.csv")).unwrap();
-    assert_eq!(
-        rows.lines().count(),
-        1 + done,
-        "a header and one row per point done"
-    );
+    assert_eq!(rows, 1 + done, "a header and one row per point done");
     println!("interrupted after {done} of 800 points");
     assert!(done < 800);
+}
+
+/// A signal before any point has finished: every point of 5000 simulated seconds takes
+/// seconds of CPU, and the signal goes the moment the command says it starts them, so no
+/// point can be done. The shard is still told apart from one that never started: a partial
+/// manifest listing all its points missing, and a table with its header only.
+#[test]
+fn sigterm_before_the_first_point_leaves_a_partial_manifest_and_an_empty_table() {
+    let (done, missing, rows) =
+        interrupt_a_sweep(&["initial.theta=0..0.2:4"], &["--duration", "5000"]);
+    assert_eq!((done, missing, rows), (0, 2, 1));
+}
+
+/// Runs shard 1 of 2 of a cart-pole sweep over `over`, sends SIGTERM as soon as the
+/// command prints its opening line (`sweep: N of M points …`, written after the partial
+/// manifest and the table's header), and checks what it left: exit code 130, a partial
+/// manifest that says why, and a table that reads. Returns (points done, points listed
+/// missing, lines of the table).
+fn interrupt_a_sweep(over: &[&str], extra: &[&str]) -> (usize, usize, usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut command = Command::new(env!("CARGO_BIN_EXE_twinlab"));
+    command.args(["sweep", "cartpole", "--shard", "1/2"]);
+    for o in over {
+        command.args(["--over", o]);
+    }
+    command.args(extra).arg("--out").arg(dir.path());
+    let mut child = common::Watched::spawn(&mut command);
+    child.wait_for_line("sweep: ");
+    child.signal("-TERM");
+    let (status, stderr) = child.finish();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    let m = manifest(&dir.path().join("manifest.shard-1-of-2.json"));
+    assert_eq!(m["partial"], true);
+    assert!(m["interrupted"].as_str().unwrap().contains("signal"), "{m}");
+    let done = m["points_done"].as_u64().unwrap() as usize;
+    let missing = m["missing"].as_array().unwrap().len();
+    let table =
+        std::fs::read_to_string(dir.path().join("cartpole_sweep.shard-1-of-2.csv")).unwrap();
+    assert!(table.starts_with("point,"), "{table}");
+    (done, missing, table.lines().count())
 }
 
 #[test]

@@ -180,8 +180,11 @@ fn run(
         return Ok(());
     }
     let sc = build_scenario(robot, args)?;
+    // From here a first signal is graceful: the run stops at its next control tick (after
+    // its first, if it comes during set-up) and everything below is written.
     let _scope = twinlab_lab::twin::simulating();
     let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
+    eprintln!("run: {name}, recording into {}", out.display());
     let result = robot.run(&sc, Some(&out))?;
     let summary = out.with_extension("summary.json");
     std::fs::write(&summary, serde_json::to_string_pretty(&result.json)?)
@@ -256,6 +259,10 @@ fn validate(
         vec![registry.get(which).map_err(|e| anyhow!(e))?]
     };
     let _scope = twinlab_lab::twin::simulating();
+    if !quiet {
+        let names: Vec<&str> = robots.iter().map(|r| r.name()).collect();
+        eprintln!("validate: {} into {}", names.join(", "), out.display());
+    }
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut index = format!(
         "# twinlab validation report\n\nMade by `{}` ({}). Every run is deterministic — fixed steps, and the only random numbers come from {}: the quadrotor's sensor noise and its ten random initial states; no other run draws any — so running the command again gives the same numbers. Parameters are each robot's default scenario (listed per section) and its built-in assets.\n\n",
@@ -288,17 +295,34 @@ fn validate(
         }
         let robot_started = std::time::Instant::now();
         let section = match seed {
-            Some(s) => r.validate_seeded(s)?,
-            None => r.validate()?,
+            Some(s) => r.validate_seeded(s),
+            None => r.validate(),
+        };
+        let section = match section {
+            Ok(section) => section,
+            // Runs cut short by the signal can leave a validation without the data it needs:
+            // that is the interruption, not a failure of the validation.
+            Err(e) if twinlab_lab::twin::interrupt_requested() => {
+                index.push_str(&format!(
+                    "\n**Interrupted** during `{}` (its validation could not finish: {e}); it and the robots after it were not validated.\n",
+                    r.name()
+                ));
+                std::fs::write(&index_path, &index)
+                    .with_context(|| format!("writing {}", index_path.display()))?;
+                break;
+            }
+            Err(e) => return Err(e.into()),
         };
         let mut files = Vec::new();
-        if twinlab_lab::twin::interrupt_requested() {
-            index.push_str(&format!(
-                "## {} (interrupted: its runs were cut short, the numbers below are not valid)\n\n",
+        let heading = if twinlab_lab::twin::interrupt_requested() {
+            format!(
+                "{} (interrupted: its runs were cut short, the numbers below are not valid)",
                 section.title
-            ));
-        }
-        index.push_str(&format!("## {}\n\n{}\n", section.title, section.markdown));
+            )
+        } else {
+            section.title.clone()
+        };
+        index.push_str(&format!("## {heading}\n\n{}\n", section.markdown));
         for f in &section.figures {
             let file = write_figure(out, f)?;
             index.push_str(&format!("\n![{file}]({file})\n"));

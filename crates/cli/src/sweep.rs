@@ -176,6 +176,12 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
         bail!("--steps {}: expected 1..=10000", req.steps);
     }
     let base = build_scenario(robot, args)?;
+    // From here, once the input is read, a first signal is graceful however early it
+    // comes: the set-up below runs no simulation and ends quickly, the manifest and table
+    // header are written, the loop takes no more points, and the final manifest names
+    // every point not computed. (Before, while reading the input, a signal ends the process
+    // at once: it has written nothing yet and may be blocked on a FIFO.)
+    let _scope = twinlab_lab::twin::simulating();
     let axes: Vec<Axis> = req
         .over
         .iter()
@@ -251,9 +257,6 @@ pub fn sweep(robot: &dyn LabRobot, args: &ScenarioArgs, req: &SweepRequest) -> R
     // so that a shard stopped now is told apart from one that never started.
     let mut writer = TableWriter::start(table_path.clone(), &axes)?;
     write_atomically(&manifest_path, &serde_json::to_string_pretty(&manifest)?)?;
-    // From here a first signal is graceful, even before the first point has started: the
-    // loop below stops taking points and the final manifest names every one not computed.
-    let _scope = twinlab_lab::twin::simulating();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(req.threads.unwrap_or(0))
         .build()?;

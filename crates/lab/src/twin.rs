@@ -539,7 +539,9 @@ impl Twin {
         let ticks = timing.control_ticks();
         for step in 0..=ticks {
             let time = step as f64 * control_dt;
-            if interrupt_requested() {
+            // The first tick is always taken, so an interrupted run holds at least the
+            // initial state (an interruption during set-up stops it right after).
+            if step > 0 && interrupt_requested() {
                 timings.interrupted_at = Some(time);
                 break;
             }
