@@ -426,3 +426,51 @@ fn rotated_joint_and_inertial_frames_are_exported_as_rapier_reads_them() {
     assert_eq!(bodies["arm"].joint.as_ref().unwrap().1, "hinge");
     assert!(mjcf.contains(r#"range="-1.0 2.0""#), "{mjcf}");
 }
+
+/// The step Rapier integrates in a robot's physics plant, read from the engine itself: the
+/// world's `dt` over its solver substeps (Rapier's substeps each integrate `dt / n`).
+fn integrated_step<R: twinlab::lab::Robot>() -> f64 {
+    let exp = R::build(R::Scenario::default()).unwrap();
+    let twin = exp.twin(false).unwrap();
+    let world = twin.members[0]
+        .plant
+        .world()
+        .expect("the physics plant steps a Rapier world");
+    let p = &world.physics.integration_parameters;
+    p.dt as f64 / p.num_solver_iterations as f64
+}
+
+#[test]
+fn every_export_steps_at_the_step_the_engine_integrates() {
+    use twinlab::robots::{ballbot, cartpole, particle, quadrotor, vehicle};
+    for (robot, engine_step) in [
+        (
+            "cartpole",
+            integrated_step::<cartpole::CartPoleExperiment>(),
+        ),
+        (
+            "particle",
+            integrated_step::<particle::ParticleExperiment>(),
+        ),
+        ("vehicle", integrated_step::<vehicle::VehicleExperiment>()),
+        (
+            "quadrotor",
+            integrated_step::<quadrotor::QuadrotorExperiment>(),
+        ),
+        ("ballbot", integrated_step::<ballbot::BallbotExperiment>()),
+    ] {
+        let mjcf = export(robot);
+        let doc = roxmltree::Document::parse(&mjcf).unwrap();
+        let option = doc
+            .descendants()
+            .find(|n| n.has_tag_name("option"))
+            .expect("an <option> element");
+        let timestep: f64 = option.attribute("timestep").unwrap().parse().unwrap();
+        println!("{robot}: export timestep {timestep}, engine step {engine_step}");
+        // The engine keeps dt in f32: equal to its rounding (6e-8 relative).
+        assert!(
+            (timestep - engine_step).abs() <= 1e-7 * engine_step,
+            "{robot}: export {timestep} s, engine {engine_step} s"
+        );
+    }
+}
