@@ -263,3 +263,69 @@ fn validate_seed_redraws_the_seeded_runs_and_repeats_itself() {
     assert_ne!(fixed, five);
     assert_eq!(five, again);
 }
+
+/// `linearize --json` says what its gain and poles are, and says it as the run does: the
+/// gain's kind is the run summary's `lqr.kind` (a discrete LQR at the control period), and
+/// the poles it prints are ln(z)/T of the closed-loop eigenvalues z the summary lists,
+/// computed here from those.
+#[test]
+fn linearize_labels_its_gain_and_poles_as_the_run_summary_does() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("c.rrd");
+    let lin = json(&["linearize", "cartpole", "--json"]);
+    let run = json(&[
+        "run",
+        "cartpole",
+        "--duration",
+        "0.1",
+        "--json",
+        "--out",
+        rrd.to_str().unwrap(),
+    ]);
+    let l = &lin["linearizations"][0];
+    assert_eq!(l["source"], "analytic");
+    assert_eq!(l["k_kind"], run["lqr"]["kind"], "{l}");
+    let dt = l["k_kind"]["discrete"]["dt"]
+        .as_f64()
+        .expect("a discrete design");
+    assert!(
+        l["k_is"].as_str().unwrap().contains(&format!("T = {dt} s")),
+        "{l}"
+    );
+    assert!(
+        l["closed_loop_poles_are"]
+            .as_str()
+            .unwrap()
+            .starts_with("ln(z)/T"),
+        "{l}"
+    );
+    let z = run["lqr"]["closed_loop_eigenvalues"].as_array().unwrap();
+    let poles = l["closed_loop_poles"].as_array().unwrap();
+    assert_eq!(z.len(), poles.len());
+    for (z, p) in z.iter().zip(poles) {
+        let (re, im) = (z[0].as_f64().unwrap(), z[1].as_f64().unwrap());
+        // ln z = ln|z| + i arg z; the same design in both commands, so to round-off.
+        let expected = [(re.hypot(im)).ln() / dt, im.atan2(re) / dt];
+        for (e, got) in expected
+            .iter()
+            .zip([p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+        {
+            assert!(
+                (e - got).abs() < 1e-9 * (1.0 + e.abs()),
+                "{expected:?} vs {p}"
+            );
+        }
+    }
+}

@@ -34,6 +34,13 @@ def test_linearize_matches_the_textbook_upright_jacobian():
     assert abs(phys["A"][3, 1] - A[3, 1]) / A[3, 1] < 0.02
 
 
+def test_linearize_says_the_gain_is_a_discrete_lqr_and_the_poles_are_ln_z_over_t():
+    lin = twinlab.linearize("cartpole")
+    dt = lin["K_kind"]["discrete"]["dt"]
+    assert dt == twinlab.run("cartpole", duration=0.05).summary["lqr"]["kind"]["discrete"]["dt"]
+    assert f"T = {dt} s" in lin["K_is"] and lin["closed_loop_poles_are"].startswith("ln(z)/T")
+
+
 def test_run_returns_arrays_per_plant_and_a_dataframe():
     out = twinlab.run("cartpole", duration=1.0)
     assert set(out.plants) >= {"physics", "model"}

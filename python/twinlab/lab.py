@@ -70,7 +70,11 @@ def linearize(robot, source="analytic", scenario=None, **keys):
     ``source`` (``analytic``, ``seed`` or ``physics``; see ``twinlab linearize``).
 
     Returns a dict with ``A`` and ``B`` (numpy arrays), ``states``, ``inputs`` and, where the
-    robot designs an LQR on it, ``K`` and ``closed_loop_poles``.
+    robot designs a gain on it, ``K``, ``K_is`` (what ``K`` is: for the built-in robots'
+    LQRs "discrete LQR on the zero-order-hold model at the control period T = … s"),
+    ``K_kind`` (as the run summary's ``lqr.kind``, e.g. ``{"discrete": {"dt": 0.01}}``; LQR
+    gains only), ``closed_loop_poles`` (continuous time, 1/s) and ``closed_loop_poles_are``
+    (for a discrete design "ln(z)/T of the discrete closed loop's eigenvalues z").
     """
     out = json.loads(_twinlab.linearize(robot, overrides_json(scenario, keys), source))
     result = {
@@ -83,6 +87,10 @@ def linearize(robot, source="analytic", scenario=None, **keys):
     if "k" in out:
         result["K"] = np.array(out["k"], dtype=float)
         result["closed_loop_poles"] = np.array([complex(re, im) for re, im in out["closed_loop_poles"]])
+        result["K_is"] = out.get("k_is")
+        result["closed_loop_poles_are"] = out.get("closed_loop_poles_are")
+        if "k_kind" in out:
+            result["K_kind"] = out["k_kind"]
     return result
 
 

@@ -420,6 +420,9 @@ fn linearize(robot: &dyn LabRobot, source: &str, json: bool, args: &ScenarioArgs
             matrix(&o.a),
             matrix(&o.b)
         ));
+        if let Some(label) = o.gain_label() {
+            say(&label);
+        }
         if let Some(k) = &o.k {
             say(&format!("K =\n{}", matrix(k)));
         }

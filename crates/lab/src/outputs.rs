@@ -109,9 +109,34 @@ pub struct LinearizationOutput {
     /// controller is designed on one (left out of the JSON otherwise).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub k: Option<Vec<Vec<f64>>>,
-    /// Closed-loop poles `[re, im]` of that design, if any.
+    /// What `k` is, in words: "discrete LQR on the zero-order-hold model at the control
+    /// period T = … s" (the built-in robots), or what the robot's `linearize` says.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_is: Option<String>,
+    /// The LQR design's kind, as the run summary's `lqr.kind`: `{"discrete": {"dt": T}}`
+    /// or `"continuous"` (absent when `k` is not an LQR gain).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k_kind: Option<twinlab_control::LqrKind>,
+    /// Closed-loop poles `[re, im]` of that design, if any, in continuous time (1/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub closed_loop_poles: Option<Vec<[f64; 2]>>,
+    /// How `closed_loop_poles` were obtained: "ln(z)/T of the discrete closed loop's
+    /// eigenvalues z" or "eigenvalues of A − BK".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop_poles_are: Option<String>,
+}
+
+/// What a discrete or continuous LQR gain is, in words.
+fn lqr_words(kind: twinlab_control::LqrKind) -> (String, String) {
+    match kind {
+        twinlab_control::LqrKind::Discrete { dt } => (
+            format!("discrete LQR on the zero-order-hold model at the control period T = {dt} s"),
+            "ln(z)/T of the discrete closed loop's eigenvalues z".into(),
+        ),
+        twinlab_control::LqrKind::Continuous => {
+            ("continuous LQR".into(), "eigenvalues of A − BK".into())
+        }
+    }
 }
 
 impl LinearizationOutput {
@@ -124,6 +149,7 @@ impl LinearizationOutput {
         lin: &twinlab_models::Linearization,
         design: Option<&twinlab_control::LqrDesign>,
     ) -> Self {
+        let words = design.map(|d| lqr_words(d.kind));
         Self {
             source: source.name(),
             states: states.iter().map(|s| s.to_string()).collect(),
@@ -131,9 +157,21 @@ impl LinearizationOutput {
             a: rows(&lin.a),
             b: rows(&lin.b),
             k: design.map(|d| rows(&d.k)),
+            k_is: words.as_ref().map(|w| w.0.clone()),
+            k_kind: design.map(|d| d.kind),
             closed_loop_poles: design
                 .map(|d| d.continuous_poles().iter().map(|c| [c.re, c.im]).collect()),
+            closed_loop_poles_are: words.map(|w| w.1),
         }
+    }
+
+    /// One line saying what `K` and the poles are, for text output.
+    pub fn gain_label(&self) -> Option<String> {
+        let k = self.k_is.as_ref()?;
+        Some(match &self.closed_loop_poles_are {
+            Some(p) => format!("K: {k}; closed-loop poles: {p}"),
+            None => format!("K: {k}"),
+        })
     }
 }
 

@@ -145,7 +145,9 @@ impl Robot for ParticleExperiment {
             .collect();
         let mut out = linearization::<Self>(source, &lin, None);
         out.k = Some(rows(&k));
+        out.k_is = Some("the scenario's PD gains [kp, kd] (u = −K x, continuous)".into());
         out.closed_loop_poles = Some(poles);
+        out.closed_loop_poles_are = Some("eigenvalues of A − BK".into());
         Ok(Some(out))
     }
     fn validate() -> RobotResult<Option<ReportSection>> {
