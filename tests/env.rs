@@ -342,3 +342,145 @@ fn the_ballbot_voltage_level_replays_its_speed_loop_bit_for_bit() {
         .to_string();
     assert!(e.contains("the `model` plant has none to drive"), "{e}");
 }
+
+/// The reward weights as docs/python.md documents them, written out here by state name
+/// (not read from the environment's rules): `(state, weight)` pairs of Q's non-zero
+/// diagonal, R's diagonal, and the reference state as `(state, value)` pairs (zero
+/// elsewhere).
+type Documented = (Vec<(&'static str, f64)>, Vec<f64>, Vec<(&'static str, f64)>);
+
+fn documented(robot: &str) -> Documented {
+    match robot {
+        "cartpole" => (
+            vec![
+                ("cart_position", 10.0),
+                ("pole_angle", 100.0),
+                ("cart_velocity", 1.0),
+                ("pole_rate", 1.0),
+            ],
+            vec![1.0],
+            vec![],
+        ),
+        // At `target`, 1 m by default.
+        "particle" => (
+            vec![("position", 1.0), ("velocity", 0.1)],
+            vec![0.01],
+            vec![("position", 1.0)],
+        ),
+        "vehicle" => (
+            vec![("x", 1.0), ("y", 1.0), ("heading", 1.0)],
+            vec![0.0, 0.0],
+            vec![],
+        ),
+        "quadrotor" => (
+            [
+                ("px", 1.0),
+                ("py", 1.0),
+                ("pz", 1.0),
+                ("vx", 0.1),
+                ("vy", 0.1),
+                ("vz", 0.1),
+            ]
+            .into_iter()
+            .chain([
+                ("qx", 1.0),
+                ("qy", 1.0),
+                ("qz", 1.0),
+                ("wx", 0.01),
+                ("wy", 0.01),
+                ("wz", 0.01),
+            ])
+            .collect(),
+            vec![0.01; 4],
+            vec![("qw", 1.0)],
+        ),
+        "ballbot" => (
+            vec![
+                ("lean_x", 250.0),
+                ("lean_x_rate", 1.0),
+                ("ball_x", 50.0),
+                ("ball_vx", 1.0),
+                ("lean_y", 250.0),
+                ("lean_y_rate", 1.0),
+                ("ball_y", 50.0),
+                ("ball_vy", 1.0),
+            ],
+            vec![0.0; 5],
+            vec![],
+        ),
+        other => panic!("no documented reward for {other}"),
+    }
+}
+
+/// Every robot's reward, after random resets and a held action, is −[(x − x_ref)ᵀ Q (x −
+/// x_ref) + (u − u_ref)ᵀ R (u − u_ref)] computed here from the documented weights: a
+/// weight wrong by any factor, or a sign, fails it. The quadrotor's reference is where the
+/// mission starts (its first observation after a plain reset) and its hover thrust
+/// m g / 4 from the body's mass.
+#[test]
+fn every_reward_is_the_documented_stage_cost() {
+    let registry = builtin();
+    for lab in registry.robots() {
+        let name = lab.name();
+        let (q, r, reference) = documented(name);
+        let mut env = lab
+            .make_env(&lab.default_scenario(), "physics", "plant")
+            .unwrap();
+        let spec = env.spec().clone();
+        let index = |s: &str| {
+            spec.states
+                .iter()
+                .position(|x| x.name == s)
+                .unwrap_or_else(|| panic!("{name}: no state {s}"))
+        };
+        let mut x_ref = vec![0.0; spec.states.len()];
+        for (s, v) in &reference {
+            x_ref[index(s)] = *v;
+        }
+        let mut u_ref = vec![0.0; spec.inputs.len()];
+        if name == "quadrotor" {
+            let exp =
+                twinlab::robots::quadrotor::QuadrotorExperiment::build(Default::default()).unwrap();
+            let start = exp.mission.sample(0.0).p;
+            x_ref[..3].copy_from_slice(start.as_slice());
+            u_ref = vec![exp.body.mass * 9.81 / 4.0; 4];
+        }
+        for seed in [1, 2] {
+            env.reset(Some(seed), true).unwrap();
+            // Inside the limits (the ballbot's are unbounded), away from the reference
+            // input on every axis.
+            let action: Vec<f64> = u_ref
+                .iter()
+                .zip(&spec.action_limits)
+                .map(|(u0, lim)| u0 + 0.1 * lim.min(1.0))
+                .collect();
+            // Twenty control periods, so that every robot (the vehicle starts at rest at
+            // its reference) is away from its reference state too.
+            for _ in 0..19 {
+                if env.step(&action).unwrap().terminated {
+                    break;
+                }
+            }
+            let out = env.step(&action).unwrap();
+            let x = env.observation();
+            let mut cost = 0.0;
+            for (s, w) in &q {
+                let i = index(s);
+                cost += w * (x[i] - x_ref[i]).powi(2);
+            }
+            for ((u, u0), w) in action.iter().zip(&u_ref).zip(&r) {
+                cost += w * (u - u0).powi(2);
+            }
+            println!(
+                "{name}, seed {seed}: reward {:.6e}, documented cost {cost:.6e}",
+                out.reward
+            );
+            // The same sums in another order: equal to round-off.
+            assert!(
+                (out.reward + cost).abs() <= 1e-12 * (1.0 + cost),
+                "{name}: reward {} vs −{cost}",
+                out.reward
+            );
+        }
+    }
+}

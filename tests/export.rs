@@ -474,3 +474,52 @@ fn every_export_steps_at_the_step_the_engine_integrates() {
         );
     }
 }
+
+/// The exporter on a table of inertia tensors, each on a free body and a hinged one, with
+/// and without a rotated inertial frame: every product of inertia alone, all together, and
+/// a near-degenerate (two equal moments) tensor. Each exported tensor must be the one
+/// Rapier builds from the same URDF (`compare_text_with_rapier`, 1e-5 relative).
+#[test]
+fn a_table_of_inertia_tensors_is_exported_as_rapier_reads_them() {
+    let tensors = [
+        // ixx, ixy, ixz, iyy, iyz, izz
+        ([0.02, 0.004, 0.0, 0.03, 0.0, 0.04], "0 0 0"),
+        ([0.02, 0.0, -0.005, 0.03, 0.0, 0.04], "0 0 0"),
+        ([0.02, 0.0, 0.0, 0.03, 0.006, 0.04], "0 0 0"),
+        ([0.05, 0.002, -0.003, 0.06, 0.004, 0.07], "0 0 0"),
+        ([0.05, 0.002, -0.003, 0.06, 0.004, 0.07], "0.9 -0.6 2.1"),
+        ([0.01, 0.0, 0.0, 0.01, 0.0, 0.002], "0.5 0.5 0"),
+    ];
+    for (k, ([ixx, ixy, ixz, iyy, iyz, izz], rpy)) in tensors.iter().enumerate() {
+        let text = format!(
+            r#"<robot name="tensor{k}">
+  <link name="base">
+    <inertial><origin xyz="0.01 -0.02 0.03" rpy="{rpy}"/><mass value="1.5"/>
+      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial>
+  </link>
+  <joint name="hinge" type="continuous">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0.1 0 0" rpy="0.2 0 0"/><axis xyz="0 1 0"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0 0 0.1" rpy="{rpy}"/><mass value="0.4"/>
+      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial>
+  </link>
+</robot>"#
+        );
+        let urdf = Arc::new(UrdfModel::parse(&text, "tensor.urdf").unwrap());
+        let mjcf = twinlab::sim::mjcf::to_mjcf(
+            &urdf,
+            &twinlab::sim::mjcf::MjcfOptions {
+                floating_root: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let options = WorldOptions {
+            fixed_root: false,
+            ..Default::default()
+        };
+        compare_text_with_rapier(&format!("tensor {k}"), &mjcf, urdf, options);
+    }
+}

@@ -153,3 +153,51 @@ fn a_sweep_table_reads_back_with_its_manifest() {
     assert_eq!(manifest["total_points"], 8);
     assert_eq!(manifest["robot"], "cartpole");
 }
+
+/// Every state and input column of every plant, for every robot, carries the unit its
+/// summary's `signals` gives that signal (the cart-pole test above checks four by name).
+#[test]
+fn every_state_and_input_column_of_every_robot_has_its_unit() {
+    let dir = tempfile::tempdir().unwrap();
+    for robot in ["cartpole", "particle", "vehicle", "quadrotor", "ballbot"] {
+        let pq = dir.path().join(format!("{robot}.parquet"));
+        let rrd = dir.path().join(format!("{robot}.rrd"));
+        twinlab(&[
+            "run",
+            robot,
+            "--duration",
+            "0.05",
+            "--out",
+            rrd.to_str().unwrap(),
+            "--parquet",
+            pq.to_str().unwrap(),
+        ]);
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(rrd.with_extension("summary.json")).unwrap(),
+        )
+        .unwrap();
+        let (columns, _) = read(&pq);
+        let mut checked = 0;
+        for kind in ["states", "inputs"] {
+            for signal in summary["signals"][kind].as_array().unwrap() {
+                let (name, unit) = (
+                    signal["name"].as_str().unwrap(),
+                    signal["unit"].as_str().unwrap(),
+                );
+                let matching: Vec<_> = columns
+                    .iter()
+                    .filter(|c| c.0.split_once('.').is_some_and(|(_, s)| s == name))
+                    .collect();
+                assert!(
+                    !matching.is_empty(),
+                    "{robot}: no column for {kind} `{name}`"
+                );
+                for c in matching {
+                    assert_eq!(c.1.as_deref(), Some(unit), "{robot}: column {}", c.0);
+                    checked += 1;
+                }
+            }
+        }
+        println!("{robot}: {checked} state and input columns with their units");
+    }
+}

@@ -195,28 +195,87 @@ fn merge_lists_missing_points_and_refuses_parts_of_other_sweeps() {
 
 #[test]
 fn the_scheduler_environment_picks_the_shard() {
-    let dir = tempfile::tempdir().unwrap();
+    // Each way of choosing a shard, with the exact points it must run (point i belongs to
+    // shard K of N when i mod N = K − 1): an assignment off by one runs other points, which
+    // a merge of all shards would hide.
     let def = ["--over", "initial.theta=0..0.3:5", "--duration", "1"];
-    // `sbatch --array=1-2`: the second task.
-    let slurm = [
-        ("SLURM_ARRAY_TASK_ID", "2"),
-        ("SLURM_ARRAY_TASK_MIN", "1"),
-        ("SLURM_ARRAY_TASK_COUNT", "2"),
-    ];
-    sweep(&def, dir.path(), &[], &slurm);
-    let m = manifest(&dir.path().join("manifest.shard-2-of-2.json"));
-    assert_eq!(m["shard"], serde_json::json!({"index": 2, "count": 2}));
-    assert_eq!(m["points_done"], 2, "points 1 and 3 of 0..5");
-    let k8s = [("JOB_COMPLETION_INDEX", "0"), ("TWINLAB_SHARDS", "3")];
-    sweep(&def, dir.path(), &[], &k8s);
-    let m = manifest(&dir.path().join("manifest.shard-1-of-3.json"));
-    assert_eq!(m["points_done"], 2, "points 0 and 3 of 0..5");
-    // `--shard` wins over the environment.
-    sweep(&def, dir.path(), &["--shard", "1/1"], &k8s);
-    assert_eq!(
-        manifest(&dir.path().join("manifest.json"))["points_done"],
-        5
+    let points = |dir: &Path, table: &str| -> Vec<usize> {
+        let text = std::fs::read_to_string(dir.join(table)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().parse().unwrap())
+            .collect()
+    };
+    type Case<'a> = (
+        &'a str,
+        Vec<&'a str>,
+        Vec<(&'a str, &'a str)>,
+        &'a str,
+        Vec<usize>,
     );
+    let cases: Vec<Case> = vec![
+        (
+            "--shard 2/3",
+            vec!["--shard", "2/3"],
+            vec![],
+            "cartpole_sweep.shard-2-of-3.csv",
+            vec![1, 4],
+        ),
+        (
+            "--shard 3/3",
+            vec!["--shard", "3/3"],
+            vec![],
+            "cartpole_sweep.shard-3-of-3.csv",
+            vec![2],
+        ),
+        (
+            "sbatch --array=1-2, task 2",
+            vec![],
+            vec![
+                ("SLURM_ARRAY_TASK_ID", "2"),
+                ("SLURM_ARRAY_TASK_MIN", "1"),
+                ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ],
+            "cartpole_sweep.shard-2-of-2.csv",
+            vec![1, 3],
+        ),
+        (
+            "sbatch --array=0-2, task 0 (no COUNT: from MIN and MAX)",
+            vec![],
+            vec![
+                ("SLURM_ARRAY_TASK_ID", "0"),
+                ("SLURM_ARRAY_TASK_MIN", "0"),
+                ("SLURM_ARRAY_TASK_MAX", "2"),
+            ],
+            "cartpole_sweep.shard-1-of-3.csv",
+            vec![0, 3],
+        ),
+        (
+            "Kubernetes Indexed Job, index 1 of 3",
+            vec![],
+            vec![("JOB_COMPLETION_INDEX", "1"), ("TWINLAB_SHARDS", "3")],
+            "cartpole_sweep.shard-2-of-3.csv",
+            vec![1, 4],
+        ),
+        // `--shard` wins over the environment.
+        (
+            "--shard 1/1 under a Kubernetes index",
+            vec!["--shard", "1/1"],
+            vec![("JOB_COMPLETION_INDEX", "0"), ("TWINLAB_SHARDS", "3")],
+            "cartpole_sweep.csv",
+            vec![0, 1, 2, 3, 4],
+        ),
+    ];
+    for (what, extra, env, table, expected) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        sweep(&def, dir.path(), &extra, &env);
+        assert_eq!(points(dir.path(), table), expected, "{what}");
+        let manifest_name = table
+            .replace("cartpole_sweep", "manifest")
+            .replace(".csv", ".json");
+        let m = manifest(&dir.path().join(manifest_name));
+        assert_eq!(m["points_done"], expected.len(), "{what}");
+    }
 }
 
 #[test]

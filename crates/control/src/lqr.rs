@@ -111,6 +111,59 @@ pub fn zoh(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatri
 mod tests {
     use super::*;
 
+    /// The zero-order-hold model by its defining integrals, summed as power series:
+    /// `Ad = Σ (A dt)ᵏ / k!`, `Bd = Σ Aᵏ dt^(k+1) / (k+1)! · B` (no matrix exponential).
+    fn zoh_by_series(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = a.nrows();
+        let (mut ad, mut integral) = (DMatrix::identity(n, n), DMatrix::identity(n, n) * dt);
+        let mut term = DMatrix::identity(n, n);
+        for k in 1..40 {
+            term = &term * a * (dt / k as f64);
+            ad += &term;
+            integral += &term * (dt / (k + 1) as f64);
+        }
+        (ad, integral * b)
+    }
+
+    #[test]
+    fn the_discrete_design_is_the_dare_of_the_zero_order_hold_model_at_its_step() {
+        // An unstable, coupled plant (an inverted pendulum on a cart, linearised): the gain
+        // of `discrete` must be the one value iteration of the Riccati recursion converges
+        // to on the ZOH model at the same step, built here without `zoh` or `dare`. At two
+        // steps, since a forward-Euler model (I + A dt, B dt) agrees with the ZOH to O(dt²)
+        // and would pass at one small step with a loose tolerance: the two differ in K by
+        // ~1e-3 relative at 10 ms and ~1e-2 at 50 ms, far above the 1e-8 allowed here.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, -0.72, 0.0, 0.0, 0.0, 15.8, 0.0, 0.0,
+            ],
+        );
+        let b = DMatrix::from_column_slice(4, 1, &[0.0, 0.0, 0.98, -1.46]);
+        let q = DMatrix::from_diagonal(&DVector::from_row_slice(&[10.0, 100.0, 1.0, 1.0]));
+        let r = DMatrix::from_element(1, 1, 1.0);
+        for dt in [0.01, 0.05] {
+            let design = LqrDesign::discrete(&a, &b, &q, &r, dt).unwrap();
+            assert_eq!(design.kind, LqrKind::Discrete { dt });
+            let (ad, bd) = zoh_by_series(&a, &b, dt);
+            let mut p = q.clone();
+            let mut k = DMatrix::zeros(1, 4);
+            for _ in 0..20_000 {
+                let s = &r + bd.transpose() * &p * &bd;
+                k = s.try_inverse().unwrap() * bd.transpose() * &p * &ad;
+                p = &q + ad.transpose() * &p * (&ad - &bd * &k);
+                p = (&p + p.transpose()) * 0.5;
+            }
+            let gap = (&k - &design.k).amax() / k.amax();
+            assert!(
+                gap < 1e-8,
+                "dt {dt}: K {} vs {k}, relative gap {gap:.2e}",
+                design.k
+            );
+        }
+    }
+
     #[test]
     fn zoh_of_the_double_integrator_is_exact() {
         let a = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0]);
