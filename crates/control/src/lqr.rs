@@ -131,8 +131,9 @@ mod tests {
         // of `discrete` must be the one value iteration of the Riccati recursion converges
         // to on the ZOH model at the same step, built here without `zoh` or `dare`. At two
         // steps, since a forward-Euler model (I + A dt, B dt) agrees with the ZOH to O(dt²)
-        // and would pass at one small step with a loose tolerance: the two differ in K by
-        // ~1e-3 relative at 10 ms and ~1e-2 at 50 ms, far above the 1e-8 allowed here.
+        // and would pass at one small step with a loose tolerance: with it in place of the
+        // ZOH the gains differ by 1.1e-2 relative already at 10 ms, far above the 1e-8
+        // allowed here (the recursion converges to round-off).
         let a = DMatrix::from_row_slice(
             4,
             4,
