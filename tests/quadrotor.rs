@@ -556,3 +556,31 @@ fn a_latency_below_half_a_control_period_is_flown_not_a_crash() {
         "{short} vs {none}"
     );
 }
+
+/// The rotors hold their commands within the thrust range the MJCF export declares as
+/// `ctrlrange` (`rotor.thrust_limits`, [0.1, 6] N): on the physics and the model plant, a
+/// command below the idle thrust flies exactly as the idle thrust. (The environment's
+/// action space is the input's symmetric limit, ±6 N, and refuses more.)
+#[test]
+fn rotor_commands_outside_the_thrust_range_fly_as_its_ends() {
+    use twinlab::robots::registry::builtin;
+    let registry = builtin();
+    let lab = registry.get("quadrotor").unwrap();
+    let scenario = lab.default_scenario();
+    let fly = |plant: &str, thrust: f64| -> Vec<f64> {
+        let mut env = lab.make_env(&scenario, plant, "plant").unwrap();
+        env.reset(Some(1), false).unwrap();
+        for _ in 0..40 {
+            env.step(&[thrust; 4]).unwrap();
+        }
+        env.observation().to_vec()
+    };
+    for plant in ["physics", "model"] {
+        let idle = fly(plant, 0.1);
+        assert_eq!(fly(plant, -6.0), idle, "{plant}: −6 N flies as the 0.1 N idle");
+        assert_eq!(fly(plant, 0.0), idle, "{plant}: 0 N flies as the 0.1 N idle");
+        assert_ne!(fly(plant, 0.2), idle, "{plant}: 0.2 N is inside the range");
+    }
+    let mjcf = lab.export_mjcf(&scenario).unwrap();
+    assert_eq!(mjcf.matches(r#"ctrlrange="0.1 6.0""#).count(), 4, "{mjcf}");
+}

@@ -95,7 +95,7 @@ pub fn hovering(
 ) -> ModelQuadrotor {
     let hover = body.mass * body.gravity / 4.0;
     let drive = RotorDrive {
-        power: Powertrain::new(alpha, dt, [hover; 4]),
+        power: Powertrain::new(alpha, dt, [hover; 4]).with_thrust_limits(mixer.thrust_limits),
         mixer,
         start_voltage: x0.get(13).copied().unwrap_or(0.0),
         out: DVector::zeros(4),

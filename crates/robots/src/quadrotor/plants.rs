@@ -81,6 +81,7 @@ impl PhysicsQuadrotor {
             mass,
             com_body,
             power: super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [hover; 4])
+                .with_thrust_limits(cfg.rotor.thrust_limits)
                 .with_battery(cfg.battery.clone(), cfg.battery.full_voltage),
         })
     }

@@ -15,6 +15,7 @@ pub struct Powertrain {
     delay: Option<CommandDelay>,
     battery: Option<BatterySection>,
     voltage: f64,
+    limits: [f64; 2],
 }
 
 impl Powertrain {
@@ -28,7 +29,16 @@ impl Powertrain {
             delay: None,
             battery: None,
             voltage: 0.0,
+            limits: [f64::NEG_INFINITY, f64::INFINITY],
         }
+    }
+
+    /// Holds every command within the rotors' thrust range `[f_min, f_max]` (N): a rotor
+    /// idles at `f_min` and cannot push beyond `f_max`, whatever it is sent (the MJCF
+    /// export's `ctrlrange` is the same range).
+    pub fn with_thrust_limits(mut self, limits: [f64; 2]) -> Self {
+        self.limits = limits;
+        self
     }
 
     /// Adds a battery at `voltage` (V).
@@ -44,8 +54,10 @@ impl Powertrain {
         self
     }
 
-    /// Sends rotor commands (N).
+    /// Sends rotor commands (N), held within the thrust limits.
     pub fn send(&mut self, command: [f64; 4]) {
+        let [lo, hi] = self.limits;
+        let command = command.map(|c| c.clamp(lo, hi));
         match &mut self.delay {
             Some(d) => d.send(command),
             None => self.command = command,
