@@ -8,6 +8,7 @@
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::sync::Arc;
+use twinlab::lab::Robot as _;
 use twinlab::sim::{MultibodyWorld, UrdfModel, WorldOptions};
 
 /// One `<body>` of the export, placed in the world (joints at zero).
@@ -197,15 +198,21 @@ fn the_exported_quadrotor_is_a_free_body_with_rapiers_inertias_and_four_rotor_th
         .filter(|n| n.has_tag_name("general"))
         .collect();
     assert_eq!(thrusts.len(), 4);
-    // Rotor i pushes along its axis and turns the body by ±κ f, the spin signs of the RPG
-    // document's X layout (1 and 3 positive).
+    // Rotor i pushes along its axis and turns the body by ±g f, the spin signs of the RPG
+    // document's X layout (1 and 3 positive), g the slope of the drag torque τ(f) = κ(f) f
+    // at the hover thrust: here by central differences of κ(f) f (eq. 5), to 1e-8.
+    let exp = twinlab::robots::quadrotor::QuadrotorExperiment::build(Default::default()).unwrap();
+    let rotor = exp.config.rotor_model();
+    let hover = total * exp.scenario.gravity / 4.0;
+    let tau = |f: f64| rotor.kappa(f) * f;
+    let slope = (tau(hover + 1e-5) - tau(hover - 1e-5)) / 2e-5;
     for (i, t) in thrusts.iter().enumerate() {
         let gear = numbers(*t, "gear");
         assert_eq!(&gear[..5], &[0.0, 0.0, 1.0, 0.0, 0.0]);
         let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
         assert!(
-            gear[5] * sign > 0.01 && gear[5] * sign < 0.03,
-            "rotor {}: κ {}",
+            (gear[5] * sign - slope).abs() < 1e-8,
+            "rotor {}: gear {}, dτ/df at hover {slope}",
             i + 1,
             gear[5]
         );

@@ -36,6 +36,15 @@ impl RotorModel {
         (-b + disc.sqrt()) / (2.0 * a)
     }
 
+    /// dτ/df at thrust `f`: the drag torque's slope along the thrust curve, `τ'(u) / f'(u)`
+    /// at `u = command_for(f)`. Around a thrust where the rotors' torques cancel (hover),
+    /// a thrust change δf turns into yaw torque at this slope, not at τ/f.
+    pub fn torque_slope(&self, f: f64) -> f64 {
+        let u = self.command_for(f);
+        let ([a, b, _], [ta, tb, _]) = (self.thrust, self.torque);
+        (2.0 * ta * u + tb) / (2.0 * a * u + b)
+    }
+
     /// κ(f): drag torque per unit thrust at thrust `f` (eq. 5). The fitted polynomials
     /// need not give τ = 0 at f = 0, so κ grows without bound as f → 0; below 1% of the
     /// maximum thrust (where no rotor is run) it is held at its value there.
@@ -55,6 +64,25 @@ mod tests {
         RotorModel {
             thrust: [7.0, 1.2, -0.2],
             torque: [0.1, 0.025, -0.003],
+        }
+    }
+
+    #[test]
+    fn the_torque_slope_is_the_derivative_of_kappa_times_thrust() {
+        // Central differences of τ(f) = κ(f) f, an independent route through eq. 5; the
+        // step 1e-5 N gives a truncation error ~1e-10 on these smooth curves.
+        let r = rotor();
+        for f in [1.0, 2.0, 4.0, 7.5] {
+            let h = 1e-5;
+            let tau = |f: f64| r.kappa(f) * f;
+            let numeric = (tau(f + h) - tau(f - h)) / (2.0 * h);
+            assert!(
+                (r.torque_slope(f) - numeric).abs() < 1e-8,
+                "f {f}: {} vs {numeric}",
+                r.torque_slope(f)
+            );
+            // It is not τ/f: the curve does not pass through the origin's ray.
+            assert!((r.torque_slope(f) - r.kappa(f)).abs() > 1e-4, "f {f}");
         }
     }
 

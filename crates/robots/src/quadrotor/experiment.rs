@@ -58,15 +58,18 @@ pub struct QuadrotorExperiment {
 
 impl QuadrotorExperiment {
     /// What the MJCF export adds to the URDF: a free root, and at each rotor a site with
-    /// its thrust along the rotor axis and its drag torque `±κ f` (κ at the hover thrust
-    /// `m g / 4`: MuJoCo's gear is constant, the project's κ(f) is not), within the rotor
-    /// thrust limits.
+    /// its thrust along the rotor axis and its drag torque `±g f`, within the rotor thrust
+    /// limits. MuJoCo's gear `g` is one constant where twinlab's physics applies the curve
+    /// τ(f) = κ(f) f; the export takes its slope dτ/df at the hover thrust `m g / 4`,
+    /// since at hover the four torques cancel and a yaw torque is made of thrust
+    /// differences. (`bench/peers/yaw_gear.py` replays the cascade's commands in MuJoCo:
+    /// the slope follows twinlab's yaw rate about 30 times closer than κ at hover does.)
     pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
         use twinlab_sim::mjcf::{MjcfActuator, MjcfOptions, MjcfSite};
         let kappa = self
             .config
             .rotor_model()
-            .kappa(self.body.mass * self.scenario.gravity / 4.0);
+            .torque_slope(self.body.mass * self.scenario.gravity / 4.0);
         let sites = (1..=4)
             .map(|i| MjcfSite {
                 name: format!("thrust_{i}"),
