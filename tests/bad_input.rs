@@ -100,6 +100,23 @@ fn broken_urdf_files_are_rejected_with_file_line_and_field() {
             r#"<origin xyz="0 0 inf" rpy="0 0 0"/>"#,
             &["pole_hinge", "origin"],
         ),
+        // A second link named `pole` (urdf-rs kept both: the model read one, the engine
+        // the other).
+        (
+            "duplicate_link.urdf",
+            "</robot>",
+            r#"<link name="pole"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link></robot>"#,
+            &[
+                "duplicate_link.urdf:",
+                "link `pole` is defined twice, on lines",
+            ],
+        ),
+        (
+            "duplicate_joint.urdf",
+            "</robot>",
+            r#"<joint name="cart_slider" type="fixed"><parent link="cart"/><child link="pole"/></joint></robot>"#,
+            &["joint `cart_slider` is defined twice"],
+        ),
     ];
     for (name, from, to, must) in cases {
         let msg = error_for(mutated_urdf(&dir, name, from, to));
@@ -107,6 +124,26 @@ fn broken_urdf_files_are_rejected_with_file_line_and_field() {
             assert!(msg.contains(m), "{name}: message `{msg}` lacks `{m}`");
         }
     }
+    // Nesting 20,000 deep overflowed the XML parsers' stacks (an abort, or SIGSEGV in
+    // Python): refused by depth, with the line.
+    let deep = dir.path().join("deep.urdf");
+    std::fs::write(
+        &deep,
+        format!(
+            "<robot name=\"x\">\n{}{}</robot>",
+            "<a>".repeat(20_000),
+            "</a>".repeat(20_000)
+        ),
+    )
+    .unwrap();
+    let msg = error_for(deep);
+    assert!(
+        msg.contains("deep.urdf:2:") && msg.contains("nested 65 elements deep"),
+        "{msg}"
+    );
+    // A 300-character file name is echoed cut, with its length.
+    let long = error_for(dir.path().join("x".repeat(300)));
+    assert!(long.contains("… (") && long.len() < 400, "{long}");
     let missing = error_for(dir.path().join("does_not_exist.urdf"));
     assert!(
         missing.contains("does_not_exist.urdf") && missing.contains("cannot read"),
@@ -127,8 +164,24 @@ fn bad_scenario_values_are_rejected_with_the_key_and_range() {
         ("initial.theta=4", "`initial.theta`"),
         ("control_period=0.0015", "`control_period`"),
         ("substeps=0", "`substeps`"),
+        // Steps so small that a run never ends (and ignored signals within one period).
+        ("dt=1e-300", "`dt`"),
+        ("dt=1e-7", "`dt`"),
+        ("control_period=2", "`control_period`"),
+        // 86,400 s at 10 µs: 8.6e9 steps, over the 1e9 per run.
+        ("dt=1e-5", "`duration`"),
     ];
     for (assignment, key) in cases {
+        let base = if *assignment == "dt=1e-5" {
+            CartPoleScenario {
+                duration: 86_400.0,
+                control_period: 1e-2,
+                record_period: 1e-2,
+                ..base.clone()
+            }
+        } else {
+            base.clone()
+        };
         let sc = apply_override(&base, assignment).unwrap_or_else(|e| panic!("{assignment}: {e}"));
         let msg = match CartPoleExperiment::build(sc) {
             Ok(_) => panic!("{assignment} was accepted"),
@@ -139,6 +192,10 @@ fn bad_scenario_values_are_rejected_with_the_key_and_range() {
             "{assignment}: `{msg}`"
         );
     }
+    // A huge value is echoed in scientific notation, not as its 301 digits.
+    let sc = apply_override(&base, "initial.theta=1e300").unwrap();
+    let msg = CartPoleExperiment::build(sc).err().unwrap().to_string();
+    assert!(msg.contains("= 1e300: expected"), "{msg}");
     let unknown = apply_override(&base, "lqr.w=1").unwrap_err();
     assert!(matches!(unknown, ScenarioError::UnknownKey { .. }));
     assert!(
@@ -570,4 +627,120 @@ fn bad_command_lines_exit_non_zero_with_a_message() {
         );
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
     }
+}
+
+/// `merge` reads every cell of every part and refuses what no sweep wrote, naming the
+/// file, the line and the column; a manifest cannot point it at a file elsewhere.
+#[test]
+fn merge_refuses_corrupt_tables_and_tables_outside_their_directory() {
+    let twinlab = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let parts = dir.path().join("parts");
+    for k in 1..=2 {
+        let out = twinlab(&[
+            "sweep",
+            "cartpole",
+            "--quiet",
+            "--over",
+            "initial.theta=0..0.3:4",
+            "--duration",
+            "0.5",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            parts.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let table = "cartpole_sweep.shard-2-of-2.csv";
+    let manifest = "manifest.shard-2-of-2.json";
+    // (what, file to change, the change, what the error must say)
+    type Change = fn(String) -> String;
+    let cases: [(&str, &str, Change, &[&str]); 5] = [
+        (
+            "the last number cut in half",
+            table,
+            |t| t[..t.len() - 17].to_string(),
+            &[table, "cut short"],
+        ),
+        (
+            "`abc` in an axis column",
+            table,
+            |t| replace_cell(&t, 0, 1, "abc"),
+            &[table, "line 2", "`initial.theta`", "`abc` is not a number"],
+        ),
+        (
+            "`zz` in a metric",
+            table,
+            |t| replace_cell(&t, 0, 6, "zz"),
+            &[table, "line 2", "`model_error`", "`zz` is not a number"],
+        ),
+        (
+            "an axis value the design does not give",
+            table,
+            |t| replace_cell(&t, 1, 1, "0.25"),
+            &[table, "line 3", "point 3 has initial.theta = 0.25 here"],
+        ),
+        (
+            "a table outside the manifest's directory",
+            manifest,
+            |m| {
+                m.replace(
+                    r#""table": "cartpole_sweep.shard-2-of-2.csv""#,
+                    r#""table": "../../etc/passwd""#,
+                )
+            },
+            &[
+                manifest,
+                "`../../etc/passwd` is not a file name beside the manifest",
+            ],
+        ),
+    ];
+    for (k, (what, file, change, must)) in cases.iter().enumerate() {
+        let copy = dir.path().join(format!("case{k}"));
+        std::fs::create_dir_all(&copy).unwrap();
+        for entry in std::fs::read_dir(&parts).unwrap() {
+            let entry = entry.unwrap();
+            std::fs::copy(entry.path(), copy.join(entry.file_name())).unwrap();
+        }
+        let path = copy.join(file);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let changed = change(text.clone());
+        assert_ne!(changed, text, "{what}: the change applies");
+        std::fs::write(&path, changed).unwrap();
+        let out = twinlab(&[
+            "merge",
+            copy.to_str().unwrap(),
+            "--out",
+            dir.path().join(format!("out{k}")).to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{what}: {stderr}");
+        for m in *must {
+            assert!(stderr.contains(m), "{what}: `{stderr}` lacks `{m}`");
+        }
+        assert!(
+            !stderr.contains("root:"),
+            "{what}: echoed another file: {stderr}"
+        );
+    }
+}
+
+/// `text` with the cell at data row `row` (0 = the first after the header), column
+/// `column`, replaced by `value`.
+fn replace_cell(text: &str, row: usize, column: usize, value: &str) -> String {
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<&str> = lines[row + 1].split(',').collect();
+    cells[column] = value;
+    lines[row + 1] = cells.join(",");
+    lines.join("\n") + "\n"
 }

@@ -221,7 +221,7 @@ pub fn check(
     } else {
         Err(ScenarioError::Range {
             key: key.to_string(),
-            value: value.to_string(),
+            value: twinlab_sim::abbreviated(&value.to_string()),
             expected: expected.to_string(),
         })
     }
@@ -266,6 +266,11 @@ pub fn whole_multiple(a: f64, b: f64) -> bool {
     r.is_finite() && r >= 1.0 - 1e-9 && (r - r.round()).abs() < 1e-6
 }
 
+/// The shortest physics step a scenario may ask for (s).
+pub const MIN_DT: f64 = 1e-6;
+/// The most physics steps one run may take (`duration / dt`): a day at 1 ms is 8.6e7.
+pub const MAX_STEPS_PER_RUN: f64 = 1e9;
+
 /// The timing keys every scenario has, checked together: `duration`, `dt`, `substeps`,
 /// `control_period` (a multiple of `dt`) and `record_period` (a multiple of
 /// `control_period`).
@@ -283,10 +288,19 @@ pub fn check_timing(
         "0 < duration <= 86400 s",
     )?;
     check(
-        dt.is_finite() && dt > 0.0 && dt <= 0.01,
+        dt.is_finite() && (MIN_DT..=0.01).contains(&dt),
         "dt",
         dt,
-        "0 < dt <= 0.01 s",
+        "1e-6 <= dt <= 0.01 s",
+    )?;
+    check(
+        duration / dt <= MAX_STEPS_PER_RUN,
+        "duration",
+        duration,
+        &format!(
+            "at most {MAX_STEPS_PER_RUN:e} physics steps per run (duration / dt = {:.3e})",
+            duration / dt
+        ),
     )?;
     check(
         (1..=64).contains(&substeps),
@@ -295,10 +309,10 @@ pub fn check_timing(
         "an integer in 1..=64",
     )?;
     check(
-        whole_multiple(control_period, dt),
+        whole_multiple(control_period, dt) && control_period <= 1.0,
         "control_period",
         control_period,
-        "a whole multiple of dt",
+        "a whole multiple of dt, at most 1 s",
     )?;
     check(
         whole_multiple(record_period, control_period),

@@ -600,7 +600,13 @@ impl Twin {
             }
             for m in self.members.iter_mut() {
                 let t0 = Instant::now();
-                for _ in 0..physics_steps_per_control {
+                for k in 0..physics_steps_per_control {
+                    // A control period can be up to 10⁶ steps: a signal is seen within
+                    // one block of 4096 (the loop's next tick then stops before recording
+                    // the partly stepped state).
+                    if k % 4096 == 4095 && interrupt_requested() {
+                        break;
+                    }
                     m.plant.step();
                 }
                 let spent = t0.elapsed().as_secs_f64();

@@ -25,6 +25,17 @@ pub enum SimError {
         /// The parser's message.
         message: String,
     },
+    /// Well-formed XML that no URDF can be: elements nested deeper than any URDF needs,
+    /// or a link or joint name given twice.
+    #[error("{path}:{line}: {message}")]
+    Structure {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the offending element.
+        line: u32,
+        /// What is wrong.
+        message: String,
+    },
     /// The XML is not a URDF document urdf-rs understands.
     #[error("{path}: not a valid URDF document: {message}")]
     Urdf {
@@ -112,6 +123,21 @@ fn shown(path: &std::path::Path) -> String {
     if path.as_os_str().is_empty() {
         "\"\" (an empty file name)".into()
     } else {
-        path.display().to_string()
+        abbreviated(&path.display().to_string())
     }
+}
+
+/// Text echoed in an error, cut to a readable length: a number in scientific notation
+/// when its decimal form is long (`1e300`, not 301 digits), anything else longer than 80
+/// characters cut there with its full length said.
+pub fn abbreviated(text: &str) -> String {
+    const KEEP: usize = 80;
+    if text.chars().count() <= KEEP {
+        return text.to_string();
+    }
+    if let Ok(v) = text.trim().parse::<f64>() {
+        return format!("{v:e}");
+    }
+    let cut: String = text.chars().take(KEEP).collect();
+    format!("{cut}… ({} characters)", text.chars().count())
 }

@@ -24,7 +24,7 @@ pub mod urdf;
 pub mod world;
 
 pub use contacts::ContactSample;
-pub use error::{InvalidValue, SimError};
+pub use error::{abbreviated, InvalidValue, SimError};
 pub use extension::EngineExtension;
 pub use omniwheel::Omniwheel;
 pub use preload::Preload;

@@ -52,6 +52,7 @@ impl UrdfModel {
     /// Parses and validates URDF text; `path` is used in error messages only.
     pub fn parse(text: &str, path: impl Into<PathBuf>) -> Result<Self, SimError> {
         let path = path.into();
+        check_depth(text, &path)?;
         let doc = roxmltree::Document::parse(text).map_err(|e| {
             let pos = e.pos();
             SimError::Xml {
@@ -66,12 +67,26 @@ impl UrdfModel {
         for node in doc.root_element().children().filter(|n| n.is_element()) {
             let line = doc.text_pos_at(node.range().start).row;
             if let Some(name) = node.attribute("name") {
-                match node.tag_name().name() {
-                    "link" => {
-                        link_lines.insert(name.to_string(), line);
-                    }
+                let element = node.tag_name().name();
+                let lines = match element {
+                    "link" => Some(&mut link_lines),
+                    "joint" => Some(&mut joint_lines),
+                    _ => None,
+                };
+                if let Some(first) = lines.and_then(|l| l.insert(name.to_string(), line)) {
+                    // urdf-rs would keep both and the engine and the models could each
+                    // read another one.
+                    return Err(SimError::Structure {
+                        path,
+                        line,
+                        message: format!(
+                            "{element} `{name}` is defined twice, on lines {first} and {line}: names must be unique"
+                        ),
+                    });
+                }
+                match element {
+                    "link" => {}
                     "joint" => {
-                        joint_lines.insert(name.to_string(), line);
                         if let Some(t) = node.attribute("type") {
                             const KNOWN: [&str; 7] = [
                                 "revolute",
@@ -617,6 +632,47 @@ fn is_positive_definite(m: &[[f64; 3]; 3]) -> bool {
         - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
     d1 > 0.0 && d2 > 0.0 && d3 > 0.0
+}
+
+/// The deepest element nesting a URDF file may have. A URDF needs five levels
+/// (`robot/link/visual/geometry/mesh`); urdf-rs's deserialiser recurses once per level and
+/// overflows the stack at a few thousand, so deeper files are refused first.
+pub const MAX_XML_DEPTH: usize = 64;
+
+/// Refuses elements nested deeper than [`MAX_XML_DEPTH`], naming the line of the first.
+/// It runs before any tree is built: roxmltree and urdf-rs both recurse once per level, so
+/// this uses quick-xml's streaming reader, which does not. Malformed XML is left to
+/// roxmltree, which reports it with its position.
+fn check_depth(text: &str, path: &std::path::Path) -> Result<(), SimError> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(text);
+    let mut depth = 0usize;
+    loop {
+        match reader.read_event() {
+            Ok(Event::Start(e)) => {
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    let at = (reader.buffer_position() as usize).min(text.len());
+                    let line = text.as_bytes()[..at]
+                        .iter()
+                        .filter(|&&b| b == b'\n')
+                        .count()
+                        + 1;
+                    return Err(SimError::Structure {
+                        path: path.to_path_buf(),
+                        line: line as u32,
+                        message: format!(
+                            "<{}> is nested {depth} elements deep; a URDF needs at most {MAX_XML_DEPTH}",
+                            String::from_utf8_lossy(e.name().as_ref())
+                        ),
+                    });
+                }
+            }
+            Ok(Event::End(_)) => depth = depth.saturating_sub(1),
+            Ok(Event::Eof) | Err(_) => return Ok(()),
+            Ok(_) => {}
+        }
+    }
 }
 
 #[cfg(test)]
