@@ -577,8 +577,16 @@ fn rotor_commands_outside_the_thrust_range_fly_as_its_ends() {
     };
     for plant in ["physics", "model"] {
         let idle = fly(plant, 0.1);
-        assert_eq!(fly(plant, -6.0), idle, "{plant}: −6 N flies as the 0.1 N idle");
-        assert_eq!(fly(plant, 0.0), idle, "{plant}: 0 N flies as the 0.1 N idle");
+        assert_eq!(
+            fly(plant, -6.0),
+            idle,
+            "{plant}: −6 N flies as the 0.1 N idle"
+        );
+        assert_eq!(
+            fly(plant, 0.0),
+            idle,
+            "{plant}: 0 N flies as the 0.1 N idle"
+        );
         assert_ne!(fly(plant, 0.2), idle, "{plant}: 0.2 N is inside the range");
     }
     let mjcf = lab.export_mjcf(&scenario).unwrap();
