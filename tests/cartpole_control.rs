@@ -242,14 +242,8 @@ fn the_discrete_lqr_gain_is_the_limit_of_the_riccati_recursion_and_keeps_its_pro
     let r = DMatrix::from_element(1, 1, exp.scenario.lqr.r);
     // The textbook value iteration P ← Q + AᵀPA − AᵀPB (R + BᵀPB)⁻¹ BᵀPA, which the design's
     // doubling algorithm must converge to; it contracts by |z_max|² per step.
-    let mut p = q.clone();
-    let mut k = DMatrix::zeros(1, 4);
-    for _ in 0..20_000 {
-        let s = &r + bd.transpose() * &p * &bd;
-        k = s.try_inverse().unwrap() * bd.transpose() * &p * &ad;
-        p = &q + ad.transpose() * &p * (&ad - &bd * &k);
-        p = (&p + p.transpose()) * 0.5;
-    }
+    let (p, k) =
+        twinlab::control::riccati::dare_by_value_iteration(&ad, &bd, &q, &r, 20_000).unwrap();
     let k_gap = (&k - &exp.lqr.k).amax() / k.amax();
     let p_gap = (&p - &exp.lqr.p).amax() / p.amax();
     println!(

@@ -364,6 +364,32 @@ fn the_exported_vehicle_is_a_free_chassis_on_four_tyre_spheres_with_four_motors(
     );
 }
 
+/// One `<inertial>` element: origin, mass and the tensor `[ixx, ixy, ixz, iyy, iyz, izz]`.
+fn inertial_xml(xyz: &str, rpy: &str, mass: f64, i: [f64; 6]) -> String {
+    format!(
+        r#"<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass}"/><inertia ixx="{}" ixy="{}" ixz="{}" iyy="{}" iyz="{}" izz="{}"/></inertial>"#,
+        i[0], i[1], i[2], i[3], i[4], i[5]
+    )
+}
+
+/// The export of a URDF with a free root and no options of a robot's.
+fn export_free(urdf: &UrdfModel) -> String {
+    let options = twinlab::sim::mjcf::MjcfOptions {
+        floating_root: true,
+        ..Default::default()
+    };
+    twinlab::sim::mjcf::to_mjcf(urdf, &options).unwrap()
+}
+
+/// [`compare_text_with_rapier`] on a world whose root is free.
+fn compare_free_with_rapier(name: &str, mjcf: &str, urdf: Arc<UrdfModel>) -> HashMap<String, Body> {
+    let options = WorldOptions {
+        fixed_root: false,
+        ..Default::default()
+    };
+    compare_text_with_rapier(name, mjcf, urdf, options)
+}
+
 #[test]
 fn rotated_joint_and_inertial_frames_are_exported_as_rapier_reads_them() {
     // A two-link arm whose joint origin and inertial origin are both rotated, so that the
@@ -417,19 +443,8 @@ fn rotated_joint_and_inertial_frames_are_exported_as_rapier_reads_them() {
             );
         }
     }
-    let mjcf = twinlab::sim::mjcf::to_mjcf(
-        &urdf,
-        &twinlab::sim::mjcf::MjcfOptions {
-            floating_root: true,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    let options = WorldOptions {
-        fixed_root: false,
-        ..Default::default()
-    };
-    let bodies = compare_text_with_rapier("tilted", &mjcf, urdf, options);
+    let mjcf = export_free(&urdf);
+    let bodies = compare_free_with_rapier("tilted", &mjcf, urdf);
     assert_eq!(bodies["arm"].joint.as_ref().unwrap().1, "hinge");
     assert!(mjcf.contains(r#"range="-1.0 2.0""#), "{mjcf}");
 }
@@ -498,35 +513,15 @@ fn a_table_of_inertia_tensors_is_exported_as_rapier_reads_them() {
         ([0.01, 0.0, 0.0, 0.01, 0.0, 0.002], "0.5 0.5 0"),
     ];
     for (k, ([ixx, ixy, ixz, iyy, iyz, izz], rpy)) in tensors.iter().enumerate() {
+        let tensor = [*ixx, *ixy, *ixz, *iyy, *iyz, *izz];
+        let base = inertial_xml("0.01 -0.02 0.03", rpy, 1.5, tensor);
+        let arm = inertial_xml("0 0 0.1", rpy, 0.4, tensor);
+        let hinge = r#"<joint name="hinge" type="continuous"><parent link="base"/><child link="arm"/><origin xyz="0.1 0 0" rpy="0.2 0 0"/><axis xyz="0 1 0"/></joint>"#;
         let text = format!(
-            r#"<robot name="tensor{k}">
-  <link name="base">
-    <inertial><origin xyz="0.01 -0.02 0.03" rpy="{rpy}"/><mass value="1.5"/>
-      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial>
-  </link>
-  <joint name="hinge" type="continuous">
-    <parent link="base"/><child link="arm"/>
-    <origin xyz="0.1 0 0" rpy="0.2 0 0"/><axis xyz="0 1 0"/>
-  </joint>
-  <link name="arm">
-    <inertial><origin xyz="0 0 0.1" rpy="{rpy}"/><mass value="0.4"/>
-      <inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/></inertial>
-  </link>
-</robot>"#
+            "<robot name=\"tensor{k}\">\n<link name=\"base\">{base}</link>\n{hinge}\n<link name=\"arm\">{arm}</link>\n</robot>"
         );
         let urdf = Arc::new(UrdfModel::parse(&text, "tensor.urdf").unwrap());
-        let mjcf = twinlab::sim::mjcf::to_mjcf(
-            &urdf,
-            &twinlab::sim::mjcf::MjcfOptions {
-                floating_root: true,
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let options = WorldOptions {
-            fixed_root: false,
-            ..Default::default()
-        };
-        compare_text_with_rapier(&format!("tensor {k}"), &mjcf, urdf, options);
+        let mjcf = export_free(&urdf);
+        compare_free_with_rapier(&format!("tensor {k}"), &mjcf, urdf);
     }
 }

@@ -1,5 +1,7 @@
 //! The `twinlab` command-line lab: outputs, determinism, parallel sweeps, errors.
 
+mod common;
+
 use std::path::Path;
 use twinlab_cli::main_with;
 
@@ -271,16 +273,7 @@ fn validate_seed_redraws_the_seeded_runs_and_repeats_itself() {
 #[test]
 fn linearize_labels_its_gain_and_poles_as_the_run_summary_does() {
     let json = |args: &[&str]| -> serde_json::Value {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
-            .args(args)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).unwrap()
+        serde_json::from_slice(&common::twinlab_ok(args).stdout).unwrap()
     };
     let dir = tempfile::tempdir().unwrap();
     let rrd = dir.path().join("c.rrd");

@@ -1,21 +1,14 @@
 //! Parquet output reads back: the same numbers as the CSV, every state and input with its
 //! unit, the scenario and the provenance in the schema metadata.
 
+mod common;
+
 use arrow::array::{Array, Float64Array};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::Path;
-use std::process::Command;
 
 fn twinlab(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args(args)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    common::twinlab_ok(args);
 }
 
 /// The file's columns (name, unit, values) and its schema metadata.

@@ -114,3 +114,19 @@ pub fn wait_until_blocked_on_a_fifo(child: &Child) {
     }
     panic!("process {pid} not blocked on a FIFO after 60 s (wchan: {last:?})");
 }
+
+/// Runs the twinlab binary with `args`, asserts it succeeded (printing its stderr if not),
+/// and returns its output.
+pub fn twinlab_ok(args: &[&str]) -> std::process::Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(args)
+        .output()
+        .expect("the twinlab binary runs");
+    assert!(
+        out.status.success(),
+        "twinlab {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}

@@ -148,14 +148,7 @@ mod tests {
             let design = LqrDesign::discrete(&a, &b, &q, &r, dt).unwrap();
             assert_eq!(design.kind, LqrKind::Discrete { dt });
             let (ad, bd) = zoh_by_series(&a, &b, dt);
-            let mut p = q.clone();
-            let mut k = DMatrix::zeros(1, 4);
-            for _ in 0..20_000 {
-                let s = &r + bd.transpose() * &p * &bd;
-                k = s.try_inverse().unwrap() * bd.transpose() * &p * &ad;
-                p = &q + ad.transpose() * &p * (&ad - &bd * &k);
-                p = (&p + p.transpose()) * 0.5;
-            }
+            let (_, k) = crate::riccati::dare_by_value_iteration(&ad, &bd, &q, &r, 20_000).unwrap();
             let gap = (&k - &design.k).amax() / k.amax();
             assert!(
                 gap < 1e-8,

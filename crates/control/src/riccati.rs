@@ -145,6 +145,28 @@ pub fn care_residual(
     a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + q
 }
 
+/// The DARE's solution by the textbook value iteration, `P ← Q + AᵀPA − AᵀPB (R +
+/// BᵀPB)⁻¹ BᵀPA` from `P = Q`, and its gain `K = (R + BᵀPB)⁻¹ BᵀPA`: slow (it contracts by
+/// |z_max|² per step) and independent of [`dare`]'s doubling, the reference the tests hold
+/// `dare` to. `None` if `R + BᵀPB` becomes singular.
+pub fn dare_by_value_iteration(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    iterations: usize,
+) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+    let mut p = q.clone();
+    let mut k = DMatrix::zeros(b.ncols(), a.nrows());
+    for _ in 0..iterations {
+        let s = r + b.transpose() * &p * b;
+        k = s.try_inverse()? * b.transpose() * &p * a;
+        p = q + a.transpose() * &p * (a - b * &k);
+        p = (&p + p.transpose()) * 0.5;
+    }
+    Some((p, k))
+}
+
 /// Residual `AᵀPA − P − AᵀPB(R + BᵀPB)⁻¹BᵀPA + Q` of the DARE.
 pub fn dare_residual(
     a: &DMatrix<f64>,
