@@ -284,3 +284,31 @@ fn a_scaled_physics_body_has_the_scaled_parameters_and_their_dynamics() {
     let nominal_exp = experiment();
     assert_eq!(exp.lqr.k, nominal_exp.lqr.k);
 }
+
+/// Where the convergence stops: halving the substep halves the error (first order, ≈ 3.8
+/// rad·s⁻¹ × h over this 1 s release) down to h = 62.5 µs (16 substeps); then the ratio
+/// falls (1.8, then 1.4 at 15.6 µs, 9.9e-5 rad): a floor of about 1e-4 rad the engine's
+/// single-precision state and its fixed per-step work set. The convergence claim of
+/// `passive_release_agrees_with_rk4_and_converges_with_substeps` stops at 8 substeps,
+/// above it.
+#[test]
+fn the_convergence_in_substeps_stops_at_a_floor() {
+    let exp = experiment();
+    let mut errs = Vec::new();
+    for s in [1, 2, 4, 8, 16, 32, 64] {
+        errs.push((s, release_error(&exp, 0.3, 1.0, s)));
+    }
+    for (s, e) in &errs {
+        println!(
+            "substeps {s:>3} (h = {:.3e} s): max |Δθ| = {e:.3e} rad",
+            exp.scenario.dt / *s as f64
+        );
+    }
+    let ratios: Vec<f64> = errs.windows(2).map(|w| w[0].1 / w[1].1).collect();
+    // First order down to 16 substeps (ratios 1.94–2.02 measured), the floor below.
+    assert!(
+        ratios[..4].iter().all(|r| (1.8..2.2).contains(r)),
+        "{ratios:?}"
+    );
+    assert!(*ratios.last().unwrap() < 1.6, "{ratios:?}");
+}

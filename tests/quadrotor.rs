@@ -592,3 +592,76 @@ fn rotor_commands_outside_the_thrust_range_fly_as_its_ends() {
     let mjcf = lab.export_mjcf(&scenario).unwrap();
     assert_eq!(mjcf.matches(r#"ctrlrange="0.1 6.0""#).count(), 4, "{mjcf}");
 }
+
+/// Largest attitude error (rad) over `horizon` of the engine's torque-free spin of the
+/// quadrotor's rigid body (no gravity, no rotors) at step `dt`, against Euler's equations
+/// `I ω̇ = −ω × I ω`, `q̇ = ½ q ω` integrated in f64 by RK4 at dt/20 with the engine's own
+/// inertia tensor.
+fn spin_error(dt: f64, horizon: f64, w0: [f64; 3]) -> f64 {
+    use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
+    use std::sync::Arc;
+    use twinlab::sim::{MultibodyWorld, UrdfModel, WorldOptions};
+    let urdf = UrdfModel::load(twinlab::robots::asset("quadrotor.urdf"))
+        .unwrap()
+        .merged_fixed("base_link")
+        .unwrap();
+    let options = WorldOptions {
+        dt,
+        substeps: 1,
+        gravity: [0.0; 3],
+        fixed_root: false,
+        ..Default::default()
+    };
+    let mut world = MultibodyWorld::new(Arc::new(urdf), options).unwrap();
+    world.set_root_state(&nalgebra::Isometry3::identity(), [0.0; 3], w0);
+    let handle = world.link_handle("base_link").unwrap();
+    let mp = world.physics.bodies[handle].mass_properties().local_mprops;
+    let m = mp.reconstruct_inertia_matrix();
+    let inertia = Matrix3::from_fn(|i, j| m.col(j)[i] as f64);
+    let inverse = inertia.try_inverse().unwrap();
+    let derivative = |q: &Quaternion<f64>, w: &Vector3<f64>| {
+        let dw = inverse * (-w.cross(&(inertia * w)));
+        let dq = q * Quaternion::from_parts(0.0, *w) * 0.5;
+        (dq, dw)
+    };
+    let (mut q, mut w) = (Quaternion::identity(), Vector3::from(w0));
+    let h = dt / 20.0;
+    let steps = (horizon / dt).round() as usize;
+    let mut worst: f64 = 0.0;
+    for _ in 0..steps {
+        world.step();
+        for _ in 0..20 {
+            let (q1, w1) = derivative(&q, &w);
+            let (q2, w2) = derivative(&(q + q1 * (h / 2.0)), &(w + w1 * (h / 2.0)));
+            let (q3, w3) = derivative(&(q + q2 * (h / 2.0)), &(w + w2 * (h / 2.0)));
+            let (q4, w4) = derivative(&(q + q3 * h), &(w + w3 * h));
+            q += (q1 + q2 * 2.0 + q3 * 2.0 + q4) * (h / 6.0);
+            w += (w1 + w2 * 2.0 + w3 * 2.0 + w4) * (h / 6.0);
+            q = q.normalize();
+        }
+        let engine = world.link_pose("base_link").unwrap().rotation;
+        worst = worst.max(engine.angle_to(&UnitQuaternion::from_quaternion(q)));
+    }
+    worst
+}
+
+/// The engine's free-body rotation against Euler's equations as the step halves from
+/// 1 ms. Measured: the error grows as the step shrinks, about doubling per halving (6.7e-4
+/// rad over 2 s at 1 ms, 1.6e-2 at 31 µs): a fixed error per step, not a truncation error
+/// that falls with the step, so for the free body the floor is already reached at the
+/// default 1 ms (docs/engine-notes.md). The test holds what the quadrotor relies on: at
+/// 1 ms, under 1e-3 rad over 2 s of a 3 rad/s spin; and it checks that a smaller step does
+/// not make it smaller, so that a change in the engine shows here.
+#[test]
+fn the_torque_free_spin_has_its_floor_at_the_default_step() {
+    let w0 = [0.3, -0.2, 3.0];
+    let errs: Vec<(f64, f64)> = [1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5]
+        .iter()
+        .map(|&dt| (dt, spin_error(dt, 2.0, w0)))
+        .collect();
+    for (dt, e) in &errs {
+        println!("torque-free spin, 2 s, dt = {dt:.3e} s: max attitude error {e:.3e} rad");
+    }
+    assert!(errs[0].1 < 1e-3, "{errs:?}");
+    assert!(errs.windows(2).all(|w| w[1].1 >= 0.9 * w[0].1), "{errs:?}");
+}
