@@ -22,6 +22,7 @@ ENV_CASES = [
     ("text action", lambda e: e.step(["x"]), ValueError, "could not convert"),
     ("negative seed", lambda e: e.reset(seed=-1), ValueError, "seed: expected None or an integer"),
     ("unknown option", lambda e: e.reset(options={"rnd": 1}), ValueError, "options: unknown keys"),
+    ("complex action", lambda e: e.step(np.array([1 + 2j])), TypeError, "action: complex values"),
 ]
 
 
@@ -44,6 +45,7 @@ MAKE_CASES = [
     ("wrong type", dict(robot="cartpole", duration="long"), "duration"),
     ("NaN value", dict(robot="cartpole", duration=float("nan")), "scenario key `duration` = nan: expected a finite number"),
     ("None value", dict(robot="cartpole", duration=None), "None is not a value"),
+    ("a step that never ends", dict(robot="cartpole", dt=1e-300), "scenario key `dt` = 1e-300: expected 1e-6 <= dt"),
 ]
 
 
@@ -124,3 +126,60 @@ def test_ctrl_c_during_a_long_run_raises_keyboard_interrupt():
     waited = time.monotonic() - sent
     assert p.returncode == 3 and "KeyboardInterrupt" in out, (p.returncode, out)
     assert waited < 10, f"took {waited:.1f} s to stop"
+
+
+def test_deep_xml_is_an_error_not_a_crash(tmp_path):
+    # 20,000 nested elements overflowed the XML parser's stack and killed Python (SIGSEGV).
+    deep = tmp_path / "deep.urdf"
+    deep.write_text('<robot name="x">' + "<a>" * 20000 + "</a>" * 20000 + "</robot>")
+    with pytest.raises(ValueError) as e:
+        twinlab.make("cartpole", urdf=str(deep))
+    assert "deep.urdf:1: <a> is nested 65 elements deep" in str(e.value), str(e.value)
+
+
+def test_step_before_reset_and_after_close_raise():
+    env = twinlab.make("cartpole")
+    with pytest.raises(RuntimeError, match=r"step\(\) before reset\(\)"):
+        env.step([0.0])
+    env.reset()
+    env.step([0.0])
+    env.close()
+    with pytest.raises(RuntimeError, match=r"step\(\) after close\(\)"):
+        env.step([0.0])
+    with pytest.raises(RuntimeError, match=r"reset\(\) after close\(\)"):
+        env.reset()
+    vec = twinlab.VectorEnv("cartpole", 2)
+    with pytest.raises(RuntimeError, match=r"step\(\) before reset\(\)"):
+        vec.step(np.zeros((2, 1)))
+    vec.reset()
+    with pytest.raises(TypeError, match="actions: complex values"):
+        vec.step(np.zeros((2, 1), dtype=complex))
+    vec.step(np.zeros((2, 1)))
+    vec.close()
+    with pytest.raises(RuntimeError, match=r"step\(\) after close\(\)"):
+        vec.step(np.zeros((2, 1)))
+
+
+@pytest.mark.parametrize(
+    "kw,says",
+    [
+        (dict(n=True), "n: expected a whole number of environments in 1..=4096, got True"),
+        (dict(n=100000), "n: expected a whole number of environments in 1..=4096, got 100000"),
+        (dict(n=2, threads=10000), "threads: expected None (one per core) or a whole number in 1..=256"),
+        (dict(n=2, threads=True), "threads: expected None"),
+    ],
+)
+def test_vector_env_sizes_are_bounded(kw, says):
+    with pytest.raises(ValueError) as e:
+        twinlab.VectorEnv("cartpole", **kw)
+    assert says in str(e.value), str(e.value)
+
+
+def test_rrd_must_be_a_path_and_validate_names_its_seed(tmp_path):
+    with pytest.raises(TypeError, match="rrd: expected a file path"):
+        twinlab.make("cartpole", render_mode="rerun", rrd=123)
+    with pytest.raises(TypeError, match="rrd: expected a file path"):
+        twinlab.run("cartpole", rrd=123, duration=0.1)
+    assert not (tmp_path / "123").exists() and not os.path.exists("123")
+    with pytest.raises(ValueError, match=r"seed: expected None or an integer in \[0, 2\*\*64\), got -1"):
+        twinlab.validate("particle", seed=-1)

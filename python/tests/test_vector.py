@@ -41,3 +41,15 @@ def test_vector_spaces_and_shapes():
     hover = np.tile(vec.spec_info.u_ref, (3, 1))
     obs, rewards, term, trunc, _ = vec.step(hover)
     assert rewards.shape == (3,) and term.dtype == bool and not term.any()
+
+
+def test_gymnasium_make_vec_reaches_the_rust_vector_env():
+    import gymnasium as gym
+
+    vec = gym.make_vec("twinlab/CartPole-v0", num_envs=3, vectorization_mode="vector_entry_point")
+    assert isinstance(vec.unwrapped, twinlab.VectorEnv) and vec.num_envs == 3
+    obs, _ = vec.reset(seed=1)
+    assert obs.shape == (3, 4)
+    obs, rewards, term, trunc, _ = vec.step(np.zeros((3, 1)))
+    assert rewards.shape == (3,) and not term.any()
+    vec.close()

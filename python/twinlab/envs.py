@@ -1,6 +1,9 @@
 """Gymnasium environments on any twinlab robot's plant."""
 
+import os
+
 import gymnasium as gym
+
 import numpy as np
 from gymnasium import spaces
 
@@ -80,6 +83,8 @@ class TwinlabEnv(gym.Env):
         self.rrd = None
         if render_mode == "rerun":
             # Every step and reset is logged as it happens; render() has nothing to add.
+            if rrd is not None and not isinstance(rrd, (str, os.PathLike)):
+                raise TypeError(f"rrd: expected a file path (str or os.PathLike), got {rrd!r}")
             self.rrd = str(rrd if rrd is not None else f"{s.robot}_{s.plant}.rrd")
             self._native.record(self.rrd)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(len(s.state_names),), dtype=np.float64)
@@ -126,4 +131,9 @@ def register_envs():
     """Registers :data:`ENV_IDS` with Gymnasium (done on ``import twinlab``)."""
     for robot, env_id in ENV_IDS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point="twinlab.envs:TwinlabEnv", kwargs={"robot": robot})
+            gym.register(
+                id=env_id,
+                entry_point="twinlab.envs:TwinlabEnv",
+                vector_entry_point="twinlab.vector:VectorEnv",
+                kwargs={"robot": robot},
+            )

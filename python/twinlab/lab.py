@@ -1,6 +1,7 @@
 """The lab commands from Python: run, linearize, validate."""
 
 import json
+import os
 
 import numpy as np
 
@@ -59,8 +60,10 @@ def run(robot, rrd=None, scenario=None, **keys):
     Returns a :class:`Run`; with pandas installed, ``run(...).to_dataframe()``. Ctrl-C stops
     the simulation at its next control tick and raises ``KeyboardInterrupt``.
     """
+    if rrd is not None and not isinstance(rrd, (str, os.PathLike)):
+        raise TypeError(f"rrd: expected a file path (str or os.PathLike), got {rrd!r}")
     columns, summary, markdown = _twinlab.run(
-        robot, overrides_json(scenario, keys), None if rrd is None else str(rrd)
+        robot, overrides_json(scenario, keys), None if rrd is None else os.fspath(rrd)
     )
     return Run(columns, json.loads(summary), markdown)
 
@@ -98,5 +101,7 @@ def validate(robot, seed=None):
     """The robot's validation report section: a dict with ``title``, ``markdown`` and
     ``tables`` (each a dict of numpy columns). It runs the same experiments as
     ``twinlab validate <robot>``; the ballbot's take minutes."""
-    title, markdown, tables = _twinlab.validate(robot, seed)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64):
+        raise ValueError(f"seed: expected None or an integer in [0, 2**64), got {seed!r}")
+    title, markdown, tables = _twinlab.validate(robot, None if seed is None else int(seed))
     return {"title": title, "markdown": markdown, "tables": tables}

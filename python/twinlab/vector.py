@@ -10,6 +10,12 @@ from ._scenario import overrides_json
 from ._spec import EnvSpec
 from .envs import _check_seed
 
+#: The most environments one ``VectorEnv`` holds: each is a world of its own (a ballbot's
+#: is about a megabyte), and 4096 stepped together already fill the cores many times over.
+MAX_ENVS = 4096
+#: The most threads it steps them on.
+MAX_THREADS = 256
+
 __all__ = ["VectorEnv"]
 
 try:  # Gymnasium ≥ 1.1 names its autoreset modes
@@ -34,12 +40,27 @@ class VectorEnv(gym.vector.VectorEnv):
     metadata = {"autoreset_mode": _NEXT_STEP, "render_modes": []}
 
     def __init__(
-        self, robot="cartpole", n=1, plant="physics", action="plant", random_reset=False, threads=None, scenario=None, **keys
+        self,
+        robot="cartpole",
+        n=1,
+        plant="physics",
+        action="plant",
+        random_reset=False,
+        threads=None,
+        scenario=None,
+        num_envs=None,
+        **keys,
     ):
-        if not isinstance(n, (int, np.integer)) or n < 1:
-            raise ValueError(f"n: expected a whole number of environments >= 1, got {n!r}")
-        if threads is not None and (not isinstance(threads, (int, np.integer)) or threads < 1):
-            raise ValueError(f"threads: expected None (one per core) or a whole number >= 1, got {threads!r}")
+        # `num_envs` is how `gymnasium.make_vec(..., vectorization_mode="vector_entry_point")`
+        # passes the count.
+        if num_envs is not None:
+            n = num_envs
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_ENVS:
+            raise ValueError(f"n: expected a whole number of environments in 1..={MAX_ENVS}, got {n!r}")
+        if threads is not None and (
+            isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or not 1 <= threads <= MAX_THREADS
+        ):
+            raise ValueError(f"threads: expected None (one per core) or a whole number in 1..={MAX_THREADS}, got {threads!r}")
         self._native = _twinlab.NativeVectorEnv(
             robot,
             plant,
@@ -68,6 +89,8 @@ class VectorEnv(gym.vector.VectorEnv):
         return self._native.reset(_check_seed(seed)), {}
 
     def step(self, actions):
+        if np.iscomplexobj(actions):
+            raise TypeError("actions: complex values; an action is real (its imaginary part would be dropped)")
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != self._shape:
             raise ValueError(f"{self.robot}: actions: expected shape {self._shape}, got {a.shape}")
@@ -77,3 +100,7 @@ class VectorEnv(gym.vector.VectorEnv):
             infos["reason"] = np.array([r if r is not None else "" for r in reasons], dtype=object)
             infos["_reason"] = np.array([r is not None for r in reasons])
         return obs, rewards, terminated, truncated, infos
+
+    def close_extras(self, **kwargs):
+        """Closes the environments: a later ``step`` or ``reset`` raises ``RuntimeError``."""
+        self._native.close()

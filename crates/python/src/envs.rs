@@ -4,7 +4,7 @@
 use crate::guard::no_panic;
 use crate::scenario::{robot, scenario, value_error};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -43,6 +43,14 @@ fn action_from_any(py: Python<'_>, action: &Bound<'_, PyAny>, inputs: usize) -> 
         Ok(a) => a,
         Err(_) => {
             let numpy = py.import(intern!(py, "numpy"))?;
+            if numpy
+                .call_method1(intern!(py, "iscomplexobj"), (action,))?
+                .is_truthy()?
+            {
+                return Err(PyTypeError::new_err(
+                    "action: complex values; an action is real (its imaginary part would be dropped)",
+                ));
+            }
             let kwargs = PyDict::new(py);
             kwargs.set_item(intern!(py, "dtype"), numpy.getattr(intern!(py, "float64"))?)?;
             let any = numpy
@@ -81,6 +89,33 @@ pub struct NativeEnv {
     recorder: Mutex<Option<EnvRecorder>>,
     inputs: usize,
     spec_json: String,
+    phase: Mutex<Phase>,
+}
+
+/// Where an environment is in Gymnasium's order: `step` only between `reset` and `close`.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    /// Made, not reset yet.
+    New,
+    /// Reset: steps may follow.
+    Running,
+    /// Closed: nothing may follow.
+    Closed,
+}
+
+impl Phase {
+    /// The error for a `step` now, if it may not come.
+    fn check_step(self) -> PyResult<()> {
+        match self {
+            Phase::Running => Ok(()),
+            Phase::New => Err(PyRuntimeError::new_err(
+                "step() before reset(): call reset() first (Gymnasium's order)",
+            )),
+            Phase::Closed => Err(PyRuntimeError::new_err(
+                "step() after close(): the environment is closed",
+            )),
+        }
+    }
 }
 
 fn record_error(e: twinlab_lab::env::RecordingError) -> PyErr {
@@ -104,6 +139,7 @@ impl NativeEnv {
                 env: Mutex::new(env),
                 recorder: Mutex::new(None),
                 spec_json,
+                phase: Mutex::new(Phase::New),
             })
         })
     }
@@ -123,10 +159,16 @@ impl NativeEnv {
         seed: Option<u64>,
         random: bool,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        if *self.phase.lock().map_err(poisoned)? == Phase::Closed {
+            return Err(PyRuntimeError::new_err(
+                "reset() after close(): the environment is closed",
+            ));
+        }
         let obs = py.detach(|| {
             no_panic(|| {
                 let mut env = self.env.lock().map_err(poisoned)?;
                 env.reset(seed, random).map_err(env_error)?;
+                *self.phase.lock().map_err(poisoned)? = Phase::Running;
                 if let Some(rec) = self.recorder.lock().map_err(poisoned)?.as_mut() {
                     rec.reset(&**env).map_err(record_error)?;
                 }
@@ -140,6 +182,7 @@ impl NativeEnv {
     /// vector without a conversion), checks its shape, and returns `(observation, reward,
     /// terminated, truncated, info)` with `info = {"time": …, "reason": …}`.
     fn step<'py>(&self, py: Python<'py>, action: &Bound<'py, PyAny>) -> PyResult<GymStep<'py>> {
+        self.phase.lock().map_err(poisoned)?.check_step()?;
         let action = action_from_any(py, action, self.inputs)?;
         let (obs, out, time) = py.detach(|| {
             no_panic(|| {
@@ -200,9 +243,11 @@ impl NativeEnv {
         })
     }
 
-    /// Finishes the recording, if one runs; returns its path.
+    /// Finishes the recording, if one runs, and closes the environment (a later `step` or
+    /// `reset` is an error); returns the recording's path.
     fn close_recording(&self) -> PyResult<Option<std::path::PathBuf>> {
         no_panic(|| {
+            *self.phase.lock().map_err(poisoned)? = Phase::Closed;
             let rec = self.recorder.lock().map_err(poisoned)?.take();
             rec.map(|r| r.finish().map_err(record_error)).transpose()
         })
@@ -238,6 +283,7 @@ pub struct NativeVectorEnv {
     n: usize,
     states: usize,
     spec_json: String,
+    phase: Mutex<Phase>,
 }
 
 type VectorStep<'py> = (
@@ -297,6 +343,7 @@ impl NativeVectorEnv {
                 n,
                 states,
                 spec_json,
+                phase: Mutex::new(Phase::New),
             })
         })
     }
@@ -307,6 +354,12 @@ impl NativeVectorEnv {
         self.spec_json.clone()
     }
 
+    /// Closes the environments: a later `step` or `reset` is an error.
+    fn close(&self) -> PyResult<()> {
+        *self.phase.lock().map_err(poisoned)? = Phase::Closed;
+        Ok(())
+    }
+
     /// Resets all; environment `i` takes seed `seed + i`. Returns the `n × d` observations.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(
@@ -314,10 +367,16 @@ impl NativeVectorEnv {
         py: Python<'py>,
         seed: Option<u64>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        if *self.phase.lock().map_err(poisoned)? == Phase::Closed {
+            return Err(PyRuntimeError::new_err(
+                "reset() after close(): the environment is closed",
+            ));
+        }
         let flat = py.detach(|| {
             no_panic(|| {
                 let mut v = self.inner.lock().map_err(poisoned)?;
                 v.reset(seed).map_err(env_error)?;
+                *self.phase.lock().map_err(poisoned)? = Phase::Running;
                 Ok(v.observations.clone())
             })
         })?;
@@ -332,6 +391,7 @@ impl NativeVectorEnv {
         py: Python<'py>,
         actions: PyReadonlyArray2<'py, f64>,
     ) -> PyResult<VectorStep<'py>> {
+        self.phase.lock().map_err(poisoned)?.check_step()?;
         let flat: Vec<f64> = actions.as_array().iter().copied().collect();
         let shape = actions.as_array().shape().to_vec();
         let (obs, rewards, terminated, truncated, reasons) = py.detach(|| {
