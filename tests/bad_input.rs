@@ -744,3 +744,46 @@ fn replace_cell(text: &str, row: usize, column: usize, value: &str) -> String {
     lines[row + 1] = cells.join(",");
     lines.join("\n") + "\n"
 }
+
+/// A metric of something that did not happen is not a number: the ballbot's push metrics
+/// of a run without a push are NaN (`null` in the summary), and the summary says why. They
+/// read 0.0 rad, as if a push had been absorbed perfectly.
+#[test]
+fn a_run_without_a_push_reports_no_push_metrics_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("b.rrd");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args([
+            "run",
+            "ballbot",
+            "--set",
+            "push.time=-1",
+            "--duration",
+            "0.3",
+            "--json",
+            "--out",
+        ])
+        .arg(&rrd)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for metric in ["push_max_tilt", "push_excursion"] {
+        assert!(
+            summary["metrics"][metric].is_null(),
+            "{metric}: {}",
+            summary["metrics"]
+        );
+        let why = summary["undefined_metrics"][metric]
+            .as_str()
+            .unwrap_or_default();
+        assert!(why.contains("no push happened"), "{metric}: {summary}");
+    }
+    // A metric the run does define has no note.
+    assert!(summary["metrics"]["max_tilt"].is_f64());
+    assert!(summary["undefined_metrics"].get("max_tilt").is_none());
+}

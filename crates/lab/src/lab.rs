@@ -63,6 +63,22 @@ impl<R: Robot> Lab<R> {
                 "signals".into(),
                 serde_json::json!({ "states": R::STATES, "inputs": R::INPUTS, "telemetry": telemetry }),
             );
+            // A metric the run could not define is NaN (null in JSON): say why, where the
+            // robot knows.
+            let undefined: serde_json::Map<String, serde_json::Value> = map
+                .get("metrics")
+                .and_then(|m| m.as_object())
+                .into_iter()
+                .flatten()
+                .filter(|(_, v)| v.is_null())
+                .filter_map(|(name, _)| {
+                    let note = R::METRIC_NOTES.iter().find(|(m, _)| m == name)?.1;
+                    Some((name.clone(), serde_json::json!(note)))
+                })
+                .collect();
+            if !undefined.is_empty() {
+                map.insert("undefined_metrics".into(), undefined.into());
+            }
             if let Some(t) = run.timings.interrupted_at {
                 map.insert(
                     "interrupted".into(),

@@ -37,7 +37,7 @@ pub struct BallbotMetrics {
     /// Largest |ball − reference| over the path (m).
     pub path_max_error: f64,
     /// Largest total tilt after the push (rad), and the ball's largest distance from the
-    /// reference after it (m).
+    /// reference after it (m); NaN when no push happened within the run.
     pub push_max_tilt: f64,
     /// See `push_max_tilt`.
     pub push_excursion: f64,
@@ -292,14 +292,17 @@ impl BallbotExperiment {
                 / in_path.len().max(1) as f64)
                 .sqrt(),
             path_max_error: largest(in_path.iter().copied()),
+            // NaN when no push happened within the run (the robot's METRIC_NOTES say why).
             push_max_tilt: after_push
                 .iter()
                 .map(|&k| tilt(&physics.x[k]))
-                .fold(0.0, f64::max),
+                .reduce(f64::max)
+                .unwrap_or(f64::NAN),
             push_excursion: after_push
                 .iter()
                 .map(|&k| err(&physics.x[k], &reference[k]))
-                .fold(0.0, f64::max),
+                .reduce(f64::max)
+                .unwrap_or(f64::NAN),
             final_tilt: physics.x.get(last).map(tilt).unwrap_or(f64::NAN),
             final_error: if n > 0 {
                 err(&physics.x[last], &reference[last])

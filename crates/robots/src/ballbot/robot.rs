@@ -23,10 +23,15 @@ const UNITS: [&str; 16] = [
     "rad/s", "rad/s", "rad/s", "rad/s",
 ];
 
+/// Why the push metrics can be NaN.
+const NO_PUSH: &str = "NaN: no push happened within the run (push.time < 0, after the run's end, or the run was stopped before it)";
+
 impl Robot for BallbotExperiment {
     type Scenario = BallbotScenario;
 
     const NAME: &'static str = "ballbot";
+    const METRIC_NOTES: &'static [(&'static str, &'static str)] =
+        &[("push_max_tilt", NO_PUSH), ("push_excursion", NO_PUSH)];
     const DESCRIPTION: &'static str = "ballbot (A. Dach's thesis on a ball-balancing robot): body on a ball, three omniwheels with jointed rollers in Rapier; LQ balance over PID-driven DC motors";
     const STATES: &'static [Signal] = &signals(STATES, UNITS);
     const INPUTS: &'static [Signal] = &[
