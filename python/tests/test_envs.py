@@ -61,8 +61,23 @@ def test_names_units_and_spaces_come_from_the_robot():
     assert env.action_space.high.tolist() == [10.0]
     q = twinlab.make("quadrotor")
     assert q.input_names == [f"thrust_{i}" for i in range(1, 5)]
-    # The ballbot saturates inside its motors: its wheel-speed references are unbounded.
-    assert np.isinf(twinlab.make("ballbot").action_space.high).all()
+    # The ballbot's twin saturates inside its motors, but its action space is finite (as
+    # Gymnasium's and SB3's checkers need): the motor's no-load speed at the wheel,
+    # V / (k N) from the parameter file, and g for the ball accelerations.
+    v, k, n = 12.0, 0.011, 34.0
+    for plant in ["physics", "model"]:
+        high = twinlab.make("ballbot", plant).action_space.high
+        assert high.tolist() == pytest.approx([v / (k * n)] * 3 + [9.81] * 2, rel=1e-12), high
+        assert np.isfinite(twinlab.make("ballbot", plant).action_space.low).all()
+
+
+def test_every_robots_action_space_passes_gymnasiums_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    for robot, plant in PLANTS:
+        env = twinlab.make(robot, plant)
+        assert np.isfinite(env.action_space.low).all() and np.isfinite(env.action_space.high).all(), (robot, plant)
+        check_env(env, skip_render_check=True)
 
 
 @pytest.mark.parametrize("robot", ["cartpole", "quadrotor", "ballbot"])

@@ -178,6 +178,13 @@ pub trait Robot: Sized + Send + Sync + 'static {
     /// Symmetric input limits `|u_i| ≤ limit_i` (infinite where the robot saturates
     /// inside its own actuators).
     fn input_limits(&self) -> Vec<f64>;
+    /// The bounds of an environment's plant-level action space, `|u_i| ≤ limit_i`: the
+    /// input limits by default. A robot whose inputs the twin does not saturate (infinite
+    /// limits) gives finite physical ones here, as Gymnasium's checkers and most learning
+    /// libraries need; actions beyond are refused, and the twin's runs are unaffected.
+    fn action_limits(&self) -> Vec<f64> {
+        self.input_limits()
+    }
     /// The physics plant under its controller, and with `models` every other plant of the
     /// experiment (its models and the linear model it has) under its own: physics first.
     /// `bench` times the physics alone; `run` runs them all; an environment picks its

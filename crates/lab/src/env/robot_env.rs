@@ -153,7 +153,7 @@ fn build<R: Robot>(
         .collect();
     let mut rules = exp.episode_rules();
     let (plant_box, inputs, action_limits) = if action == PLANT_INPUT {
-        (member.plant, R::INPUTS.to_vec(), exp.input_limits())
+        (member.plant, R::INPUTS.to_vec(), exp.action_limits())
     } else {
         let unknown = || not_offered(R::NAME, "action", action, &actions);
         let level = levels

@@ -120,6 +120,16 @@ impl Robot for BallbotExperiment {
         // The motors' supply limits the drive inside the plant.
         vec![f64::INFINITY; 5]
     }
+    /// What the hardware can follow: each wheel-speed reference up to the motor's no-load
+    /// speed at the wheel, `V_supply / (k · N)` (32.1 rad/s with the default parameters),
+    /// and each commanded ball acceleration up to g (beyond it the body would have to lean
+    /// past 45°).
+    fn action_limits(&self) -> Vec<f64> {
+        let m = &self.params.motor;
+        let wheel = m.supply_voltage / (m.motor_constant * m.gear_ratio);
+        let g = self.scenario.gravity;
+        vec![wheel, wheel, wheel, g, g]
+    }
     /// The physics under its controller and, with `models`, the model under its own.
     fn twin(&self, models: bool) -> RobotResult<Twin> {
         let model = || Ok(Box::new(self.model()?) as BoxedPlant);
