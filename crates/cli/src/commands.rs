@@ -274,14 +274,19 @@ fn validate(
         }
     );
     let index_path = out.join("index.md");
+    // Written after every robot and at an interruption, so a cut validation leaves a
+    // partial report.
+    let write_index = |index: &str| {
+        std::fs::write(&index_path, index)
+            .with_context(|| format!("writing {}", index_path.display()))
+    };
     for r in &robots {
         if twinlab_lab::twin::interrupt_requested() {
             index.push_str(&format!(
                 "\n**Interrupted**: `{}` and the robots after it were not validated.\n",
                 r.name()
             ));
-            std::fs::write(&index_path, &index)
-                .with_context(|| format!("writing {}", index_path.display()))?;
+            write_index(&index)?;
             break;
         }
         if !quiet {
@@ -307,8 +312,7 @@ fn validate(
                     "\n**Interrupted** during `{}` (its validation could not finish: {e}); it and the robots after it were not validated.\n",
                     r.name()
                 ));
-                std::fs::write(&index_path, &index)
-                    .with_context(|| format!("writing {}", index_path.display()))?;
+                write_index(&index)?;
                 break;
             }
             Err(e) => return Err(e.into()),
@@ -340,9 +344,7 @@ fn validate(
             "\n<details><summary>scenario</summary>\n\n```toml\n{}\n```\n</details>\n\n",
             lines.join("\n")
         ));
-        // Written after every robot, so an interrupted validation leaves a partial report.
-        std::fs::write(&index_path, &index)
-            .with_context(|| format!("writing {}", index_path.display()))?;
+        write_index(&index)?;
         let seconds = robot_started.elapsed().as_secs_f64();
         if !quiet {
             eprintln!(
