@@ -252,9 +252,26 @@ pub fn measure(world: &MultibodyWorld, wheels: &[f64; 3]) -> DVector<f64> {
     let (_, wb) = world.link_velocity(BODY).unwrap_or(([0.0; 3], [0.0; 3]));
     let ball = world.link_pose(BALL).unwrap_or_else(Isometry3::identity);
     let (vball, _) = world.link_velocity(BALL).unwrap_or(([0.0; 3], [0.0; 3]));
+    measured_state(
+        &body,
+        &Vector3::from(wb),
+        &ball,
+        &Vector3::from(vball),
+        wheels,
+    )
+}
+
+/// The measured state ([`STATES`]) of a body at `body` turning at `w` (world), a ball at
+/// `ball` moving at `vball` (world) and wheels turning at `wheels` (rad/s).
+pub fn measured_state(
+    body: &Isometry3<f64>,
+    w: &Vector3<f64>,
+    ball: &Isometry3<f64>,
+    vball: &Vector3<f64>,
+    wheels: &[f64; 3],
+) -> DVector<f64> {
     let r = body.rotation;
     let zb = r * Vector3::z();
-    let w = Vector3::from(wb);
     let zdot = w.cross(&zb);
     let lean = |c: f64, cdot: f64| {
         (
@@ -542,10 +559,8 @@ impl Plant for PhysicsBallbot {
         }
     }
     fn step(&mut self) {
-        if let Some((start, f, duration)) = self.push {
-            let t = self.world.time();
-            let on = t >= start && t < start + duration;
-            let f = if on { f } else { [0.0; 2] };
+        if let Some(push) = self.push {
+            let f = push_force(push, self.world.time());
             self.world
                 .set_link_wrench(BODY, [f[0], f[1], 0.0], [0.0; 3]);
         }
@@ -585,5 +600,15 @@ impl Plant for PhysicsBallbot {
     }
     fn telemetry(&self) -> Vec<(&'static str, f64)> {
         motor_telemetry(&self.drives)
+    }
+}
+
+/// The horizontal push (N) at time `t` of a push `(start, force, duration)`: `force` from
+/// `start` for `duration` seconds, zero otherwise.
+pub fn push_force((start, force, duration): (f64, [f64; 2], f64), t: f64) -> [f64; 2] {
+    if t >= start && t < start + duration {
+        force
+    } else {
+        [0.0; 2]
     }
 }

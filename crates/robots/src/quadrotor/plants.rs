@@ -80,9 +80,7 @@ impl PhysicsQuadrotor {
             drag: cfg.drag.clone(),
             mass,
             com_body,
-            power: super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [hover; 4])
-                .with_thrust_limits(cfg.rotor.thrust_limits)
-                .with_battery(cfg.battery.clone(), cfg.battery.full_voltage),
+            power: powertrain(cfg, dt, hover, 0.0),
         })
     }
 
@@ -127,30 +125,19 @@ impl PhysicsQuadrotor {
 
 impl Plant for PhysicsQuadrotor {
     fn state(&self) -> DVector<f64> {
-        let pose = self.pose();
-        let (c, _, v) = self.centres();
-        let (_, w) = self
+        let (v, w) = self
             .world
             .link_velocity(BASE)
             .unwrap_or(([0.0; 3], [0.0; 3]));
-        let wb = pose.rotation.inverse() * Vector3::from(w);
-        let q = pose.rotation.quaternion();
-        DVector::from_vec(vec![
-            c.x,
-            c.y,
-            c.z,
-            v.x,
-            v.y,
-            v.z,
-            q.w,
-            q.i,
-            q.j,
-            q.k,
-            wb.x,
-            wb.y,
-            wb.z,
+        let c_base = Vector3::from(self.world.link_center_of_mass(BASE).unwrap_or([0.0; 3]));
+        measured_state(
+            &self.pose(),
+            &self.com_body,
+            &c_base,
+            &Vector3::from(v),
+            &Vector3::from(w),
             self.power.voltage(),
-        ])
+        )
     }
     fn set_input(&mut self, u: &DVector<f64>) {
         self.power.send([u[0], u[1], u[2], u[3]]);
@@ -170,28 +157,17 @@ impl Plant for PhysicsQuadrotor {
             force += f;
             torque += (at - c_base).cross(&f) + spin * self.rotor.kappa(*thrust) * *thrust * zb;
         }
-        // Rotor drag (eq. 8, mass-normalised there) acts at the whole body's COM; the engine
-        // applies forces at the base link's COM, so move it there with its moment.
-        let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(self.drag.d));
-        let rm = r.to_rotation_matrix().into_inner();
-        let body_v = rm.transpose() * v;
-        let vh = body_v.x + body_v.y;
-        let drag = -self.mass * rm * d * body_v + self.mass * self.drag.kh * vh * vh * zb;
-        force += drag;
-        torque += (c_all - c_base).cross(&drag);
+        // Rotor drag (eq. 8) and its torques (eqs. 10, 12) act at the whole body's COM;
+        // the engine applies forces at the base link's COM, so move it there with its
+        // moment.
         let (_, w) = self
             .world
             .link_velocity(BASE)
             .unwrap_or(([0.0; 3], [0.0; 3]));
-        let wb = rm.transpose() * Vector3::from(w);
-        let [a01, a10] = self.drag.torque_a;
-        let b = self.drag.torque_b;
-        let tau_body = -Vector3::new(
-            a01 * body_v.y + b[0] * wb.x,
-            a10 * body_v.x + b[1] * wb.y,
-            b[2] * wb.z,
-        );
-        torque += rm * tau_body;
+        let (drag, drag_torque) = rotor_drag(&self.drag, self.mass, &r, &v, &Vector3::from(w));
+        force += drag;
+        torque += (c_all - c_base).cross(&drag);
+        torque += drag_torque;
         self.world.set_link_wrench(
             BASE,
             [force.x, force.y, force.z],
@@ -212,4 +188,67 @@ impl Plant for PhysicsQuadrotor {
     fn fault(&self) -> Option<String> {
         self.power.fault()
     }
+}
+
+/// The state vector ([`super::state::STATES`]) of a body whose base link has frame `pose`,
+/// centre of mass `c_base` moving at `v_base` (world) and angular velocity `w` (world),
+/// with the whole body's centre of mass at `com_body` in the base frame and the battery
+/// at `voltage`.
+pub fn measured_state(
+    pose: &Isometry3<f64>,
+    com_body: &Vector3<f64>,
+    c_base: &Vector3<f64>,
+    v_base: &Vector3<f64>,
+    w: &Vector3<f64>,
+    voltage: f64,
+) -> DVector<f64> {
+    let c = pose.translation.vector + pose.rotation * com_body;
+    let v = v_base + w.cross(&(c - c_base));
+    let wb = pose.rotation.inverse() * w;
+    let q = pose.rotation.quaternion();
+    DVector::from_vec(vec![
+        c.x, c.y, c.z, v.x, v.y, v.z, q.w, q.i, q.j, q.k, wb.x, wb.y, wb.z, voltage,
+    ])
+}
+
+/// Rotor drag at the whole body's centre of mass, world frame: the force
+/// `−m R D Rᵀ v + m k_h v_h² z_B` (eqs. 8, 13) and the torque `R (−A Rᵀ v − B ω_B)`
+/// (eqs. 10, 12), for attitude `rotation`, centre-of-mass velocity `v` and angular
+/// velocity `w` (world).
+pub fn rotor_drag(
+    drag: &super::config::DragSection,
+    mass: f64,
+    rotation: &nalgebra::UnitQuaternion<f64>,
+    v: &Vector3<f64>,
+    w: &Vector3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
+    let d = nalgebra::Matrix3::from_diagonal(&Vector3::from(drag.d));
+    let rm = rotation.to_rotation_matrix().into_inner();
+    let zb = rotation * Vector3::z();
+    let body_v = rm.transpose() * v;
+    let vh = body_v.x + body_v.y;
+    let force = -mass * rm * d * body_v + mass * drag.kh * vh * vh * zb;
+    let wb = rm.transpose() * w;
+    let [a01, a10] = drag.torque_a;
+    let b = drag.torque_b;
+    let tau_body = -Vector3::new(
+        a01 * body_v.y + b[0] * wb.x,
+        a10 * body_v.x + b[1] * wb.y,
+        b[2] * wb.z,
+    );
+    (force, rm * tau_body)
+}
+
+/// The rotors' drive of `cfg` at step `dt`, the motors at `thrust` each, commands delayed
+/// by `latency` (s).
+pub fn powertrain(
+    cfg: &QuadrotorConfig,
+    dt: f64,
+    thrust: f64,
+    latency: f64,
+) -> super::powertrain::Powertrain {
+    super::powertrain::Powertrain::new(cfg.motor.time_constant, dt, [thrust; 4])
+        .with_thrust_limits(cfg.rotor.thrust_limits)
+        .with_battery(cfg.battery.clone(), cfg.battery.full_voltage)
+        .with_latency(latency)
 }

@@ -155,25 +155,42 @@ impl Plant for PhysicsVehicle {
     fn step(&mut self) {
         let (left, right) = ackermann(&self.geometry, self.command[1]);
         for (j, target) in self.steer.clone().iter().zip([left, right]) {
-            let tau =
-                STEER_KP * (target - self.world.position(j)) - STEER_KD * self.world.velocity(j);
+            let tau = steering_torque(target, self.world.position(j), self.world.velocity(j));
             self.world.set_effort(j, tau);
         }
-        let r = self.geometry.wheel_radius;
-        let wheel_speed =
-            r * 0.5 * (self.world.velocity(&self.rear[0]) + self.world.velocity(&self.rear[1]));
-        let torque = (DRIVE_GAIN * (self.command[0] - wheel_speed))
-            .clamp(-self.drive_limit, self.drive_limit);
+        let speeds = [
+            self.world.velocity(&self.rear[0]),
+            self.world.velocity(&self.rear[1]),
+        ];
+        let torque = drive_torque(&self.geometry, self.command[0], speeds, self.drive_limit);
         for j in self.rear.clone().iter() {
             self.world.set_effort(j, 0.5 * torque);
         }
         self.world.step();
-        let yaw = self.chassis_yaw();
-        let mut d = yaw - self.heading.rem_euclid(std::f64::consts::TAU);
-        d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        self.heading += d;
+        self.heading = unwrap_heading(self.heading, self.chassis_yaw());
     }
     fn world(&self) -> Option<&MultibodyWorld> {
         Some(&self.world)
     }
+}
+
+/// The steering servo's torque (N·m): a PD on the steering joint's angle `q` (rad) and rate
+/// `rate` towards `target`.
+pub fn steering_torque(target: f64, q: f64, rate: f64) -> f64 {
+    STEER_KP * (target - q) - STEER_KD * rate
+}
+
+/// The drive's total torque on the rear axle (N·m, split evenly): proportional to the
+/// speed error of the rear wheels' mean rim speed (`speeds` in rad/s), within `limit`.
+pub fn drive_torque(g: &VehicleGeometry, command: f64, speeds: [f64; 2], limit: f64) -> f64 {
+    let wheel_speed = g.wheel_radius * 0.5 * (speeds[0] + speeds[1]);
+    (DRIVE_GAIN * (command - wheel_speed)).clamp(-limit, limit)
+}
+
+/// The heading continued from `heading` to the chassis yaw `yaw` (rad, any branch): the
+/// step between them wrapped to (−π, π].
+pub fn unwrap_heading(heading: f64, yaw: f64) -> f64 {
+    let mut d = yaw - heading.rem_euclid(std::f64::consts::TAU);
+    d = (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+    heading + d
 }
