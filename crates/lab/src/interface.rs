@@ -63,6 +63,19 @@ pub trait LabRobot: Send + Sync {
     fn validate_seeded(&self, seed: u64) -> Result<ReportSection, LabError>;
     /// The scenario's robot as a MuJoCo MJCF document.
     fn export_mjcf(&self, scenario: &toml::Value) -> Result<String, LabError>;
+    /// The physics plant's controller (the one `run` drives it with) and its stage between
+    /// input and engine, with the scenario's timing: the robot for a second engine.
+    fn engine_drive(
+        &self,
+        scenario: &toml::Value,
+    ) -> Result<(crate::engine::EngineDrive, crate::timing::Timing), LabError>;
+    /// The robot's figures of merit ([`crate::Robot::metrics`]) of a physics trajectory
+    /// run elsewhere (a second engine's), as if `run` had produced it without models.
+    fn metrics_of(
+        &self,
+        scenario: &toml::Value,
+        trajectory: crate::twin::Trajectory,
+    ) -> Result<Vec<(String, f64)>, LabError>;
     /// A benchmark of the closed loop with recording off, then (with `recorded_run`) the
     /// same run recorded, for what the recording costs per step.
     fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;

@@ -1,6 +1,7 @@
 //! [`Lab`]: the one implementation of the lab commands, for any [`Robot`].
 
 use crate::bench::bench_twin;
+use crate::engine::{EngineDrive, EngineStart};
 use crate::env::{Env, RobotEnv};
 use crate::interface::LabRobot;
 use crate::outputs::{
@@ -228,6 +229,84 @@ impl<R: Robot> LabRobot for Lab<R> {
         let t = exp.timing();
         options.timestep = t.dt / t.substeps as f64;
         twinlab_sim::mjcf::to_mjcf(description.physics, &options).map_err(|e| self.err()(&e))
+    }
+    fn engine_drive(
+        &self,
+        v: &toml::Value,
+    ) -> Result<(EngineDrive, crate::timing::Timing), LabError> {
+        let exp = self.experiment(v)?;
+        let no_stage = || LabError {
+            robot: R::NAME,
+            message: "no engine stage: this robot's physics cannot be run on a second engine"
+                .into(),
+        };
+        let stage = exp
+            .engine_stage()
+            .map_err(|e| self.err()(&e))?
+            .ok_or_else(no_stage)?;
+        let mut twin = exp.twin(false).map_err(|e| self.err()(&e))?;
+        let physics = twin.members.swap_remove(0);
+        let start = physics
+            .plant
+            .world()
+            .map(EngineStart::of_world)
+            .ok_or_else(no_stage)?;
+        let drive = EngineDrive {
+            controller: physics.controller,
+            saturation: Saturation(nalgebra::DVector::from_vec(exp.input_limits())),
+            stage,
+            start,
+            states: R::STATES,
+            inputs: R::INPUTS,
+        };
+        Ok((drive, exp.timing()))
+    }
+    fn metrics_of(
+        &self,
+        v: &toml::Value,
+        trajectory: crate::twin::Trajectory,
+    ) -> Result<Vec<(String, f64)>, LabError> {
+        let exp = self.experiment(v)?;
+        let (n, m) = (R::STATES.len(), R::INPUTS.len());
+        let bad = |what: &str, want: usize, got: usize| LabError {
+            robot: R::NAME,
+            message: format!("trajectory: a {what} row has {got} values, the robot has {want}"),
+        };
+        if let Some(x) = trajectory.x.iter().find(|x| x.len() != n) {
+            return Err(bad("state", n, x.len()));
+        }
+        if let Some(u) = trajectory.u.iter().find(|u| u.len() != m) {
+            return Err(bad("input", m, u.len()));
+        }
+        // The models run as in `run` (each under its own controller, independent of the
+        // physics), so that model-vs-physics figures compare them with this trajectory.
+        let mut models = exp.twin(true).map_err(|e| self.err()(&e))?;
+        models
+            .members
+            .retain(|m| m.role != crate::twin::Role::Physics);
+        let limits = Saturation(nalgebra::DVector::from_vec(exp.input_limits()));
+        models
+            .run(&exp.timing(), &limits, |_| Ok(()))
+            .map_err(|e| self.err()(&e))?;
+        let physics = crate::run::PlantRun {
+            role: crate::twin::Role::Physics,
+            label: crate::twin::Role::Physics.label().into(),
+            trajectory,
+            telemetry: Vec::new(),
+        };
+        let plants = std::iter::once(physics)
+            .chain(models.members.into_iter().map(|m| crate::run::PlantRun {
+                role: m.role,
+                label: m.label,
+                trajectory: m.trajectory,
+                telemetry: Vec::new(),
+            }))
+            .collect();
+        let run = Run {
+            plants,
+            timings: Default::default(),
+        };
+        Ok(exp.metrics(&run))
     }
     fn make_env(
         &self,

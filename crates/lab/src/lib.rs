@@ -13,6 +13,7 @@
 pub mod actuator;
 pub mod bench;
 pub mod drawing;
+pub mod engine;
 pub mod env;
 pub mod error;
 pub mod interface;

@@ -234,6 +234,13 @@ pub trait Robot: Sized + Send + Sync + 'static {
             bounds: Vec::<Bound>::new(),
         }
     }
+    /// The physics plant's own stage between its input and the rigid-body engine (motors,
+    /// servos, rotor drag, pushes) and its reading of the engine's state, for running the
+    /// robot's controller on a second engine (none: the robot has no such stage; see
+    /// [`crate::engine`]).
+    fn engine_stage(&self) -> RobotResult<Option<Box<dyn crate::engine::EngineStage>>> {
+        Ok(None)
+    }
     /// The robot's description: the URDF it is drawn with, the physics plant's URDF and
     /// what an MJCF export adds to it (none: recordings have its signals only, and there is
     /// no export).

@@ -2,6 +2,7 @@
 //! rollers touch the ball, in Rapier; the thesis's planar models beside it.
 
 pub mod controller;
+pub mod engine;
 pub mod experiment;
 pub mod export;
 pub mod generator;

@@ -184,6 +184,10 @@ impl Robot for BallbotExperiment {
             [p[0] as f32, p[1] as f32, 0.002]
         })
     }
+    /// The motor drivers (speed PIDs and DC motors) and the push ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
+        Ok(Some(Box::new(super::engine::BallbotStage::new(self)?)))
+    }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = self.mjcf_options();
         Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))

@@ -124,6 +124,13 @@ impl Robot for CartPoleExperiment {
             ],
         }
     }
+    /// The joints' positions and velocities; the force straight to the export's motor.
+    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
+        Ok(Some(Box::new(twinlab_lab::engine::JointSpaceStage::new(
+            &[super::CART_JOINT, super::POLE_JOINT],
+            1,
+        ))))
+    }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = Ok(self.mjcf_options());
         Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))

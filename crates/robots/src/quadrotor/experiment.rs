@@ -57,6 +57,14 @@ pub struct QuadrotorExperiment {
 }
 
 impl QuadrotorExperiment {
+    /// The export's yaw gear (N·m per N): the slope dτ/df of the rotors' yaw torque at the
+    /// hover thrust `m g / 4` ([`QuadrotorExperiment::mjcf_options`]).
+    pub fn yaw_gear(&self) -> f64 {
+        self.config
+            .rotor_model()
+            .torque_slope(self.body.mass * self.scenario.gravity / 4.0)
+    }
+
     /// What the MJCF export adds to the URDF: a free root, and at each rotor a site with
     /// its thrust along the rotor axis and its drag torque `±g f`, within the rotor thrust
     /// limits. MuJoCo's gear `g` is one constant where twinlab's physics applies the curve
@@ -66,10 +74,7 @@ impl QuadrotorExperiment {
     /// the slope follows twinlab's yaw rate about 30 times closer than κ at hover does.)
     pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
         use twinlab_sim::mjcf::{MjcfActuator, MjcfOptions, MjcfSite};
-        let kappa = self
-            .config
-            .rotor_model()
-            .torque_slope(self.body.mass * self.scenario.gravity / 4.0);
+        let kappa = self.yaw_gear();
         let sites = (1..=4)
             .map(|i| MjcfSite {
                 name: format!("thrust_{i}"),
@@ -284,7 +289,13 @@ impl QuadrotorExperiment {
             .zip(&model.x)
             .map(|(a, b)| Vector3::new(a[0] - b[0], a[1] - b[1], a[2] - b[2]).norm())
             .collect();
-        let rms = |v: &[f64]| (v.iter().map(|e| e * e).sum::<f64>() / v.len().max(1) as f64).sqrt();
+        // An empty series (a run without the model) has no RMS: NaN, not 0.
+        let rms = |v: &[f64]| {
+            if v.is_empty() {
+                return f64::NAN;
+            }
+            (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt()
+        };
         let k = self.cascade()?.body_rate().k;
         Ok(QuadMetrics {
             rms_position_error: rms(&err),

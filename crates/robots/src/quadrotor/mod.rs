@@ -9,6 +9,7 @@
 pub mod config;
 pub mod controller;
 pub mod delay;
+pub mod engine;
 pub mod experiment;
 pub mod linear;
 pub mod min_snap;

@@ -228,6 +228,11 @@ impl Robot for QuadrotorExperiment {
             .collect();
         rec.static_path("world/flown_path", &trail, Rgba([0.2, 0.45, 0.9, 1.0]))
     }
+    /// The rotors' drive, rotor drag and the yaw torque beyond the export's gear
+    /// ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
+        Ok(Some(Box::new(super::engine::QuadrotorStage::new(self)?)))
+    }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = Ok(self.mjcf_options());
         Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))

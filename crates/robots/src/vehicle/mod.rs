@@ -3,6 +3,7 @@
 //! bicycle of eq. 5.9 under the same commanded speed and steering angle.
 
 mod controller;
+pub mod engine;
 mod experiment;
 mod export;
 mod plants;

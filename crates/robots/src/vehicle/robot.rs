@@ -117,6 +117,10 @@ impl Robot for VehicleExperiment {
     fn assets(&self) -> Vec<std::path::PathBuf> {
         vec![self.scenario.urdf.clone()]
     }
+    /// The steering servo and the rear drive ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
+        Ok(Some(Box::new(super::engine::VehicleStage::new(self))))
+    }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = self.mjcf_options();
         Some(Description::new(&self.urdf, &self.urdf, mjcf))
