@@ -2,7 +2,7 @@
 # Every test of the project: the Rust workspace's, then the Python package's. The Python
 # package is built from python/ by maturin (into the workspace's target directory, the same
 # release profile and features as the Rust tests, so nothing is compiled twice) into a venv
-# made here (target/python-venv), with pytest, Gymnasium, python-control, pandas and numpy
+# made here (target/python-venv), with pytest, Gymnasium, python-control, pandas, MuJoCo and numpy
 # from PyPI. Each stage's wall time goes to $TWINLAB_STAGE_TIMES when it is set (CI).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -3,18 +3,22 @@
 - :func:`make` — a Gymnasium environment on one plant of a robot: ``physics`` (Rapier),
   ``model`` (the textbook's analytic model) or ``linear``;
 - :class:`VectorEnv` — ``n`` of them stepped in parallel in Rust;
-- :func:`run`, :func:`linearize`, :func:`validate` — the lab's commands.
+- :func:`run`, :func:`linearize`, :func:`validate` — the lab's commands;
+- :func:`controller` — the robot's own controller (the one ``run`` uses), to drive another
+  engine; :mod:`twinlab.mujoco` runs it on the MJCF export in MuJoCo, and ``python -m
+  twinlab.crosscheck`` compares the two engines.
 
 Gymnasium ids (``twinlab/CartPole-v0`` …) are registered on import when Gymnasium is
 installed (``pip install "twinlab[gymnasium]"``).
 """
 
 from . import _twinlab
+from ._controller import Controller, controller
 from .lab import Run, default_scenario, linearize, robots, run, scenario, validate
 
 __version__ = _twinlab.__version__
 
-__all__ = ["make", "VectorEnv", "TwinlabEnv", "run", "linearize", "validate", "robots", "default_scenario", "scenario", "Run"]
+__all__ = ["make", "VectorEnv", "TwinlabEnv", "run", "linearize", "validate", "robots", "default_scenario", "scenario", "Run", "controller", "Controller"]
 
 
 def make(robot, plant="physics", action="plant", **scenario):

@@ -114,3 +114,41 @@ pub fn validate<'py>(
     }
     Ok((section.title, section.markdown, tables))
 }
+
+/// The robot's figures of merit of a physics trajectory run elsewhere (a second engine's):
+/// times `t` (n), states `x` (n × states) and inputs `u` (n × inputs), as `(name, value)`.
+#[pyfunction]
+pub fn metrics(
+    py: Python<'_>,
+    robot_name: &str,
+    overrides: &str,
+    t: Vec<f64>,
+    x: numpy::PyReadonlyArray2<'_, f64>,
+    u: numpy::PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<(String, f64)>> {
+    let lab = robot(robot_name)?;
+    let tree = no_panic(|| scenario(lab, overrides))?;
+    let (x, u) = (x.as_array(), u.as_array());
+    if x.nrows() != t.len() || u.nrows() != t.len() {
+        return Err(PyValueError::new_err(format!(
+            "metrics: {} times, {} state rows, {} input rows; expected one row per time",
+            t.len(),
+            x.nrows(),
+            u.nrows()
+        )));
+    }
+    let rows = |a: numpy::ndarray::ArrayView2<'_, f64>| -> Vec<nalgebra::DVector<f64>> {
+        a.rows()
+            .into_iter()
+            .map(|r| nalgebra::DVector::from_iterator(r.len(), r.iter().copied()))
+            .collect()
+    };
+    let trajectory = twinlab_lab::Trajectory {
+        t,
+        x: rows(x),
+        u: rows(u),
+    };
+    interruptible(py, move || {
+        lab.metrics_of(&tree, trajectory).map_err(value_error)
+    })
+}

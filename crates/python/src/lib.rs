@@ -4,6 +4,7 @@
 //! dotted keys, returns numpy arrays, raises `ValueError` for bad input and never lets a
 //! Rust panic cross into Python.
 
+mod drive;
 mod envs;
 mod guard;
 mod lab;
@@ -16,6 +17,7 @@ use pyo3::prelude::*;
 fn _twinlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<envs::NativeEnv>()?;
+    m.add_class::<drive::NativeDrive>()?;
     m.add_class::<envs::NativeVectorEnv>()?;
     m.add_function(wrap_pyfunction!(lab::robots, m)?)?;
     m.add_function(wrap_pyfunction!(lab::default_scenario, m)?)?;
@@ -23,5 +25,6 @@ fn _twinlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lab::run, m)?)?;
     m.add_function(wrap_pyfunction!(lab::linearize, m)?)?;
     m.add_function(wrap_pyfunction!(lab::validate, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::metrics, m)?)?;
     Ok(())
 }
