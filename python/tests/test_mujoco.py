@@ -99,7 +99,7 @@ def test_bad_input_names_what_is_wrong():
         ctrl._native.state(np.zeros((1, 16)), np.zeros((2, 2)))
     # The ideal omniwheel is an engine-side constraint: the export says so.
     with pytest.raises(ValueError, match="wheels = ideal"):
-        tmj.run("ballbot", wheels="ideal", ideal_urdf="builtin:ballbot_ideal.urdf", urdf="builtin:ballbot_ideal.urdf")
+        tmj.run("ballbot", wheels="ideal")
     with pytest.raises(ValueError, match="duration"):
         twinlab.controller("cartpole", duration=-1.0)
 

@@ -192,7 +192,7 @@ def headline(robot, quick=False):
             ("default run's curvature error", "", a["curvature_error"], b["curvature_error"]),
         ]
     if robot == "ballbot":
-        tilts = [0.05, 0.10, 0.15, 0.20, 0.25, 0.30]
+        tilts = [round(0.05 + 0.025 * k, 3) for k in range(15)]
 
         def largest(engine, **keys):
             best = 0.0
@@ -202,9 +202,12 @@ def headline(robot, quick=False):
                 best = tilt
             return best
 
+        ideal = {"wheels": "ideal"}
         return [
             ("recoverable tilt, jointed rollers (barrel surfaces in Rapier, spheres in the export)", "rad", largest("rapier"), largest("mujoco")),
             ("recoverable tilt, jointed rollers with sphere surfaces in both", "rad", largest("rapier", roller_shape="sphere"), largest("mujoco", roller_shape="sphere")),
+            # The ideal omniwheel is a constraint inside Rapier; MJCF has no way to say it.
+            ("recoverable tilt, ideal omniwheels (no MJCF export)", "rad", largest("rapier", **ideal), math.nan),
         ]
     if robot == "particle":
         a, b, _ = engines_metrics("particle")
@@ -271,8 +274,9 @@ def crosscheck(robot, out, quick=False):
     write_svg(os.path.join(out, f"{robot}.svg"), f"{robot}: {key}, default scenario, twinlab's controller on two engines", e.t, lines, e.units.get(key, ""))
     rows = [(robot, q, unit, a, b) for q, unit, a, b in headline(robot, quick)]
     print(f"\n| {robot}: headline | Rapier | MuJoCo |\n|---|---|---|")
+    cell = lambda v: "n/a" if math.isnan(v) else f"{v:.4g}"  # noqa: E731
     for _, q, unit, a, b in rows:
-        print(f"| {q} ({unit}) | {a:.4g} | {b:.4g} |" if unit else f"| {q} | {a:.4g} | {b:.4g} |")
+        print(f"| {q}" + (f" ({unit})" if unit else "") + f" | {cell(a)} | {cell(b)} |")
     failures = []
     if robot == "cartpole":
         gap = e.gap("pole_angle")

@@ -39,7 +39,7 @@ class MujocoPlant:
     """``robot``'s MJCF export in MuJoCo, at the physics plant's start, read and driven
     through the robot's stage."""
 
-    def __init__(self, ctrl):
+    def __init__(self, ctrl, options=None):
         mj = _import_mujoco()
         self._mj = mj
         self.controller = ctrl
@@ -49,6 +49,8 @@ class MujocoPlant:
             self.model = mj.MjModel.from_xml_string(xml)
         except ValueError as e:
             raise ValueError(f"{ctrl.robot}: MuJoCo refuses the export: {e}") from None
+        for name, value in (options or {}).items():
+            self._set_option(name, value)
         self.data = mj.MjData(self.model)
         self._body = [self._id(mj.mjtObj.mjOBJ_BODY, name, "link") for name in native.links]
         joint_ids = [self._id(mj.mjtObj.mjOBJ_JOINT, name, "joint") for name in native.joints]
@@ -57,6 +59,23 @@ class MujocoPlant:
         self._links = np.zeros((len(self._body), 16))
         self._velocity = np.zeros(6)
         self._set_start(*native.start())
+
+    def _set_option(self, name, value):
+        """Sets MuJoCo's ``<option>`` attribute ``name`` (``cone="elliptic"``,
+        ``impratio=10``, ``noslip_iterations=30``, ``integrator="implicitfast"`` …)."""
+        mj, opt = self._mj, self.model.opt
+        if not hasattr(opt, name) or name.startswith("_"):
+            raise ValueError(f"mujoco option `{name}`: MuJoCo's <option> has no such attribute")
+        enums = {"cone": mj.mjtCone, "integrator": mj.mjtIntegrator, "jacobian": mj.mjtJacobian, "solver": mj.mjtSolver}
+        if name in enums and isinstance(value, str):
+            members = {k.split("_", 1)[1].lower(): v for k, v in enums[name].__members__.items()}
+            if value.lower() not in members:
+                raise ValueError(f"mujoco option `{name}` = {value!r}: expected one of {', '.join(sorted(members))}")
+            value = members[value.lower()]
+        try:
+            setattr(opt, name, value)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"mujoco option `{name}` = {value!r}: {e}") from None
 
     def _id(self, kind, name, what):
         i = self._mj.mj_name2id(self.model, kind, name)
@@ -127,15 +146,17 @@ class MujocoPlant:
             mj.mj_step(m, d)
 
 
-def run(robot, scenario=None, **keys):
-    """Runs ``robot``'s scenario on MuJoCo under twinlab's controller (module docs).
+def run(robot, scenario=None, mujoco_options=None, **keys):
+    """Runs ``robot``'s scenario on MuJoCo under twinlab's controller (module docs);
+    ``mujoco_options`` sets attributes of MuJoCo's ``<option>`` on the loaded export (a dict:
+    ``{"cone": "elliptic", "impratio": 10}``).
 
     Returns a :class:`twinlab.Run` with columns ``t`` and ``mujoco.<state>``,
     ``mujoco.<input>`` at every control tick, like :func:`twinlab.run`'s ``physics.*``; its
     ``summary`` holds the robot, the scenario and, if the run stopped early, why.
     """
     ctrl = Controller(robot, scenario, **keys)
-    plant = MujocoPlant(ctrl)
+    plant = MujocoPlant(ctrl, mujoco_options)
     per_control = max(1, int(round(ctrl.period / ctrl.dt)))
     ticks = int(round(ctrl.duration / ctrl.period))
     xs, us, ts = [], [], []
@@ -166,7 +187,7 @@ def run(robot, scenario=None, **keys):
         columns[f"mujoco.{name}"] = X[:, i]
     for i, name in enumerate(ctrl.inputs):
         columns[f"mujoco.{name}"] = U[:, i]
-    summary = {"robot": robot, "engine": f"MuJoCo {plant._mj.__version__}", "stopped": stopped}
+    summary = {"robot": robot, "engine": f"MuJoCo {plant._mj.__version__}", "mujoco_options": dict(mujoco_options or {}), "stopped": stopped}
     summary["scenario"] = json.loads(_twinlab.check_scenario(robot, overrides_json(scenario, keys)))
     return Run(columns, summary, f"{robot} on MuJoCo: {len(ts)} ticks" + (f", stopped at {stopped}" if stopped else ""))
 

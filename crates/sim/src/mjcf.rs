@@ -22,6 +22,12 @@
 //!   floor pairs with torsional friction ([`MjcfFloorPair`]) and a contact softness
 //!   `solref` for every geom.
 //!
+//! - friction is MuJoCo's elliptic cone (`cone="elliptic"`): Rapier caps the magnitude of a
+//!   contact's tangential impulse at μ times the normal one, a friction circle, which is
+//!   what the elliptic cone is. MuJoCo's default pyramidal cone with `condim="3"` holds
+//!   only μN/√2 along its diagonals: on it the vehicle's tyres pass the no-slip model's 10%
+//!   curvature error at 2.88 m/s instead of 3.20 (`python -m twinlab.crosscheck vehicle`).
+//!
 //! XML escaping is quick-xml's.
 
 use crate::error::SimError;
@@ -236,7 +242,7 @@ pub fn to_mjcf(urdf: &UrdfModel, options: &MjcfOptions) -> Result<String, SimErr
     writeln!(
         out,
         "<mujoco model=\"{}\">\n  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n  \
-         <option timestep=\"{:?}\" gravity=\"{}\"/>",
+         <option timestep=\"{:?}\" gravity=\"{}\" cone=\"elliptic\"/>",
         escape(robot.name.as_str()),
         options.timestep,
         numbers(&options.gravity)

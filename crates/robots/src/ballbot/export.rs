@@ -6,9 +6,15 @@
 //! - rollers touch the ball and the floor, never each other (the plant's exclusive
 //!   contacts); the ball touches the rollers, and the floor through one explicit pair with
 //!   the plant's torsional friction, `⅔ μ a` for its patch radius `a`;
-//! - every contact has the parameter file's Coulomb friction;
+//! - every contact has the parameter file's Coulomb friction, on MuJoCo's elliptic cone (the
+//!   friction circle Rapier's solver caps the tangential impulse with; every export has it);
 //! - the contact softness is the scenario's natural frequency as MuJoCo's time constant
-//!   `1/(2π f)`, at least the two steps MuJoCo needs to keep it stable, critically damped.
+//!   `1/(2π f)`, at least the two steps MuJoCo needs to keep it stable, critically damped;
+//! - the rollers' joint armature is the scenario's `roller_armature`, which Rapier's
+//!   multibody rollers get too.
+//!
+//! On MuJoCo the same controller, speed loops and motors recover the same tilt as Rapier
+//! with the same sphere rollers (`python -m twinlab.crosscheck ballbot`; the robot's page).
 //!
 //! Two things MuJoCo cannot take as they are: the rollers' barrel surfaces (an engine-side
 //! contact model) are exported as the URDF's collision spheres; the ideal omniwheel (an
