@@ -136,3 +136,11 @@ def test_crosscheck_writes_its_table_and_figures(tmp_path):
     with pytest.raises(SystemExit):
         crosscheck.main(["tricycle"])
     assert math.isfinite(float(rows[1].split(",")[-1]))
+
+
+def test_crosscheck_fails_when_a_gap_exceeds_its_bound(tmp_path, monkeypatch, capsys):
+    # The CI stage relies on the exit status: with the quadrotor's bound set below the
+    # engines' measured 0.4% difference, the cross-check must fail and say why.
+    monkeypatch.setattr(crosscheck, "QUADROTOR_RMS_RATIO", 1e-6)
+    assert crosscheck.main(["quadrotor", "--out", str(tmp_path)]) == 1
+    assert "FAILED quadrotor: RMS position error" in capsys.readouterr().err
