@@ -112,7 +112,7 @@ def recoverable_angle(engine, step_deg=1.0, resolution_deg=0.1, **keys):
     return lo
 
 
-def ballbot_recovers(engine, tilt, **keys):
+def ballbot_recovers(engine, tilt, mujoco_options=None, **keys):
     """Whether the ballbot comes back from a lean of ``tilt`` rad towards +x in 6 s, no path
     and no push (``bench/ballbot_tilt_study.py``'s criterion: never past 1 rad, within 0.02
     rad at the end)."""
@@ -124,7 +124,7 @@ def ballbot_recovers(engine, tilt, **keys):
             return False
         prefix = "physics"
     else:
-        r = tmj.run("ballbot", **keys)
+        r = tmj.run("ballbot", mujoco_options=mujoco_options, **keys)
         if r.summary["stopped"]:
             return False
         prefix = "mujoco"
@@ -202,12 +202,32 @@ def headline(robot, quick=False):
                 best = tilt
             return best
 
-        ideal = {"wheels": "ideal"}
+        def time_to_fall(engine, mujoco_options=None):
+            # Passive: the controller off, the wheels held by their speed loops at zero.
+            keys = {"controller": "none", "initial.lean_x": 0.1, "initial.lean_y": 0.1, "push.time": -1.0, "path": [], "duration": 1.0}
+            if engine == "rapier":
+                r, prefix = lab.run("ballbot", **keys), "physics"
+            else:
+                r, prefix = tmj.run("ballbot", mujoco_options=mujoco_options, **keys), "mujoco"
+            lean = np.hypot(r.columns[f"{prefix}.lean_x"], r.columns[f"{prefix}.lean_y"])
+            return float(r.time[np.argmax(lean > 0.6)]) if np.any(lean > 0.6) else math.nan
+
+        noslip = {"noslip_iterations": 30}
+
+        def path_falls(mujoco_options):
+            r = tmj.run("ballbot", mujoco_options=mujoco_options)
+            lean = np.hypot(r.columns["mujoco.lean_x"], r.columns["mujoco.lean_y"])
+            return float(r.time[np.argmax(lean > 0.5)]) if np.any(lean > 0.5) else math.nan
+
         return [
-            ("recoverable tilt, jointed rollers (barrel surfaces in Rapier, spheres in the export)", "rad", largest("rapier"), largest("mujoco")),
-            ("recoverable tilt, jointed rollers with sphere surfaces in both", "rad", largest("rapier", roller_shape="sphere"), largest("mujoco", roller_shape="sphere")),
+            ("passive fall from a (0.1, 0.1) rad lean: time to 0.6 rad", "s", time_to_fall("rapier"), time_to_fall("mujoco")),
+            ("the same, MuJoCo with noslip_iterations = 30", "s", time_to_fall("rapier"), time_to_fall("mujoco", noslip)),
+            ("recoverable tilt, jointed rollers (Rapier: barrel surfaces; the export: spheres)", "rad", largest("rapier"), largest("mujoco")),
+            ("recoverable tilt, sphere rollers in both", "rad", largest("rapier", roller_shape="sphere"), largest("mujoco", roller_shape="sphere")),
+            ("recoverable tilt, MuJoCo with noslip_iterations = 30", "rad", math.nan, largest("mujoco", mujoco_options=noslip)),
+            ("default path with noslip_iterations = 30: time the lean passes 0.5 rad (n/a: never)", "s", math.nan, path_falls(noslip)),
             # The ideal omniwheel is a constraint inside Rapier; MJCF has no way to say it.
-            ("recoverable tilt, ideal omniwheels (no MJCF export)", "rad", largest("rapier", **ideal), math.nan),
+            ("recoverable tilt, ideal omniwheels (no MJCF export)", "rad", largest("rapier", wheels="ideal"), math.nan),
         ]
     if robot == "particle":
         a, b, _ = engines_metrics("particle")

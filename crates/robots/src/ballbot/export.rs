@@ -10,6 +10,11 @@
 //!   friction circle Rapier's solver caps the tangential impulse with; every export has it);
 //! - the contact softness is the scenario's natural frequency as MuJoCo's time constant
 //!   `1/(2π f)`, at least the two steps MuJoCo needs to keep it stable, critically damped;
+//! - MuJoCo's no-slip post-solve stays off (`noslip_iterations = 0`): it brings a passive
+//!   fall closer to Rapier's (time to a 0.6 rad lean 0.614 s against Rapier's 0.619, 0.608
+//!   without), but with it the balancing robot falls 8 s into the default path, where
+//!   Rapier and MuJoCo without it drive the whole path (`python -m twinlab.crosscheck
+//!   ballbot`);
 //! - the rollers' joint armature is the scenario's `roller_armature`, which Rapier's
 //!   multibody rollers get too.
 //!
