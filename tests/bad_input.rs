@@ -787,3 +787,52 @@ fn a_run_without_a_push_reports_no_push_metrics_and_says_why() {
     assert!(summary["metrics"]["max_tilt"].is_f64());
     assert!(summary["undefined_metrics"].get("max_tilt").is_none());
 }
+
+/// An output that cannot be written fails before the run, naming the option and the file:
+/// `--csv /dev/full` used to fail only after the whole simulation, without the file's name.
+/// The run asked for is long (3000 s of simulated time, minutes of work): the check must
+/// refuse it before it starts, and leave no recording behind.
+#[test]
+fn outputs_that_cannot_be_written_fail_before_the_run_and_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("c.rrd");
+    let missing = dir.path().join("no/such/dir/c.csv");
+    let cases: Vec<(Vec<std::ffi::OsString>, Vec<String>)> = vec![
+        (
+            vec!["--csv".into(), "/dev/full".into()],
+            vec!["--csv /dev/full".into(), "No space left".into()],
+        ),
+        (
+            vec!["--parquet".into(), missing.clone().into()],
+            vec![format!("--parquet {}", missing.display())],
+        ),
+        (
+            vec!["--csv".into(), dir.path().into()],
+            vec![format!("--csv {}: is a directory", dir.path().display())],
+        ),
+    ];
+    for (args, expected) in cases {
+        let started = std::time::Instant::now();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(["run", "cartpole", "--duration", "3000", "--out"])
+            .arg(&rrd)
+            .args(&args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        for e in &expected {
+            assert!(err.contains(e.as_str()), "{args:?}: `{e}` not in {err}");
+        }
+        assert!(
+            !err.contains("run: cartpole"),
+            "{args:?}: the run started: {err}"
+        );
+        assert!(!rrd.exists(), "{args:?}: a recording was left");
+        println!(
+            "{args:?}: {:.3} s: {}",
+            started.elapsed().as_secs_f64(),
+            err.trim()
+        );
+    }
+}

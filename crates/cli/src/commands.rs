@@ -1,7 +1,9 @@
 //! The subcommands.
 
 use crate::args::{build_scenario, Command, ScenarioArgs};
-use crate::output::{matrix, max_diff, say, write_csv, write_figure, write_parquet};
+use crate::output::{
+    check_writable, matrix, max_diff, say, write_csv, write_figure, write_parquet,
+};
 use anyhow::{anyhow, bail, Context, Result};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
@@ -180,13 +182,20 @@ fn run(
         return Ok(());
     }
     let sc = build_scenario(robot, args)?;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
+    // Every output is checked before the run, so that a bad path fails at once.
+    let summary = out.with_extension("summary.json");
+    check_writable(&summary, "summary")?;
+    for (table, what) in [(&csv, "--csv"), (&parquet, "--parquet")] {
+        if let Some(path) = table {
+            check_writable(path, what)?;
+        }
+    }
     // From here a first signal is graceful: the run stops at its next control tick (after
     // its first, if it comes during set-up) and everything below is written.
     let _scope = twinlab_lab::twin::simulating();
-    let out = out.unwrap_or_else(|| PathBuf::from(format!("{name}.rrd")));
     eprintln!("run: {name}, recording into {}", out.display());
     let result = robot.run(&sc, Some(&out))?;
-    let summary = out.with_extension("summary.json");
     std::fs::write(&summary, serde_json::to_string_pretty(&result.json)?)
         .with_context(|| format!("writing {}", summary.display()))?;
     if let Some(csv) = &csv {

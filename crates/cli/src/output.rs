@@ -5,18 +5,57 @@ use std::path::{Path, PathBuf};
 use twinlab_lab::sweep::{Design, Manifest};
 use twinlab_lab::{Column, Figure};
 
+/// Checks, before a long computation, that `path` can be written, so that a bad output
+/// fails at once and names the file: its directory exists and the file can be opened for
+/// writing; a device (`/dev/full`) also takes a byte. A file the check created is removed
+/// again; an existing file is left as it is; a FIFO is not opened (that would wait for a
+/// reader).
+pub fn check_writable(path: &Path, what: &str) -> Result<()> {
+    use std::io::Write;
+    let meta = std::fs::metadata(path).ok();
+    if let Some(m) = &meta {
+        use std::os::unix::fs::FileTypeExt;
+        if m.file_type().is_fifo() {
+            return Ok(());
+        }
+        if m.is_dir() {
+            return Err(anyhow!("{what} {}: is a directory", path.display()));
+        }
+    }
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .with_context(|| format!("{what} {}: cannot be written", path.display()))?;
+    let is_device = meta.as_ref().is_some_and(|m| !m.is_file());
+    if is_device {
+        f.write_all(b"\n")
+            .and_then(|_| f.flush())
+            .with_context(|| format!("{what} {}: cannot be written", path.display()))?;
+    }
+    if meta.is_none() {
+        drop(f);
+        std::fs::remove_file(path).ok();
+    }
+    Ok(())
+}
+
 /// Writes columns as a CSV table (columns may differ in length; short ones leave blanks).
 pub fn write_csv(path: &Path, columns: &[Column]) -> Result<()> {
+    let writing = || format!("writing {}", path.display());
     let mut w =
         csv::Writer::from_path(path).with_context(|| format!("creating {}", path.display()))?;
-    w.write_record(columns.iter().map(|c| c.name.as_str()))?;
+    w.write_record(columns.iter().map(|c| c.name.as_str()))
+        .with_context(writing)?;
     let n = columns.iter().map(|c| c.values.len()).max().unwrap_or(0);
     for i in 0..n {
         w.write_record(
             columns
                 .iter()
                 .map(|c| c.values.get(i).map(|v| format!("{v}")).unwrap_or_default()),
-        )?;
+        )
+        .with_context(writing)?;
     }
     w.flush()
         .with_context(|| format!("writing {}", path.display()))?;
