@@ -233,6 +233,52 @@ pub enum Command {
         #[arg(long, default_value_t = 1)]
         worlds: usize,
     },
+    /// Fit scenario keys to a log: fitted values with 95% intervals, what the log cannot
+    /// identify and why, held-out scores, and a calibrated scenario for `run --scenario`
+    #[command(
+        after_help = "Examples:\n  twinlab run cartpole --set physics.pole_mass_scale=1.25 --set physics.pole_length_scale=0.9 --set excitation.amplitude=3 --duration 20 --csv log.csv\n  twinlab identify cartpole --log log.csv --fit physics.pole_mass_scale,physics.pole_length_scale --add-noise 0.001 --set excitation.amplitude=3 --out fit/\n  twinlab identify cartpole --log log.csv --fit physics.pole_mass_scale,physics.pole_length_scale --against model --out fit-model/"
+    )]
+    Identify {
+        /// Robot name.
+        robot: String,
+        /// The log: twinlab's `run` CSV, or the documented CSV layout (`t [s]`, then the
+        /// robot's state and input names with units; docs/identify.md).
+        #[arg(long)]
+        log: PathBuf,
+        /// Scenario keys to fit, comma separated (each robot declares which, with bounds).
+        #[arg(long, value_delimiter = ',', required = true)]
+        fit: Vec<String>,
+        /// The plant replayed on the log's inputs: the Rapier physics or the analytic model.
+        #[arg(long, default_value = "physics", value_parser = ["physics", "model"])]
+        against: String,
+        /// The share of the log, at its end, held out of the fit and scored.
+        #[arg(long, default_value_t = 0.3)]
+        holdout: f64,
+        /// Segment length (s): each segment is replayed from the logged state.
+        #[arg(long, default_value_t = 0.5)]
+        segment: f64,
+        /// Add white Gaussian noise of this standard deviation (in each state's unit) to the
+        /// log's measured states before the fit: a synthetic log's sensors.
+        #[arg(long)]
+        add_noise: Option<f64>,
+        /// The seed of `--add-noise`.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Levenberg–Marquardt iterations at most.
+        #[arg(long, default_value_t = 50)]
+        max_iterations: usize,
+        /// Output directory: index.md, calibrated.toml, identify.json, identify.svg.
+        #[arg(long)]
+        out: PathBuf,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+    },
 }
 
 /// The robot a command names, if it names one (`validate` may say `all`).
@@ -242,7 +288,8 @@ pub fn named_robot(cmd: &Command) -> Option<&str> {
         | Command::Sweep { robot, .. }
         | Command::Linearize { robot, .. }
         | Command::Bench { robot, .. }
-        | Command::Export { robot, .. } => Some(robot.as_str()),
+        | Command::Export { robot, .. }
+        | Command::Identify { robot, .. } => Some(robot.as_str()),
         Command::Validate { robot, .. } => Some(robot.as_str()).filter(|r| *r != "all"),
         Command::GenerateUrdf { .. } | Command::Merge { .. } => None,
     }

@@ -120,6 +120,45 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             !no_recorded_run,
         ),
         Command::GenerateUrdf { params, out, ideal } => generate_urdf(&params, &out, ideal),
+        Command::Identify {
+            robot,
+            log,
+            fit,
+            against,
+            holdout,
+            segment,
+            add_noise,
+            seed,
+            max_iterations,
+            out,
+            quiet,
+            json,
+            scenario,
+        } => {
+            let robot = registry.get(&robot).map_err(|e| anyhow!(e))?;
+            let settings = twinlab_lab::identify::Settings {
+                keys: fit,
+                against: if against == "model" {
+                    twinlab_lab::twin::Role::Model("model")
+                } else {
+                    twinlab_lab::twin::Role::Physics
+                },
+                holdout,
+                segment,
+                max_iterations,
+            };
+            let sc = build_scenario(robot, &scenario)?;
+            crate::identify::identify(
+                robot,
+                &sc,
+                &log,
+                &settings,
+                add_noise.map(|s| (s, seed)),
+                &out,
+                quiet,
+                json,
+            )
+        }
         Command::Export {
             robot,
             scenario,

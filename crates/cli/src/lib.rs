@@ -10,6 +10,7 @@
 
 mod args;
 mod commands;
+mod identify;
 mod merge;
 mod output;
 pub mod svg;

@@ -76,6 +76,19 @@ pub trait LabRobot: Send + Sync {
         scenario: &toml::Value,
         trajectory: crate::twin::Trajectory,
     ) -> Result<Vec<(String, f64)>, LabError>;
+    /// The scenario keys `identify` can fit.
+    fn fit_keys(&self) -> &'static [crate::identify::FitKey];
+    /// Fits `settings.keys` of `scenario` to the log at `log` (white noise of `noise =
+    /// (sigma, seed)` added to its measured states first, for synthetic logs): the report
+    /// and the calibrated scenario (the identifiable keys set to their fitted values).
+    fn identify(
+        &self,
+        scenario: &toml::Value,
+        log: &Path,
+        settings: &crate::identify::Settings,
+        noise: Option<(f64, u64)>,
+        progress: &mut dyn FnMut(&str),
+    ) -> Result<(crate::identify::Report, toml::Value), LabError>;
     /// A benchmark of the closed loop with recording off, then (with `recorded_run`) the
     /// same run recorded, for what the recording costs per step.
     fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;

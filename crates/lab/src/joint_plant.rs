@@ -15,6 +15,10 @@ pub struct JointSpacePlant {
     pub world: MultibodyWorld,
     joints: Vec<JointDof>,
     actuated: Vec<JointDof>,
+    /// Viscous friction per measured joint (empty: none), applied as an effort `−c q̇`
+    /// set at the start of every step.
+    damping: Vec<f64>,
+    input: Vec<f64>,
 }
 
 impl JointSpacePlant {
@@ -34,12 +38,25 @@ impl JointSpacePlant {
         let joints = dofs(joints)?;
         let actuated = dofs(actuated)?;
         let mut plant = Self {
+            input: vec![0.0; actuated.len()],
             world,
             joints,
             actuated,
+            damping: Vec::new(),
         };
         plant.set_state(x0);
         Ok(plant)
+    }
+
+    /// The plant with viscous friction `damping[i]` on measured joint `i` (N·s/m or
+    /// N·m·s/rad); all zero leaves it without.
+    pub fn with_damping(mut self, damping: &[f64]) -> Self {
+        self.damping = if damping.iter().all(|c| *c == 0.0) {
+            Vec::new()
+        } else {
+            damping.to_vec()
+        };
+        self
     }
 
     /// Sets joint coordinates and rates from `x = [q…, q̇…]`.
@@ -64,6 +81,8 @@ impl JointSpacePlant {
             world: self.world.duplicate(),
             joints: self.joints.clone(),
             actuated: self.actuated.clone(),
+            damping: self.damping.clone(),
+            input: self.input.clone(),
         }
     }
 }
@@ -75,11 +94,27 @@ impl Plant for JointSpacePlant {
         DVector::from_iterator(2 * self.joints.len(), q.chain(v))
     }
     fn set_input(&mut self, u: &DVector<f64>) {
-        for (j, e) in self.actuated.clone().iter().zip(u.iter()) {
-            self.world.set_effort(j, *e);
+        for (slot, e) in self.input.iter_mut().zip(u.iter()) {
+            *slot = *e;
+        }
+        if self.damping.is_empty() {
+            for (j, e) in self.actuated.clone().iter().zip(u.iter()) {
+                self.world.set_effort(j, *e);
+            }
         }
     }
     fn step(&mut self) {
+        if !self.damping.is_empty() {
+            for (j, c) in self.joints.clone().iter().zip(&self.damping) {
+                let drive = self
+                    .actuated
+                    .iter()
+                    .position(|a| a.name == j.name)
+                    .map_or(0.0, |k| self.input[k]);
+                let v = self.world.velocity(j);
+                self.world.set_effort(j, drive - c * v);
+            }
+        }
         self.world.step();
     }
     fn world(&self) -> Option<&MultibodyWorld> {

@@ -308,6 +308,38 @@ impl<R: Robot> LabRobot for Lab<R> {
         };
         Ok(exp.metrics(&run))
     }
+    fn fit_keys(&self) -> &'static [crate::identify::FitKey] {
+        R::FIT_KEYS
+    }
+    fn identify(
+        &self,
+        v: &toml::Value,
+        log: &Path,
+        settings: &crate::identify::Settings,
+        noise: Option<(f64, u64)>,
+        progress: &mut dyn FnMut(&str),
+    ) -> Result<(crate::identify::Report, toml::Value), LabError> {
+        use crate::identify::{identify, log::Log, with_values};
+        let mut log =
+            Log::read_csv(log, R::NAME, R::STATES, R::INPUTS).map_err(|e| self.err()(&e))?;
+        if let Some((sigma, seed)) = noise {
+            if !(sigma.is_finite() && sigma >= 0.0) {
+                return Err(self.err()(&format!(
+                    "--add-noise {sigma}: expected a finite standard deviation ≥ 0"
+                )));
+            }
+            log = log.with_noise(sigma, seed);
+        }
+        let report = identify::<R>(v, &log, settings, progress).map_err(|e| self.err()(&e))?;
+        let (keys, values): (Vec<String>, Vec<f64>) = report
+            .parameters
+            .iter()
+            .filter(|p| p.identifiable)
+            .map(|p| (p.key.clone(), p.fitted))
+            .unzip();
+        let calibrated = with_values(v, &keys, &values).map_err(|e| self.err()(&e))?;
+        Ok((report, calibrated))
+    }
     fn make_env(
         &self,
         scenario: &toml::Value,

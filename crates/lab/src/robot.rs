@@ -170,6 +170,8 @@ pub trait Robot: Sized + Send + Sync + 'static {
     /// Why a metric can be NaN at a point that did not fail, per metric name (a sweep's
     /// manifest quotes it for every such value).
     const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[];
+    /// The scenario keys `identify` can fit, each with its bounds (none by default).
+    const FIT_KEYS: &'static [crate::identify::FitKey] = &[];
 
     /// Checks the scenario (ranges, files) and prepares the experiment.
     fn build(scenario: Self::Scenario) -> RobotResult<Self>;
@@ -233,6 +235,17 @@ pub trait Robot: Sized + Send + Sync + 'static {
             u_ref: vec![0.0; m],
             bounds: Vec::<Bound>::new(),
         }
+    }
+    /// The plant of role `role` (physics or a model) started from state `x`, its actuators
+    /// holding `u` (the input before): what `identify` replays a log's segments on. `None`
+    /// where the robot has no such replay.
+    fn replay_plant(
+        &self,
+        _role: Role,
+        _x: &nalgebra::DVector<f64>,
+        _u: &nalgebra::DVector<f64>,
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(None)
     }
     /// The physics plant's own stage between its input and the rigid-body engine (motors,
     /// servos, rotor drag, pushes) and its reading of the engine's state, for running the

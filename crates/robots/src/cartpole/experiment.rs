@@ -66,6 +66,15 @@ impl CartPoleExperiment {
 
     /// A fresh instance of the scenario's controller.
     pub fn controller(&self) -> Box<dyn Controller> {
+        let c = self.bare_controller();
+        if self.scenario.excitation.amplitude > 0.0 {
+            Box::new(super::excitation::Excited::new(c, &self.scenario.excitation))
+        } else {
+            c
+        }
+    }
+
+    fn bare_controller(&self) -> Box<dyn Controller> {
         match self.scenario.controller {
             ControllerKind::Lqr => Box::new(StateFeedback::regulator(self.lqr.k.clone(), "LQR")),
             ControllerKind::None => Box::new(twinlab_control::ConstantInput(DVector::zeros(1))),
@@ -102,11 +111,16 @@ impl CartPoleExperiment {
 
     /// The Rapier plant in the scenario's initial state.
     pub fn physics_plant(&self) -> Result<PhysicsCartPole, RobotError> {
-        Ok(physics_cartpole(
-            self.physics_urdf.clone(),
-            self.world_options(),
-            &self.initial_state(),
-        )?)
+        self.physics_plant_at(&self.initial_state())
+    }
+
+    /// The Rapier plant in state `x0`, with the scenario's joint friction.
+    pub fn physics_plant_at(&self, x0: &DVector<f64>) -> Result<PhysicsCartPole, RobotError> {
+        let p = &self.scenario.physics;
+        Ok(
+            physics_cartpole(self.physics_urdf.clone(), self.world_options(), x0)?
+                .with_damping(&[p.cart_damping, p.pole_damping]),
+        )
     }
 
     fn model_member<M: twinlab_models::Dynamics + Send + 'static>(

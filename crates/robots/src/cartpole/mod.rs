@@ -6,6 +6,7 @@
 
 mod controller;
 mod experiment;
+pub mod excitation;
 mod params;
 mod plants;
 mod robot;

@@ -9,6 +9,7 @@ use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
 use std::sync::Arc;
 use twinlab_lab::prelude::*;
+use nalgebra::DVector;
 use twinlab_models::cartpole::CartPole;
 use twinlab_models::Linearization;
 use twinlab_sim::UrdfModel;
@@ -28,6 +29,14 @@ impl Robot for CartPoleExperiment {
     const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[
         ("linear_error", DIVERGED_BEFORE_HORIZON),
         ("model_error", DIVERGED_BEFORE_HORIZON),
+    ];
+
+    const FIT_KEYS: &'static [FitKey] = &[
+        FitKey { key: "physics.pole_mass_scale", lower: 0.2, upper: 5.0, unit: "1", explains: &["pole_angle", "cart_position"], in_models: true },
+        FitKey { key: "physics.pole_length_scale", lower: 0.3, upper: 3.0, unit: "1", explains: &["pole_angle"], in_models: true },
+        FitKey { key: "physics.cart_mass_scale", lower: 0.2, upper: 5.0, unit: "1", explains: &["cart_position"], in_models: true },
+        FitKey { key: "physics.cart_damping", lower: 0.0, upper: 20.0, unit: "N·s/m", explains: &["cart_velocity"], in_models: false },
+        FitKey { key: "physics.pole_damping", lower: 0.0, upper: 1.0, unit: "N·m·s/rad", explains: &["pole_rate"], in_models: false },
     ];
 
     /// Validates the scenario, loads the URDF, reads the model's parameters from it and
@@ -130,6 +139,29 @@ impl Robot for CartPoleExperiment {
             &[super::CART_JOINT, super::POLE_JOINT],
             1,
         ))))
+    }
+    /// The Rapier plant, or the nonlinear model on the physics' own body (so that the
+    /// `physics.*` scales are the model's effective parameters), started from `x`.
+    fn replay_plant(
+        &self,
+        role: Role,
+        x: &DVector<f64>,
+        _u: &DVector<f64>,
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match role {
+            Role::Physics => Some(Box::new(self.physics_plant_at(x)?)),
+            Role::Model(_) => {
+                let params = params_from_urdf(&self.physics_urdf, self.scenario.gravity)?;
+                let plant = twinlab_lab::twin::ModelPlant::new(
+                    CartPole::new(params)?,
+                    x.clone(),
+                    self.scenario.dt,
+                    Box::new(|_| Vec::new()),
+                );
+                Some(Box::new(plant))
+            }
+            _ => None,
+        })
     }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = Ok(self.mjcf_options());

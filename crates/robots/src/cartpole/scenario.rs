@@ -141,6 +141,10 @@ pub struct PhysicsScales {
     /// The pole's length: its centre of mass's distance from the hinge, and its inertia
     /// with the square (a longer pole of the same shape; the drawing keeps the URDF's).
     pub pole_length_scale: f64,
+    /// Viscous friction of the cart's slider (N·s/m; 0: none, as the URDF).
+    pub cart_damping: f64,
+    /// Viscous friction of the pole's hinge (N·m·s/rad; 0: none, as the URDF).
+    pub pole_damping: f64,
 }
 
 impl Default for PhysicsScales {
@@ -149,6 +153,8 @@ impl Default for PhysicsScales {
             cart_mass_scale: 1.0,
             pole_mass_scale: 1.0,
             pole_length_scale: 1.0,
+            cart_damping: 0.0,
+            pole_damping: 0.0,
         }
     }
 }
@@ -193,6 +199,32 @@ pub struct CartPoleScenario {
     /// The physics plant's body relative to the URDF's (the controller and models keep
     /// the URDF's).
     pub physics: PhysicsScales,
+    /// A pseudo-random binary force added to the controller's (an identification
+    /// experiment's excitation; amplitude 0: none).
+    pub excitation: Excitation,
+}
+
+/// A pseudo-random binary excitation: ±`amplitude` (N), the sign drawn afresh every `hold`
+/// seconds from `seed`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Excitation {
+    /// Amplitude (N; 0: none).
+    pub amplitude: f64,
+    /// How long each sign is held (s).
+    pub hold: f64,
+    /// The seed of the signs.
+    pub seed: u64,
+}
+
+impl Default for Excitation {
+    fn default() -> Self {
+        Self {
+            amplitude: 0.0,
+            hold: 0.2,
+            seed: 1,
+        }
+    }
 }
 
 impl Default for CartPoleScenario {
@@ -212,6 +244,7 @@ impl Default for CartPoleScenario {
             record_period: 0.01,
             ghost_offset: 0.6,
             physics: PhysicsScales::default(),
+            excitation: Excitation::default(),
         }
     }
 }
@@ -256,6 +289,25 @@ impl CartPoleScenario {
                 "a factor from 0.1 to 10",
             )?;
         }
+        for (key, v) in [
+            ("physics.cart_damping", p.cart_damping),
+            ("physics.pole_damping", p.pole_damping),
+        ] {
+            check(fin(v) && (0.0..=100.0).contains(&v), key, v, "0 to 100 (viscous friction)")?;
+        }
+        let e = &self.excitation;
+        check(
+            fin(e.amplitude) && (0.0..=1e3).contains(&e.amplitude),
+            "excitation.amplitude",
+            e.amplitude,
+            "0 to 1000 N",
+        )?;
+        check(
+            fin(e.hold) && e.hold > 0.0 && e.hold <= 1e3,
+            "excitation.hold",
+            e.hold,
+            "0 < hold <= 1000 s",
+        )?;
         let i = &self.initial;
         check(
             fin(i.x) && i.x.abs() < 4.0,

@@ -1,0 +1,202 @@
+//! `twinlab identify`: the fit and its output directory.
+//!
+//! `DIR/index.md` is written last, through a rename: a directory whose fit failed or was cut
+//! short has no `index.md` (a stale one from an earlier fit is removed before the fit
+//! starts), so it never looks complete.
+
+use crate::output::{say, write_atomically, write_figure};
+use anyhow::{Context, Result};
+use std::io::IsTerminal;
+use std::path::Path;
+use twinlab_lab::identify::{Report, Settings};
+use twinlab_lab::{Figure, LabRobot};
+
+fn number(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.5}")
+    } else {
+        "—".into()
+    }
+}
+
+/// The Markdown report.
+pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
+    let mut md = format!(
+        "# identify {}: {} against the log\n\n`{command}`\n\nLog: `{}`; {} samples fitted in {} segments, {} held out in {}; {} residuals, {} degrees of freedom; {} iterations, {} replays of the fitted part; weighted cost {:.4e} → {:.4e}.\n\n",
+        report.robot,
+        report.against,
+        log.display(),
+        report.samples[0],
+        report.segments[0],
+        report.samples[1],
+        report.segments[1],
+        report.residuals,
+        report.dof,
+        report.iterations,
+        report.evaluations,
+        report.cost[0],
+        report.cost[1],
+    );
+    md += "| key | nominal | fitted | 95% interval | identifiable |\n|---|---|---|---|---|\n";
+    for p in &report.parameters {
+        let (fitted, interval) = if p.identifiable {
+            (
+                number(p.fitted),
+                format!("{} – {}", number(p.interval[0]), number(p.interval[1])),
+            )
+        } else {
+            ("—".into(), "—".into())
+        };
+        md += &format!(
+            "| `{}` ({}) | {} | {} | {} | {} |\n",
+            p.key,
+            p.unit,
+            number(p.nominal),
+            fitted,
+            interval,
+            p.reason.as_deref().unwrap_or("yes")
+        );
+    }
+    md += "\nSingular values of the Jacobian, each column scaled by its key's range: ";
+    md += &report
+        .singular_values
+        .iter()
+        .map(|s| format!("{s:.3e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    md += ".\n\nCorrelation of the fitted keys:\n\n| | ";
+    md += &report
+        .parameters
+        .iter()
+        .map(|p| format!("`{}`", p.key))
+        .collect::<Vec<_>>()
+        .join(" | ");
+    md += " |\n|---|";
+    md += &"---|".repeat(report.parameters.len());
+    md += "\n";
+    for (p, row) in report.parameters.iter().zip(&report.correlation) {
+        md += &format!(
+            "| `{}` | {} |\n",
+            p.key,
+            row.iter()
+                .map(|c| format!("{c:.3}"))
+                .collect::<Vec<_>>()
+                .join(" | ")
+        );
+    }
+    for (title, scores) in [
+        ("Held out (not fitted)", &report.holdout),
+        ("Fitted part", &report.training),
+    ] {
+        if scores.is_empty() {
+            continue;
+        }
+        md += &format!(
+            "\n{title}: prediction error of the replayed segments, before → after the fit\n\n| signal | RMSE before | RMSE after | R² before | R² after |\n|---|---|---|---|---|\n"
+        );
+        for s in scores {
+            md += &format!(
+                "| {} ({}) | {:.4e} | {:.4e} | {:.4} | {:.4} |\n",
+                s.signal, s.unit, s.rmse_before, s.rmse_after, s.r2_before, s.r2_after
+            );
+        }
+    }
+    md += "\nNoise level of each measured state (second differences of the log): ";
+    md += &report
+        .noise
+        .iter()
+        .map(|(n, s)| format!("{n} {s:.3e}"))
+        .collect::<Vec<_>>()
+        .join(", ");
+    md += ".\n\n![held out: logged and predicted](identify.svg)\n";
+    md
+}
+
+/// Runs the fit and writes its directory.
+#[allow(clippy::too_many_arguments)]
+pub fn identify(
+    robot: &dyn LabRobot,
+    scenario: &toml::Value,
+    log: &Path,
+    settings: &Settings,
+    noise: Option<(f64, u64)>,
+    out: &Path,
+    quiet: bool,
+    json: bool,
+) -> Result<()> {
+    std::fs::create_dir_all(out).with_context(|| format!("--out {}", out.display()))?;
+    let index = out.join("index.md");
+    if index.exists() {
+        std::fs::remove_file(&index).with_context(|| format!("removing {}", index.display()))?;
+    }
+    let terminal = std::io::stderr().is_terminal();
+    let mut progress = |line: &str| {
+        if quiet {
+            return;
+        }
+        if terminal {
+            eprint!("\r\x1b[2K{line}");
+        } else {
+            eprintln!("{line}");
+        }
+    };
+    let result = robot.identify(scenario, log, settings, noise, &mut progress);
+    if terminal && !quiet {
+        eprintln!();
+    }
+    let (report, calibrated) = result?;
+    let command: Vec<String> = std::env::args().collect();
+    let command = command.join(" ");
+    std::fs::write(
+        out.join("calibrated.toml"),
+        format!(
+            "# {} scenario with the keys `twinlab identify` could identify set to their fitted values\n# ({command})\n{}",
+            robot.name(),
+            toml::to_string(&calibrated)?
+        ),
+    )
+    .with_context(|| format!("writing {}", out.join("calibrated.toml").display()))?;
+    let json_text = serde_json::to_string_pretty(&serde_json::json!({
+        "report": report,
+        "provenance": {
+            "command": command,
+            "log": log.display().to_string(),
+            "log_bytes": std::fs::metadata(log).map(|m| m.len()).unwrap_or(0),
+            "twinlab": env!("CARGO_PKG_VERSION"),
+            "noise_added": noise.map(|(s, seed)| serde_json::json!({"sigma": s, "seed": seed})),
+        }
+    }))?;
+    write_atomically(&out.join("identify.json"), &json_text)?;
+    if let Some(trace) = report.traces.first() {
+        write_figure(
+            out,
+            &Figure::Lines {
+                name: "identify".into(),
+                title: format!(
+                    "{}: held-out {}, logged and predicted",
+                    robot.name(),
+                    trace.signal
+                ),
+                x_label: "t (s)".into(),
+                y_label: trace.signal.clone(),
+                x: trace.t.clone(),
+                series: vec![
+                    ("logged".into(), trace.logged.clone()),
+                    ("before the fit".into(), trace.before.clone()),
+                    ("after the fit".into(), trace.after.clone()),
+                ],
+                log_y: false,
+                thresholds: Vec::new(),
+            },
+        )?;
+    }
+    let md = markdown(&report, log, &command);
+    write_atomically(&index, &md)?;
+    if json {
+        say(&json_text);
+    } else {
+        say(&md);
+        say(&format!("wrote {}", out.display()));
+    }
+    Ok(())
+}

@@ -1,0 +1,321 @@
+//! Logs to fit to: a robot's inputs and measured states over time.
+//!
+//! Two CSV layouts are read, told apart by their header:
+//! - twinlab's own `run` CSV: `t`, then `physics.<state>` and `physics.<input>` columns (and
+//!   any others, which are ignored);
+//! - a user's own log: `t [s]`, then the robot's state and input names, each with its unit
+//!   in brackets (`cart_position [m]`, `force [N]`); a unit that is not the robot's is an
+//!   error naming the column. States that were not measured may be left out; inputs may not.
+//!
+//! Rows must have increasing times and finite values; every error names the file and the
+//! column or row (1-based, the header being row 1).
+
+use crate::signal::Signal;
+use nalgebra::DVector;
+use std::path::{Path, PathBuf};
+
+/// A log: times, the inputs applied (held from each sample to the next) and the measured
+/// states (NaN where a state was not measured).
+#[derive(Clone, Debug)]
+pub struct Log {
+    /// Where it was read from.
+    pub source: PathBuf,
+    /// Sample times (s), increasing.
+    pub t: Vec<f64>,
+    /// Measured states, one vector per sample, in the robot's state order.
+    pub x: Vec<DVector<f64>>,
+    /// Inputs, one vector per sample, in the robot's input order.
+    pub u: Vec<DVector<f64>>,
+    /// Which states the log measures.
+    pub measured: Vec<bool>,
+}
+
+/// Why a log cannot be used.
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    /// The file cannot be read.
+    #[error("{path}: {message}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A column the robot needs is missing.
+    #[error("{path}: no column `{column}` ({why}); the header has {header}")]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: String,
+        /// What it is for.
+        why: String,
+        /// The header as read.
+        header: String,
+    },
+    /// A column's unit is not the robot's.
+    #[error("{path}: column `{column}` is in [{found}]; {robot} measures it in [{expected}]")]
+    Unit {
+        /// The file.
+        path: PathBuf,
+        /// The column.
+        column: String,
+        /// The unit found.
+        found: String,
+        /// The robot's unit.
+        expected: String,
+        /// The robot.
+        robot: String,
+    },
+    /// A value is not a finite number.
+    #[error("{path}: row {row}, column `{column}`: `{value}` is not a finite number")]
+    Value {
+        /// The file.
+        path: PathBuf,
+        /// 1-based row (the header is row 1).
+        row: usize,
+        /// The column.
+        column: String,
+        /// The text found.
+        value: String,
+    },
+    /// Time does not increase.
+    #[error("{path}: row {row}: time {time} s does not increase (the row before has {before} s)")]
+    Time {
+        /// The file.
+        path: PathBuf,
+        /// 1-based row.
+        row: usize,
+        /// Its time.
+        time: f64,
+        /// The previous row's time.
+        before: f64,
+    },
+    /// Too few samples.
+    #[error("{path}: {rows} samples; {why}")]
+    TooShort {
+        /// The file.
+        path: PathBuf,
+        /// Samples in the log.
+        rows: usize,
+        /// What more was needed.
+        why: String,
+    },
+    /// The samples are not at the control period.
+    #[error("{path}: samples every {found} s (row {row}), the scenario's control period is {expected} s; set `control_period` to the log's")]
+    Period {
+        /// The file.
+        path: PathBuf,
+        /// A row whose step differs.
+        row: usize,
+        /// Its step (s).
+        found: f64,
+        /// The control period (s).
+        expected: f64,
+    },
+}
+
+/// A header cell as `(name, unit)`: `force [N]` → (`force`, `N`).
+fn split_unit(cell: &str) -> (String, Option<String>) {
+    let cell = cell.trim();
+    match (cell.find('['), cell.ends_with(']')) {
+        (Some(i), true) => (
+            cell[..i].trim().to_string(),
+            Some(cell[i + 1..cell.len() - 1].trim().to_string()),
+        ),
+        _ => (cell.to_string(), None),
+    }
+}
+
+impl Log {
+    /// Reads a CSV log of `robot` (module docs).
+    pub fn read_csv(
+        path: &Path,
+        robot: &str,
+        states: &[Signal],
+        inputs: &[Signal],
+    ) -> Result<Self, LogError> {
+        let read = |message: String| LogError::Read {
+            path: path.to_path_buf(),
+            message,
+        };
+        let mut reader = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_path(path)
+            .map_err(|e| read(e.to_string()))?;
+        let header: Vec<(String, Option<String>)> = reader
+            .headers()
+            .map_err(|e| read(e.to_string()))?
+            .iter()
+            .map(split_unit)
+            .collect();
+        let header_text = header
+            .iter()
+            .map(|(n, _)| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let own = header.iter().any(|(n, _)| n.starts_with("physics."));
+        let find = |name: &str| -> Option<usize> {
+            let want = if own {
+                format!("physics.{name}")
+            } else {
+                name.to_string()
+            };
+            header.iter().position(|(n, _)| *n == want)
+        };
+        let missing = |column: &str, why: &str| LogError::MissingColumn {
+            path: path.to_path_buf(),
+            column: column.to_string(),
+            why: why.to_string(),
+            header: header_text.clone(),
+        };
+        let time = header
+            .iter()
+            .position(|(n, _)| n == "t")
+            .ok_or_else(|| missing("t", "the sample time, s"))?;
+        if let Some(u) = &header[time].1 {
+            if u != "s" {
+                return Err(LogError::Unit {
+                    path: path.to_path_buf(),
+                    column: "t".into(),
+                    found: u.clone(),
+                    expected: "s".into(),
+                    robot: robot.into(),
+                });
+            }
+        }
+        let check_unit = |i: usize, s: &Signal| -> Result<(), LogError> {
+            match &header[i].1 {
+                Some(u) if u != s.unit => Err(LogError::Unit {
+                    path: path.to_path_buf(),
+                    column: header[i].0.clone(),
+                    found: u.clone(),
+                    expected: s.unit.into(),
+                    robot: robot.into(),
+                }),
+                _ => Ok(()),
+            }
+        };
+        let mut state_cols = Vec::new();
+        for s in states {
+            let i = find(s.name);
+            if let Some(i) = i {
+                check_unit(i, s)?;
+            }
+            state_cols.push(i);
+        }
+        if state_cols.iter().all(Option::is_none) {
+            return Err(missing(
+                &states.first().map(|s| s.name.to_string()).unwrap_or_default(),
+                "no state of the robot is measured",
+            ));
+        }
+        let mut input_cols = Vec::new();
+        for s in inputs {
+            let i = find(s.name).ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
+            check_unit(i, s)?;
+            input_cols.push(i);
+        }
+        let mut log = Log {
+            source: path.to_path_buf(),
+            t: Vec::new(),
+            x: Vec::new(),
+            u: Vec::new(),
+            measured: state_cols.iter().map(Option::is_some).collect(),
+        };
+        for (k, record) in reader.records().enumerate() {
+            let row = k + 2;
+            let record = record.map_err(|e| read(format!("row {row}: {e}")))?;
+            let value = |i: usize| -> Result<f64, LogError> {
+                let text = record.get(i).unwrap_or("");
+                text.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| LogError::Value {
+                        path: path.to_path_buf(),
+                        row,
+                        column: header[i].0.clone(),
+                        value: twinlab_sim::abbreviated(text),
+                    })
+            };
+            let t = value(time)?;
+            if let Some(&before) = log.t.last() {
+                if t <= before {
+                    return Err(LogError::Time {
+                        path: path.to_path_buf(),
+                        row,
+                        time: t,
+                        before,
+                    });
+                }
+            }
+            let x = state_cols
+                .iter()
+                .map(|c| c.map_or(Ok(f64::NAN), value))
+                .collect::<Result<Vec<_>, _>>()?;
+            let u = input_cols
+                .iter()
+                .map(|&c| value(c))
+                .collect::<Result<Vec<_>, _>>()?;
+            log.t.push(t);
+            log.x.push(DVector::from_vec(x));
+            log.u.push(DVector::from_vec(u));
+        }
+        Ok(log)
+    }
+
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether the log has no samples.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Checks that the log samples at the control period `period` (within 1e-6 of it).
+    pub fn check_period(&self, period: f64) -> Result<(), LogError> {
+        for k in 1..self.t.len() {
+            let step = self.t[k] - self.t[k - 1];
+            if (step - period).abs() > 1e-6 * period.max(1e-3) {
+                return Err(LogError::Period {
+                    path: self.source.clone(),
+                    row: k + 2,
+                    found: step,
+                    expected: period,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The log with white Gaussian noise of standard deviation `sigma` (in each signal's
+    /// unit) added to every measured state, drawn from `seed`: a synthetic log's sensors.
+    pub fn with_noise(&self, sigma: f64, seed: u64) -> Self {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let normal = Normal::new(0.0, sigma.max(0.0)).expect("a finite, non-negative sigma");
+        let mut out = self.clone();
+        for x in &mut out.x {
+            for (v, m) in x.iter_mut().zip(&self.measured) {
+                if *m {
+                    *v += normal.sample(&mut rng);
+                }
+            }
+        }
+        out
+    }
+
+    /// The samples `range` of the log.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Self {
+        Self {
+            source: self.source.clone(),
+            t: self.t[range.clone()].to_vec(),
+            x: self.x[range.clone()].to_vec(),
+            u: self.u[range].to_vec(),
+            measured: self.measured.clone(),
+        }
+    }
+}

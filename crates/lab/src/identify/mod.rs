@@ -1,0 +1,833 @@
+//! `identify`: scenario keys fitted to a log, with confidence intervals, an identifiability
+//! check and a held-out score.
+//!
+//! The method:
+//! - **The residual** is the simulation error of a plant of the robot (`physics`, or an
+//!   analytic model with `against = model`) replayed on the log's inputs: the log is cut into
+//!   segments of `segment` seconds, each restarted from the logged state
+//!   ([`crate::Robot::replay_plant`]; multiple shooting, so that an unstable open-loop
+//!   replay does not run away), and every following sample's measured states are compared
+//!   with the plant's, each signal divided by its noise level (estimated from the log's
+//!   second differences, [`noise_levels`]).
+//! - **The fit** is box-bounded Levenberg–Marquardt (`rmpfit`, MINPACK's algorithm with
+//!   MPFIT's parameter limits) on the keys' bounds ([`FitKey`]), with a central-difference
+//!   Jacobian whose rollouts run in parallel (rayon, every core).
+//! - **What it can say**: at the optimum the Jacobian `J` gives the covariance
+//!   `s² (JᵀJ)⁻¹` with `s² = RSS / (m − p)`, the 95% intervals `± t₀.₉₇₅(m − p) σ`, the
+//!   correlation matrix, and the singular values of `J` with each column scaled by its
+//!   key's range. A key the log does not excite (a zero column), or one whose interval is
+//!   wider than half its range, is reported as not identifiable from this log, with the
+//!   reason, and is not written into the calibrated scenario.
+//! - **Held out**: the last `holdout` of the log is not fitted; it is scored before and
+//!   after the fit (RMSE and R² per signal).
+
+pub mod log;
+pub mod stats;
+
+use crate::error::RobotError;
+use crate::robot::Robot;
+use crate::twin::Role;
+use log::{Log, LogError};
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+
+/// A scenario key a robot can fit, declared once on the robot ([`Robot::FIT_KEYS`]).
+#[derive(Clone, Copy, Debug)]
+pub struct FitKey {
+    /// The dotted scenario key (`physics.pole_mass_scale`).
+    pub key: &'static str,
+    /// Its lower bound.
+    pub lower: f64,
+    /// Its upper bound.
+    pub upper: f64,
+    /// Its unit (`1` for a scale).
+    pub unit: &'static str,
+    /// The logged signals it explains, for reports.
+    pub explains: &'static [&'static str],
+    /// Whether the robot's analytic models read it too (`against = model`).
+    pub in_models: bool,
+}
+
+/// How to fit.
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// The keys to fit.
+    pub keys: Vec<String>,
+    /// The plant replayed: [`Role::Physics`] or a model's role.
+    pub against: Role,
+    /// The share of the log, at its end, held out of the fit and scored (0 ≤ h < 1).
+    pub holdout: f64,
+    /// Segment length (s) of the multiple shooting.
+    pub segment: f64,
+    /// Levenberg–Marquardt iterations at most.
+    pub max_iterations: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            keys: Vec::new(),
+            against: Role::Physics,
+            holdout: 0.3,
+            segment: 0.5,
+            max_iterations: 50,
+        }
+    }
+}
+
+/// Why a fit cannot be made.
+#[derive(Debug, thiserror::Error)]
+pub enum IdentifyError {
+    /// The log is unusable.
+    #[error(transparent)]
+    Log(#[from] LogError),
+    /// A key or setting is wrong.
+    #[error("{0}")]
+    Settings(String),
+    /// The robot cannot be built or replayed.
+    #[error(transparent)]
+    Robot(#[from] RobotError),
+    /// The optimiser failed.
+    #[error("the fit failed: {0}")]
+    Fit(String),
+}
+
+/// One fitted key.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Parameter {
+    /// The key.
+    pub key: String,
+    /// Its unit.
+    pub unit: String,
+    /// The scenario's value.
+    pub nominal: f64,
+    /// The fitted value.
+    pub fitted: f64,
+    /// Standard error (NaN where not identifiable).
+    pub std_error: f64,
+    /// The 95% interval.
+    pub interval: [f64; 2],
+    /// Its bounds.
+    pub bounds: [f64; 2],
+    /// Whether the log identifies it.
+    pub identifiable: bool,
+    /// Why not, if not.
+    pub reason: Option<String>,
+}
+
+/// A signal's prediction error over a part of the log.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct SignalScore {
+    /// The state's name.
+    pub signal: String,
+    /// Its unit.
+    pub unit: String,
+    /// RMSE with the scenario's values.
+    pub rmse_before: f64,
+    /// RMSE with the fitted values.
+    pub rmse_after: f64,
+    /// R² with the scenario's values.
+    pub r2_before: f64,
+    /// R² with the fitted values.
+    pub r2_after: f64,
+}
+
+/// Logged and predicted values of one signal over the held-out part, for a figure.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Trace {
+    /// The state's name.
+    pub signal: String,
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// Logged values.
+    pub logged: Vec<f64>,
+    /// Predicted with the scenario's values.
+    pub before: Vec<f64>,
+    /// Predicted with the fitted values.
+    pub after: Vec<f64>,
+}
+
+/// What a fit found.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Report {
+    /// The robot.
+    pub robot: String,
+    /// The plant replayed.
+    pub against: String,
+    /// The fitted keys.
+    pub parameters: Vec<Parameter>,
+    /// Their correlation matrix (rows and columns in the keys' order).
+    pub correlation: Vec<Vec<f64>>,
+    /// Singular values of the range-scaled Jacobian, largest first.
+    pub singular_values: Vec<f64>,
+    /// Residuals fitted and their degrees of freedom.
+    pub residuals: usize,
+    /// m − p.
+    pub dof: usize,
+    /// The residual variance s² (weighted units).
+    pub s2: f64,
+    /// Noise level used for each measured state (its unit).
+    pub noise: Vec<(String, f64)>,
+    /// Samples fitted and held out.
+    pub samples: [usize; 2],
+    /// Segments fitted and held out.
+    pub segments: [usize; 2],
+    /// Optimiser iterations and residual evaluations.
+    pub iterations: usize,
+    /// Residual evaluations (each a replay of every fitted segment).
+    pub evaluations: usize,
+    /// Weighted cost before and after.
+    pub cost: [f64; 2],
+    /// Scores over the fitted part.
+    pub training: Vec<SignalScore>,
+    /// Scores over the held-out part.
+    pub holdout: Vec<SignalScore>,
+    /// Held-out traces.
+    pub traces: Vec<Trace>,
+}
+
+/// Per measured state, a noise level: the robust spread of the log's second differences,
+/// `1.4826 · median|Δ²x| / √6` (white noise of σ has second differences of variance 6σ²;
+/// a smooth signal adds little at a fast sample rate), at least 1e-9 of the signal's range.
+pub fn noise_levels(log: &Log) -> Vec<f64> {
+    let n = log.measured.len();
+    (0..n)
+        .map(|i| {
+            if !log.measured[i] || log.len() < 3 {
+                return f64::NAN;
+            }
+            let mut d: Vec<f64> = (2..log.len())
+                .map(|k| (log.x[k][i] - 2.0 * log.x[k - 1][i] + log.x[k - 2][i]).abs())
+                .collect();
+            d.sort_by(f64::total_cmp);
+            let median = d[d.len() / 2];
+            let (lo, hi) = log
+                .x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x[i]), b.max(x[i])));
+            (1.4826 * median / 6f64.sqrt()).max(1e-9 * (hi - lo).max(1e-12))
+        })
+        .collect()
+}
+
+/// The value at dotted `key` of a scenario tree, if it is a number.
+fn number_at(tree: &toml::Value, key: &str) -> Option<f64> {
+    let mut v = tree;
+    for part in key.split('.') {
+        v = v.get(part)?;
+    }
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The tree with `keys` set to `values`.
+pub fn with_values(
+    tree: &toml::Value,
+    keys: &[String],
+    values: &[f64],
+) -> Result<toml::Value, IdentifyError> {
+    let mut t = tree.clone();
+    for (k, v) in keys.iter().zip(values) {
+        t = crate::scenario::apply_override_value(&t, &format!("{k}={v:?}"))
+            .map_err(|e| IdentifyError::Settings(e.to_string()))?;
+    }
+    Ok(t)
+}
+
+/// A segment of the log: samples `start..end`, replayed from `start`.
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    start: usize,
+    end: usize,
+}
+
+fn segments(range: std::ops::Range<usize>, len: usize) -> Vec<Segment> {
+    let mut out = Vec::new();
+    let mut a = range.start;
+    while a + 1 < range.end {
+        let b = (a + len).min(range.end);
+        out.push(Segment { start: a, end: b });
+        a = b;
+    }
+    out
+}
+
+/// The replay of one robot on one log.
+struct Problem<'a, R: Robot> {
+    base: &'a toml::Value,
+    log: &'a Log,
+    keys: Vec<String>,
+    role: Role,
+    sigma: Vec<f64>,
+    steps: usize,
+    _robot: std::marker::PhantomData<fn() -> R>,
+}
+
+/// Largest weighted residual a diverged replay contributes (keeps the optimiser finite).
+const RESIDUAL_CAP: f64 = 1e6;
+
+impl<R: Robot> Problem<'_, R> {
+    /// The number of global (key) parameters.
+    fn globals(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// The number of state components.
+    fn states(&self) -> usize {
+        self.log.measured.len()
+    }
+
+    fn experiment(&self, values: &[f64]) -> Result<R, IdentifyError> {
+        let tree = with_values(self.base, &self.keys, &values[..self.globals()])?;
+        let scenario: R::Scenario = tree
+            .try_into()
+            .map_err(|e: toml::de::Error| IdentifyError::Settings(e.to_string()))?;
+        Ok(R::build(scenario)?)
+    }
+
+    /// The fitted segments' start states as parameters: the logged states (0 where a state
+    /// is not measured).
+    fn start_states(&self, segs: &[Segment]) -> Vec<f64> {
+        segs.iter()
+            .flat_map(|s| {
+                self.log.x[s.start]
+                    .iter()
+                    .map(|v| if v.is_finite() { *v } else { 0.0 })
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    }
+
+    /// The predicted states of a segment's samples after its first, from `x0`.
+    fn rollout(
+        &self,
+        exp: &R,
+        seg: Segment,
+        x0: &DVector<f64>,
+    ) -> Result<Vec<DVector<f64>>, IdentifyError> {
+        let log = self.log;
+        let before = &log.u[seg.start.saturating_sub(1)];
+        let mut plant = exp.replay_plant(self.role, x0, before)?.ok_or_else(|| {
+            IdentifyError::Settings(format!(
+                "{} has no replay of its `{}` plant",
+                R::NAME,
+                self.role.label()
+            ))
+        })?;
+        let mut out = Vec::with_capacity(seg.end - seg.start - 1);
+        for k in seg.start..seg.end - 1 {
+            plant.set_input(&log.u[k]);
+            for _ in 0..self.steps {
+                plant.step();
+            }
+            out.push(plant.state());
+        }
+        Ok(out)
+    }
+
+    /// One weighted residual.
+    fn weighted(&self, predicted: f64, logged: f64, i: usize) -> f64 {
+        let e = (predicted - logged) / self.sigma[i];
+        if e.is_finite() {
+            e.clamp(-RESIDUAL_CAP, RESIDUAL_CAP)
+        } else {
+            RESIDUAL_CAP
+        }
+    }
+
+    /// The residual block of one segment from start state `x0`: with `anchored`, first
+    /// the start state against the logged one, then every following sample.
+    fn block(
+        &self,
+        exp: &R,
+        seg: Segment,
+        x0: &DVector<f64>,
+        anchored: bool,
+    ) -> Result<Vec<f64>, IdentifyError> {
+        let mut r = Vec::new();
+        let measured = &self.log.measured;
+        if anchored {
+            for (i, m) in measured.iter().enumerate() {
+                if *m {
+                    r.push(self.weighted(x0[i], self.log.x[seg.start][i], i));
+                }
+            }
+        }
+        for (j, p) in self.rollout(exp, seg, x0)?.iter().enumerate() {
+            let x = &self.log.x[seg.start + 1 + j];
+            for (i, m) in measured.iter().enumerate() {
+                if *m {
+                    r.push(self.weighted(p[i], x[i], i));
+                }
+            }
+        }
+        Ok(r)
+    }
+
+    /// The start state of fitted segment `s` in `values`.
+    fn x0(&self, values: &[f64], s: usize) -> DVector<f64> {
+        let (p, n) = (self.globals(), self.states());
+        DVector::from_column_slice(&values[p + s * n..p + (s + 1) * n])
+    }
+
+    /// Weighted residuals of the fitted segments (start states from `values`), in order.
+    fn residuals(&self, values: &[f64], segs: &[Segment]) -> Result<Vec<f64>, IdentifyError> {
+        let exp = self.experiment(values)?;
+        let parts: Vec<Result<Vec<f64>, IdentifyError>> = segs
+            .par_iter()
+            .enumerate()
+            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
+            .collect();
+        let mut all = Vec::new();
+        for p in parts {
+            all.extend(p?);
+        }
+        Ok(all)
+    }
+
+    /// Rows of each fitted segment's block.
+    fn block_rows(&self, segs: &[Segment]) -> Vec<usize> {
+        let measured = self.log.measured.iter().filter(|m| **m).count();
+        segs.iter().map(|s| (s.end - s.start) * measured).collect()
+    }
+
+    /// Central-difference Jacobian of the residuals, all rollouts in parallel: a key's
+    /// column replays every segment, a start state's only its own segment.
+    fn jacobian(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+        bounds: &[[f64; 2]],
+    ) -> Result<DMatrix<f64>, IdentifyError> {
+        let (p, n) = (self.globals(), self.states());
+        let rows = self.block_rows(segs);
+        let offsets: Vec<usize> = rows
+            .iter()
+            .scan(0, |acc, r| {
+                let o = *acc;
+                *acc += r;
+                Some(o)
+            })
+            .collect();
+        let m: usize = rows.iter().sum();
+        let globals: Vec<Result<Vec<f64>, IdentifyError>> = (0..p)
+            .into_par_iter()
+            .map(|j| {
+                let [lo, hi] = bounds[j];
+                let h = 1e-3 * (hi - lo);
+                let (mut a, mut b) = (values.to_vec(), values.to_vec());
+                a[j] = (values[j] + h).min(hi);
+                b[j] = (values[j] - h).max(lo);
+                let ra = self.residuals(&a, segs)?;
+                let rb = self.residuals(&b, segs)?;
+                let span = a[j] - b[j];
+                Ok(ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect())
+            })
+            .collect();
+        let exp = self.experiment(values)?;
+        let starts: Vec<Result<(usize, usize, Vec<f64>), IdentifyError>> = (0..segs.len() * n)
+            .into_par_iter()
+            .map(|c| {
+                let (s, i) = (c / n, c % n);
+                let x0 = self.x0(values, s);
+                let h = (0.1 * self.sigma[i]).max(1e-6 * (1.0 + x0[i].abs()));
+                let h = if h.is_finite() { h } else { 1e-6 * (1.0 + x0[i].abs()) };
+                let (mut a, mut b) = (x0.clone(), x0.clone());
+                a[i] += h;
+                b[i] -= h;
+                let ra = self.block(&exp, segs[s], &a, true)?;
+                let rb = self.block(&exp, segs[s], &b, true)?;
+                Ok((s, i, ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * h)).collect()))
+            })
+            .collect();
+        let mut j = DMatrix::zeros(m, p + segs.len() * n);
+        for (c, col) in globals.into_iter().enumerate() {
+            for (r, v) in col?.into_iter().enumerate() {
+                j[(r, c)] = v;
+            }
+        }
+        for item in starts {
+            let (s, i, col) = item?;
+            for (r, v) in col.into_iter().enumerate() {
+                j[(offsets[s] + r, p + s * n + i)] = v;
+            }
+        }
+        Ok(j)
+    }
+
+    /// Per sample after each segment's start, the predictions from the logged start
+    /// states with the keys `values` (no fitted start states: what a user of the fit gets).
+    fn predictions(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+    ) -> Result<Vec<(usize, DVector<f64>)>, IdentifyError> {
+        let exp = self.experiment(values)?;
+        let mut out = Vec::new();
+        for &seg in segs {
+            let x0 = DVector::from_iterator(
+                self.states(),
+                self.log.x[seg.start].iter().map(|v| if v.is_finite() { *v } else { 0.0 }),
+            );
+            for (j, p) in self.rollout(&exp, seg, &x0)?.into_iter().enumerate() {
+                out.push((seg.start + 1 + j, p));
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// The optimiser's view of a [`Problem`].
+struct Lm<'a, 'b, R: Robot> {
+    problem: &'a Problem<'b, R>,
+    segs: &'a [Segment],
+    bounds: Vec<[f64; 2]>,
+    pars: Vec<rmpfit::MPPar>,
+    points: usize,
+    config: rmpfit::MPConfig,
+    evaluations: usize,
+    error: Option<IdentifyError>,
+    progress: &'a mut dyn FnMut(&str),
+}
+
+impl<R: Robot> rmpfit::MPFitter for Lm<'_, '_, R> {
+    fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
+        self.evaluations += 1;
+        match self.problem.residuals(params, self.segs) {
+            Ok(r) if r.len() == deviates.len() => {
+                deviates.copy_from_slice(&r);
+                let cost: f64 = r.iter().map(|e| e * e).sum();
+                (self.progress)(&format!(
+                    "identify: evaluation {}, cost {cost:.6e}, {}",
+                    self.evaluations,
+                    params
+                        .iter()
+                        .map(|p| format!("{p:.6}"))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                ));
+                Ok(())
+            }
+            Ok(_) => Err(rmpfit::MPError::Eval),
+            Err(e) => {
+                self.error = Some(e);
+                Err(rmpfit::MPError::Eval)
+            }
+        }
+    }
+    fn number_of_points(&self) -> usize {
+        self.points
+    }
+    fn config(&self) -> &rmpfit::MPConfig {
+        &self.config
+    }
+    fn parameters(&self) -> &[rmpfit::MPPar] {
+        &self.pars
+    }
+    fn jacobian(
+        &mut self,
+        params: &[f64],
+        deviates: &mut [f64],
+        derivs: &mut [Option<Vec<f64>>],
+    ) -> rmpfit::MPResult<()> {
+        self.eval(params, deviates)?;
+        let j = match self.problem.jacobian(params, self.segs, &self.bounds) {
+            Ok(j) => j,
+            Err(e) => {
+                self.error = Some(e);
+                return Err(rmpfit::MPError::Eval);
+            }
+        };
+        for (c, d) in derivs.iter_mut().enumerate() {
+            if let Some(col) = d {
+                for (i, v) in col.iter_mut().enumerate() {
+                    *v = j[(i, c)];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn scores<R: Robot>(
+    problem: &Problem<'_, R>,
+    segs: &[Segment],
+    before: &[f64],
+    after: &[f64],
+) -> Result<(Vec<SignalScore>, Vec<Trace>), IdentifyError> {
+    let pb = problem.predictions(before, segs)?;
+    let pa = problem.predictions(after, segs)?;
+    let log = problem.log;
+    let mut out = Vec::new();
+    let mut traces = Vec::new();
+    for (i, s) in R::STATES.iter().enumerate() {
+        if !log.measured[i] {
+            continue;
+        }
+        let logged: Vec<f64> = pb.iter().map(|(k, _)| log.x[*k][i]).collect();
+        let mean = logged.iter().sum::<f64>() / logged.len().max(1) as f64;
+        let sst: f64 = logged.iter().map(|v| (v - mean).powi(2)).sum();
+        let sse = |p: &[(usize, DVector<f64>)]| -> f64 {
+            p.iter()
+                .map(|(k, x)| (x[i] - log.x[*k][i]).powi(2))
+                .sum()
+        };
+        let n = logged.len().max(1) as f64;
+        let (eb, ea) = (sse(&pb), sse(&pa));
+        out.push(SignalScore {
+            signal: s.name.into(),
+            unit: s.unit.into(),
+            rmse_before: (eb / n).sqrt(),
+            rmse_after: (ea / n).sqrt(),
+            r2_before: 1.0 - eb / sst,
+            r2_after: 1.0 - ea / sst,
+        });
+        traces.push(Trace {
+            signal: s.name.into(),
+            t: pb.iter().map(|(k, _)| log.t[*k]).collect(),
+            logged,
+            before: pb.iter().map(|(_, x)| x[i]).collect(),
+            after: pa.iter().map(|(_, x)| x[i]).collect(),
+        });
+    }
+    Ok((out, traces))
+}
+
+/// Fits `settings.keys` of robot `R`'s scenario `base` to `log` (module docs); `progress`
+/// hears every residual evaluation.
+pub fn identify<R: Robot>(
+    base: &toml::Value,
+    log: &Log,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Report, IdentifyError> {
+    let bad = |m: String| IdentifyError::Settings(m);
+    if settings.keys.is_empty() {
+        return Err(bad("--fit: no keys; fittable keys: ".to_string() + &fittable::<R>()));
+    }
+    let mut keys = Vec::new();
+    let mut bounds = Vec::new();
+    let mut units = Vec::new();
+    let mut nominal = Vec::new();
+    for k in &settings.keys {
+        let Some(fk) = R::FIT_KEYS.iter().find(|f| f.key == k) else {
+            return Err(bad(format!(
+                "--fit: `{k}` is not a fittable key of {}; fittable keys: {}",
+                R::NAME,
+                fittable::<R>()
+            )));
+        };
+        if settings.against != Role::Physics && !fk.in_models {
+            return Err(bad(format!(
+                "--fit: `{k}` is a parameter of the physics only; {}'s `{}` plant has none to fit",
+                R::NAME,
+                settings.against.label()
+            )));
+        }
+        if keys.contains(k) {
+            return Err(bad(format!("--fit: `{k}` is given twice")));
+        }
+        let v = number_at(base, k)
+            .ok_or_else(|| bad(format!("--fit: `{k}` is not a number in the scenario")))?;
+        keys.push(k.clone());
+        bounds.push([fk.lower, fk.upper]);
+        units.push(fk.unit.to_string());
+        nominal.push(v.clamp(fk.lower, fk.upper));
+    }
+    if !(0.0..1.0).contains(&settings.holdout) {
+        return Err(bad(format!(
+            "--holdout {}: expected 0 ≤ fraction < 1",
+            settings.holdout
+        )));
+    }
+    if !(settings.segment > 0.0 && settings.segment.is_finite()) {
+        return Err(bad(format!("--segment {}: expected a positive duration", settings.segment)));
+    }
+    let scenario: R::Scenario = base
+        .clone()
+        .try_into()
+        .map_err(|e: toml::de::Error| bad(e.to_string()))?;
+    let exp = R::build(scenario)?;
+    let timing = exp.timing();
+    log.check_period(timing.control_dt())?;
+    let seg_len = ((settings.segment / timing.control_dt()).round() as usize).max(2);
+    let n = log.len();
+    let n_train = ((n as f64) * (1.0 - settings.holdout)).round() as usize;
+    let measured = log.measured.iter().filter(|m| **m).count();
+    let train = segments(0..n_train, seg_len);
+    let test = segments(n_train..n, seg_len);
+    let m: usize = train.iter().map(|s| (s.end - s.start) * measured).sum();
+    let unknowns = keys.len() + train.len() * log.measured.len();
+    if m <= unknowns + 1 {
+        return Err(IdentifyError::Log(LogError::TooShort {
+            path: log.source.clone(),
+            rows: n,
+            why: format!(
+                "{m} residuals in the fitted part for {} keys and {} segment start states; the fit needs more residuals than unknowns (a longer log, or a longer --segment)",
+                keys.len(),
+                unknowns - keys.len()
+            ),
+        }));
+    }
+    let problem = Problem::<R> {
+        base,
+        log,
+        keys: keys.clone(),
+        role: settings.against,
+        sigma: noise_levels(&log.slice(0..n_train.max(3).min(n))),
+        steps: timing.physics_steps_per_control(),
+        _robot: std::marker::PhantomData,
+    };
+    let p = keys.len();
+    let mut pars: Vec<rmpfit::MPPar> = bounds
+        .iter()
+        .map(|[lo, hi]| {
+            let mut par = rmpfit::MPPar::new();
+            par.limited_low = true;
+            par.limited_up = true;
+            par.limit_low = *lo;
+            par.limit_up = *hi;
+            par.side = rmpfit::MPSide::User;
+            par
+        })
+        .collect();
+    for _ in 0..train.len() * log.measured.len() {
+        let mut par = rmpfit::MPPar::new();
+        par.side = rmpfit::MPSide::User;
+        pars.push(par);
+    }
+    let mut config = rmpfit::MPConfig::new();
+    config.max_iter = settings.max_iterations;
+    config.ftol = 1e-8;
+    config.xtol = 1e-8;
+    let mut values: Vec<f64> = nominal.iter().copied().chain(problem.start_states(&train)).collect();
+    let cost_before: f64 = problem.residuals(&values, &train)?.iter().map(|e| e * e).sum();
+    let mut lm = Lm {
+        problem: &problem,
+        segs: &train,
+        bounds: bounds.clone(),
+        pars,
+        points: m,
+        config,
+        evaluations: 0,
+        error: None,
+        progress,
+    };
+    let status = rmpfit::MPFitter::mpfit(&mut lm, &mut values);
+    if let Some(e) = lm.error.take() {
+        return Err(e);
+    }
+    let status = status.map_err(|e| IdentifyError::Fit(e.to_string()))?;
+    let evaluations = lm.evaluations;
+    // The statistics at the optimum, from a Jacobian of our own: the keys' covariance is
+    // their block of s² (JᵀJ)⁻¹ over keys and start states together (the start states'
+    // uncertainty included), and their information the inverse of that block.
+    let r = problem.residuals(&values, &train)?;
+    let rss: f64 = r.iter().map(|e| e * e).sum();
+    let dof = m - unknowns;
+    let s2 = rss / dof as f64;
+    let j = problem.jacobian(&values, &train, &bounds)?;
+    let jtj = j.transpose() * &j;
+    let full = jtj
+        .clone()
+        .pseudo_inverse(1e-13 * jtj.norm().max(1e-300))
+        .map_err(|e| IdentifyError::Fit(e.to_string()))?;
+    let cov = full.view((0, 0), (p, p)).into_owned() * s2;
+    let widths = DVector::from_iterator(p, bounds.iter().map(|[lo, hi]| hi - lo));
+    let w = DMatrix::from_diagonal(&widths);
+    // Information about the keys (start states eliminated), each scaled by its range.
+    let information = (full.view((0, 0), (p, p)).into_owned())
+        .pseudo_inverse(1e-13)
+        .map_err(|e| IdentifyError::Fit(e.to_string()))?;
+    let scaled_information = &w * &information * &w;
+    let mut singular: Vec<f64> = scaled_information
+        .clone()
+        .symmetric_eigenvalues()
+        .iter()
+        .map(|e| e.max(0.0).sqrt())
+        .collect();
+    singular.sort_by(|a, b| b.total_cmp(a));
+    let t = stats::t_quantile(0.975, dof as f64);
+    let largest = (0..p)
+        .map(|c| scaled_information[(c, c)].max(0.0).sqrt())
+        .fold(0.0, f64::max);
+    let mut parameters = Vec::new();
+    for (c, k) in keys.iter().enumerate() {
+        let se = cov[(c, c)].max(0.0).sqrt();
+        let half = t * se;
+        let width = widths[c];
+        let column = scaled_information[(c, c)].max(0.0).sqrt();
+        let reason = if column <= 1e-6 * largest.max(1e-300) || column == 0.0 {
+            Some(format!(
+                "not identifiable from this log: the log does not excite it (its information is {:.1e} of the largest key's)",
+                column / largest.max(1e-300)
+            ))
+        } else if !(half <= 0.5 * width) {
+            Some(format!(
+                "not identifiable from this log: its 95% interval, ±{half:.3e}, is wider than half its range {}–{}",
+                bounds[c][0], bounds[c][1]
+            ))
+        } else {
+            None
+        };
+        parameters.push(Parameter {
+            key: k.clone(),
+            unit: units[c].clone(),
+            nominal: nominal[c],
+            fitted: values[c],
+            std_error: se,
+            interval: [values[c] - half, values[c] + half],
+            bounds: bounds[c],
+            identifiable: reason.is_none(),
+            reason,
+        });
+    }
+    let correlation = (0..keys.len())
+        .map(|a| {
+            (0..keys.len())
+                .map(|b| cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt())
+                .collect()
+        })
+        .collect();
+    let (training, _) = scores(&problem, &train, &nominal, &values[..p])?;
+    let (holdout, traces) = if test.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        scores(&problem, &test, &nominal, &values[..p])?
+    };
+    Ok(Report {
+        robot: R::NAME.into(),
+        against: settings.against.label().into(),
+        parameters,
+        correlation,
+        singular_values: singular,
+        residuals: m,
+        dof,
+        s2,
+        noise: R::STATES
+            .iter()
+            .zip(&problem.sigma)
+            .filter(|(_, s)| s.is_finite())
+            .map(|(st, s)| (st.name.to_string(), *s))
+            .collect(),
+        samples: [n_train, n - n_train],
+        segments: [train.len(), test.len()],
+        iterations: status.n_iter,
+        evaluations,
+        cost: [cost_before, rss],
+        training,
+        holdout,
+        traces,
+    })
+}
+
+/// The robot's fittable keys with their bounds, for messages.
+pub fn fittable<R: Robot>() -> String {
+    if R::FIT_KEYS.is_empty() {
+        return "none (this robot declares no fittable keys)".into();
+    }
+    R::FIT_KEYS
+        .iter()
+        .map(|k| format!("{} [{}, {}]", k.key, k.lower, k.upper))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
