@@ -254,9 +254,13 @@ pub enum Command {
         /// The share of the log, at its end, held out of the fit and scored.
         #[arg(long, default_value_t = 0.3)]
         holdout: f64,
-        /// Segment length (s): each segment is replayed from the logged state.
-        #[arg(long, default_value_t = 0.5)]
+        /// Segment length (s): each segment is replayed from its start state, which is
+        /// fitted beside the keys (anchored to the logged one).
+        #[arg(long, default_value_t = 1.0)]
         segment: f64,
+        /// Residuals at every N-th sample (0: as many as keep them at 50 Hz or slower).
+        #[arg(long, default_value_t = 0)]
+        stride: usize,
         /// Add white Gaussian noise of this standard deviation (in each state's unit) to the
         /// log's measured states before the fit: a synthetic log's sensors.
         #[arg(long)]

@@ -130,6 +130,7 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             add_noise,
             seed,
             max_iterations,
+            stride,
             out,
             quiet,
             json,
@@ -146,6 +147,7 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
                 holdout,
                 segment,
                 max_iterations,
+                stride,
             };
             let sc = build_scenario(robot, &scenario)?;
             crate::identify::identify(

@@ -84,15 +84,12 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
                 .join(" | ")
         );
     }
-    for (title, scores) in [
-        ("Held out (not fitted)", &report.holdout),
-        ("Fitted part", &report.training),
-    ] {
+    for (title, scores) in [("Held out (not fitted)", &report.holdout)] {
         if scores.is_empty() {
             continue;
         }
         md += &format!(
-            "\n{title}: prediction error of the replayed segments, before → after the fit\n\n| signal | RMSE before | RMSE after | R² before | R² after |\n|---|---|---|---|---|\n"
+            "\n{title}: prediction error of the replayed segments (each from its start state estimated from its own samples, the keys held), before → after the fit\n\n| signal | RMSE before | RMSE after | R² before | R² after |\n|---|---|---|---|---|\n"
         );
         for s in scores {
             md += &format!(

@@ -237,15 +237,21 @@ pub trait Robot: Sized + Send + Sync + 'static {
         }
     }
     /// The plant of role `role` (physics or a model) started from state `x`, its actuators
-    /// holding `u` (the input before): what `identify` replays a log's segments on. `None`
-    /// where the robot has no such replay.
+    /// primed with the inputs `history` held before (oldest first, one per control period;
+    /// motors with lag or latency need them): what `identify` replays a log's segments on.
+    /// `None` where the robot has no such replay.
     fn replay_plant(
         &self,
         _role: Role,
         _x: &nalgebra::DVector<f64>,
-        _u: &nalgebra::DVector<f64>,
+        _history: &[nalgebra::DVector<f64>],
     ) -> RobotResult<Option<BoxedPlant>> {
         Ok(None)
+    }
+    /// How much input history (s) a replay needs before its start (motors with lag or
+    /// latency): `identify` starts no segment earlier in the log (none by default).
+    fn replay_warm_up(&self) -> f64 {
+        0.0
     }
     /// The physics plant's own stage between its input and the rigid-body engine (motors,
     /// servos, rotor drag, pushes) and its reading of the engine's state, for running the

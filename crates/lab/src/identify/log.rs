@@ -206,13 +206,17 @@ impl Log {
         }
         if state_cols.iter().all(Option::is_none) {
             return Err(missing(
-                &states.first().map(|s| s.name.to_string()).unwrap_or_default(),
+                &states
+                    .first()
+                    .map(|s| s.name.to_string())
+                    .unwrap_or_default(),
                 "no state of the robot is measured",
             ));
         }
         let mut input_cols = Vec::new();
         for s in inputs {
-            let i = find(s.name).ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
+            let i =
+                find(s.name).ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
             check_unit(i, s)?;
             input_cols.push(i);
         }

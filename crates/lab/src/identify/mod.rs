@@ -61,6 +61,9 @@ pub struct Settings {
     pub segment: f64,
     /// Levenberg–Marquardt iterations at most.
     pub max_iterations: usize,
+    /// Residuals at every `stride`-th sample (0: the stride that keeps them at 50 Hz or
+    /// slower; consecutive samples at a fast rate add little but cost the solver).
+    pub stride: usize,
 }
 
 impl Default for Settings {
@@ -69,8 +72,9 @@ impl Default for Settings {
             keys: Vec::new(),
             against: Role::Physics,
             holdout: 0.3,
-            segment: 0.5,
+            segment: 1.0,
             max_iterations: 50,
+            stride: 0,
         }
     }
 }
@@ -178,8 +182,6 @@ pub struct Report {
     pub evaluations: usize,
     /// Weighted cost before and after.
     pub cost: [f64; 2],
-    /// Scores over the fitted part.
-    pub training: Vec<SignalScore>,
     /// Scores over the held-out part.
     pub holdout: Vec<SignalScore>,
     /// Held-out traces.
@@ -204,7 +206,9 @@ pub fn noise_levels(log: &Log) -> Vec<f64> {
             let (lo, hi) = log
                 .x
                 .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x[i]), b.max(x[i])));
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                    (a.min(x[i]), b.max(x[i]))
+                });
             (1.4826 * median / 6f64.sqrt()).max(1e-9 * (hi - lo).max(1e-12))
         })
         .collect()
@@ -212,9 +216,16 @@ pub fn noise_levels(log: &Log) -> Vec<f64> {
 
 /// The value at dotted `key` of a scenario tree, if it is a number.
 fn number_at(tree: &toml::Value, key: &str) -> Option<f64> {
+    let (path, index) = match key.strip_suffix(']').and_then(|k| k.split_once('[')) {
+        Some((base, i)) => (base, Some(i.trim().parse::<usize>().ok()?)),
+        None => (key, None),
+    };
     let mut v = tree;
-    for part in key.split('.') {
+    for part in path.split('.') {
         v = v.get(part)?;
+    }
+    if let Some(i) = index {
+        v = v.get(i)?;
     }
     v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
 }
@@ -259,6 +270,8 @@ struct Problem<'a, R: Robot> {
     role: Role,
     sigma: Vec<f64>,
     steps: usize,
+    /// Residuals at every `stride`-th sample of a segment.
+    stride: usize,
     _robot: std::marker::PhantomData<fn() -> R>,
 }
 
@@ -305,8 +318,8 @@ impl<R: Robot> Problem<'_, R> {
         x0: &DVector<f64>,
     ) -> Result<Vec<DVector<f64>>, IdentifyError> {
         let log = self.log;
-        let before = &log.u[seg.start.saturating_sub(1)];
-        let mut plant = exp.replay_plant(self.role, x0, before)?.ok_or_else(|| {
+        let history = &log.u[..seg.start];
+        let mut plant = exp.replay_plant(self.role, x0, history)?.ok_or_else(|| {
             IdentifyError::Settings(format!(
                 "{} has no replay of its `{}` plant",
                 R::NAME,
@@ -353,6 +366,9 @@ impl<R: Robot> Problem<'_, R> {
             }
         }
         for (j, p) in self.rollout(exp, seg, x0)?.iter().enumerate() {
+            if (j + 1) % self.stride != 0 {
+                continue;
+            }
             let x = &self.log.x[seg.start + 1 + j];
             for (i, m) in measured.iter().enumerate() {
                 if *m {
@@ -387,7 +403,9 @@ impl<R: Robot> Problem<'_, R> {
     /// Rows of each fitted segment's block.
     fn block_rows(&self, segs: &[Segment]) -> Vec<usize> {
         let measured = self.log.measured.iter().filter(|m| **m).count();
-        segs.iter().map(|s| (s.end - s.start) * measured).collect()
+        segs.iter()
+            .map(|s| (1 + (s.end - s.start - 1) / self.stride) * measured)
+            .collect()
     }
 
     /// Central-difference Jacobian of the residuals, all rollouts in parallel: a key's
@@ -424,19 +442,28 @@ impl<R: Robot> Problem<'_, R> {
             })
             .collect();
         let exp = self.experiment(values)?;
+        let base_blocks = segs
+            .par_iter()
+            .enumerate()
+            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
+            .collect::<Result<Vec<_>, _>>()?;
         let starts: Vec<Result<(usize, usize, Vec<f64>), IdentifyError>> = (0..segs.len() * n)
             .into_par_iter()
             .map(|c| {
                 let (s, i) = (c / n, c % n);
                 let x0 = self.x0(values, s);
                 let h = (0.1 * self.sigma[i]).max(1e-6 * (1.0 + x0[i].abs()));
-                let h = if h.is_finite() { h } else { 1e-6 * (1.0 + x0[i].abs()) };
-                let (mut a, mut b) = (x0.clone(), x0.clone());
+                let h = if h.is_finite() {
+                    h
+                } else {
+                    1e-6 * (1.0 + x0[i].abs())
+                };
+                // One-sided: a start state's column costs one rollout of its segment.
+                let mut a = x0.clone();
                 a[i] += h;
-                b[i] -= h;
                 let ra = self.block(&exp, segs[s], &a, true)?;
-                let rb = self.block(&exp, segs[s], &b, true)?;
-                Ok((s, i, ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * h)).collect()))
+                let r0 = &base_blocks[s];
+                Ok((s, i, ra.iter().zip(r0).map(|(x, y)| (x - y) / h).collect()))
             })
             .collect();
         let mut j = DMatrix::zeros(m, p + segs.len() * n);
@@ -462,17 +489,101 @@ impl<R: Robot> Problem<'_, R> {
         segs: &[Segment],
     ) -> Result<Vec<(usize, DVector<f64>)>, IdentifyError> {
         let exp = self.experiment(values)?;
-        let mut out = Vec::new();
-        for &seg in segs {
-            let x0 = DVector::from_iterator(
-                self.states(),
-                self.log.x[seg.start].iter().map(|v| if v.is_finite() { *v } else { 0.0 }),
-            );
-            for (j, p) in self.rollout(&exp, seg, &x0)?.into_iter().enumerate() {
-                out.push((seg.start + 1 + j, p));
+        let parts = segs
+            .par_iter()
+            .map(|&seg| {
+                let x0 = self.estimated_start(&exp, seg)?;
+                let pred = self.rollout(&exp, seg, &x0)?;
+                Ok(pred
+                    .into_iter()
+                    .enumerate()
+                    .map(|(j, p)| (seg.start + 1 + j, p))
+                    .collect::<Vec<_>>())
+            })
+            .collect::<Result<Vec<_>, IdentifyError>>()?;
+        Ok(parts.into_iter().flatten().collect())
+    }
+
+    /// A segment's start state estimated from its own samples with the keys held: the
+    /// anchored least-squares start (a few Levenberg–Marquardt steps from the logged
+    /// state). A prediction from the raw logged state would score the noise of one sample,
+    /// amplified along the segment, instead of the twin.
+    fn estimated_start(&self, exp: &R, seg: Segment) -> Result<DVector<f64>, IdentifyError> {
+        let logged: Vec<f64> = self.log.x[seg.start]
+            .iter()
+            .map(|v| if v.is_finite() { *v } else { 0.0 })
+            .collect();
+        let mut fit = StartFit {
+            problem: self,
+            exp,
+            seg,
+            points: self.block_rows(&[seg])[0],
+            // Steps far above Rapier's f32 rounding: a tenth of each state's noise.
+            pars: logged
+                .iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    let mut p = rmpfit::MPPar::new();
+                    let h = (0.1 * self.sigma[i]).max(1e-6 * (1.0 + x.abs()));
+                    p.step = if h.is_finite() {
+                        h
+                    } else {
+                        1e-6 * (1.0 + x.abs())
+                    };
+                    p.side = rmpfit::MPSide::Right;
+                    p
+                })
+                .collect(),
+            config: {
+                let mut c = rmpfit::MPConfig::new();
+                c.max_iter = 10;
+                c
+            },
+            error: None,
+        };
+        let mut x = logged.clone();
+        let ok = rmpfit::MPFitter::mpfit(&mut fit, &mut x).is_ok();
+        if let Some(e) = fit.error {
+            return Err(e);
+        }
+        Ok(DVector::from_vec(if ok { x } else { logged }))
+    }
+}
+
+/// One segment's start state as a least-squares problem of its own (keys held).
+struct StartFit<'a, 'b, R: Robot> {
+    problem: &'a Problem<'b, R>,
+    exp: &'a R,
+    seg: Segment,
+    points: usize,
+    pars: Vec<rmpfit::MPPar>,
+    config: rmpfit::MPConfig,
+    error: Option<IdentifyError>,
+}
+
+impl<R: Robot> rmpfit::MPFitter for StartFit<'_, '_, R> {
+    fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
+        let x0 = DVector::from_column_slice(params);
+        match self.problem.block(self.exp, self.seg, &x0, true) {
+            Ok(r) if r.len() == deviates.len() => {
+                deviates.copy_from_slice(&r);
+                Ok(())
+            }
+            Ok(_) => Err(rmpfit::MPError::Eval),
+            Err(e) => {
+                self.error = Some(e);
+                Err(rmpfit::MPError::Eval)
             }
         }
-        Ok(out)
+    }
+    fn number_of_points(&self) -> usize {
+        self.points
+    }
+    fn config(&self) -> &rmpfit::MPConfig {
+        &self.config
+    }
+    fn parameters(&self) -> &[rmpfit::MPPar] {
+        &self.pars
     }
 }
 
@@ -567,9 +678,7 @@ fn scores<R: Robot>(
         let mean = logged.iter().sum::<f64>() / logged.len().max(1) as f64;
         let sst: f64 = logged.iter().map(|v| (v - mean).powi(2)).sum();
         let sse = |p: &[(usize, DVector<f64>)]| -> f64 {
-            p.iter()
-                .map(|(k, x)| (x[i] - log.x[*k][i]).powi(2))
-                .sum()
+            p.iter().map(|(k, x)| (x[i] - log.x[*k][i]).powi(2)).sum()
         };
         let n = logged.len().max(1) as f64;
         let (eb, ea) = (sse(&pb), sse(&pa));
@@ -602,7 +711,9 @@ pub fn identify<R: Robot>(
 ) -> Result<Report, IdentifyError> {
     let bad = |m: String| IdentifyError::Settings(m);
     if settings.keys.is_empty() {
-        return Err(bad("--fit: no keys; fittable keys: ".to_string() + &fittable::<R>()));
+        return Err(bad(
+            "--fit: no keys; fittable keys: ".to_string() + &fittable::<R>()
+        ));
     }
     let mut keys = Vec::new();
     let mut bounds = Vec::new();
@@ -640,7 +751,10 @@ pub fn identify<R: Robot>(
         )));
     }
     if !(settings.segment > 0.0 && settings.segment.is_finite()) {
-        return Err(bad(format!("--segment {}: expected a positive duration", settings.segment)));
+        return Err(bad(format!(
+            "--segment {}: expected a positive duration",
+            settings.segment
+        )));
     }
     let scenario: R::Scenario = base
         .clone()
@@ -653,9 +767,29 @@ pub fn identify<R: Robot>(
     let n = log.len();
     let n_train = ((n as f64) * (1.0 - settings.holdout)).round() as usize;
     let measured = log.measured.iter().filter(|m| **m).count();
-    let train = segments(0..n_train, seg_len);
+    let warm_up = ((exp.replay_warm_up() / timing.control_dt()).ceil() as usize).min(n);
+    if warm_up >= n_train {
+        return Err(IdentifyError::Log(LogError::TooShort {
+            path: log.source.clone(),
+            rows: n,
+            why: format!(
+                "{} needs {:.3} s of input history before a replay, which leaves nothing of the fitted part",
+                R::NAME,
+                exp.replay_warm_up()
+            ),
+        }));
+    }
+    let train = segments(warm_up..n_train, seg_len);
     let test = segments(n_train..n, seg_len);
-    let m: usize = train.iter().map(|s| (s.end - s.start) * measured).sum();
+    let stride = if settings.stride > 0 {
+        settings.stride
+    } else {
+        ((0.02 / timing.control_dt()).round() as usize).max(1)
+    };
+    let m: usize = train
+        .iter()
+        .map(|s| (1 + (s.end - s.start - 1) / stride) * measured)
+        .sum();
     let unknowns = keys.len() + train.len() * log.measured.len();
     if m <= unknowns + 1 {
         return Err(IdentifyError::Log(LogError::TooShort {
@@ -675,6 +809,7 @@ pub fn identify<R: Robot>(
         role: settings.against,
         sigma: noise_levels(&log.slice(0..n_train.max(3).min(n))),
         steps: timing.physics_steps_per_control(),
+        stride,
         _robot: std::marker::PhantomData,
     };
     let p = keys.len();
@@ -699,8 +834,16 @@ pub fn identify<R: Robot>(
     config.max_iter = settings.max_iterations;
     config.ftol = 1e-8;
     config.xtol = 1e-8;
-    let mut values: Vec<f64> = nominal.iter().copied().chain(problem.start_states(&train)).collect();
-    let cost_before: f64 = problem.residuals(&values, &train)?.iter().map(|e| e * e).sum();
+    let mut values: Vec<f64> = nominal
+        .iter()
+        .copied()
+        .chain(problem.start_states(&train))
+        .collect();
+    let cost_before: f64 = problem
+        .residuals(&values, &train)?
+        .iter()
+        .map(|e| e * e)
+        .sum();
     let mut lm = Lm {
         problem: &problem,
         segs: &train,
@@ -788,7 +931,6 @@ pub fn identify<R: Robot>(
                 .collect()
         })
         .collect();
-    let (training, _) = scores(&problem, &train, &nominal, &values[..p])?;
     let (holdout, traces) = if test.is_empty() {
         (Vec::new(), Vec::new())
     } else {
@@ -814,7 +956,6 @@ pub fn identify<R: Robot>(
         iterations: status.n_iter,
         evaluations,
         cost: [cost_before, rss],
-        training,
         holdout,
         traces,
     })

@@ -38,7 +38,9 @@ impl Controller for Excited {
             self.sign = if self.rng.random_bool(0.5) { 1.0 } else { -1.0 };
             self.drawn = Some(self.drawn.map_or(0, |d| d + 1));
         }
-        self.inner.control(t, x).add_scalar(self.amplitude * self.sign)
+        self.inner
+            .control(t, x)
+            .add_scalar(self.amplitude * self.sign)
     }
     fn applied(&mut self, u: &DVector<f64>) {
         self.inner.applied(u);

@@ -68,7 +68,10 @@ impl CartPoleExperiment {
     pub fn controller(&self) -> Box<dyn Controller> {
         let c = self.bare_controller();
         if self.scenario.excitation.amplitude > 0.0 {
-            Box::new(super::excitation::Excited::new(c, &self.scenario.excitation))
+            Box::new(super::excitation::Excited::new(
+                c,
+                &self.scenario.excitation,
+            ))
         } else {
             c
         }

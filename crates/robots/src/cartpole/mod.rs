@@ -5,8 +5,8 @@
 //! towards +x — and rates); input `[F]`, the force on the cart along +x.
 
 mod controller;
-mod experiment;
 pub mod excitation;
+mod experiment;
 mod params;
 mod plants;
 mod robot;

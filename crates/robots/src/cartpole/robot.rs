@@ -7,9 +7,9 @@ use super::scenario::{CartPoleScenario, RESET_RANGES};
 use super::summary::{summarise, summary_markdown};
 use super::sweep::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
+use nalgebra::DVector;
 use std::sync::Arc;
 use twinlab_lab::prelude::*;
-use nalgebra::DVector;
 use twinlab_models::cartpole::CartPole;
 use twinlab_models::Linearization;
 use twinlab_sim::UrdfModel;
@@ -32,11 +32,46 @@ impl Robot for CartPoleExperiment {
     ];
 
     const FIT_KEYS: &'static [FitKey] = &[
-        FitKey { key: "physics.pole_mass_scale", lower: 0.2, upper: 5.0, unit: "1", explains: &["pole_angle", "cart_position"], in_models: true },
-        FitKey { key: "physics.pole_length_scale", lower: 0.3, upper: 3.0, unit: "1", explains: &["pole_angle"], in_models: true },
-        FitKey { key: "physics.cart_mass_scale", lower: 0.2, upper: 5.0, unit: "1", explains: &["cart_position"], in_models: true },
-        FitKey { key: "physics.cart_damping", lower: 0.0, upper: 20.0, unit: "N·s/m", explains: &["cart_velocity"], in_models: false },
-        FitKey { key: "physics.pole_damping", lower: 0.0, upper: 1.0, unit: "N·m·s/rad", explains: &["pole_rate"], in_models: false },
+        FitKey {
+            key: "physics.pole_mass_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["pole_angle", "cart_position"],
+            in_models: true,
+        },
+        FitKey {
+            key: "physics.pole_length_scale",
+            lower: 0.3,
+            upper: 3.0,
+            unit: "1",
+            explains: &["pole_angle"],
+            in_models: true,
+        },
+        FitKey {
+            key: "physics.cart_mass_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["cart_position"],
+            in_models: true,
+        },
+        FitKey {
+            key: "physics.cart_damping",
+            lower: 0.0,
+            upper: 20.0,
+            unit: "N·s/m",
+            explains: &["cart_velocity"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.pole_damping",
+            lower: 0.0,
+            upper: 1.0,
+            unit: "N·m·s/rad",
+            explains: &["pole_rate"],
+            in_models: false,
+        },
     ];
 
     /// Validates the scenario, loads the URDF, reads the model's parameters from it and
@@ -146,7 +181,7 @@ impl Robot for CartPoleExperiment {
         &self,
         role: Role,
         x: &DVector<f64>,
-        _u: &DVector<f64>,
+        _history: &[DVector<f64>],
     ) -> RobotResult<Option<BoxedPlant>> {
         Ok(match role {
             Role::Physics => Some(Box::new(self.physics_plant_at(x)?)),

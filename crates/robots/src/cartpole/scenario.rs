@@ -293,7 +293,12 @@ impl CartPoleScenario {
             ("physics.cart_damping", p.cart_damping),
             ("physics.pole_damping", p.pole_damping),
         ] {
-            check(fin(v) && (0.0..=100.0).contains(&v), key, v, "0 to 100 (viscous friction)")?;
+            check(
+                fin(v) && (0.0..=100.0).contains(&v),
+                key,
+                v,
+                "0 to 100 (viscous friction)",
+            )?;
         }
         let e = &self.excitation;
         check(

@@ -28,6 +28,7 @@ pub struct QuadrotorStage {
     mass: f64,
     com_body: Vector3<f64>,
     yaw_gear: f64,
+    thrust_scale: f64,
 }
 
 impl QuadrotorStage {
@@ -36,10 +37,12 @@ impl QuadrotorStage {
         let s = &exp.scenario;
         let (mass, com_body, _) = composite_body(&exp.physics_urdf, BASE)?;
         let hover = mass * s.gravity / 4.0;
+        let config = exp.physics_config();
         Ok(Self {
-            power: powertrain(&exp.config, s.dt, hover, s.latency),
-            rotor: exp.config.rotor_model(),
-            drag: exp.config.drag.clone(),
+            power: powertrain(&config, s.dt, hover, s.latency),
+            rotor: config.rotor_model(),
+            drag: config.drag.clone(),
+            thrust_scale: s.physics.thrust_scale,
             mass,
             com_body,
             yaw_gear: exp.yaw_gear(),
@@ -72,7 +75,7 @@ impl EngineStage for QuadrotorStage {
         self.power.send([u[0], u[1], u[2], u[3]]);
     }
     fn step(&mut self, _t: f64, readings: &EngineReadings) -> EngineCommand {
-        let produced = self.power.step();
+        let produced = self.power.step().map(|f| f * self.thrust_scale);
         let Some(b) = self.base(readings) else {
             return EngineCommand::default();
         };

@@ -204,16 +204,71 @@ impl QuadrotorExperiment {
     pub fn physics(&self) -> Result<PhysicsQuadrotor, RobotError> {
         let (pose, _) = self.start();
         let i = &self.scenario.initial;
+        self.physics_at(pose, i.velocity, i.body_rates)
+    }
+
+    /// The configuration the physics plant flies: the scenario's `physics.drag_scale` and
+    /// `physics.time_constant_scale` on the configuration's values (the cascade and the
+    /// model keep the configuration's).
+    pub fn physics_config(&self) -> QuadrotorConfig {
+        let mut c = self.config.clone();
+        let p = &self.scenario.physics;
+        for (d, s) in c.drag.d.iter_mut().zip(p.drag_scale) {
+            *d *= s;
+        }
+        c.motor.time_constant *= p.time_constant_scale;
+        c
+    }
+
+    /// The Rapier plant with the body at `pose` (link frame), moving at `linvel` (world)
+    /// and turning at `body_rates`.
+    pub fn physics_at(
+        &self,
+        pose: Isometry3<f64>,
+        linvel: [f64; 3],
+        body_rates: [f64; 3],
+    ) -> Result<PhysicsQuadrotor, RobotError> {
         Ok(PhysicsQuadrotor::new(
             self.physics_urdf.clone(),
-            &self.config,
+            &self.physics_config(),
             self.scenario.dt,
             self.scenario.gravity,
             pose,
-            i.velocity,
-            i.body_rates,
+            linvel,
+            body_rates,
         )?
-        .with_latency(self.scenario.latency))
+        .with_latency(self.scenario.latency)
+        .with_thrust_scale(self.scenario.physics.thrust_scale))
+    }
+
+    /// The Rapier plant in state `x` ([`super::state::STATES`]), its rotors' drive primed
+    /// with the thrust commands `history` (one per control period, oldest first): the last
+    /// ones covering the latency and 30 motor time constants (what the drive held before
+    /// them has decayed to e⁻³⁰ by then; a shorter history primes it from hover).
+    pub fn physics_from_state(
+        &self,
+        x: &DVector<f64>,
+        history: &[DVector<f64>],
+    ) -> Result<PhysicsQuadrotor, RobotError> {
+        let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            x[6], x[7], x[8], x[9],
+        ));
+        let (_, com_body, _) =
+            super::config::composite_body(&self.physics_urdf, super::plants::BASE)?;
+        let base = Vector3::new(x[0], x[1], x[2]) - q * com_body;
+        let pose = Isometry3::from_parts(Translation3::from(base), q);
+        let mut plant = self.physics_at(pose, [x[3], x[4], x[5]], [x[10], x[11], x[12]])?;
+        let s = &self.scenario;
+        let tau = self.physics_config().motor.time_constant;
+        let keep =
+            (((s.latency + 30.0 * tau) / s.control_period).ceil() as usize + 1).min(history.len());
+        let commands: Vec<[f64; 4]> = history[history.len() - keep..]
+            .iter()
+            .map(|u| [u[0], u[1], u[2], u[3]])
+            .collect();
+        let steps = (s.control_period / s.dt).round() as usize;
+        plant.prime(&commands, steps, x[13]);
+        Ok(plant)
     }
 
     /// The analytic model at the start.

@@ -34,6 +34,8 @@ pub struct PhysicsQuadrotor {
     /// Centre of mass of the whole body (base and rotors) in the base frame.
     com_body: Vector3<f64>,
     power: super::powertrain::Powertrain,
+    /// The rotors' thrust relative to the motors' (`physics.thrust_scale`).
+    thrust_scale: f64,
 }
 
 impl PhysicsQuadrotor {
@@ -81,7 +83,27 @@ impl PhysicsQuadrotor {
             mass,
             com_body,
             power: powertrain(cfg, dt, hover, 0.0),
+            thrust_scale: 1.0,
         })
+    }
+
+    /// Rotors that make `scale` times the thrust their motors are at.
+    pub fn with_thrust_scale(mut self, scale: f64) -> Self {
+        self.thrust_scale = scale;
+        self
+    }
+
+    /// Runs the rotors' drive (latency, motors, battery) through `commands`, each held for
+    /// `steps` physics steps, without moving the body, then sets the battery to `voltage`:
+    /// the drive's state when those commands were the last ones sent.
+    pub fn prime(&mut self, commands: &[[f64; 4]], steps: usize, voltage: f64) {
+        for c in commands {
+            self.power.send(*c);
+            for _ in 0..steps {
+                self.power.step();
+            }
+        }
+        self.power.set_voltage(voltage);
     }
 
     /// Delays every command by `latency` seconds (0 for none).
@@ -144,7 +166,7 @@ impl Plant for PhysicsQuadrotor {
     }
     fn step(&mut self) {
         // Latency, first-order motors (eq. 6) and the battery's thrust scaling.
-        let produced = self.power.step();
+        let produced = self.power.step().map(|f| f * self.thrust_scale);
         let pose = self.pose();
         let r = pose.rotation;
         let zb = r * Vector3::z();

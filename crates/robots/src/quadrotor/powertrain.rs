@@ -109,6 +109,11 @@ impl Powertrain {
             })
     }
 
+    /// Sets the battery's measured voltage (V), for a replay started from a logged state.
+    pub fn set_voltage(&mut self, voltage: f64) {
+        self.voltage = voltage;
+    }
+
     /// Battery voltage (V); 0 without a battery.
     pub fn voltage(&self) -> f64 {
         self.voltage

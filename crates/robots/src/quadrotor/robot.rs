@@ -6,7 +6,7 @@ use super::experiment::QuadrotorExperiment;
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
 use super::plants::BASE;
 use super::rates::RATE_LEVEL;
-use super::scenario::{MissionKind, QuadPhysics, QuadrotorScenario, RESET_RANGES};
+use super::scenario::{MissionKind, QuadrotorScenario, RESET_RANGES};
 use super::state::STATES;
 use super::trajectory::Mission;
 use super::validation::report;
@@ -63,13 +63,80 @@ impl Robot for QuadrotorExperiment {
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
 
     /// Validates and loads.
+    const FIT_KEYS: &'static [FitKey] = &[
+        FitKey {
+            key: "physics.thrust_scale",
+            lower: 0.5,
+            upper: 1.5,
+            unit: "1",
+            explains: &["vz", "pz"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.drag_scale[0]",
+            lower: 0.0,
+            upper: 5.0,
+            unit: "1",
+            explains: &["vx", "vy"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.drag_scale[1]",
+            lower: 0.0,
+            upper: 5.0,
+            unit: "1",
+            explains: &["vx", "vy"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.drag_scale[2]",
+            lower: 0.0,
+            upper: 5.0,
+            unit: "1",
+            explains: &["vz"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.time_constant_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["wx", "wy", "vz"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.mass_scale",
+            lower: 0.5,
+            upper: 2.0,
+            unit: "1",
+            explains: &["vz", "vx", "vy"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.inertia_scale",
+            lower: 0.25,
+            upper: 4.0,
+            unit: "1",
+            explains: &["wx", "wy", "wz"],
+            in_models: false,
+        },
+        FitKey {
+            key: "latency",
+            lower: 0.0,
+            upper: 0.1,
+            unit: "s",
+            explains: &["wx", "wy", "vz"],
+            in_models: false,
+        },
+    ];
+
     fn build(scenario: QuadrotorScenario) -> RobotResult<Self> {
         scenario.validate()?;
         let s = &scenario;
         let urdf = Arc::new(UrdfModel::load(&s.urdf)?);
         let config = QuadrotorConfig::load(&s.config).map_err(RobotError::Config)?;
         let (mass, com_body, inertia) = composite_body(&urdf, BASE)?;
-        let physics_urdf = if s.physics == QuadPhysics::default() {
+        let physics_urdf = if (s.physics.mass_scale, s.physics.inertia_scale) == (1.0, 1.0) {
             urdf.clone()
         } else {
             // I → s_m l² I with l = √(s_I / s_m) gives the asked inertia factor; the base's
@@ -232,6 +299,24 @@ impl Robot for QuadrotorExperiment {
     /// ([`super::engine`]).
     fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
         Ok(Some(Box::new(super::engine::QuadrotorStage::new(self)?)))
+    }
+    /// The latency and ten motor time constants: the drive's state from before has
+    /// decayed to e⁻¹⁰ of itself.
+    fn replay_warm_up(&self) -> f64 {
+        self.scenario.latency + 10.0 * self.physics_config().motor.time_constant
+    }
+    /// The Rapier plant from a logged state, its rotors' drive primed with the logged
+    /// commands before it.
+    fn replay_plant(
+        &self,
+        role: Role,
+        x: &nalgebra::DVector<f64>,
+        history: &[nalgebra::DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match role {
+            Role::Physics => Some(Box::new(self.physics_from_state(x, history)?)),
+            _ => None,
+        })
     }
     fn description(&self) -> Option<Description<'_>> {
         let mjcf = Ok(self.mjcf_options());

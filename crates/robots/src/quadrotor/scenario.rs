@@ -166,6 +166,13 @@ pub struct QuadPhysics {
     pub mass_scale: f64,
     /// The airframe's inertia tensor.
     pub inertia_scale: f64,
+    /// The rotors' thrust relative to the configuration's thrust curve (the physics makes
+    /// `thrust_scale · f` where the motors are at `f`).
+    pub thrust_scale: f64,
+    /// The rotor-drag coefficients `d_x, d_y, d_z` relative to the configuration's.
+    pub drag_scale: [f64; 3],
+    /// The motors' time constant relative to the configuration's.
+    pub time_constant_scale: f64,
 }
 
 impl Default for QuadPhysics {
@@ -173,6 +180,9 @@ impl Default for QuadPhysics {
         Self {
             mass_scale: 1.0,
             inertia_scale: 1.0,
+            thrust_scale: 1.0,
+            drag_scale: [1.0; 3],
+            time_constant_scale: 1.0,
         }
     }
 }
@@ -233,15 +243,26 @@ impl QuadrotorScenario {
             s.eight_rate,
             "0 < eight_rate <= 10 rad/s",
         )?;
+        let ph = &s.physics;
         for (key, v) in [
-            ("physics.mass_scale", s.physics.mass_scale),
-            ("physics.inertia_scale", s.physics.inertia_scale),
+            ("physics.mass_scale", ph.mass_scale),
+            ("physics.inertia_scale", ph.inertia_scale),
+            ("physics.thrust_scale", ph.thrust_scale),
+            ("physics.time_constant_scale", ph.time_constant_scale),
         ] {
             check(
                 fin(v) && (0.1..=10.0).contains(&v),
                 key,
                 v,
                 "a factor from 0.1 to 10",
+            )?;
+        }
+        for (i, v) in ph.drag_scale.iter().enumerate() {
+            check(
+                fin(*v) && (0.0..=10.0).contains(v),
+                &format!("physics.drag_scale[{i}]"),
+                *v,
+                "a factor from 0 to 10",
             )?;
         }
         check(

@@ -1,0 +1,289 @@
+//! `identify` on synthetic logs: a physics with known perturbed parameters is run, white
+//! noise is added to its logged states, and the fit has to find the perturbation, with
+//! honest intervals, and say what a log cannot identify.
+//!
+//! The two computations are independent in what matters: the log comes from `twinlab run`
+//! (the closed loop, the controller on the nominal design), the fit replays the plant
+//! open-loop on the log's inputs from fitted start states; only the physics' parameters are
+//! shared, and those are what is unknown to the fit.
+
+use std::path::{Path, PathBuf};
+use twinlab::lab::identify::{Report, Settings};
+use twinlab::lab::twin::Role;
+use twinlab::lab::LabRobot;
+
+fn robot(name: &str) -> Box<dyn LabRobot> {
+    twinlab::robots::registry::builtin().take(name).unwrap()
+}
+
+/// `twinlab run <robot> --csv`: the log.
+fn make_log(dir: &Path, robot: &str, sets: &[&str], name: &str) -> PathBuf {
+    let csv = dir.join(format!("{name}.csv"));
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"));
+    cmd.args(["run", robot, "--csv"]).arg(&csv);
+    cmd.arg("--out").arg(dir.join(format!("{name}.rrd")));
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    csv
+}
+
+/// The scenario the fit starts from: the default with `sets` (never the perturbation).
+fn scenario(robot: &dyn LabRobot, sets: &[&str]) -> toml::Value {
+    let mut v = robot.default_scenario();
+    for s in sets {
+        v = twinlab::lab::scenario::apply_override_value(&v, s).unwrap();
+    }
+    v
+}
+
+fn fit(
+    robot: &dyn LabRobot,
+    base: &toml::Value,
+    log: &Path,
+    keys: &[&str],
+    noise: f64,
+    seed: u64,
+    holdout: f64,
+) -> Report {
+    let settings = Settings {
+        keys: keys.iter().map(|k| k.to_string()).collect(),
+        holdout,
+        ..Default::default()
+    };
+    robot
+        .identify(base, log, &settings, Some((noise, seed)), &mut |_| {})
+        .unwrap()
+        .0
+}
+
+fn print(report: &Report) {
+    for p in &report.parameters {
+        println!(
+            "  {} fitted {:.5} in [{:.5}, {:.5}] identifiable {} {}",
+            p.key,
+            p.fitted,
+            p.interval[0],
+            p.interval[1],
+            p.identifiable,
+            p.reason.as_deref().unwrap_or("")
+        );
+    }
+    for s in &report.holdout {
+        println!(
+            "  held out {}: RMSE {:.3e} -> {:.3e}",
+            s.signal, s.rmse_before, s.rmse_after
+        );
+    }
+}
+
+const CARTPOLE_LOG: &[&str] = &[
+    "physics.pole_mass_scale=1.25",
+    "physics.pole_length_scale=0.9",
+    "excitation.amplitude=3",
+    "duration=20",
+];
+
+#[test]
+fn the_cartpole_fit_recovers_the_perturbed_pole_and_the_held_out_error_falls_below_a_third() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = make_log(dir.path(), "cartpole", CARTPOLE_LOG, "cp");
+    let cp = robot("cartpole");
+    let base = scenario(cp.as_ref(), &["excitation.amplitude=3", "duration=20"]);
+    let keys = ["physics.pole_mass_scale", "physics.pole_length_scale"];
+    let r = fit(cp.as_ref(), &base, &log, &keys, 1e-3, 1, 0.3);
+    print(&r);
+    for (p, truth) in r.parameters.iter().zip([1.25, 0.9]) {
+        assert!(p.identifiable, "{}", p.key);
+        assert!(
+            p.interval[0] <= truth && truth <= p.interval[1],
+            "{}: {truth} outside [{}, {}]",
+            p.key,
+            p.interval[0],
+            p.interval[1]
+        );
+    }
+    // Held out: every signal the wrong pole shows in (before the fit its error is more than
+    // three times the 1 mm / 1 mrad noise) is predicted at least three times better. A
+    // signal already at the noise floor cannot improve by three.
+    let mut checked = 0;
+    for s in &r.holdout {
+        if s.rmse_before > 3e-3 {
+            checked += 1;
+            assert!(
+                s.rmse_after <= s.rmse_before / 3.0,
+                "{}: {} -> {}",
+                s.signal,
+                s.rmse_before,
+                s.rmse_after
+            );
+        }
+    }
+    assert!(checked >= 2, "the perturbation shows in {checked} signals");
+}
+
+/// Coverage of the 95% intervals over 60 noise seeds. If the intervals are right, the
+/// number of fits whose interval holds the truth is Binomial(60, 0.95): mean 57, standard
+/// deviation 1.7. The test asks for at least 51 (85%), 3.5 standard deviations below the
+/// mean (P ≈ 0.3% of failing for a correct method, from the binomial tail), and at most
+/// 60; and, so that intervals too wide to be useful do not pass, at most 60 with the
+/// interval no wider than 10% of the value.
+#[test]
+fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "physics.pole_mass_scale=1.25",
+        "physics.pole_length_scale=0.9",
+        "excitation.amplitude=3",
+        "duration=6",
+    ];
+    let log = make_log(dir.path(), "cartpole", &sets, "cov");
+    let cp = robot("cartpole");
+    let base = scenario(cp.as_ref(), &["excitation.amplitude=3", "duration=6"]);
+    let keys = ["physics.pole_mass_scale", "physics.pole_length_scale"];
+    let truth = [1.25, 0.9];
+    let seeds = 60;
+    let mut covered = [0usize; 2];
+    for seed in 0..seeds {
+        let r = fit(cp.as_ref(), &base, &log, &keys, 2e-3, 1000 + seed, 0.0);
+        for (c, (p, t)) in r.parameters.iter().zip(truth).enumerate() {
+            assert!(
+                p.interval[1] - p.interval[0] < 0.1 * t,
+                "{}: too wide",
+                p.key
+            );
+            if p.interval[0] <= t && t <= p.interval[1] {
+                covered[c] += 1;
+            }
+        }
+    }
+    println!("cart-pole coverage over {seeds} seeds: {covered:?}");
+    for (c, k) in covered.iter().zip(keys) {
+        assert!(*c >= 51, "{k}: {c} of {seeds}");
+    }
+}
+
+/// The quadrotor's drag, motor time constant and thrust, each perturbed, recovered from a
+/// slice of the figure-eight; and the same keys' coverage over 40 noise seeds (at least
+/// 34 of 40: for a correct method P(X ≤ 33) = 4.8%, so the bound is the 85%; the
+/// seeds are fixed, so the test is deterministic).
+#[test]
+fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "physics.drag_scale=[1.5, 1.5, 1.0]",
+        "physics.time_constant_scale=1.3",
+        "physics.thrust_scale=0.95",
+    ];
+    let full = make_log(dir.path(), "quadrotor", &sets, "q");
+    // The figure-eight from 6 s to 12 s (take-off and landing left out).
+    let text = std::fs::read_to_string(&full).unwrap();
+    let mut lines = text.lines();
+    let mut slice = vec![lines.next().unwrap().to_string()];
+    for l in lines {
+        let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+        if (6.0..12.0).contains(&t) {
+            slice.push(l.to_string());
+        }
+    }
+    let log = dir.path().join("q_slice.csv");
+    std::fs::write(&log, slice.join("\n") + "\n").unwrap();
+    let q = robot("quadrotor");
+    let base = q.default_scenario();
+    let keys = [
+        "physics.drag_scale[0]",
+        "physics.drag_scale[1]",
+        "physics.time_constant_scale",
+        "physics.thrust_scale",
+    ];
+    let truth = [1.5, 1.5, 1.3, 0.95];
+    let seeds = 40;
+    let mut covered = [0usize; 4];
+    for seed in 0..seeds {
+        let r = fit(q.as_ref(), &base, &log, &keys, 2e-3, 2000 + seed, 0.0);
+        if seed == 0 {
+            print(&r);
+        }
+        for (c, (p, t)) in r.parameters.iter().zip(truth).enumerate() {
+            assert!(p.identifiable, "{}", p.key);
+            if p.interval[0] <= t && t <= p.interval[1] {
+                covered[c] += 1;
+            }
+        }
+    }
+    println!("quadrotor coverage over {seeds} seeds: {covered:?}");
+    for (c, k) in covered.iter().zip(keys) {
+        assert!(*c >= 34, "{k}: {c} of {seeds}");
+    }
+}
+
+/// Rotor drag from a hover: the body hardly moves sideways, so the log cannot tell the
+/// horizontal drag coefficients, and the report says so instead of giving numbers; the
+/// thrust, which the hover does excite, is identified beside them.
+#[test]
+fn a_hover_log_reports_horizontal_drag_as_not_identifiable() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "mission=\"hover\"",
+        "duration=8",
+        "physics.drag_scale=[1.5, 1.5, 1.0]",
+    ];
+    let log = make_log(dir.path(), "quadrotor", &sets, "hover");
+    let q = robot("quadrotor");
+    let base = scenario(q.as_ref(), &["mission=\"hover\"", "duration=8"]);
+    let keys = [
+        "physics.drag_scale[0]",
+        "physics.drag_scale[1]",
+        "physics.thrust_scale",
+    ];
+    let r = fit(q.as_ref(), &base, &log, &keys, 2e-3, 5, 0.3);
+    print(&r);
+    for p in &r.parameters[..2] {
+        assert!(!p.identifiable, "{} identified from a hover", p.key);
+        assert!(p
+            .reason
+            .as_deref()
+            .unwrap()
+            .contains("not identifiable from this log"));
+    }
+    assert!(r.parameters[2].identifiable);
+}
+
+#[test]
+fn the_cartpole_model_fit_gives_the_effective_parameters_of_the_simplification() {
+    // The analytic model against the nominal physics: the simplification is exact for an
+    // ideal cart-pole, so the effective scales must come out at 1 within their intervals
+    // (the nonlinear model follows Rapier's cart-pole within 2.7e-4 rad, the validation).
+    let dir = tempfile::tempdir().unwrap();
+    let log = make_log(
+        dir.path(),
+        "cartpole",
+        &["excitation.amplitude=3", "duration=10"],
+        "m",
+    );
+    let cp = robot("cartpole");
+    let base = scenario(cp.as_ref(), &["excitation.amplitude=3", "duration=10"]);
+    let settings = Settings {
+        keys: vec![
+            "physics.pole_mass_scale".into(),
+            "physics.pole_length_scale".into(),
+        ],
+        against: Role::Model("model"),
+        ..Default::default()
+    };
+    let r = cp
+        .identify(&base, &log, &settings, Some((1e-3, 3)), &mut |_| {})
+        .unwrap()
+        .0;
+    print(&r);
+    for p in &r.parameters {
+        assert!(p.identifiable);
+        assert!((p.fitted - 1.0).abs() < 0.02, "{}: {}", p.key, p.fitted);
+    }
+}
