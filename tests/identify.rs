@@ -182,13 +182,13 @@ fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover(
         "physics.thrust_scale=0.95",
     ];
     let full = make_log(dir.path(), "quadrotor", &sets, "q");
-    // The figure-eight from 6 s to 12 s (take-off and landing left out).
+    // The figure-eight from 6 s to 10 s (take-off and landing left out).
     let text = std::fs::read_to_string(&full).unwrap();
     let mut lines = text.lines();
     let mut slice = vec![lines.next().unwrap().to_string()];
     for l in lines {
         let t: f64 = l.split(',').next().unwrap().parse().unwrap();
-        if (6.0..12.0).contains(&t) {
+        if (6.0..10.0).contains(&t) {
             slice.push(l.to_string());
         }
     }
