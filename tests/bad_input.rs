@@ -836,3 +836,141 @@ fn outputs_that_cannot_be_written_fail_before_the_run_and_name_the_file() {
         );
     }
 }
+
+/// `twinlab identify` on bad logs: each error names the file and the column or row, never
+/// a panic; and a directory whose fit failed never keeps an `index.md` (a stale one from an
+/// earlier fit is removed first), so it never looks complete.
+#[test]
+fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.csv");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args([
+            "run",
+            "cartpole",
+            "--duration",
+            "3",
+            "--set",
+            "excitation.amplitude=3",
+            "--out",
+        ])
+        .arg(dir.path().join("good.rrd"))
+        .arg("--csv")
+        .arg(&good)
+        .output()
+        .unwrap();
+    assert!(run.status.success());
+    let text = std::fs::read_to_string(&good).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let header: Vec<&str> = lines[0].split(',').collect();
+    let force = header.iter().position(|c| *c == "physics.force").unwrap();
+    let without_force: Vec<String> = lines
+        .iter()
+        .map(|l| {
+            let mut cells: Vec<&str> = l.split(',').collect();
+            cells.remove(force);
+            cells.join(",")
+        })
+        .collect();
+    let mut backwards: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    backwards.swap(10, 11);
+    let mut nan: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    let mut cells: Vec<&str> = lines[20].split(',').collect();
+    cells[2] = "NaN";
+    nan[20] = cells.join(",");
+    let user_units = format!(
+        "t [s],cart_position [cm],pole_angle [rad],cart_velocity [m/s],pole_rate [rad/s],force [N]\n{}",
+        lines[1..]
+            .iter()
+            .map(|l| l.split(',').take(6).collect::<Vec<_>>().join(","))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    let short = lines[..4].join("\n");
+    let write = |name: &str, body: String| {
+        let p = dir.path().join(name);
+        std::fs::write(&p, body + "\n").unwrap();
+        p
+    };
+    let keys = "physics.pole_mass_scale,physics.pole_length_scale";
+    let cases: Vec<(PathBuf, &str, Vec<String>)> = vec![
+        (
+            write("no_force.csv", without_force.join("\n")),
+            keys,
+            vec!["no_force.csv".into(), "no column `force`".into()],
+        ),
+        (
+            write("backwards.csv", backwards.join("\n")),
+            keys,
+            vec!["backwards.csv: row 12".into(), "does not increase".into()],
+        ),
+        (
+            write("nan.csv", nan.join("\n")),
+            keys,
+            vec![
+                "nan.csv: row 21, column `physics.pole_angle`".into(),
+                "`NaN` is not a finite number".into(),
+            ],
+        ),
+        (
+            write("units.csv", user_units),
+            keys,
+            vec![
+                "units.csv".into(),
+                "`cart_position` is in [cm]".into(),
+                "[m]".into(),
+            ],
+        ),
+        (
+            write("short.csv", short),
+            keys,
+            vec![
+                "short.csv: 3 samples".into(),
+                "more residuals than unknowns".into(),
+            ],
+        ),
+        (
+            good.clone(),
+            "physics.pole_mass_scale,gravity",
+            vec![
+                "`gravity` is not a fittable key of cartpole".into(),
+                "physics.pole_length_scale [0.3, 3]".into(),
+            ],
+        ),
+        (
+            good.clone(),
+            "physics.pole_damping",
+            vec!["`physics.pole_damping` is a parameter of the physics only".into()],
+        ),
+    ];
+    let out = dir.path().join("fit");
+    std::fs::create_dir_all(&out).unwrap();
+    for (log, keys, expected) in cases {
+        // A stale report from an earlier fit must not survive a failed one.
+        std::fs::write(out.join("index.md"), "# an earlier fit\n").unwrap();
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"));
+        cmd.args(["identify", "cartpole", "--quiet", "--fit", keys, "--log"])
+            .arg(&log)
+            .arg("--out")
+            .arg(&out);
+        if keys == "physics.pole_damping" {
+            cmd.args(["--against", "model"]);
+        }
+        let o = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{log:?} {keys}: accepted");
+        assert!(!err.contains("panicked"), "{err}");
+        for e in &expected {
+            assert!(err.contains(e.as_str()), "{log:?}: `{e}` not in {err}");
+        }
+        assert!(
+            !out.join("index.md").exists(),
+            "{log:?}: index.md left behind"
+        );
+        println!(
+            "{}: {}",
+            log.file_name().unwrap().to_string_lossy(),
+            err.trim()
+        );
+    }
+}

@@ -8,7 +8,7 @@ import numpy as np
 from . import _twinlab
 from ._scenario import overrides_json
 
-__all__ = ["robots", "default_scenario", "scenario", "run", "linearize", "validate", "Run"]
+__all__ = ["robots", "default_scenario", "scenario", "run", "linearize", "validate", "identify", "Run"]
 
 
 def robots():
@@ -105,3 +105,37 @@ def validate(robot, seed=None):
         raise ValueError(f"seed: expected None or an integer in [0, 2**64), got {seed!r}")
     title, markdown, tables = _twinlab.validate(robot, None if seed is None else int(seed))
     return {"title": title, "markdown": markdown, "tables": tables}
+
+
+def identify(robot, log, fit, against="physics", holdout=0.3, segment=1.0, add_noise=None, seed=0, scenario=None, **keys):
+    """Fits scenario keys ``fit`` of ``robot`` to the CSV log ``log`` (see ``twinlab
+    identify``): the plant ``against`` (``"physics"`` or ``"model"``) replayed on the log's
+    inputs in segments of ``segment`` s, the last ``holdout`` of the log scored and not
+    fitted; ``add_noise`` adds white noise of that standard deviation (seeded by ``seed``)
+    to the logged states first.
+
+    Returns a dict: ``parameters`` (per key: ``nominal``, ``fitted``, ``interval``,
+    ``std_error``, ``identifiable``, ``reason``), ``correlation``, ``singular_values``,
+    ``holdout`` (per signal: RMSE and R² before and after), ``calibrated`` (the scenario,
+    as a nested dict, with the identifiable keys set) and the rest of the report. A
+    ``ValueError`` names a bad key, bound, log column or row.
+    """
+    if isinstance(fit, str):
+        fit = [fit]
+    if not isinstance(log, (str, os.PathLike)):
+        raise TypeError(f"log: expected a file path (str or os.PathLike), got {log!r}")
+    report, calibrated, calibrated_toml = _twinlab.identify(
+        robot,
+        overrides_json(scenario, keys),
+        os.fspath(log),
+        [str(k) for k in fit],
+        against,
+        float(holdout),
+        float(segment),
+        None if add_noise is None else float(add_noise),
+        int(seed),
+    )
+    out = json.loads(report)
+    out["calibrated"] = json.loads(calibrated)
+    out["calibrated_toml"] = calibrated_toml
+    return out

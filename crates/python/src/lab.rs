@@ -152,3 +152,54 @@ pub fn metrics(
         lab.metrics_of(&tree, trajectory).map_err(value_error)
     })
 }
+
+/// Fits `keys` of the scenario to the log at `log`: `(report JSON, calibrated scenario as
+/// JSON, the same as TOML)`; `ValueError` naming a bad key, bound, column or row.
+#[pyfunction]
+#[pyo3(signature = (robot_name, overrides, log, keys, against, holdout, segment, noise=None, seed=0))]
+#[allow(clippy::too_many_arguments)]
+pub fn identify(
+    py: Python<'_>,
+    robot_name: &str,
+    overrides: &str,
+    log: std::path::PathBuf,
+    keys: Vec<String>,
+    against: &str,
+    holdout: f64,
+    segment: f64,
+    noise: Option<f64>,
+    seed: u64,
+) -> PyResult<(String, String, String)> {
+    let lab = robot(robot_name)?;
+    let tree = no_panic(|| scenario(lab, overrides))?;
+    let against = match against {
+        "physics" => twinlab_lab::twin::Role::Physics,
+        "model" => twinlab_lab::twin::Role::Model("model"),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "against: `{other}`; expected \"physics\" or \"model\""
+            )))
+        }
+    };
+    let settings = twinlab_lab::identify::Settings {
+        keys,
+        against,
+        holdout,
+        segment,
+        ..Default::default()
+    };
+    let (report, calibrated) = interruptible(py, move || {
+        lab.identify(
+            &tree,
+            &log,
+            &settings,
+            noise.map(|s| (s, seed)),
+            &mut |_| {},
+        )
+        .map_err(value_error)
+    })?;
+    let json = serde_json::to_string(&report).map_err(value_error)?;
+    let calibrated_json = serde_json::to_string(&calibrated).map_err(value_error)?;
+    let toml = toml::to_string(&calibrated).map_err(value_error)?;
+    Ok((json, calibrated_json, toml))
+}

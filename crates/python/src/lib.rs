@@ -26,5 +26,6 @@ fn _twinlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lab::linearize, m)?)?;
     m.add_function(wrap_pyfunction!(lab::validate, m)?)?;
     m.add_function(wrap_pyfunction!(lab::metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(lab::identify, m)?)?;
     Ok(())
 }

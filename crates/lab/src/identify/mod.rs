@@ -262,6 +262,9 @@ fn segments(range: std::ops::Range<usize>, len: usize) -> Vec<Segment> {
     out
 }
 
+/// A start state's Jacobian column: `(segment, state component, its segment's rows)`.
+type StartColumn = (usize, usize, Vec<f64>);
+
 /// The replay of one robot on one log.
 struct Problem<'a, R: Robot> {
     base: &'a toml::Value,
@@ -447,7 +450,7 @@ impl<R: Robot> Problem<'_, R> {
             .enumerate()
             .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
             .collect::<Result<Vec<_>, _>>()?;
-        let starts: Vec<Result<(usize, usize, Vec<f64>), IdentifyError>> = (0..segs.len() * n)
+        let starts: Vec<Result<StartColumn, IdentifyError>> = (0..segs.len() * n)
             .into_par_iter()
             .map(|c| {
                 let (s, i) = (c / n, c % n);
@@ -904,7 +907,7 @@ pub fn identify<R: Robot>(
                 "not identifiable from this log: the log does not excite it (its information is {:.1e} of the largest key's)",
                 column / largest.max(1e-300)
             ))
-        } else if !(half <= 0.5 * width) {
+        } else if half.is_nan() || half > 0.5 * width {
             Some(format!(
                 "not identifiable from this log: its 95% interval, ±{half:.3e}, is wider than half its range {}–{}",
                 bounds[c][0], bounds[c][1]

@@ -38,7 +38,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         -3.969683028665376e1,
         2.209460984245205e2,
         -2.759285104469687e2,
-        1.383577518672690e2,
+        1.38357751867269e2,
         -3.066479806614716e1,
         2.506628277459239,
     ];
@@ -86,7 +86,7 @@ pub fn normal_quantile(p: f64) -> f64 {
 
 /// The quantile of Student's t with `dof` degrees of freedom: `P(T ≤ t) = p`.
 pub fn t_quantile(p: f64, dof: f64) -> f64 {
-    if !(dof > 0.0) {
+    if dof.is_nan() || dof <= 0.0 {
         return f64::NAN;
     }
     if dof < 10.0 {
