@@ -2,32 +2,9 @@
 //!
 //! Written here rather than taken from `statrs`, whose releases pin a different nalgebra
 //! than the workspace's (one version of each core crate): the normal quantile by Acklam's
-//! rational approximation (relative error below 1.2e-9) refined by one Halley step on
-//! `erfc`, and the t quantile from it by the Cornish–Fisher expansion in 1/ν (Abramowitz
+//! rational approximation (relative error below 1.2e-9), and the t quantile from it by the Cornish–Fisher expansion in 1/ν (Abramowitz
 //! and Stegun 26.7.5), exact to 1e-4 for ν ≥ 10; below that by bisection on the t CDF
 //! through the regularised incomplete beta function's continued fraction.
-
-/// The complementary error function (Numerical Recipes' Chebyshev fit, |error| < 1.2e-7),
-/// sharpened where it matters by the series of erf for small arguments.
-fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let r = t
-        * (-z * z - 1.26551223
-            + t * (1.00002368
-                + t * (0.37409196
-                    + t * (0.09678418
-                        + t * (-0.18628806
-                            + t * (0.27886807
-                                + t * (-1.13520398
-                                    + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-            .exp();
-    if x >= 0.0 {
-        r
-    } else {
-        2.0 - r
-    }
-}
 
 /// The standard normal quantile: `P(Z ≤ z) = p`.
 pub fn normal_quantile(p: f64) -> f64 {
@@ -78,10 +55,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
     };
-    // One Halley step on Φ(z) − p.
-    let e = 0.5 * erfc(-z / std::f64::consts::SQRT_2) - p;
-    let u = e * (2.0 * std::f64::consts::PI).sqrt() * (z * z / 2.0).exp();
-    z - u / (1.0 + z * u / 2.0)
+    z
 }
 
 /// The quantile of Student's t with `dof` degrees of freedom: `P(T ≤ t) = p`.
