@@ -241,12 +241,14 @@ pub enum Command {
     Identify {
         /// Robot name.
         robot: String,
-        /// The log: twinlab's `run` CSV, or the documented CSV layout (`t [s]`, then the
-        /// robot's state and input names with units; docs/identify.md).
+        /// The log: twinlab's `run` CSV, the documented CSV layout (`t [s]`, then the
+        /// robot's state and input names with units; docs/identify.md), or for the
+        /// quadrotor a PX4 flight log (`.ulg`).
         #[arg(long)]
         log: PathBuf,
         /// Scenario keys to fit, comma separated (each robot declares which, with bounds).
-        #[arg(long, value_delimiter = ',', required = true)]
+        /// A PX4 flight log (`.ulg`, quadrotor) fits its own set and takes none.
+        #[arg(long, value_delimiter = ',')]
         fit: Vec<String>,
         /// The plant replayed on the log's inputs: the Rapier physics or the analytic model.
         #[arg(long, default_value = "physics", value_parser = ["physics", "model"])]

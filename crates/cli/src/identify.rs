@@ -21,7 +21,20 @@ fn number(v: f64) -> String {
 
 /// The Markdown report.
 pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
-    let mut md = format!(
+    let flight = report.noise.is_empty() && report.cost[0].is_nan();
+    let mut md = if flight {
+        format!(
+            "# identify {}: {}\n\n`{command}`\n\nLog: `{}`; {} airborne samples fitted, {} held out; the latency on a 5 ms grid of {} values (its first guess, the commands' cross-correlation with the specific force, in the `nominal` column), the rest by linear least squares ({} degrees of freedom). `nominal` of the hover command: the mean airborne command.\n\n",
+            report.robot,
+            report.against,
+            log.display(),
+            report.samples[0],
+            report.samples[1],
+            report.iterations,
+            report.dof
+        )
+    } else {
+        format!(
         "# identify {}: {} against the log\n\n`{command}`\n\nLog: `{}`; {} samples fitted in {} segments, {} held out in {}; {} residuals, {} degrees of freedom; {} iterations, {} replays of the fitted part; weighted cost {:.4e} → {:.4e}.\n\n",
         report.robot,
         report.against,
@@ -36,7 +49,8 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
         report.evaluations,
         report.cost[0],
         report.cost[1],
-    );
+        )
+    };
     md += "| key | nominal | fitted | 95% interval | identifiable |\n|---|---|---|---|---|\n";
     for p in &report.parameters {
         let (fitted, interval) = if p.identifiable {
@@ -57,7 +71,11 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
             p.reason.as_deref().unwrap_or("yes")
         );
     }
-    md += "\nSingular values of the Jacobian, each column scaled by its key's range: ";
+    md += if flight {
+        "\nSingular values of the vertical fit's regressors, scaled to one unit of command per rotor and 1 m/s: "
+    } else {
+        "\nSingular values of the Jacobian, each column scaled by its key's range: "
+    };
     md += &report
         .singular_values
         .iter()
@@ -65,14 +83,16 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
         .collect::<Vec<_>>()
         .join(", ");
     md += ".\n\nCorrelation of the fitted keys:\n\n| | ";
+    let correlated = report.correlation.len();
     md += &report
         .parameters
         .iter()
+        .take(correlated)
         .map(|p| format!("`{}`", p.key))
         .collect::<Vec<_>>()
         .join(" | ");
     md += " |\n|---|";
-    md += &"---|".repeat(report.parameters.len());
+    md += &"---|".repeat(correlated);
     md += "\n";
     for (p, row) in report.parameters.iter().zip(&report.correlation) {
         md += &format!(
@@ -84,12 +104,22 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
                 .join(" | ")
         );
     }
-    for (title, scores) in [("Held out (not fitted)", &report.holdout)] {
+    let held_out = if flight {
+        "Held out (not fitted): the body-z specific force, a hover model (f = g) before and the fit after"
+    } else {
+        "Held out (not fitted)"
+    };
+    for (title, scores) in [(held_out, &report.holdout)] {
         if scores.is_empty() {
             continue;
         }
+        let how = if flight {
+            ""
+        } else {
+            ": prediction error of the replayed segments (each from its start state estimated from its own samples, the keys held), before → after the fit"
+        };
         md += &format!(
-            "\n{title}: prediction error of the replayed segments (each from its start state estimated from its own samples, the keys held), before → after the fit\n\n| signal | RMSE before | RMSE after | R² before | R² after |\n|---|---|---|---|---|\n"
+            "\n{title}{how}\n\n| signal | RMSE before | RMSE after | R² before | R² after |\n|---|---|---|---|---|\n"
         );
         for s in scores {
             md += &format!(
@@ -98,15 +128,58 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
             );
         }
     }
-    md += "\nNoise level of each measured state (second differences of the log): ";
-    md += &report
-        .noise
-        .iter()
-        .map(|(n, s)| format!("{n} {s:.3e}"))
-        .collect::<Vec<_>>()
-        .join(", ");
-    md += ".\n\n![held out: logged and predicted](identify.svg)\n";
+    if !report.noise.is_empty() {
+        md += "\nNoise level of each measured state (second differences of the log): ";
+        md += &report
+            .noise
+            .iter()
+            .map(|(n, s)| format!("{n} {s:.3e}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        md += ".\n";
+    }
+    md += "\n![held out: logged and predicted](identify.svg)\n";
     md
+}
+
+/// A PX4 flight log against the quadrotor's rotor model: the report and the scenario with
+/// the one figure that maps onto the twin, the latency.
+fn flight_log(
+    robot: &dyn LabRobot,
+    scenario: &toml::Value,
+    log: &Path,
+    settings: &Settings,
+) -> Result<(Report, toml::Value)> {
+    if robot.name() != "quadrotor" {
+        anyhow::bail!(
+            "--log {}: a PX4 flight log fits the quadrotor, not the {}",
+            log.display(),
+            robot.name()
+        );
+    }
+    if !settings.keys.is_empty() {
+        anyhow::bail!(
+            "--fit: a PX4 flight log fits its own set (thrust curve over mass, hover command, drag per mass, latency); leave --fit out"
+        );
+    }
+    let gravity = scenario
+        .get("gravity")
+        .and_then(|g| g.as_float())
+        .unwrap_or(9.81);
+    let fit = twinlab_robots::quadrotor::flight_log::identify(log, settings.holdout, gravity)?;
+    // Of what the log gives, only the latency maps onto the twin (its rotor count, mass
+    // and thrust curve are not this vehicle's).
+    let latency_known = fit
+        .report
+        .parameters
+        .iter()
+        .any(|p| p.key == "latency" && p.identifiable);
+    let calibrated = if latency_known {
+        twinlab_lab::identify::with_values(scenario, &["latency".to_string()], &[fit.latency])?
+    } else {
+        scenario.clone()
+    };
+    Ok((fit.report, calibrated))
 }
 
 /// Runs the fit and writes its directory.
@@ -137,7 +210,16 @@ pub fn identify(
             eprintln!("{line}");
         }
     };
-    let result = robot.identify(scenario, log, settings, noise, &mut progress);
+    let ulog = log
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ulg"));
+    let result = if ulog {
+        flight_log(robot, scenario, log, settings)
+    } else {
+        robot
+            .identify(scenario, log, settings, noise, &mut progress)
+            .map_err(anyhow::Error::from)
+    };
     if terminal && !quiet {
         eprintln!();
     }

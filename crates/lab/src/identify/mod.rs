@@ -17,7 +17,8 @@
 //!   correlation matrix, and the singular values of `J` with each column scaled by its
 //!   key's range. A key the log does not excite (a zero column), or one whose interval is
 //!   wider than half its range, is reported as not identifiable from this log, with the
-//!   reason, and is not written into the calibrated scenario.
+//!   reason, and is not written into the calibrated scenario; so is one the fit leaves at
+//!   a bound (the plant cannot match the log through it).
 //! - **Held out**: the last `holdout` of the log is not fitted; it is scored before and
 //!   after the fit (RMSE and R² per signal).
 
@@ -906,6 +907,14 @@ pub fn identify<R: Robot>(
             Some(format!(
                 "not identifiable from this log: the log does not excite it (its information is {:.1e} of the largest key's)",
                 column / largest.max(1e-300)
+            ))
+        } else if let Some(side) = [(bounds[c][0], "lower"), (bounds[c][1], "upper")]
+            .into_iter()
+            .find(|(b, _)| (values[c] - b).abs() <= 1e-6 * width)
+        {
+            Some(format!(
+                "not identified: the fit stops at its {} bound {}; the log asks for a value outside the key's range, so this plant cannot match it through this key",
+                side.1, side.0
             ))
         } else if half.is_nan() || half > 0.5 * width {
             Some(format!(

@@ -41,7 +41,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         3.754408661907416,
     ];
     let low = 0.02425;
-    let z = if p < low {
+    if p < low {
         let q = (-2.0 * p.ln()).sqrt();
         (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
@@ -54,8 +54,7 @@ pub fn normal_quantile(p: f64) -> f64 {
         let q = (-2.0 * (1.0 - p).ln()).sqrt();
         -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
             / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
-    z
+    }
 }
 
 /// The quantile of Student's t with `dof` degrees of freedom: `P(T ≤ t) = p`.
