@@ -287,3 +287,34 @@ fn the_cartpole_model_fit_gives_the_effective_parameters_of_the_simplification()
         assert!((p.fitted - 1.0).abs() < 0.02, "{}: {}", p.key, p.fitted);
     }
 }
+
+#[test]
+fn the_particle_fit_recovers_its_mass_and_the_slider_friction_it_did_not_have() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = make_log(
+        dir.path(),
+        "particle",
+        &["physics.mass_scale=2", "physics.damping=0.5"],
+        "p",
+    );
+    let p = robot("particle");
+    let base = p.default_scenario();
+    let r = fit(
+        p.as_ref(),
+        &base,
+        &log,
+        &["physics.mass_scale", "physics.damping"],
+        5e-4,
+        1,
+        0.3,
+    );
+    print(&r);
+    for (k, truth) in r.parameters.iter().zip([2.0, 0.5]) {
+        assert!(k.identifiable, "{}", k.key);
+        assert!(
+            k.interval[0] <= truth && truth <= k.interval[1],
+            "{}: {truth} outside",
+            k.key
+        );
+    }
+}

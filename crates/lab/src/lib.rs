@@ -16,6 +16,7 @@ pub mod drawing;
 pub mod engine;
 pub mod env;
 pub mod error;
+pub mod fit_key;
 pub mod identify;
 pub mod interface;
 pub mod joint_plant;

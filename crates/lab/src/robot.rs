@@ -171,7 +171,7 @@ pub trait Robot: Sized + Send + Sync + 'static {
     /// manifest quotes it for every such value).
     const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[];
     /// The scenario keys `identify` can fit, each with its bounds (none by default).
-    const FIT_KEYS: &'static [crate::identify::FitKey] = &[];
+    const FIT_KEYS: &'static [crate::fit_key::FitKey] = &[];
 
     /// Checks the scenario (ranges, files) and prepares the experiment.
     fn build(scenario: Self::Scenario) -> RobotResult<Self>;

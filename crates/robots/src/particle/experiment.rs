@@ -45,13 +45,10 @@ impl ParticleExperiment {
             substeps: self.scenario.substeps,
             ..Default::default()
         };
-        Ok(JointSpacePlant::new(
-            self.physics_urdf.clone(),
-            options,
-            &[SLIDER],
-            &[SLIDER],
-            x0,
-        )?)
+        Ok(
+            JointSpacePlant::new(self.physics_urdf.clone(), options, &[SLIDER], &[SLIDER], x0)?
+                .with_damping(&[self.scenario.physics.damping]),
+        )
     }
 
     /// A fresh instance of the scenario's input law.

@@ -25,6 +25,25 @@ impl Robot for ParticleExperiment {
     const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
 
+    const FIT_KEYS: &'static [FitKey] = &[
+        FitKey {
+            key: "physics.mass_scale",
+            lower: 0.05,
+            upper: 20.0,
+            unit: "1",
+            explains: &["position", "velocity"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.damping",
+            lower: 0.0,
+            upper: 100.0,
+            unit: "N·s/m",
+            explains: &["velocity"],
+            in_models: false,
+        },
+    ];
+
     /// Validates, loads the URDF and reads the mass from it.
     fn build(scenario: ParticleScenario) -> RobotResult<Self> {
         scenario.validate()?;
@@ -118,6 +137,18 @@ impl Robot for ParticleExperiment {
                 reason: "the slider reached the rail's end",
             }],
         }
+    }
+    /// The Rapier slider from a logged state.
+    fn replay_plant(
+        &self,
+        role: twinlab_lab::twin::Role,
+        x: &DVector<f64>,
+        _history: &[DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match role {
+            twinlab_lab::twin::Role::Physics => Some(Box::new(self.physics_plant(x)?)),
+            _ => None,
+        })
     }
     /// The joints' positions and velocities; the force straight to the export's motor.
     fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {

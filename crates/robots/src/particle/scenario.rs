@@ -25,11 +25,16 @@ pub enum ParticleMode {
 pub struct ParticlePhysics {
     /// The particle's mass, as a factor on the URDF's.
     pub mass_scale: f64,
+    /// Viscous friction of the slider (N·s/m; 0: none, as the URDF and the course notes).
+    pub damping: f64,
 }
 
 impl Default for ParticlePhysics {
     fn default() -> Self {
-        Self { mass_scale: 1.0 }
+        Self {
+            mass_scale: 1.0,
+            damping: 0.0,
+        }
     }
 }
 
@@ -105,6 +110,13 @@ impl ParticleScenario {
             "physics.mass_scale",
             m,
             "a factor from 0.01 to 100",
+        )?;
+        let c = self.physics.damping;
+        check(
+            fin(c) && (0.0..=1e3).contains(&c),
+            "physics.damping",
+            c,
+            "0 to 1000 N·s/m",
         )?;
         for (k, v) in [
             ("force", self.force),
