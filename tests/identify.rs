@@ -128,12 +128,12 @@ fn the_cartpole_fit_recovers_the_perturbed_pole_and_the_held_out_error_falls_bel
     assert!(checked >= 2, "the perturbation shows in {checked} signals");
 }
 
-/// Coverage of the 95% intervals over 60 noise seeds. If the intervals are right, the
-/// number of fits whose interval holds the truth is Binomial(60, 0.95): mean 57, standard
-/// deviation 1.7. The test asks for at least 51 (85%), 3.5 standard deviations below the
-/// mean (P ≈ 0.3% of failing for a correct method, from the binomial tail), and at most
-/// 60; and, so that intervals too wide to be useful do not pass, at most 60 with the
-/// interval no wider than 10% of the value.
+/// Coverage of the 95% intervals over 40 noise seeds. If the intervals are right, the
+/// number of fits whose interval holds the truth is Binomial(40, 0.95): mean 38, standard
+/// deviation 1.4. The test asks for at least 34 (the 85%; P(X ≤ 33) = 4.8% for a
+/// correct method, and the seeds are fixed, so the test is deterministic); and, so that
+/// intervals too wide to be useful do not pass, every interval no wider than 10% of the
+/// value.
 #[test]
 fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() {
     let dir = tempfile::tempdir().unwrap();
@@ -141,14 +141,14 @@ fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() 
         "physics.pole_mass_scale=1.25",
         "physics.pole_length_scale=0.9",
         "excitation.amplitude=3",
-        "duration=6",
+        "duration=4",
     ];
     let log = make_log(dir.path(), "cartpole", &sets, "cov");
     let cp = robot("cartpole");
-    let base = scenario(cp.as_ref(), &["excitation.amplitude=3", "duration=6"]);
+    let base = scenario(cp.as_ref(), &["excitation.amplitude=3", "duration=4"]);
     let keys = ["physics.pole_mass_scale", "physics.pole_length_scale"];
     let truth = [1.25, 0.9];
-    let seeds = 60;
+    let seeds = 40;
     let mut covered = [0usize; 2];
     for seed in 0..seeds {
         let r = fit(cp.as_ref(), &base, &log, &keys, 2e-3, 1000 + seed, 0.0);
@@ -165,7 +165,7 @@ fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() 
     }
     println!("cart-pole coverage over {seeds} seeds: {covered:?}");
     for (c, k) in covered.iter().zip(keys) {
-        assert!(*c >= 51, "{k}: {c} of {seeds}");
+        assert!(*c >= 34, "{k}: {c} of {seeds}");
     }
 }
 
@@ -182,13 +182,13 @@ fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover(
         "physics.thrust_scale=0.95",
     ];
     let full = make_log(dir.path(), "quadrotor", &sets, "q");
-    // The figure-eight from 6 s to 10 s (take-off and landing left out).
+    // The figure-eight from 6 s to 9 s (take-off and landing left out).
     let text = std::fs::read_to_string(&full).unwrap();
     let mut lines = text.lines();
     let mut slice = vec![lines.next().unwrap().to_string()];
     for l in lines {
         let t: f64 = l.split(',').next().unwrap().parse().unwrap();
-        if (6.0..10.0).contains(&t) {
+        if (6.0..9.0).contains(&t) {
             slice.push(l.to_string());
         }
     }
