@@ -130,7 +130,7 @@ fn the_cartpole_fit_recovers_the_perturbed_pole_and_the_held_out_error_falls_bel
 
 /// Coverage of the 95% intervals over 40 noise seeds. If the intervals are right, the
 /// number of fits whose interval holds the truth is Binomial(40, 0.95): mean 38, standard
-/// deviation 1.4. The test asks for at least 34 (the 85%; P(X ≤ 33) = 4.8% for a
+/// deviation 1.4. The test asks for at least 34 (85%, the coverage asked of it; P(X ≤ 33) = 4.8% for a
 /// correct method, and the seeds are fixed, so the test is deterministic); and, so that
 /// intervals too wide to be useful do not pass, every interval no wider than 10% of the
 /// value.
@@ -171,7 +171,7 @@ fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() 
 
 /// The quadrotor's drag, motor time constant and thrust, each perturbed, recovered from a
 /// slice of the figure-eight; and the same keys' coverage over 40 noise seeds (at least
-/// 34 of 40: for a correct method P(X ≤ 33) = 4.8%, so the bound is the 85%; the
+/// 34 of 40: for a correct method P(X ≤ 33) = 4.8%, so the bound is the 85% asked of it; the
 /// seeds are fixed, so the test is deterministic).
 #[test]
 fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover() {
