@@ -130,10 +130,10 @@ fn the_cartpole_fit_recovers_the_perturbed_pole_and_the_held_out_error_falls_bel
 
 /// Coverage of the 95% intervals over 40 noise seeds. If the intervals are right, the
 /// number of fits whose interval holds the truth is Binomial(40, 0.95): mean 38, standard
-/// deviation 1.4. The test asks for at least 34 (85%, the coverage asked of it; P(X ≤ 33) = 4.8% for a
-/// correct method, and the seeds are fixed, so the test is deterministic); and, so that
-/// intervals too wide to be useful do not pass, every interval no wider than 10% of the
-/// value.
+/// deviation 1.4. The test asks for at least 34 (85%, the coverage asked of it;
+/// P(X ≤ 33) = 4.8% for a correct method, and the seeds are fixed, so the test is
+/// deterministic); and, so that intervals too wide to be useful do not pass, every interval
+/// no wider than 10% of the value.
 #[test]
 fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() {
     let dir = tempfile::tempdir().unwrap();
