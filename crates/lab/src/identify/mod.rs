@@ -553,17 +553,8 @@ struct StartFit<'a, 'b, R: Robot> {
 impl<R: Robot> rmpfit::MPFitter for StartFit<'_, '_, R> {
     fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
         let x0 = DVector::from_column_slice(params);
-        match self.problem.block(self.exp, self.seg, &x0, true) {
-            Ok(r) if r.len() == deviates.len() => {
-                deviates.copy_from_slice(&r);
-                Ok(())
-            }
-            Ok(_) => Err(rmpfit::MPError::Eval),
-            Err(e) => {
-                self.error = Some(e);
-                Err(rmpfit::MPError::Eval)
-            }
-        }
+        let r = self.problem.block(self.exp, self.seg, &x0, true);
+        hand_over(r, deviates, &mut self.error).map(|_| ())
     }
     fn number_of_points(&self) -> usize {
         self.points
@@ -573,6 +564,26 @@ impl<R: Robot> rmpfit::MPFitter for StartFit<'_, '_, R> {
     }
     fn parameters(&self) -> &[rmpfit::MPPar] {
         &self.pars
+    }
+}
+
+/// Residuals handed to the optimiser: copied into `deviates` (their sum of squares
+/// returned), or the error kept in `error` for the caller and the optimiser stopped.
+fn hand_over(
+    residuals: Result<Vec<f64>, IdentifyError>,
+    deviates: &mut [f64],
+    error: &mut Option<IdentifyError>,
+) -> rmpfit::MPResult<f64> {
+    match residuals {
+        Ok(r) if r.len() == deviates.len() => {
+            deviates.copy_from_slice(&r);
+            Ok(r.iter().map(|e| e * e).sum())
+        }
+        Ok(_) => Err(rmpfit::MPError::Eval),
+        Err(e) => {
+            *error = Some(e);
+            Err(rmpfit::MPError::Eval)
+        }
     }
 }
 
@@ -592,27 +603,18 @@ struct Lm<'a, 'b, R: Robot> {
 impl<R: Robot> rmpfit::MPFitter for Lm<'_, '_, R> {
     fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
         self.evaluations += 1;
-        match self.problem.residuals(params, self.segs) {
-            Ok(r) if r.len() == deviates.len() => {
-                deviates.copy_from_slice(&r);
-                let cost: f64 = r.iter().map(|e| e * e).sum();
-                (self.progress)(&format!(
-                    "identify: evaluation {}, cost {cost:.6e}, {}",
-                    self.evaluations,
-                    params
-                        .iter()
-                        .map(|p| format!("{p:.6}"))
-                        .collect::<Vec<_>>()
-                        .join(" ")
-                ));
-                Ok(())
-            }
-            Ok(_) => Err(rmpfit::MPError::Eval),
-            Err(e) => {
-                self.error = Some(e);
-                Err(rmpfit::MPError::Eval)
-            }
-        }
+        let r = self.problem.residuals(params, self.segs);
+        let cost = hand_over(r, deviates, &mut self.error)?;
+        (self.progress)(&format!(
+            "identify: evaluation {}, cost {cost:.6e}, {}",
+            self.evaluations,
+            params
+                .iter()
+                .map(|p| format!("{p:.6}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        ));
+        Ok(())
     }
     fn number_of_points(&self) -> usize {
         self.points
