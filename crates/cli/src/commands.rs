@@ -266,6 +266,9 @@ fn run(
         say(&serde_json::to_string_pretty(&result.json)?);
     } else {
         say(&result.markdown);
+        if let Some(reason) = result.json["thinned"]["reason"].as_str() {
+            say(&format!("note: {reason}"));
+        }
         say(&format!(
             "wrote {} (open with `rerun {}`), {}",
             out.display(),

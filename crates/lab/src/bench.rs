@@ -43,7 +43,7 @@ pub fn bench_twin<E: std::fmt::Display>(
     recorded_run: impl FnOnce(&twinlab_record::Recorder) -> Result<TwinTimings, E>,
 ) -> Result<BenchOutput, LabError> {
     // Keep only the latest sample: memory stays flat however long the run.
-    twin.keep_history = false;
+    twin.history = crate::history::History::Latest;
     let started = std::time::Instant::now();
     let off = twin
         .run(timing, limits, |_| Ok(()))

@@ -86,6 +86,21 @@ impl<R: Robot> Lab<R> {
                     serde_json::json!({ "at": t, "reason": "stopped by a signal" }),
                 );
             }
+            if let Some(every) = run.timings.thinned_to {
+                map.insert(
+                    "thinned".into(),
+                    serde_json::json!({
+                        "every": every,
+                        "bound": crate::history::DEFAULT_KEPT_TICKS,
+                        "reason": format!(
+                            "the run was longer than {} control ticks: its tables and metrics \
+                             keep one control tick in {every}, and the last, so that memory stays flat \
+                             (the recording keeps its own period)",
+                            crate::history::DEFAULT_KEPT_TICKS
+                        ),
+                    }),
+                );
+            }
             let assets: Vec<AssetRef> = exp.assets().iter().map(|p| AssetRef::of(p)).collect();
             let mut provenance = crate::provenance::json();
             provenance["assets"] = serde_json::json!(assets);

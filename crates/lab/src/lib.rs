@@ -17,6 +17,7 @@ pub mod engine;
 pub mod env;
 pub mod error;
 pub mod fit_key;
+pub mod history;
 pub mod identify;
 pub mod interface;
 pub mod joint_plant;

@@ -3,6 +3,7 @@
 
 use crate::drawing::visual_shapes;
 use crate::error::RobotError;
+use crate::history::Keep;
 use crate::outputs::Column;
 use crate::recording::{plots, TwinRecording};
 use crate::robot::Robot;
@@ -11,22 +12,30 @@ use crate::twin::{Member, Saturation, Twin, TwinTimings};
 use nalgebra::DVector;
 use twinlab_record::Recorder;
 
-/// One member's telemetry over the ticks so far.
+/// One member's telemetry over the ticks kept so far.
 struct TelemetryLog {
     columns: Vec<Column>,
-    ticks: usize,
+    rows: usize,
 }
 
 impl TelemetryLog {
     fn new() -> Self {
         Self {
             columns: Vec::new(),
-            ticks: 0,
+            rows: 0,
         }
     }
 
-    /// Appends one tick's values, skipping the names in `skip` and a repeated name.
-    fn push(&mut self, values: &[(&'static str, f64)], skip: &[&str]) {
+    /// Takes one tick's values as `keep` says (as the trajectories took the tick), skipping
+    /// the names in `skip` and a repeated name.
+    fn push(&mut self, keep: Keep, values: &[(&'static str, f64)], skip: &[&str]) {
+        if keep == Keep::Skip {
+            return;
+        }
+        for c in &mut self.columns {
+            keep.make_room(&mut c.values);
+        }
+        self.rows = keep.len_after_room(self.rows);
         for (name, v) in values {
             if skip.contains(name) {
                 continue;
@@ -36,18 +45,18 @@ impl TelemetryLog {
                 None => {
                     self.columns.push(Column {
                         name: name.to_string(),
-                        values: vec![f64::NAN; self.ticks],
+                        values: vec![f64::NAN; self.rows],
                     });
                     self.columns.last_mut().expect("just pushed")
                 }
             };
-            if column.values.len() == self.ticks {
+            if column.values.len() == self.rows {
                 column.values.push(*v);
             }
         }
-        self.ticks += 1;
+        self.rows += 1;
         for c in &mut self.columns {
-            c.values.resize(self.ticks, f64::NAN);
+            c.values.resize(self.rows, f64::NAN);
         }
     }
 }
@@ -105,7 +114,7 @@ pub fn run<R: Robot>(robot: &R, recorder: Option<&Recorder>) -> Result<Run, Robo
     let result = twin.run(&timing, &limits, |tick| {
         let telemetry = telemetry_now(tick.members);
         for (log, values) in logs.iter_mut().zip(&telemetry) {
-            log.push(values, &skip);
+            log.push(tick.keep, values, &skip);
         }
         match recorder.filter(|_| tick.step % every == 0) {
             Some(rec) => layout
@@ -144,9 +153,9 @@ mod tests {
     #[test]
     fn telemetry_columns_stay_aligned_with_the_ticks() {
         let mut log = TelemetryLog::new();
-        log.push(&[("a", 1.0)], &[]);
-        log.push(&[("a", 2.0), ("b", 3.0), ("x", 9.0)], &["x"]);
-        log.push(&[("b", 4.0), ("b", 5.0)], &[]);
+        log.push(Keep::Push, &[("a", 1.0)], &[]);
+        log.push(Keep::Push, &[("a", 2.0), ("b", 3.0), ("x", 9.0)], &["x"]);
+        log.push(Keep::Push, &[("b", 4.0), ("b", 5.0)], &[]);
         assert_eq!(log.columns.len(), 2, "the skipped name has no column");
         assert_eq!(log.columns[0].values[..2], [1.0, 2.0]);
         assert!(log.columns[0].values[2].is_nan(), "a tick without `a`");
@@ -158,6 +167,20 @@ mod tests {
             log.columns[1].values[1..],
             [3.0, 4.0],
             "a repeated name keeps the first"
+        );
+        // The halving the trajectories make: the first and third ticks stay.
+        log.push(Keep::HalveThenPush, &[("a", 6.0)], &[]);
+        assert_eq!(log.columns[0].values.len(), 3);
+        assert_eq!(log.columns[0].values[..1], [1.0]);
+        assert!(log.columns[0].values[1].is_nan());
+        assert_eq!(log.columns[0].values[2], 6.0);
+        assert_eq!(log.columns[1].values[1], 4.0);
+        assert!(log.columns[1].values[2].is_nan());
+        log.push(Keep::Skip, &[("a", 7.0)], &[]);
+        assert_eq!(
+            log.columns[0].values.len(),
+            3,
+            "a skipped tick adds nothing"
         );
     }
 }

@@ -1,6 +1,7 @@
 //! The shared twin loop.
 
 use crate::actuator::{Actuator, Direct};
+use crate::history::{History, Keep, Thinning};
 use crate::timing::Timing;
 use nalgebra::{DVector, Isometry3};
 use twinlab_control::Controller;
@@ -447,6 +448,9 @@ pub struct TwinTimings {
     pub physics_steps: u64,
     /// The run stopped early because an interruption was requested, at this time (s).
     pub interrupted_at: Option<f64>,
+    /// The run was longer than its history's bound: its trajectories keep every this many
+    /// control ticks, plus the last ([`crate::history`]).
+    pub thinned_to: Option<usize>,
 }
 
 /// Plants run in lockstep.
@@ -457,9 +461,10 @@ pub struct Twin {
     pub state_names: Vec<String>,
     /// A state component beyond this magnitude counts as divergence.
     pub divergence_bound: f64,
-    /// Keep every tick's state and input in the members' trajectories (false: only the
-    /// latest, so that memory stays flat over long runs).
-    pub keep_history: bool,
+    /// Which ticks' states and inputs the members' trajectories keep: by default every
+    /// tick up to [`crate::history::DEFAULT_KEPT_TICKS`], thinned past that so that memory
+    /// stays flat however long the run ([`crate::history`]).
+    pub history: History,
 }
 
 /// What an observer sees at each control tick.
@@ -470,6 +475,9 @@ pub struct Tick<'a> {
     pub time: f64,
     /// The members, after their inputs for this tick were set.
     pub members: &'a [Member],
+    /// What the members' trajectories did with this tick's sample; an observer that keeps
+    /// series of its own applies the same, so that they stay aligned with the trajectories.
+    pub keep: Keep,
 }
 
 impl Twin {
@@ -487,7 +495,7 @@ impl Twin {
             members,
             state_names: state_names.iter().map(|s| s.to_string()).collect(),
             divergence_bound,
-            keep_history: true,
+            history: History::default(),
         }
     }
 
@@ -537,6 +545,7 @@ impl Twin {
         let physics_steps_per_control = timing.physics_steps_per_control();
         let control_dt = timing.control_dt();
         let ticks = timing.control_ticks();
+        let mut thinning = Thinning::new(self.history);
         for step in 0..=ticks {
             let time = step as f64 * control_dt;
             // The first tick is always taken, so an interrupted run holds at least the
@@ -546,6 +555,7 @@ impl Twin {
                 break;
             }
             let started = Instant::now();
+            let keep = thinning.admit(step, step == ticks);
             for m in self.members.iter_mut() {
                 if let Some(message) = m.plant.fault() {
                     return Err(TwinError::Fault {
@@ -577,14 +587,9 @@ impl Twin {
                 saturation.apply(&mut u);
                 m.controller.applied(&u);
                 m.plant.set_input(&u);
-                if !self.keep_history {
-                    m.trajectory.t.clear();
-                    m.trajectory.x.clear();
-                    m.trajectory.u.clear();
-                }
-                m.trajectory.t.push(time);
-                m.trajectory.x.push(x);
-                m.trajectory.u.push(u);
+                keep.apply(&mut m.trajectory.t, time);
+                keep.apply(&mut m.trajectory.x, x);
+                keep.apply(&mut m.trajectory.u, u);
             }
             let controlled = Instant::now();
             timings.controller += (controlled - started).as_secs_f64();
@@ -592,6 +597,7 @@ impl Twin {
                 step,
                 time,
                 members: &self.members,
+                keep,
             })
             .map_err(TwinError::Observer)?;
             timings.observer += controlled.elapsed().as_secs_f64();
@@ -617,6 +623,9 @@ impl Twin {
                     timings.models += spent;
                 }
             }
+        }
+        if thinning.stride() > 1 {
+            timings.thinned_to = Some(thinning.stride());
         }
         Ok(timings)
     }
