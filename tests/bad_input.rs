@@ -892,8 +892,71 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
         std::fs::write(&p, body + "\n").unwrap();
         p
     };
+    // A user's Parquet log: the first six columns, units in the fields' metadata.
+    let parquet = |name: &str, cart_unit: &str, bad_row: Option<(usize, Option<f64>)>| {
+        use arrow::array::{ArrayRef, Float64Array};
+        use arrow::datatypes::{DataType, Field, Schema};
+        let names = ["t", "cart_position", "pole_angle", "cart_velocity", "pole_rate", "force"];
+        let units = ["s", cart_unit, "rad", "m/s", "rad/s", "N"];
+        let rows: Vec<Vec<f64>> = lines[1..]
+            .iter()
+            .map(|l| l.split(',').take(6).map(|c| c.parse().unwrap()).collect())
+            .collect();
+        let fields: Vec<Field> = names
+            .iter()
+            .zip(units)
+            .map(|(n, u)| {
+                Field::new(*n, DataType::Float64, true).with_metadata(
+                    std::collections::HashMap::from([("unit".to_string(), u.to_string())]),
+                )
+            })
+            .collect();
+        let columns: Vec<ArrayRef> = (0..6)
+            .map(|i| {
+                let values: Vec<Option<f64>> = rows
+                    .iter()
+                    .enumerate()
+                    .map(|(k, r)| match bad_row {
+                        Some((row, v)) if row == k + 1 && i == 2 => v,
+                        _ => Some(r[i]),
+                    })
+                    .collect();
+                std::sync::Arc::new(Float64Array::from(values)) as ArrayRef
+            })
+            .collect();
+        let schema = std::sync::Arc::new(Schema::new(fields));
+        let batch = arrow::record_batch::RecordBatch::try_new(schema.clone(), columns).unwrap();
+        let p = dir.path().join(name);
+        let mut w =
+            parquet::arrow::ArrowWriter::try_new(std::fs::File::create(&p).unwrap(), schema, None)
+                .unwrap();
+        w.write(&batch).unwrap();
+        w.close().unwrap();
+        p
+    };
     let keys = "physics.pole_mass_scale,physics.pole_length_scale";
     let cases: Vec<(PathBuf, &str, Vec<String>)> = vec![
+        (
+            parquet("null.parquet", "m", Some((7, None))),
+            keys,
+            vec![
+                "null.parquet: row 7, column `pole_angle`".into(),
+                "`null` is not a finite number".into(),
+            ],
+        ),
+        (
+            parquet("nan.parquet", "m", Some((9, Some(f64::NAN)))),
+            keys,
+            vec!["nan.parquet: row 9, column `pole_angle`: `NaN`".into()],
+        ),
+        (
+            parquet("units.parquet", "mm", None),
+            keys,
+            vec![
+                "units.parquet".into(),
+                "`cart_position` is in [mm]".into(),
+            ],
+        ),
         (
             write("no_force.csv", without_force.join("\n")),
             keys,

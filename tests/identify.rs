@@ -289,6 +289,37 @@ fn the_cartpole_model_fit_gives_the_effective_parameters_of_the_simplification()
 }
 
 #[test]
+fn a_parquet_log_fits_exactly_as_its_csv() {
+    // The same run written both ways (`run --csv` and `--parquet`): the tables hold the same
+    // f64s (the CSV prints each in its shortest round-trip form), so the two fits, under the
+    // same noise seed, must agree bit for bit.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = make_log(dir.path(), "particle", &["physics.mass_scale=2"], "p");
+    let parquet = dir.path().join("p.parquet");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args(["run", "particle", "--set", "physics.mass_scale=2", "--parquet"])
+        .arg(&parquet)
+        .arg("--out")
+        .arg(dir.path().join("q.rrd"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let p = robot("particle");
+    let base = p.default_scenario();
+    let keys = ["physics.mass_scale"];
+    let (a, b) = (
+        fit(p.as_ref(), &base, &csv, &keys, 5e-4, 3, 0.3),
+        fit(p.as_ref(), &base, &parquet, &keys, 5e-4, 3, 0.3),
+    );
+    print(&b);
+    assert_eq!(a.parameters[0].fitted.to_bits(), b.parameters[0].fitted.to_bits());
+    assert_eq!(a.parameters[0].interval, b.parameters[0].interval);
+    let truth = 2.0;
+    let k = &b.parameters[0];
+    assert!(k.interval[0] <= truth && truth <= k.interval[1], "{k:?}");
+}
+
+#[test]
 fn the_particle_fit_recovers_its_mass_and_the_slider_friction_it_did_not_have() {
     let dir = tempfile::tempdir().unwrap();
     let log = make_log(

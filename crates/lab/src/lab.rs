@@ -335,8 +335,7 @@ impl<R: Robot> LabRobot for Lab<R> {
         progress: &mut dyn FnMut(&str),
     ) -> Result<(crate::identify::Report, toml::Value), LabError> {
         use crate::identify::{identify, log::Log, with_values};
-        let mut log =
-            Log::read_csv(log, R::NAME, R::STATES, R::INPUTS).map_err(|e| self.err()(&e))?;
+        let mut log = Log::read(log, R::NAME, R::STATES, R::INPUTS).map_err(|e| self.err()(&e))?;
         if let Some((sigma, seed)) = noise {
             if !(sigma.is_finite() && sigma >= 0.0) {
                 return Err(self.err()(&format!(
