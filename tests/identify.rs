@@ -66,8 +66,10 @@ fn fit(
 fn print(report: &Report) {
     for p in &report.parameters {
         println!(
-            "  {} fitted {:.5} in [{:.5}, {:.5}] identifiable {} {}",
+            "  {} {}fitted {:.5} in [{:.5}, {:.5}] identifiable {} {}",
             p.key,
+            p.first_guess
+                .map_or(String::new(), |g| format!("first guess {g:.5}, ")),
             p.fitted,
             p.interval[0],
             p.interval[1],
@@ -173,16 +175,10 @@ fn the_cartpole_intervals_cover_the_truth_in_85_to_100_percent_of_noise_seeds() 
 /// slice of the figure-eight; and the same keys' coverage over 40 noise seeds (at least
 /// 34 of 40: for a correct method P(X ≤ 33) = 4.8%, so the bound is the 85% asked of it; the
 /// seeds are fixed, so the test is deterministic).
-#[test]
-fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover() {
-    let dir = tempfile::tempdir().unwrap();
-    let sets = [
-        "physics.drag_scale=[1.5, 1.5, 1.0]",
-        "physics.time_constant_scale=1.3",
-        "physics.thrust_scale=0.95",
-    ];
-    let full = make_log(dir.path(), "quadrotor", &sets, "q");
-    // The figure-eight from 6 s to 9 s (take-off and landing left out).
+/// The quadrotor's default figure-eight on a physics perturbed by `sets`, from 6 s to 9 s
+/// (take-off and landing left out), as a CSV log in `dir`.
+fn figure_eight(dir: &Path, sets: &[&str]) -> PathBuf {
+    let full = make_log(dir, "quadrotor", sets, "q");
     let text = std::fs::read_to_string(&full).unwrap();
     let mut lines = text.lines();
     let mut slice = vec![lines.next().unwrap().to_string()];
@@ -192,8 +188,59 @@ fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover(
             slice.push(l.to_string());
         }
     }
-    let log = dir.path().join("q_slice.csv");
+    let log = dir.join("q_slice.csv");
     std::fs::write(&log, slice.join("\n") + "\n").unwrap();
+    log
+}
+
+/// The equation-error first guess (a linear regression of the logged specific force, no
+/// replay) against the physics' true perturbation: thrust within 1.5% and drag within 3%,
+/// from the noisy log. The bounds are what a regression on finite-differenced velocities
+/// (2 mm/s noise, 5 ms periods: ~0.6 m/s² of noise per sample over 600 samples) with the
+/// nominal motor lag (the log's is 1.3× slower) reaches; the replay fit then refines it.
+#[test]
+fn the_quadrotor_first_guess_lands_near_the_truth_and_the_fit_starts_from_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "physics.drag_scale=[1.5, 1.5, 1.0]",
+        "physics.thrust_scale=0.95",
+    ];
+    let log = figure_eight(dir.path(), &sets);
+    let q = robot("quadrotor");
+    let base = q.default_scenario();
+    let keys = [
+        "physics.drag_scale[0]",
+        "physics.drag_scale[1]",
+        "physics.thrust_scale",
+    ];
+    let r = fit(q.as_ref(), &base, &log, &keys, 2e-3, 7, 0.0);
+    print(&r);
+    for (p, (truth, tol)) in r
+        .parameters
+        .iter()
+        .zip([(1.5, 0.03), (1.5, 0.03), (0.95, 0.015)])
+    {
+        let g = p
+            .first_guess
+            .unwrap_or_else(|| panic!("{}: no first guess", p.key));
+        assert!(
+            (g / truth - 1.0).abs() < tol,
+            "{}: guess {g}, truth {truth}",
+            p.key
+        );
+        assert!(p.interval[0] <= truth && truth <= p.interval[1], "{p:?}");
+    }
+}
+
+#[test]
+fn the_quadrotor_fit_recovers_drag_motor_lag_and_thrust_and_its_intervals_cover() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = [
+        "physics.drag_scale=[1.5, 1.5, 1.0]",
+        "physics.time_constant_scale=1.3",
+        "physics.thrust_scale=0.95",
+    ];
+    let log = figure_eight(dir.path(), &sets);
     let q = robot("quadrotor");
     let base = q.default_scenario();
     let keys = [
@@ -297,13 +344,23 @@ fn a_parquet_log_fits_exactly_as_its_csv() {
     let csv = make_log(dir.path(), "particle", &["physics.mass_scale=2"], "p");
     let parquet = dir.path().join("p.parquet");
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
-        .args(["run", "particle", "--set", "physics.mass_scale=2", "--parquet"])
+        .args([
+            "run",
+            "particle",
+            "--set",
+            "physics.mass_scale=2",
+            "--parquet",
+        ])
         .arg(&parquet)
         .arg("--out")
         .arg(dir.path().join("q.rrd"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let p = robot("particle");
     let base = p.default_scenario();
     let keys = ["physics.mass_scale"];
@@ -312,7 +369,10 @@ fn a_parquet_log_fits_exactly_as_its_csv() {
         fit(p.as_ref(), &base, &parquet, &keys, 5e-4, 3, 0.3),
     );
     print(&b);
-    assert_eq!(a.parameters[0].fitted.to_bits(), b.parameters[0].fitted.to_bits());
+    assert_eq!(
+        a.parameters[0].fitted.to_bits(),
+        b.parameters[0].fitted.to_bits()
+    );
     assert_eq!(a.parameters[0].interval, b.parameters[0].interval);
     let truth = 2.0;
     let k = &b.parameters[0];

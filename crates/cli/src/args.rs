@@ -263,6 +263,10 @@ pub enum Command {
         /// Residuals at every N-th sample (0: as many as keep them at 50 Hz or slower).
         #[arg(long, default_value_t = 0)]
         stride: usize,
+        /// Start every key from the scenario's value, not from the robot's equation-error
+        /// first guess (where it has one: the quadrotor's thrust and drag scales).
+        #[arg(long)]
+        no_first_guess: bool,
         /// Add white Gaussian noise of this standard deviation (in each state's unit) to the
         /// log's measured states before the fit: a synthetic log's sensors.
         #[arg(long)]

@@ -131,6 +131,7 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
             seed,
             max_iterations,
             stride,
+            no_first_guess,
             out,
             quiet,
             json,
@@ -148,6 +149,7 @@ pub fn dispatch(cmd: Command, registry: &Registry) -> Result<()> {
                 segment,
                 max_iterations,
                 stride,
+                first_guess: !no_first_guess,
             };
             let sc = build_scenario(robot, &scenario)?;
             crate::identify::identify(

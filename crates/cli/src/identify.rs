@@ -35,7 +35,7 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
         )
     } else {
         format!(
-        "# identify {}: {} against the log\n\n`{command}`\n\nLog: `{}`; {} samples fitted in {} segments, {} held out in {}; {} residuals, {} degrees of freedom; {} iterations, {} replays of the fitted part; weighted cost {:.4e} → {:.4e}.\n\n",
+        "# identify {}: {} against the log\n\n`{command}`\n\nLog: `{}`; {} samples fitted in {} segments, {} held out in {}; {} residuals, {} degrees of freedom; {} iterations, {} replays of the fitted part; weighted cost {:.4e} at the start → {:.4e}.\n\n",
         report.robot,
         report.against,
         log.display(),
@@ -51,7 +51,12 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
         report.cost[1],
         )
     };
-    md += "| key | nominal | fitted | 95% interval | identifiable |\n|---|---|---|---|---|\n";
+    let guessed = report.parameters.iter().any(|p| p.first_guess.is_some());
+    md += if guessed {
+        "| key | nominal | first guess | fitted | 95% interval | identifiable |\n|---|---|---|---|---|---|\n"
+    } else {
+        "| key | nominal | fitted | 95% interval | identifiable |\n|---|---|---|---|---|\n"
+    };
     for p in &report.parameters {
         let (fitted, interval) = if p.identifiable {
             (
@@ -61,8 +66,13 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
         } else {
             ("—".into(), "—".into())
         };
+        let guess = match (guessed, p.first_guess) {
+            (false, _) => String::new(),
+            (true, Some(g)) => format!(" {} |", number(g)),
+            (true, None) => " — |".into(),
+        };
         md += &format!(
-            "| `{}` ({}) | {} | {} | {} | {} |\n",
+            "| `{}` ({}) | {} |{guess} {} | {} | {} |\n",
             p.key,
             p.unit,
             number(p.nominal),

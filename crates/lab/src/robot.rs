@@ -248,6 +248,13 @@ pub trait Robot: Sized + Send + Sync + 'static {
     ) -> RobotResult<Option<BoxedPlant>> {
         Ok(None)
     }
+    /// First guesses, by equation error, for those of `keys` that enter the logged signals
+    /// linearly (a linear least-squares fit on the log itself, no replay): `(key, value)`
+    /// for each it can guess. `identify` starts the fit from them instead of the scenario's
+    /// values and reports them (none by default).
+    fn first_guess(&self, _log: &crate::identify::log::Log, _keys: &[&str]) -> Vec<(String, f64)> {
+        Vec::new()
+    }
     /// How much input history (s) a replay needs before its start (motors with lag or
     /// latency): `identify` starts no segment earlier in the log (none by default).
     fn replay_warm_up(&self) -> f64 {

@@ -50,6 +50,9 @@ pub struct Settings {
     /// Residuals at every `stride`-th sample (0: the stride that keeps them at 50 Hz or
     /// slower; consecutive samples at a fast rate add little but cost the solver).
     pub stride: usize,
+    /// Start from the robot's equation-error first guesses where it has them
+    /// ([`crate::Robot::first_guess`]); false: from the scenario's values.
+    pub first_guess: bool,
 }
 
 impl Default for Settings {
@@ -61,6 +64,7 @@ impl Default for Settings {
             segment: 1.0,
             max_iterations: 50,
             stride: 0,
+            first_guess: true,
         }
     }
 }
@@ -91,6 +95,9 @@ pub struct Parameter {
     pub unit: String,
     /// The scenario's value.
     pub nominal: f64,
+    /// Where the fit started, if not from `nominal`: the robot's equation-error first guess
+    /// ([`crate::Robot::first_guess`]), within the bounds.
+    pub first_guess: Option<f64>,
     /// The fitted value.
     pub fitted: f64,
     /// Standard error (NaN where not identifiable).
@@ -770,6 +777,23 @@ pub fn identify<R: Robot>(
             ),
         }));
     }
+    // Equation-error first guesses, from the fitted part of the log only.
+    let key_names: Vec<&str> = keys.iter().map(String::as_str).collect();
+    let guesses = if settings.first_guess {
+        exp.first_guess(&log.slice(0..n_train), &key_names)
+    } else {
+        Vec::new()
+    };
+    let first_guess: Vec<Option<f64>> = keys
+        .iter()
+        .zip(&bounds)
+        .map(|(k, [lo, hi])| {
+            guesses
+                .iter()
+                .find(|(g, v)| g == k && v.is_finite())
+                .map(|(_, v)| v.clamp(*lo, *hi))
+        })
+        .collect();
     let train = segments(warm_up..n_train, seg_len);
     let test = segments(n_train..n, seg_len);
     let stride = if settings.stride > 0 {
@@ -827,7 +851,8 @@ pub fn identify<R: Robot>(
     config.xtol = 1e-8;
     let mut values: Vec<f64> = nominal
         .iter()
-        .copied()
+        .zip(&first_guess)
+        .map(|(n, g)| g.unwrap_or(*n))
         .chain(problem.start_states(&train))
         .collect();
     let cost_before: f64 = problem
@@ -915,6 +940,7 @@ pub fn identify<R: Robot>(
             key: k.clone(),
             unit: units[c].clone(),
             nominal: nominal[c],
+            first_guess: first_guess[c],
             fitted: values[c],
             std_error: se,
             interval: [values[c] - half, values[c] + half],

@@ -11,6 +11,7 @@ pub mod controller;
 pub mod delay;
 pub mod engine;
 pub mod experiment;
+pub mod first_guess;
 pub mod flight_log;
 pub mod linear;
 pub mod min_snap;

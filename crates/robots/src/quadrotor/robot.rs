@@ -300,6 +300,15 @@ impl Robot for QuadrotorExperiment {
     fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
         Ok(Some(Box::new(super::engine::QuadrotorStage::new(self)?)))
     }
+    /// The thrust scale and the drag scales by equation error on the specific force
+    /// ([`super::first_guess`]).
+    fn first_guess(
+        &self,
+        log: &twinlab_lab::identify::log::Log,
+        keys: &[&str],
+    ) -> Vec<(String, f64)> {
+        super::first_guess::first_guess(self, log, self.timing().physics_steps_per_control(), keys)
+    }
     /// The latency and ten motor time constants: the drive's state from before has
     /// decayed to e⁻¹⁰ of itself.
     fn replay_warm_up(&self) -> f64 {
