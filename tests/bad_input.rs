@@ -896,7 +896,14 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
     let parquet = |name: &str, cart_unit: &str, bad_row: Option<(usize, Option<f64>)>| {
         use arrow::array::{ArrayRef, Float64Array};
         use arrow::datatypes::{DataType, Field, Schema};
-        let names = ["t", "cart_position", "pole_angle", "cart_velocity", "pole_rate", "force"];
+        let names = [
+            "t",
+            "cart_position",
+            "pole_angle",
+            "cart_velocity",
+            "pole_rate",
+            "force",
+        ];
         let units = ["s", cart_unit, "rad", "m/s", "rad/s", "N"];
         let rows: Vec<Vec<f64>> = lines[1..]
             .iter()
@@ -952,10 +959,7 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
         (
             parquet("units.parquet", "mm", None),
             keys,
-            vec![
-                "units.parquet".into(),
-                "`cart_position` is in [mm]".into(),
-            ],
+            vec!["units.parquet".into(), "`cart_position` is in [mm]".into()],
         ),
         (
             write("no_force.csv", without_force.join("\n")),

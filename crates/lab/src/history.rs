@@ -109,7 +109,7 @@ impl Thinning {
             // Even, so that the tick that finds the store full is on the coarser grid too.
             History::Bounded { max } => max.max(2).next_multiple_of(2),
         };
-        let on_grid = step % self.stride == 0;
+        let on_grid = step.is_multiple_of(self.stride);
         if !on_grid && !last {
             return Keep::Skip;
         }
