@@ -335,6 +335,58 @@ fn the_cartpole_model_fit_gives_the_effective_parameters_of_the_simplification()
     }
 }
 
+/// The ballbot's planar model (the commanded-acceleration pivot of length L, the LQ design's
+/// simplification) against the physics: a point mass on a pivot has no mass to fit, and its
+/// length comes out as the body's pendulum length. A rigid body of mass m and inertia I
+/// about its centre of mass, L above a pivot accelerated by a, leans by
+/// `θ̈ = m L (g sin θ + a cos θ) / (I + m L²)`; the point-mass pivot of length c·L (the
+/// `physics.body_com_scale` c) matches it for `c = 1 + I / (m L²)`, computed here from the
+/// URDF's composite inertia. The fitted c must come within 15% of it: the rest is what the
+/// physics adds beyond a rigid pivot (the drives' lag between the commanded and the actual
+/// ball acceleration, the wheels and rollers).
+#[test]
+fn the_ballbot_planar_model_fit_gives_the_body_pendulum_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let log = make_log(dir.path(), "ballbot", &["duration=14"], "b");
+    let b = robot("ballbot");
+    let base = scenario(b.as_ref(), &["duration=14", "model=\"commanded\""]);
+    let settings = Settings {
+        keys: vec![
+            "physics.body_mass_scale".into(),
+            "physics.body_com_scale".into(),
+        ],
+        against: Role::Model("model"),
+        ..Default::default()
+    };
+    let r = b
+        .identify(&base, &log, &settings, None, &mut |_| {})
+        .unwrap()
+        .0;
+    print(&r);
+    let urdf =
+        twinlab::sim::UrdfModel::load(twinlab::sim::assets::builtin("ballbot.urdf")).unwrap();
+    let planar = twinlab::robots::ballbot::experiment::planar_from_urdf(&urdf, 9.81).unwrap();
+    let inertia = twinlab::robots::ballbot::inertia::body_inertia(&urdf).unwrap();
+    let (m, l) = (planar.body_mass, planar.length);
+    let pendulum = 1.0 + inertia[(1, 1)] / (m * l * l);
+    println!("rigid-pivot prediction: body_com_scale = 1 + I/(m L²) = {pendulum:.4} (m {m:.3} kg, L {l:.4} m, I {:.4} kg·m²)", inertia[(1, 1)]);
+    let (mass, com) = (&r.parameters[0], &r.parameters[1]);
+    assert!(!mass.identifiable, "the pivot has no mass: {mass:?}");
+    assert!(
+        mass.reason
+            .as_deref()
+            .unwrap()
+            .contains("does not excite it"),
+        "{mass:?}"
+    );
+    assert!(com.identifiable, "{com:?}");
+    assert!(
+        (com.fitted / pendulum - 1.0).abs() < 0.15,
+        "{} against {pendulum}",
+        com.fitted
+    );
+}
+
 #[test]
 fn a_parquet_log_fits_exactly_as_its_csv() {
     // The same run written both ways (`run --csv` and `--parquet`): the tables hold the same

@@ -255,6 +255,12 @@ pub trait Robot: Sized + Send + Sync + 'static {
     fn first_guess(&self, _log: &crate::identify::log::Log, _keys: &[&str]) -> Vec<(String, f64)> {
         Vec::new()
     }
+    /// Which of the robot's states the `role` plant's replay predicts (all by default):
+    /// `identify` compares only those with the log. A simplified model that leaves a state
+    /// out, or derives it from the others, says so here.
+    fn replayed_states(&self, _role: Role) -> Vec<bool> {
+        vec![true; Self::STATES.len()]
+    }
     /// How much input history (s) a replay needs before its start (motors with lag or
     /// latency): `identify` starts no segment earlier in the log (none by default).
     fn replay_warm_up(&self) -> f64 {

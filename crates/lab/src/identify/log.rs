@@ -443,6 +443,15 @@ impl Log {
         out
     }
 
+    /// The log with only the states `kept` marks counted as measured.
+    pub fn keeping(&self, kept: &[bool]) -> Self {
+        let mut out = self.clone();
+        for (m, k) in out.measured.iter_mut().zip(kept) {
+            *m &= *k;
+        }
+        out
+    }
+
     /// The samples `range` of the log.
     pub fn slice(&self, range: std::ops::Range<usize>) -> Self {
         Self {

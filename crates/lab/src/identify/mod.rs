@@ -759,6 +759,17 @@ pub fn identify<R: Robot>(
         .try_into()
         .map_err(|e: toml::de::Error| bad(e.to_string()))?;
     let exp = R::build(scenario)?;
+    // Only the states the replayed plant predicts are compared with the log.
+    let kept = log.keeping(&exp.replayed_states(settings.against));
+    let log = &kept;
+    if !log.measured.iter().any(|m| *m) {
+        return Err(bad(format!(
+            "{}: the log measures none of the states {}'s `{}` plant predicts",
+            log.source.display(),
+            R::NAME,
+            settings.against.label()
+        )));
+    }
     let timing = exp.timing();
     log.check_period(timing.control_dt())?;
     let seg_len = ((settings.segment / timing.control_dt()).round() as usize).max(2);

@@ -224,6 +224,33 @@ impl BallbotExperiment {
         m.offset = Vector3::new(s.ghost_offset[0], s.ghost_offset[1], 0.0);
         Ok(m)
     }
+    /// The commanded planar model on the physics' body (the scenario's `physics.*` scales)
+    /// in the measured state `x`, for replaying a log; refused for `model = "drives"`, whose
+    /// speed loops hold state a log does not record.
+    pub fn replay_model(&self, x: &DVector<f64>) -> Result<ModelBallbot, RobotError> {
+        let s = &self.scenario;
+        if s.model != ModelKind::Commanded {
+            return Err(RobotError::Config(
+                "model = \"drives\": its speed loops' integrators are not in a log, so it cannot be replayed from a logged state; replay the commanded planar model with `--set model=commanded`".into(),
+            ));
+        }
+        let planar = planar_from_urdf(&self.physics_urdf, s.gravity)?;
+        let mechanics = ModelBallbot::commanded(match s.mode {
+            ReferenceMode::Model => Planar::Thesis(planar),
+            ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
+                length: planar.length,
+                gravity: s.gravity,
+            }),
+        });
+        Ok(ModelBallbot::at_state(
+            mechanics,
+            BallDrive::commanded(),
+            OmniKinematics::new(&self.params),
+            x,
+            s.dt,
+            self.urdf.clone(),
+        ))
+    }
     /// The figures of a run: against the path (sampled at the physics' ticks), after the
     /// push, the physics' motor voltages, and the model's lean against the physics'.
     pub fn ballbot_metrics(&self, run: &Run) -> BallbotMetrics {

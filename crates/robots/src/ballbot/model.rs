@@ -189,9 +189,32 @@ impl ModelBallbot {
         dt: f64,
         urdf: Arc<UrdfModel>,
     ) -> Self {
+        let mut x = DVector::zeros(STATES.len());
+        x[0] = lean[0];
+        x[4] = lean[1];
+        Self::at_state(mechanics, drive, kinematics, &x, dt, urdf)
+    }
+
+    /// In the physics' measured state `x` ([`STATES`]): the leans, their rates, the ball's
+    /// position and velocity in each plane (the model's own state; the rest of `x` is
+    /// derived from it or absent from the model, and is not read). The same conditions on
+    /// `drive` as [`ModelBallbot::new`].
+    pub fn at_state(
+        mechanics: PlanarMechanics,
+        drive: BallDrive,
+        kinematics: OmniKinematics,
+        state: &DVector<f64>,
+        dt: f64,
+        urdf: Arc<UrdfModel>,
+    ) -> Self {
+        // The inverse of `state()`'s map: the model leans the other way round.
         let mut x = DVector::zeros(8);
-        x[0] = -lean[0];
-        x[4] = -lean[1];
+        for o in [0usize, 4] {
+            x[o] = -state[o];
+            x[o + 1] = -state[o + 1];
+            x[o + 2] = state[o + 2];
+            x[o + 3] = state[o + 3];
+        }
         Self {
             plant: ModelPlant::driven(mechanics, drive, x, dt, Box::new(|_| Vec::new())),
             kinematics,

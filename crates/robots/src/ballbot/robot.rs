@@ -66,6 +66,29 @@ impl Robot for BallbotExperiment {
     const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
     const ACTION_LEVELS: &'static [ActionLevel] = &[VOLTAGE_LEVEL];
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
+    /// The body's mass and centre-of-mass height, against the planar model (the model read
+    /// on the physics' scaled body: the fitted values are the effective ones that make the
+    /// simplification follow the log). The Rapier ballbot has no replay from a logged state
+    /// (ball, body, wheels and rollers in contact mid-motion), so nothing is fitted against
+    /// the physics.
+    const FIT_KEYS: &'static [twinlab_lab::fit_key::FitKey] = &[
+        twinlab_lab::fit_key::FitKey {
+            key: "physics.body_mass_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["lean_x", "lean_y", "ball_x", "ball_y"],
+            in_models: true,
+        },
+        twinlab_lab::fit_key::FitKey {
+            key: "physics.body_com_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["lean_x", "lean_y", "lean_x_rate", "lean_y_rate"],
+            in_models: true,
+        },
+    ];
 
     /// Validates, loads and designs.
     fn build(scenario: BallbotScenario) -> RobotResult<Self> {
@@ -147,6 +170,27 @@ impl Robot for BallbotExperiment {
     fn assets(&self) -> Vec<std::path::PathBuf> {
         let s = &self.scenario;
         vec![s.params.clone(), s.urdf.clone(), s.ideal_urdf.clone()]
+    }
+    /// The planar model in the logged state, driven by the logged commanded accelerations
+    /// (`model = "commanded"`; the `drives` model's speed loops hold integrator state that
+    /// no log records), on the physics' body (its `physics.*` scales).
+    fn replay_plant(
+        &self,
+        role: Role,
+        x: &DVector<f64>,
+        _history: &[DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        match role {
+            Role::Model(_) => Ok(Some(Box::new(self.replay_model(x)?))),
+            _ => Ok(None),
+        }
+    }
+    /// The planar model predicts the leans, their rates and the ball in each plane; the
+    /// heading, the wheel speeds and the body rates it derives or leaves at zero.
+    fn replayed_states(&self, role: Role) -> Vec<bool> {
+        (0..STATES.len())
+            .map(|i| role == Role::Physics || i < 8)
+            .collect()
     }
     fn inner_loop(
         &self,
