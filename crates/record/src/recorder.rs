@@ -39,12 +39,19 @@ struct Pending {
 }
 
 /// How many samples of an entity are gathered before they are sent as one column chunk.
-const BATCH: usize = 200;
+///
+/// The file's footer (which `rerun rrd verify` reads) keeps an entry per chunk in memory
+/// until the recording is finished, so the chunk count sets how memory grows with a run's
+/// duration: at 200 samples a chunk, the ballbot's 50 Hz recording grew the peak RSS by
+/// 53 MB from 600 s to 3,600 s of simulated time; at 2,000 by a tenth of that
+/// (`bench/run_memory.sh`). A batch of 2,000 holds at most 2,000 samples per entity in
+/// memory (the most a hard kill can lose of the file).
+const BATCH: usize = 2000;
 
 /// A headless `.rrd` recording.
 ///
 /// Time series (scalars and link poses) are gathered per entity and sent as columns every
-/// 200 samples: one serialisation per batch instead of one per sample, which makes 100 Hz
+/// 2,000 samples: one serialisation per batch instead of one per sample, which makes 100 Hz
 /// recording cost a few percent of a run. Pending samples are sent by [`Recorder::finish`]
 /// and when the recorder is dropped (also while a panic unwinds), so a run that stops early
 /// still leaves everything it computed in the file.
