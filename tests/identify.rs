@@ -194,16 +194,18 @@ fn figure_eight(dir: &Path, sets: &[&str]) -> PathBuf {
 }
 
 /// The equation-error first guess (a linear regression of the logged specific force, no
-/// replay) against the physics' true perturbation: thrust within 1.5% and drag within 3%,
-/// from the noisy log. The bounds are what a regression on finite-differenced velocities
-/// (2 mm/s noise, 5 ms periods: ~0.6 m/s² of noise per sample over 600 samples) with the
-/// nominal motor lag (the log's is 1.3× slower) reaches; the replay fit then refines it.
+/// replay) against the physics' true perturbation: thrust within 1.5%, drag within 3% and,
+/// where the slice pins it, `k_h` (a term a tenth of the drag's at the figure-eight's
+/// speeds) within 5%, from the noisy log; every fitted interval holds the truth. The bounds are what a regression on finite-differenced velocities (2 mm/s
+/// noise, 5 ms periods: ~0.6 m/s² of noise per sample over 600 samples) reaches; the
+/// replay fit then refines it.
 #[test]
 fn the_quadrotor_first_guess_lands_near_the_truth_and_the_fit_starts_from_it() {
     let dir = tempfile::tempdir().unwrap();
     let sets = [
         "physics.drag_scale=[1.5, 1.5, 1.0]",
         "physics.thrust_scale=0.95",
+        "physics.kh_scale=2",
     ];
     let log = figure_eight(dir.path(), &sets);
     let q = robot("quadrotor");
@@ -212,22 +214,25 @@ fn the_quadrotor_first_guess_lands_near_the_truth_and_the_fit_starts_from_it() {
         "physics.drag_scale[0]",
         "physics.drag_scale[1]",
         "physics.thrust_scale",
+        "physics.kh_scale",
     ];
     let r = fit(q.as_ref(), &base, &log, &keys, 2e-3, 7, 0.0);
     print(&r);
-    for (p, (truth, tol)) in r
-        .parameters
-        .iter()
-        .zip([(1.5, 0.03), (1.5, 0.03), (0.95, 0.015)])
+    for (p, (truth, tol)) in
+        r.parameters
+            .iter()
+            .zip([(1.5, 0.03), (1.5, 0.03), (0.95, 0.015), (2.0, 0.05)])
     {
-        let g = p
-            .first_guess
-            .unwrap_or_else(|| panic!("{}: no first guess", p.key));
-        assert!(
-            (g / truth - 1.0).abs() < tol,
-            "{}: guess {g}, truth {truth}",
-            p.key
-        );
+        match p.first_guess {
+            Some(g) => assert!(
+                (g / truth - 1.0).abs() < tol,
+                "{}: guess {g}, truth {truth}",
+                p.key
+            ),
+            // `k_h`'s term is small: a slice this short may not pin it to a tenth, and then
+            // it has no guess (the fit starts it from the scenario's value).
+            None => assert_eq!(p.key, "physics.kh_scale", "no first guess"),
+        }
         assert!(p.interval[0] <= truth && truth <= p.interval[1], "{p:?}");
     }
 }

@@ -207,8 +207,8 @@ impl QuadrotorExperiment {
         self.physics_at(pose, i.velocity, i.body_rates)
     }
 
-    /// The configuration the physics plant flies: the scenario's `physics.drag_scale` and
-    /// `physics.time_constant_scale` on the configuration's values (the cascade and the
+    /// The configuration the physics plant flies: the scenario's `physics.drag_scale`,
+    /// `physics.kh_scale` and `physics.time_constant_scale` on the configuration's values (the cascade and the
     /// model keep the configuration's).
     pub fn physics_config(&self) -> QuadrotorConfig {
         let mut c = self.config.clone();
@@ -217,6 +217,7 @@ impl QuadrotorExperiment {
             *d *= s;
         }
         c.motor.time_constant *= p.time_constant_scale;
+        c.drag.kh *= p.kh_scale;
         c
     }
 

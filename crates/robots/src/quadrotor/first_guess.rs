@@ -1,5 +1,5 @@
 //! The quadrotor's equation-error first guess for the keys that enter its translational
-//! dynamics linearly: the physics' thrust scale and its rotor-drag scales.
+//! dynamics linearly: the physics' thrust scale and its rotor-drag scales (`d` and `k_h`).
 //!
 //! In the body frame the specific force is (eqs. 8, 13 of the rotor-drag model)
 //!
@@ -11,12 +11,13 @@
 //! period `[t_k, t_{k+1}]` the mean acceleration is exactly `(v_{k+1} − v_k) / Δ` and the
 //! drive's mean thrust is computed at the physics step, so the per-axis regressions
 //!
-//! - body z: `f_z − k_h v_h² = (s / m) T − d_z v_z`,
+//! - body z: `f_z − k_h v_h² = (s / m) T − d_z v_z` (with `k_h` among the keys asked,
+//!   `f_z = (s / m) T − d_z v_z + k_h v_h²`),
 //! - body x: `f_x = −d_x v_x`, body y: `f_y = −d_y v_y`,
 //!
-//! are linear in `s / m`, `d_x`, `d_y`, `d_z` (attitude and velocity taken at the period's
+//! are linear in `s / m`, `d_x`, `d_y`, `d_z`, `k_h` (attitude and velocity taken at the period's
 //! middle). Least squares on them gives the thrust scale at the scenario's mass and each
-//! drag scale against the configuration's coefficient. The replay fit then refines all the
+//! drag scale (and `k_h`'s) against the configuration's coefficient. The replay fit then refines all the
 //! keys together; this only sets where it starts.
 
 use super::experiment::QuadrotorExperiment;
@@ -25,6 +26,7 @@ use twinlab_lab::identify::log::Log;
 
 /// The thrust-scale and drag-scale keys the guess can give.
 const THRUST: &str = "physics.thrust_scale";
+const KH: &str = "physics.kh_scale";
 const DRAG: [&str; 3] = [
     "physics.drag_scale[0]",
     "physics.drag_scale[1]",
@@ -92,7 +94,7 @@ pub fn first_guess(
     keys: &[&str],
 ) -> Vec<(String, f64)> {
     let wanted = |k: &str| keys.contains(&k);
-    if !(wanted(THRUST) || DRAG.iter().any(|k| wanted(k))) || log.len() < 10 {
+    if !(wanted(THRUST) || wanted(KH) || DRAG.iter().any(|k| wanted(k))) || log.len() < 10 {
         return Vec::new();
     }
     // Velocity (3–5), attitude (6–9) and voltage (13) must all be measured.
@@ -113,7 +115,12 @@ pub fn first_guess(
     let quat =
         |x: &DVector<f64>| UnitQuaternion::from_quaternion(Quaternion::new(x[6], x[7], x[8], x[9]));
     let velocity = |x: &DVector<f64>| Vector3::new(x[3], x[4], x[5]);
-    let (mut fz, mut xz) = (DVector::zeros(n), DMatrix::zeros(n, 2));
+    // With `k_h` asked, its term is a third regressor; otherwise the scenario's is taken off.
+    let fit_kh = wanted(KH);
+    let (mut fz, mut xz) = (
+        DVector::zeros(n),
+        DMatrix::zeros(n, 2 + usize::from(fit_kh)),
+    );
     let (mut fx, mut vx) = (DVector::zeros(n), DMatrix::zeros(n, 1));
     let (mut fy, mut vy) = (DVector::zeros(n), DMatrix::zeros(n, 1));
     for k in 0..n {
@@ -124,9 +131,14 @@ pub fn first_guess(
         let v_body = q.inverse() * ((velocity(a) + velocity(b)) / 2.0);
         let f = q.inverse() * (accel + Vector3::new(0.0, 0.0, g));
         let vh = v_body.x + v_body.y;
-        fz[k] = f.z - cfg.drag.kh * vh * vh;
         xz[(k, 0)] = thrusts[k];
         xz[(k, 1)] = -v_body.z;
+        if fit_kh {
+            fz[k] = f.z;
+            xz[(k, 2)] = vh * vh;
+        } else {
+            fz[k] = f.z - cfg.drag.kh * vh * vh;
+        }
         fx[k] = f.x;
         vx[(k, 0)] = -v_body.x;
         fy[k] = f.y;
@@ -136,6 +148,13 @@ pub fn first_guess(
     let vertical = solve(xz, fz);
     if let (true, Some(thrust_over_mass)) = (wanted(THRUST), vertical[0]) {
         out.push((THRUST.to_string(), thrust_over_mass * mass));
+    }
+    if let (true, Some(kh), true) = (
+        fit_kh,
+        vertical.get(2).copied().flatten(),
+        exp.config.drag.kh > 0.0,
+    ) {
+        out.push((KH.to_string(), kh / exp.config.drag.kh));
     }
     let drags = [solve(vx, fx)[0], solve(vy, fy)[0], vertical[1]];
     for ((key, d), nominal) in DRAG.iter().zip(drags).zip(exp.config.drag.d) {

@@ -97,6 +97,14 @@ impl Robot for QuadrotorExperiment {
             in_models: false,
         },
         FitKey {
+            key: "physics.kh_scale",
+            lower: 0.0,
+            upper: 10.0,
+            unit: "1",
+            explains: &["vz", "pz"],
+            in_models: false,
+        },
+        FitKey {
             key: "physics.time_constant_scale",
             lower: 0.2,
             upper: 5.0,

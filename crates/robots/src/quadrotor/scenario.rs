@@ -173,6 +173,9 @@ pub struct QuadPhysics {
     pub drag_scale: [f64; 3],
     /// The motors' time constant relative to the configuration's.
     pub time_constant_scale: f64,
+    /// The rotor drag's thrust term `k_h` (eq. 13: `k_h v_h²` along the body's z) relative
+    /// to the configuration's.
+    pub kh_scale: f64,
 }
 
 impl Default for QuadPhysics {
@@ -183,6 +186,7 @@ impl Default for QuadPhysics {
             thrust_scale: 1.0,
             drag_scale: [1.0; 3],
             time_constant_scale: 1.0,
+            kh_scale: 1.0,
         }
     }
 }
@@ -265,6 +269,12 @@ impl QuadrotorScenario {
                 "a factor from 0 to 10",
             )?;
         }
+        check(
+            fin(ph.kh_scale) && (0.0..=10.0).contains(&ph.kh_scale),
+            "physics.kh_scale",
+            ph.kh_scale,
+            "a factor from 0 to 10",
+        )?;
         check(
             fin(s.eight_laps) && s.eight_laps >= 1.0 && s.eight_laps <= 100.0,
             "eight_laps",
