@@ -196,9 +196,10 @@ fn figure_eight(dir: &Path, sets: &[&str]) -> PathBuf {
 /// The equation-error first guess (a linear regression of the logged specific force, no
 /// replay) against the physics' true perturbation: thrust within 1.5%, drag within 3% and,
 /// where the slice pins it, `k_h` (a term a tenth of the drag's at the figure-eight's
-/// speeds) within 5%, from the noisy log; every fitted interval holds the truth. The bounds are what a regression on finite-differenced velocities (2 mm/s
-/// noise, 5 ms periods: ~0.6 m/s² of noise per sample over 600 samples) reaches; the
-/// replay fit then refines it.
+/// speeds) within 5%, from the noisy log; every fitted interval holds the truth. The
+/// bounds are what a regression on finite-differenced velocities (2 mm/s noise, 5 ms
+/// periods: ~0.6 m/s² of noise per sample over 600 samples) reaches; the replay fit then
+/// refines it.
 #[test]
 fn the_quadrotor_first_guess_lands_near_the_truth_and_the_fit_starts_from_it() {
     let dir = tempfile::tempdir().unwrap();
