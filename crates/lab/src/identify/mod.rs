@@ -904,9 +904,12 @@ pub fn identify<R: Robot>(
     let cov = full.view((0, 0), (p, p)).into_owned() * s2;
     let widths = DVector::from_iterator(p, bounds.iter().map(|[lo, hi]| hi - lo));
     let w = DMatrix::from_diagonal(&widths);
-    // Information about the keys (start states eliminated), each scaled by its range.
-    let information = (full.view((0, 0), (p, p)).into_owned())
-        .pseudo_inverse(1e-13)
+    // Information about the keys (start states eliminated), each scaled by its range. The
+    // cut-off is relative: a noise-free log's covariance can lie far below any absolute one.
+    let key_block = full.view((0, 0), (p, p)).into_owned();
+    let cut = 1e-13 * key_block.norm().max(1e-300);
+    let information = key_block
+        .pseudo_inverse(cut)
         .map_err(|e| IdentifyError::Fit(e.to_string()))?;
     let scaled_information = &w * &information * &w;
     let mut singular: Vec<f64> = scaled_information
