@@ -335,7 +335,12 @@ impl<R: Robot> LabRobot for Lab<R> {
         progress: &mut dyn FnMut(&str),
     ) -> Result<(crate::identify::Report, toml::Value), LabError> {
         use crate::identify::{identify, log::Log, with_values};
-        let mut log = Log::read(log, R::NAME, R::STATES, R::INPUTS).map_err(|e| self.err()(&e))?;
+        let replay_inputs = self.experiment(v)?.replay_inputs(settings.against);
+        let inputs = replay_inputs.as_ref().map_or(R::INPUTS, |r| r.signals);
+        let mut log = Log::read(log, R::NAME, R::STATES, inputs).map_err(|e| self.err()(&e))?;
+        if let Some(r) = &replay_inputs {
+            log = log.aligned(r);
+        }
         if let Some((sigma, seed)) = noise {
             if !(sigma.is_finite() && sigma >= 0.0) {
                 return Err(self.err()(&format!(

@@ -255,6 +255,12 @@ pub trait Robot: Sized + Send + Sync + 'static {
     fn first_guess(&self, _log: &crate::identify::log::Log, _keys: &[&str]) -> Vec<(String, f64)> {
         Vec::new()
     }
+    /// The inputs the `role` plant's replay is driven by, where they are not
+    /// [`Robot::INPUTS`] (`None`, the default): `identify` reads these columns from the log
+    /// instead.
+    fn replay_inputs(&self, _role: Role) -> Option<crate::identify::log::ReplayInputs> {
+        None
+    }
     /// Which of the robot's states the `role` plant's replay predicts (all by default):
     /// `identify` compares only those with the log. A simplified model that leaves a state
     /// out, or derives it from the others, says so here.

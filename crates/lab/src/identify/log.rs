@@ -30,6 +30,22 @@ pub struct Log {
     pub u: Vec<DVector<f64>>,
     /// Which states the log measures.
     pub measured: Vec<bool>,
+    /// Whether the log is twinlab's own `run` table (`physics.<signal>` columns) rather
+    /// than a user's.
+    pub own_layout: bool,
+}
+
+/// The inputs a replay is driven by where they are not the robot's [`crate::Robot::INPUTS`]
+/// (the ballbot's motor voltages, say, which its speed loops compute inside the plant).
+#[derive(Clone, Copy, Debug)]
+pub struct ReplayInputs {
+    /// The signals, read as the log's input columns.
+    pub signals: &'static [crate::signal::Signal],
+    /// Whether twinlab's own run logs hold them as the physics plant's telemetry, which is
+    /// read after each step: the row after a tick holds what was applied from it on. A
+    /// user's log holds each input on the row it is applied from, as the robot's own
+    /// inputs are.
+    pub telemetry: bool,
 }
 
 /// Why a log cannot be used.
@@ -131,6 +147,7 @@ fn split_unit(cell: &str) -> (String, Option<String>) {
 
 /// Where the robot's signals lie in a table's columns.
 struct Layout {
+    own: bool,
     time: usize,
     states: Vec<Option<usize>>,
     inputs: Vec<usize>,
@@ -208,6 +225,7 @@ impl Layout {
             input_cols.push(i);
         }
         Ok(Self {
+            own,
             time,
             states: state_cols,
             inputs: input_cols,
@@ -222,6 +240,7 @@ impl Layout {
             x: Vec::new(),
             u: Vec::new(),
             measured: self.states.iter().map(Option::is_some).collect(),
+            own_layout: self.own,
         }
     }
 
@@ -399,6 +418,18 @@ impl Log {
         Ok(log)
     }
 
+    /// The log with its inputs read as `inputs` says: in twinlab's own layout, telemetry
+    /// inputs move up a row (each row then holds what was applied from its time on, and
+    /// the last row, whose input no replay reads, keeps its own); otherwise unchanged.
+    pub fn aligned(mut self, inputs: &ReplayInputs) -> Self {
+        if inputs.telemetry && self.own_layout && self.u.len() > 1 {
+            self.u.rotate_left(1);
+            let n = self.u.len();
+            self.u[n - 1] = self.u[n - 2].clone();
+        }
+        self
+    }
+
     /// The number of samples.
     pub fn len(&self) -> usize {
         self.t.len()
@@ -460,6 +491,63 @@ impl Log {
             x: self.x[range.clone()].to_vec(),
             u: self.u[range].to_vec(),
             measured: self.measured.clone(),
+            own_layout: self.own_layout,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::signals;
+
+    const STATES: [Signal; 1] = signals(["x"], ["m"]);
+    const VOLTS: [Signal; 1] = signals(["volts"], ["V"]);
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// Telemetry inputs of twinlab's own table move up a row, a user's stay: the two logs
+    /// below say the same thing (voltage 1 V from t = 0, 2 V from t = 0.1), the first as the
+    /// runner records telemetry (after the step it was applied over), the second as a user
+    /// writes an input (on the row it is applied from).
+    #[test]
+    fn telemetry_inputs_of_an_own_log_move_up_a_row() {
+        let dir = tempfile::tempdir().unwrap();
+        let inputs = ReplayInputs {
+            signals: &VOLTS,
+            telemetry: true,
+        };
+        let own = write(
+            dir.path(),
+            "own.csv",
+            "t,physics.x,physics.volts\n0,0,0\n0.1,1,1\n0.2,2,2\n",
+        );
+        let user = write(
+            dir.path(),
+            "user.csv",
+            "t [s],x [m],volts [V]\n0,0,1\n0.1,1,2\n0.2,2,2\n",
+        );
+        let read = |p: &Path| {
+            Log::read(p, "r", &STATES, &VOLTS)
+                .unwrap()
+                .aligned(&inputs)
+                .u
+                .iter()
+                .map(|u| u[0])
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(read(&own), vec![1.0, 2.0, 2.0]);
+        assert_eq!(read(&user), vec![1.0, 2.0, 2.0]);
+        // Inputs that are not telemetry are read as they are.
+        let plain = ReplayInputs {
+            telemetry: false,
+            ..inputs
+        };
+        let log = Log::read(&own, "r", &STATES, &VOLTS).unwrap();
+        assert_eq!(log.clone().aligned(&plain).u, log.u);
     }
 }
