@@ -35,7 +35,7 @@ impl BallbotStage {
         let loop_every = speed_loop_steps(&exp.params, s.dt);
         Ok(Self {
             drives: (0..3)
-                .map(|_| Drive::new(&exp.params, s.dt * loop_every as f64))
+                .map(|_| Drive::new(&exp.physics_params, s.dt * loop_every as f64))
                 .collect(),
             loop_every,
             steps: 0,

@@ -90,8 +90,11 @@ pub struct BallbotExperiment {
     pub urdf: Arc<UrdfModel>,
     /// The physics plant's body: the URDF's, the body scaled by `scenario.physics`.
     pub physics_urdf: Arc<UrdfModel>,
-    /// The parameter file.
+    /// The parameter file (what the controller and the models read).
     pub params: BallbotParams,
+    /// The physics plant's parameters: the file's, the motors' constants scaled by
+    /// `scenario.physics`.
+    pub physics_params: BallbotParams,
     /// The planar model with the URDF's constants (what the ghost runs).
     pub planar: PlanarBallbot,
     /// The planar model the gain was designed on and its linearisation.
@@ -134,7 +137,7 @@ impl BallbotExperiment {
         let s = &self.scenario;
         let mut p = PhysicsBallbot::new(
             self.physics_urdf.clone(),
-            self.params.clone(),
+            self.physics_params.clone(),
             self.physics_settings(),
         )?;
         p.tilt(s.initial.lean_x, s.initial.lean_y, s.initial.yaw);
@@ -224,28 +227,44 @@ impl BallbotExperiment {
         m.offset = Vector3::new(s.ghost_offset[0], s.ghost_offset[1], 0.0);
         Ok(m)
     }
-    /// The commanded planar model on the physics' body (the scenario's `physics.*` scales)
-    /// in the measured state `x`, for replaying a log; refused for `model = "drives"`, whose
-    /// speed loops hold state a log does not record.
+    /// The planar model of the scenario's kind on the physics' body and motors (the
+    /// scenario's `physics.*` scales) in the measured state `x`, for replaying a log: the
+    /// commanded model driven by the logged `a_ref`, or the model with drives driven by the
+    /// logged motor voltages (its speed loops, whose integrators no log records, bypassed;
+    /// [`super::voltages::replay_inputs`]).
     pub fn replay_model(&self, x: &DVector<f64>) -> Result<ModelBallbot, RobotError> {
         let s = &self.scenario;
-        if s.model != ModelKind::Commanded {
-            return Err(RobotError::Config(
-                "model = \"drives\": its speed loops' integrators are not in a log, so it cannot be replayed from a logged state; replay the commanded planar model with `--set model=commanded`".into(),
-            ));
-        }
         let planar = planar_from_urdf(&self.physics_urdf, s.gravity)?;
-        let mechanics = ModelBallbot::commanded(match s.mode {
-            ReferenceMode::Model => Planar::Thesis(planar),
-            ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
-                length: planar.length,
-                gravity: s.gravity,
-            }),
-        });
+        let kinematics = OmniKinematics::new(&self.params);
+        let (mechanics, drive) = match s.model {
+            ModelKind::Commanded => (
+                ModelBallbot::commanded(match s.mode {
+                    ReferenceMode::Model => Planar::Thesis(planar),
+                    ReferenceMode::Direct => Planar::Acceleration(AccelerationDriven {
+                        length: planar.length,
+                        gravity: s.gravity,
+                    }),
+                }),
+                BallDrive::commanded(),
+            ),
+            ModelKind::Drives => {
+                let drives = (0..3)
+                    .map(|_| Drive::new(&self.physics_params, s.dt))
+                    .collect();
+                (
+                    PlanarMechanics::Inertial(inertial_planars(
+                        &self.physics_urdf,
+                        &self.physics_params,
+                        &planar,
+                    )?),
+                    BallDrive::voltages(drives, kinematics.clone(), s.dt),
+                )
+            }
+        };
         Ok(ModelBallbot::at_state(
             mechanics,
-            BallDrive::commanded(),
-            OmniKinematics::new(&self.params),
+            drive,
+            kinematics,
             x,
             s.dt,
             self.urdf.clone(),

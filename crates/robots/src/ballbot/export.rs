@@ -61,7 +61,8 @@ impl BallbotExperiment {
             contype,
             conaffinity,
         };
-        let m = &p.motor;
+        // The physics' motors (their constants scaled as the scenario says).
+        let m = &self.physics_params.motor;
         let stall_torque =
             m.motor_constant * m.supply_voltage / m.resistance * m.gear_ratio * m.gear_efficiency;
         let time_constant = (1.0 / (std::f64::consts::TAU * s.contact_frequency)).max(2.0 * s.dt);

@@ -80,6 +80,9 @@ pub enum BallDrive {
         steps: u64,
         /// The torques of the last step on the ball per plane (N·m).
         torques: DVector<f64>,
+        /// Whether the inputs are the motors' terminal voltages (a replay of logged
+        /// voltages, the speed loops bypassed) rather than wheel-speed references.
+        voltages: bool,
     },
 }
 
@@ -105,7 +108,19 @@ impl BallDrive {
             dt,
             steps: 0,
             torques: DVector::zeros(2),
+            voltages: false,
         }
+    }
+
+    /// The motors driven by their terminal voltages (input entries 0–2, V), the speed
+    /// loops bypassed: what a logged voltage is replayed on. Each motor starts in its
+    /// electrical steady state at its first voltage (`L / R` is below a physics step).
+    pub fn voltages(drives: Vec<Drive>, kinematics: OmniKinematics, dt: f64) -> Self {
+        let mut drive = Self::drives(drives, 1, kinematics, dt);
+        if let Self::Drives { voltages, .. } = &mut drive {
+            *voltages = true;
+        }
+        drive
     }
 }
 
@@ -124,9 +139,16 @@ impl Actuator for BallDrive {
             Self::Commanded { a_ref } if u.len() >= 5 => {
                 *a_ref = DVector::from_vec(vec![u[3], u[4]]);
             }
-            Self::Drives { drives, .. } => {
+            Self::Drives {
+                drives, voltages, ..
+            } => {
                 for (d, r) in drives.iter_mut().zip(u.iter()) {
-                    d.reference = if r.is_finite() { *r } else { 0.0 };
+                    let r = if r.is_finite() { *r } else { 0.0 };
+                    if *voltages {
+                        d.voltage = Some(r);
+                    } else {
+                        d.reference = r;
+                    }
                 }
             }
             Self::Commanded { .. } => {}
@@ -142,11 +164,17 @@ impl Actuator for BallDrive {
                 dt,
                 steps,
                 torques,
+                voltages,
             } => {
                 let update = steps.is_multiple_of(*loop_every);
-                *steps += 1;
                 let m = kinematics.matrix();
                 let speeds = m * relative_ball_rate(x, kinematics.ball_radius);
+                if *voltages && *steps == 0 {
+                    for (d, w) in drives.iter_mut().zip(speeds.iter()) {
+                        d.settle(*w);
+                    }
+                }
+                *steps += 1;
                 let wheel_torques =
                     Vector3::from_fn(|i, _| drives[i].step(speeds[i], speeds[i], update, *dt));
                 let on_ball = m.transpose() * wheel_torques;

@@ -1,8 +1,9 @@
 //! A DC gearmotor: voltage → current through the armature's resistance and inductance
 //! against the back-EMF, → torque through the gear. The current obeys
-//! `L di/dt = V − R i − k N ω` (ω the wheel speed); over one step with V and ω held it is
+//! `L di/dt = V − R i − k_e N ω` (ω the wheel speed); over one step with V and ω held it is
 //! integrated exactly (the electrical time constant L/R is shorter than a physics step),
-//! and the torque of the step is the step's mean current times `η N k`.
+//! and the torque of the step is the step's mean current times `η N k_t`. The two constants
+//! are one (`motor_constant`) unless the parameter file gives `back_emf_constant`.
 
 use super::params::MotorSection;
 
@@ -49,13 +50,27 @@ impl DcMotor {
         self.current
     }
 
-    /// The steady current at voltage `v` and wheel speed `w`: `(v − k N w) / R`.
-    pub fn steady_current(&self, v: f64, wheel_speed: f64) -> f64 {
-        let m = &self.spec;
-        (v - m.motor_constant * m.gear_ratio * wheel_speed) / m.resistance
+    /// The back-EMF constant k_e at the motor shaft (V·s/rad).
+    pub fn back_emf_constant(&self) -> f64 {
+        self.spec
+            .back_emf_constant
+            .unwrap_or(self.spec.motor_constant)
     }
 
-    /// Torque per ampere at the wheel, `η N k` (N·m/A).
+    /// The steady current at voltage `v` and wheel speed `w`: `(v − k_e N w) / R`.
+    pub fn steady_current(&self, v: f64, wheel_speed: f64) -> f64 {
+        let m = &self.spec;
+        (v - self.back_emf_constant() * m.gear_ratio * wheel_speed) / m.resistance
+    }
+
+    /// Sets the current to its steady value at the terminal voltage and `wheel_speed`
+    /// (rad/s): the motor as it is after running a while at both (the electrical time
+    /// constant `L / R` is well below a physics step).
+    pub fn settle(&mut self, wheel_speed: f64) {
+        self.current = self.steady_current(self.voltage, wheel_speed);
+    }
+
+    /// Torque per ampere at the wheel, `η N k_t` (N·m/A).
     pub fn torque_constant(&self) -> f64 {
         let m = &self.spec;
         m.gear_efficiency * m.gear_ratio * m.motor_constant
@@ -85,6 +100,7 @@ mod tests {
             resistance: 2.0,
             inductance: 1e-3,
             motor_constant: 0.01,
+            back_emf_constant: None,
             gear_ratio: 30.0,
             gear_efficiency: 0.5,
             rotor_inertia: 1e-6,

@@ -80,6 +80,10 @@ pub struct MotorSection {
     pub inductance: f64,
     /// Motor constant at the motor shaft, k_t = k_e (N·m/A = V·s/rad).
     pub motor_constant: f64,
+    /// A back-EMF constant k_e (V·s/rad) that differs from `motor_constant` (which is then
+    /// the torque constant k_t alone); none, the default: k_e = k_t.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub back_emf_constant: Option<f64>,
     /// Gear ratio N (motor turns per wheel turn).
     pub gear_ratio: f64,
     /// Gearbox efficiency on the torque.
@@ -127,6 +131,20 @@ pub struct BallbotParams {
 }
 
 impl BallbotParams {
+    /// These parameters with the motors' torque constant scaled by `torque` and their
+    /// back-EMF constant by `back_emf` (both 1: unchanged; otherwise the back-EMF constant
+    /// is written out, since it no longer equals the torque constant).
+    pub fn with_motor_scales(&self, torque: f64, back_emf: f64) -> Self {
+        let mut p = self.clone();
+        let m = &mut p.motor;
+        let k_e = m.back_emf_constant.unwrap_or(m.motor_constant);
+        if back_emf != 1.0 || torque != 1.0 {
+            m.back_emf_constant = Some(k_e * back_emf);
+        }
+        m.motor_constant *= torque;
+        p
+    }
+
     /// Reads and checks the file; errors name the file, and the key with its valid range.
     pub fn load(path: &Path) -> Result<Self, String> {
         let text = twinlab_lab::scenario::read_toml_text(path)
@@ -244,6 +262,9 @@ impl BallbotParams {
             10.0,
             "V s/rad",
         )?;
+        if let Some(k_e) = m.back_emf_constant {
+            range("motor.back_emf_constant", k_e, 1e-4, 10.0, "V s/rad")?;
+        }
         range("motor.gear_ratio", m.gear_ratio, 0.1, 1e4, "")?;
         range(
             "motor.rotor_inertia",

@@ -186,6 +186,15 @@ impl Drive {
         }
     }
 
+    /// Puts the motor in its electrical steady state at wheel speed `wheel_speed` (rad/s)
+    /// and its open-loop voltage, if it has one (else at its last voltage).
+    pub fn settle(&mut self, wheel_speed: f64) {
+        if let Some(v) = self.voltage {
+            self.motor.set_voltage(v);
+        }
+        self.motor.settle(wheel_speed);
+    }
+
     /// One physics step of `dt`: when `update`, the PID reads `measured` (rad/s) and sets
     /// the voltage; the motor then runs at the wheel's `true_speed`. Returns the torque.
     pub fn step(&mut self, measured: f64, true_speed: f64, update: bool, dt: f64) -> f64 {

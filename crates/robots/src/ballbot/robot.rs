@@ -6,7 +6,7 @@ use super::generator::{WheelKind, BODY};
 use super::params::BallbotParams;
 use super::path::PathReference;
 use super::plants::STATES;
-use super::scenario::{BallbotScenario, BodyScales, RESET_RANGES};
+use super::scenario::{BallbotScenario, RESET_RANGES};
 use super::summary::summary;
 use super::voltages::VOLTAGE_LEVEL;
 use super::{validation, voltages};
@@ -66,11 +66,13 @@ impl Robot for BallbotExperiment {
     const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
     const ACTION_LEVELS: &'static [ActionLevel] = &[VOLTAGE_LEVEL];
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
-    /// The body's mass and centre-of-mass height, against the planar model (the model read
-    /// on the physics' scaled body: the fitted values are the effective ones that make the
-    /// simplification follow the log). The Rapier ballbot has no replay from a logged state
-    /// (ball, body, wheels and rollers in contact mid-motion), so nothing is fitted against
-    /// the physics.
+    /// The body's mass and centre-of-mass height, and the motors' torque and back-EMF
+    /// constants, against the planar model (the model read on the physics' scaled body and
+    /// motors: the fitted values are the effective ones that make the simplification follow
+    /// the log). The motor constants need the model with drives (`model = "drives"`,
+    /// replayed on the logged voltages); the commanded model does not read them. The Rapier
+    /// ballbot has no replay from a logged state (ball, body, wheels and rollers in contact
+    /// mid-motion), so nothing is fitted against the physics.
     const FIT_KEYS: &'static [twinlab_lab::fit_key::FitKey] = &[
         twinlab_lab::fit_key::FitKey {
             key: "physics.body_mass_scale",
@@ -88,6 +90,22 @@ impl Robot for BallbotExperiment {
             explains: &["lean_x", "lean_y", "lean_x_rate", "lean_y_rate"],
             in_models: true,
         },
+        twinlab_lab::fit_key::FitKey {
+            key: "physics.torque_constant_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["ball_vx", "ball_vy", "lean_x_rate", "lean_y_rate"],
+            in_models: true,
+        },
+        twinlab_lab::fit_key::FitKey {
+            key: "physics.back_emf_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["ball_vx", "ball_vy", "lean_x_rate", "lean_y_rate"],
+            in_models: true,
+        },
     ];
 
     /// Validates, loads and designs.
@@ -100,7 +118,7 @@ impl Robot for BallbotExperiment {
             WheelKind::Ideal => &s.ideal_urdf,
         })?);
         let planar = planar_from_urdf(&urdf, s.gravity)?;
-        let physics_urdf = if s.physics == BodyScales::default() {
+        let physics_urdf = if s.physics.body_is_nominal() {
             urdf.clone()
         } else {
             Arc::new(urdf.with_link_scaled(
@@ -122,10 +140,13 @@ impl Robot for BallbotExperiment {
             segments: s.path.clone(),
             heading: s.initial.yaw,
         };
+        let physics_params =
+            params.with_motor_scales(s.physics.torque_constant_scale, s.physics.back_emf_scale);
         Ok(Self {
             scenario,
             urdf,
             physics_urdf,
+            physics_params,
             params,
             planar,
             design_model,
@@ -171,9 +192,9 @@ impl Robot for BallbotExperiment {
         let s = &self.scenario;
         vec![s.params.clone(), s.urdf.clone(), s.ideal_urdf.clone()]
     }
-    /// The planar model in the logged state, driven by the logged commanded accelerations
-    /// (`model = "commanded"`; the `drives` model's speed loops hold integrator state that
-    /// no log records), on the physics' body (its `physics.*` scales).
+    /// The planar model in the logged state on the physics' body and motors (their
+    /// `physics.*` scales): the commanded model driven by the logged accelerations, or the
+    /// model with drives by the logged motor voltages.
     fn replay_plant(
         &self,
         role: Role,
@@ -183,6 +204,13 @@ impl Robot for BallbotExperiment {
         match role {
             Role::Model(_) => Ok(Some(Box::new(self.replay_model(x)?))),
             _ => Ok(None),
+        }
+    }
+    /// The motor voltages, for the model with drives.
+    fn replay_inputs(&self, role: Role) -> Option<twinlab_lab::identify::log::ReplayInputs> {
+        match role {
+            Role::Model(_) => voltages::replay_inputs(self),
+            _ => None,
         }
     }
     /// The planar model predicts the leans, their rates and the ball in each plane; the

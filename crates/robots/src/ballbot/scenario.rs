@@ -71,24 +71,39 @@ pub enum BallbotControllerKind {
     None,
 }
 
-/// How the physics plant's body differs from the URDF's, which the controller and the
-/// models keep (1: as the URDF says).
+/// How the physics plant's body and motors differ from the URDF's and the parameter
+/// file's, which the controller and the models keep (1: as they say).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
-pub struct BodyScales {
+pub struct PhysicsScales {
     /// The body's mass (its inertia with it).
     pub body_mass_scale: f64,
     /// The height of the body's centre of mass above the ball's centre (its inertia with
     /// the square: a taller body of the same shape).
     pub body_com_scale: f64,
+    /// The motors' torque constant k_t (torque per ampere) relative to the parameter
+    /// file's `motor_constant`.
+    pub torque_constant_scale: f64,
+    /// The motors' back-EMF constant k_e (volts per rad/s) relative to the parameter
+    /// file's (`back_emf_constant`, else `motor_constant`).
+    pub back_emf_scale: f64,
 }
 
-impl Default for BodyScales {
+impl Default for PhysicsScales {
     fn default() -> Self {
         Self {
             body_mass_scale: 1.0,
             body_com_scale: 1.0,
+            torque_constant_scale: 1.0,
+            back_emf_scale: 1.0,
         }
+    }
+}
+
+impl PhysicsScales {
+    /// Whether the body is the URDF's.
+    pub fn body_is_nominal(&self) -> bool {
+        self.body_mass_scale == 1.0 && self.body_com_scale == 1.0
     }
 }
 
@@ -164,8 +179,9 @@ pub struct BallbotScenario {
     pub ghost_offset: [f64; 2],
     /// Which planar model runs beside the physics.
     pub model: ModelKind,
-    /// The physics plant's body relative to the URDF's.
-    pub physics: BodyScales,
+    /// The physics plant's body and motors relative to the URDF's and the parameter
+    /// file's.
+    pub physics: PhysicsScales,
 }
 
 /// The planar model beside the physics (see [`super::model`]).
@@ -230,7 +246,7 @@ impl Default for BallbotScenario {
             ghost_offset: [0.0, 0.8],
             controller: BallbotControllerKind::Lq,
             model: ModelKind::Drives,
-            physics: BodyScales::default(),
+            physics: PhysicsScales::default(),
         }
     }
 }
@@ -297,6 +313,11 @@ impl BallbotScenario {
         for (key, v) in [
             ("physics.body_mass_scale", s.physics.body_mass_scale),
             ("physics.body_com_scale", s.physics.body_com_scale),
+            (
+                "physics.torque_constant_scale",
+                s.physics.torque_constant_scale,
+            ),
+            ("physics.back_emf_scale", s.physics.back_emf_scale),
         ] {
             check(
                 v.is_finite() && (0.1..=10.0).contains(&v),

@@ -2,7 +2,9 @@
 //! the wheel-speed loops bypassed.
 
 use super::experiment::BallbotExperiment;
+use super::scenario::ModelKind;
 use twinlab_lab::env::{ActionLevel, InnerLoop};
+use twinlab_lab::identify::log::ReplayInputs;
 use twinlab_lab::twin::Role;
 use twinlab_lab::RobotError;
 use twinlab_lab::{signals, Signal};
@@ -43,4 +45,14 @@ pub fn inner_loop(
         r: vec![0.0; 3],
         u_ref: vec![0.0; 3],
     }))
+}
+
+/// What a replay of the model is driven by: for `model = "drives"` the motor voltages
+/// ([`VOLTAGE_INPUTS`], the physics' telemetry in twinlab's own logs); `None` (the robot's
+/// inputs) for the commanded model.
+pub fn replay_inputs(exp: &BallbotExperiment) -> Option<ReplayInputs> {
+    (exp.scenario.model == ModelKind::Drives).then_some(ReplayInputs {
+        signals: &VOLTAGE_INPUTS,
+        telemetry: true,
+    })
 }
