@@ -1041,3 +1041,45 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
         );
     }
 }
+
+/// The ballbot's model with drives replays the motor voltages: a user's log of the planar
+/// states and the controller's inputs, without them, is refused naming the column, and a
+/// motor constant asked of the commanded model (which does not read it) is reported as not
+/// excited, not given a number.
+#[test]
+fn a_ballbot_log_without_voltages_is_refused_for_the_model_with_drives() {
+    let dir = tempfile::tempdir().unwrap();
+    let header = "t [s],lean_x [rad],lean_x_rate [rad/s],ball_x [m],ball_vx [m/s],lean_y [rad],lean_y_rate [rad/s],ball_y [m],ball_vy [m/s],wheel_1_ref [rad/s],wheel_2_ref [rad/s],wheel_3_ref [rad/s],a1_ref [m/s²],a2_ref [m/s²]";
+    let rows: Vec<String> = (0..400)
+        .map(|k| {
+            let t = k as f64 * 0.00125;
+            format!("{t},{},0,0,0,0,0,0,0,0,0,0,0,0", 0.01 * (t * 3.0).sin())
+        })
+        .collect();
+    let log = dir.path().join("user.csv");
+    std::fs::write(&log, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+    let run = |model: &str| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+            .args(["identify", "ballbot", "--quiet", "--against", "model"])
+            .args(["--set", &format!("model={model}"), "--duration", "0.5"])
+            .args(["--fit", "physics.torque_constant_scale", "--log"])
+            .arg(&log)
+            .arg("--out")
+            .arg(dir.path().join(model))
+            .output()
+            .unwrap()
+    };
+    let o = run("drives");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("user.csv") && err.contains("no column `voltage_1`"),
+        "{err}"
+    );
+    let o = run("commanded");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = std::fs::read_to_string(dir.path().join("commanded/index.md")).unwrap();
+    assert!(report.contains("does not excite it"), "{out}\n{report}");
+}

@@ -393,6 +393,74 @@ fn the_ballbot_planar_model_fit_gives_the_body_pendulum_length() {
     );
 }
 
+/// The ballbot's model with drives (the planar models with the ball's, body's and wheels'
+/// inertia, turned by the DC motors), replayed on the logged motor voltages, against two
+/// physics logs: the nominal one, and one whose motors have a torque constant 1.3 times and
+/// a back-EMF constant 0.8 times the parameter file's. On the nominal log the fitted
+/// constants are the model's effective ones (near 1: what the model leaves out, the yaw
+/// coupling and the rollers' contacts, costs it a little torque). The model's error enters
+/// both logs alike, so the ratio of the two fits is the perturbation, to the second-order
+/// change of that error with the motors: 2% is allowed (measured: 0.3%).
+#[test]
+fn the_ballbot_drives_model_fit_follows_the_physics_motor_constants() {
+    let dir = tempfile::tempdir().unwrap();
+    let sets = ["duration=14"];
+    let nominal = make_log(dir.path(), "ballbot", &sets, "n");
+    let perturbed = make_log(
+        dir.path(),
+        "ballbot",
+        &[
+            "duration=14",
+            "physics.torque_constant_scale=1.3",
+            "physics.back_emf_scale=0.8",
+        ],
+        "p",
+    );
+    let b = robot("ballbot");
+    let base = scenario(b.as_ref(), &["duration=14", "model=\"drives\""]);
+    let settings = Settings {
+        keys: vec![
+            "physics.torque_constant_scale".into(),
+            "physics.back_emf_scale".into(),
+        ],
+        against: Role::Model("model"),
+        ..Default::default()
+    };
+    let fit_of = |log: &Path, noise: Option<(f64, u64)>| {
+        let r = b
+            .identify(&base, log, &settings, noise, &mut |_| {})
+            .unwrap()
+            .0;
+        print(&r);
+        assert!(r.parameters.iter().all(|p| p.identifiable), "{r:?}");
+        r
+    };
+    // Without added noise the log's noise level is the integrator's (~1e-7 rad): the keys'
+    // covariance then lies far below any absolute cut-off, and they must still be reported
+    // as identified.
+    fit_of(&nominal, None);
+    let (n, p) = (
+        fit_of(&nominal, Some((1e-3, 1))),
+        fit_of(&perturbed, Some((1e-3, 1))),
+    );
+    for (k, truth) in [(0, 1.3), (1, 0.8)] {
+        let effective = n.parameters[k].fitted;
+        assert!((effective - 1.0).abs() < 0.05, "nominal {effective}");
+        let ratio = p.parameters[k].fitted / effective;
+        assert!(
+            (ratio / truth - 1.0).abs() < 0.02,
+            "{}: {ratio} against {truth}",
+            n.parameters[k].key
+        );
+    }
+    // The calibrated model predicts the held-out part of the perturbed log better.
+    let ball_vx = p.holdout.iter().find(|s| s.signal == "ball_vx").unwrap();
+    assert!(
+        ball_vx.rmse_after < ball_vx.rmse_before / 2.0,
+        "{ball_vx:?}"
+    );
+}
+
 #[test]
 fn a_parquet_log_fits_exactly_as_its_csv() {
     // The same run written both ways (`run --csv` and `--parquet`): the tables hold the same
