@@ -279,6 +279,11 @@ fn bad_ballbot_parameter_files_name_the_file_and_key() {
             "unknown field `speed`",
         ),
         ("p = 4.0", "p = \"four\"", "expected f64"),
+        (
+            "motor_constant = 0.011",
+            "motor_constant = 0.011\nback_emf_constant = 50.0",
+            "motor.back_emf_constant = 50",
+        ),
     ];
     refuse_mutations("ballbot.toml", cases, BallbotParams::load);
 }
@@ -300,6 +305,11 @@ fn bad_ballbot_scenarios_name_the_key_and_range() {
             ("floor_patch_radius=-0.01", "`floor_patch_radius`"),
             ("preload=-5", "`preload`"),
             ("preload=nan", "`preload`"),
+            (
+                "physics.torque_constant_scale=-1",
+                "`physics.torque_constant_scale`",
+            ),
+            ("physics.back_emf_scale=nan", "`physics.back_emf_scale`"),
         ],
         BallbotExperiment::build,
     );
