@@ -257,7 +257,9 @@ pub enum Command {
         #[arg(long, default_value_t = 0.3)]
         holdout: f64,
         /// Segment length (s): each segment is replayed from its start state, which is
-        /// fitted beside the keys (anchored to the logged one).
+        /// fitted beside the keys (anchored to the logged one). A plant replayed only from
+        /// rest (the vehicle's physics) is fitted as one segment from the log's start, over
+        /// horizons that double from this length.
         #[arg(long, default_value_t = 1.0)]
         segment: f64,
         /// Residuals at every N-th sample (0: as many as keep them at 50 Hz or slower).

@@ -148,6 +148,34 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
             .join(", ");
         md += ".\n";
     }
+    if let Some(floor) = &report.engine_floor {
+        md += &format!(
+            "\nEngine floor: this plant is replayed from rest at the log's start, as one segment, and {} replays from starts moved by a thousandth of the noise differ from the fitted one by RMS ",
+            floor.replays
+        );
+        md += &floor
+            .spread
+            .iter()
+            .map(|(n, s)| format!("{n} {s:.3e}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        md += "; the keys' intervals include what that moves them by (standard error ";
+        md += &report
+            .parameters
+            .iter()
+            .zip(&floor.std_error)
+            .map(|(p, s)| format!("`{}` {s:.3e}", p.key))
+            .collect::<Vec<_>>()
+            .join(", ");
+        md += ").\n";
+        let above = floor
+            .spread
+            .iter()
+            .any(|(n, s)| report.noise.iter().any(|(m, level)| m == n && s > level));
+        if above {
+            md += "\n**The floor is above the log's noise.** This replay hangs on contact events that rounding decides (a tyre gripping or slipping), and the intervals, which treat the floor as a small linear disturbance, may be too narrow. A log that keeps away from such events (for the vehicle, a skid pad beyond the grip limit) identifies better.\n";
+        }
+    }
     md += "\n![held out: logged and predicted](identify.svg)\n";
     md
 }

@@ -17,3 +17,22 @@ pub struct FitKey {
     /// Whether the robot's analytic models read it too (`against = model`).
     pub in_models: bool,
 }
+
+/// Where `identify` may start a replay of a robot's plant ([`crate::Robot::replay_start`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReplayStart {
+    /// From any logged state: the log is cut into segments, each replayed from its own
+    /// start (multiple shooting).
+    AnyLoggedState,
+    /// Only from rest at the log's first sample. The plant holds state that no log records
+    /// and that a plant placed on a logged state would not have (the depth of each tyre's
+    /// contact, its wheels' spin), so the fitted part is replayed as one segment from the
+    /// log's start, and the held-out part is scored on that replay's continuation.
+    Rest {
+        /// The input that is 0 while the robot is at rest (a speed command): the log's first
+        /// row must have it at 0.
+        still_input: usize,
+        /// Why this plant needs it, for error messages and reports.
+        why: &'static str,
+    },
+}

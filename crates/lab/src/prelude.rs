@@ -2,7 +2,7 @@
 
 pub use crate::env::{ActionLevel, Bound, EpisodeRules, InnerLoop, ResetRange};
 pub use crate::error::{RobotError, RobotResult};
-pub use crate::fit_key::FitKey;
+pub use crate::fit_key::{FitKey, ReplayStart};
 pub use crate::outputs::{LinearizationOutput, LinearizationSource, ReportSection};
 pub use crate::recording::{PlotSpec, View};
 pub use crate::robot::{linearization, Description, Robot, Summary};

@@ -272,6 +272,11 @@ pub trait Robot: Sized + Send + Sync + 'static {
     fn replay_warm_up(&self) -> f64 {
         0.0
     }
+    /// Where `identify` may start a replay of the `role` plant: from any logged state (the
+    /// default, multiple shooting) or only from rest at the log's start.
+    fn replay_start(&self, _role: Role) -> crate::fit_key::ReplayStart {
+        crate::fit_key::ReplayStart::AnyLoggedState
+    }
     /// The physics plant's own stage between its input and the rigid-body engine (motors,
     /// servos, rotor drag, pushes) and its reading of the engine's state, for running the
     /// robot's controller on a second engine (none: the robot has no such stage; see

@@ -59,6 +59,20 @@ pub enum LogError {
         /// What went wrong.
         message: String,
     },
+    /// The plant replays only from rest, and the log does not start at rest.
+    #[error("{path}: the first sample (t = {time} s) has input `{column}` = {value}; {why}")]
+    NotAtRest {
+        /// The file.
+        path: PathBuf,
+        /// The first sample's time (s).
+        time: f64,
+        /// The input that should be 0.
+        column: String,
+        /// What it is.
+        value: f64,
+        /// Why the log must start at rest.
+        why: String,
+    },
     /// A column the robot needs is missing.
     #[error("{path}: no column `{column}` ({why}); the header has {header}")]
     MissingColumn {

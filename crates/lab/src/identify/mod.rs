@@ -32,7 +32,7 @@ use log::{Log, LogError};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
-pub use crate::fit_key::FitKey;
+pub use crate::fit_key::{FitKey, ReplayStart};
 
 /// How to fit.
 #[derive(Clone, Debug)]
@@ -179,7 +179,45 @@ pub struct Report {
     pub holdout: Vec<SignalScore>,
     /// Held-out traces.
     pub traces: Vec<Trace>,
+    /// The engine's reproducibility floor, for a plant replayed from rest (none otherwise).
+    pub engine_floor: Option<EngineFloor>,
 }
+
+/// How far replays that differ only by far less than the sensors resolve part from each
+/// other, and what that adds to each key's uncertainty: a contact-rich plant's path can
+/// depend on rounding (which contacts a step keeps), so no replay reproduces a log closer
+/// than this, however right its keys.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct EngineFloor {
+    /// Replays made, each from the fitted start moved by a thousandth of each state's noise.
+    pub replays: usize,
+    /// Per measured state, the RMS over the fitted samples of the replays' difference from
+    /// the fitted replay (its unit).
+    pub spread: Vec<(String, f64)>,
+    /// Per key, the standard error the floor alone adds (combined with the noise's in
+    /// quadrature in the intervals).
+    pub std_error: Vec<f64>,
+}
+
+/// A key's central-difference step, as a share of its range.
+const KEY_STEP: f64 = 1e-3;
+/// The widest step, as a share of its range, of a key of a plant replayed from rest: its
+/// replays differ by the engine floor ([`EngineFloor`]) however small the step, so a step
+/// is widened by fours from [`KEY_STEP`] until the key's effect stands above the floor
+/// (a sliding car's friction needs no widening, a gripping one's does).
+const KEY_STEP_WIDEST: f64 = 0.1;
+
+/// The Euclidean norm of `a − b`.
+fn norm_of_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Replays of the engine floor ([`EngineFloor`]).
+const FLOOR_REPLAYS: usize = 12;
 
 /// Per measured state, a noise level: the robust spread of the log's second differences,
 /// `1.4826 · median|Δ²x| / √6` (white noise of σ has second differences of variance 6σ²;
@@ -268,6 +306,9 @@ struct Problem<'a, R: Robot> {
     steps: usize,
     /// Residuals at every `stride`-th sample of a segment.
     stride: usize,
+    /// Whether the keys' central-difference steps are widened until their effect stands
+    /// above the engine floor ([`EngineFloor`]; plants replayed from rest).
+    floor_steps: bool,
     _robot: std::marker::PhantomData<fn() -> R>,
 }
 
@@ -423,18 +464,36 @@ impl<R: Robot> Problem<'_, R> {
             })
             .collect();
         let m: usize = rows.iter().sum();
+        // Where replays carry an engine floor, the size of one replay's departure from
+        // another that differs by far less than the sensors resolve.
+        let floor = if self.floor_steps {
+            let r0 = self.residuals(values, segs)?;
+            let moved = self.residuals(&self.moved_starts(values, segs, 0), segs)?;
+            norm_of_difference(&moved, &r0)
+        } else {
+            0.0
+        };
         let globals: Vec<Result<Vec<f64>, IdentifyError>> = (0..p)
             .into_par_iter()
             .map(|j| {
                 let [lo, hi] = bounds[j];
-                let h = 1e-3 * (hi - lo);
-                let (mut a, mut b) = (values.to_vec(), values.to_vec());
-                a[j] = (values[j] + h).min(hi);
-                b[j] = (values[j] - h).max(lo);
-                let ra = self.residuals(&a, segs)?;
-                let rb = self.residuals(&b, segs)?;
-                let span = a[j] - b[j];
-                Ok(ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect())
+                let mut h = KEY_STEP * (hi - lo);
+                loop {
+                    let (mut a, mut b) = (values.to_vec(), values.to_vec());
+                    a[j] = (values[j] + h).min(hi);
+                    b[j] = (values[j] - h).max(lo);
+                    let ra = self.residuals(&a, segs)?;
+                    let rb = self.residuals(&b, segs)?;
+                    // A step whose effect the floor could fake is widened (at most to
+                    // KEY_STEP_WIDEST of the range): the difference of two replays holds
+                    // two floors, and at ten times their size the key's effect dominates.
+                    let effect = norm_of_difference(&ra, &rb);
+                    if effect >= 10.0 * floor || h * 4.0 > KEY_STEP_WIDEST * (hi - lo) {
+                        let span = a[j] - b[j];
+                        return Ok(ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect());
+                    }
+                    h *= 4.0;
+                }
             })
             .collect();
         let exp = self.experiment(values)?;
@@ -477,23 +536,114 @@ impl<R: Robot> Problem<'_, R> {
         Ok(j)
     }
 
+    /// `values` with every start state moved by a thousandth of each state's noise, in the
+    /// `e`-th fixed pattern of signs and sizes: a start no log could tell from the fitted
+    /// one.
+    fn moved_starts(&self, values: &[f64], segs: &[Segment], e: usize) -> Vec<f64> {
+        let (p, n) = (self.globals(), self.states());
+        let mut v = values.to_vec();
+        for s in 0..segs.len() {
+            for i in 0..n {
+                let sign = if ((e + 1) >> (i % 4)) & 1 == 1 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let size = if self.sigma[i].is_finite() {
+                    1e-3 * self.sigma[i]
+                } else {
+                    1e-9
+                };
+                v[p + s * n + i] += sign * size * (1.0 + e as f64 / FLOOR_REPLAYS as f64);
+            }
+        }
+        v
+    }
+
+    /// The engine floor at the optimum `values`: [`FLOOR_REPLAYS`] replays from start states
+    /// moved by a thousandth of each state's noise (far below what a log resolves), and
+    /// each one's difference `d` from the fitted replay `r0` carried to the keys as the
+    /// least-squares step `−(JᵀJ)⁺ Jᵀ d` would take them (`inverse` is `(JᵀJ)⁺`). Their
+    /// covariance, the mean of the steps' outer products, is the floor's share of the keys'
+    /// covariance: the log and a replay differ by one such difference, and the steps' mean
+    /// is zero by symmetry, so no degree of freedom is spent on it.
+    fn engine_floor(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+        j: &DMatrix<f64>,
+        inverse: &DMatrix<f64>,
+        r0: &[f64],
+    ) -> Result<(DMatrix<f64>, EngineFloor), IdentifyError> {
+        let (p, n) = (self.globals(), self.states());
+        let moved: Vec<Vec<f64>> = (0..FLOOR_REPLAYS)
+            .into_par_iter()
+            .map(|e| self.residuals(&self.moved_starts(values, segs, e), segs))
+            .collect::<Result<Vec<_>, _>>()?;
+        let jt = j.transpose();
+        let mut cov = DMatrix::zeros(p, p);
+        let measured: Vec<usize> = (0..n).filter(|i| self.log.measured[*i]).collect();
+        let mut squares = vec![0.0; measured.len()];
+        let mut count = 0usize;
+        for r in &moved {
+            let d = DVector::from_iterator(r0.len(), r.iter().zip(r0).map(|(a, b)| a - b));
+            let step = -(inverse * (&jt * &d));
+            let keys = step.rows(0, p).into_owned();
+            cov += &keys * keys.transpose() / FLOOR_REPLAYS as f64;
+            // Rows are the measured states in turn (each segment's anchor row included).
+            for (row, v) in d.iter().enumerate() {
+                squares[row % measured.len()] += v * v;
+            }
+            count += d.len() / measured.len().max(1);
+        }
+        let spread = measured
+            .iter()
+            .zip(&squares)
+            .map(|(i, sq)| {
+                (
+                    R::STATES[*i].name.to_string(),
+                    self.sigma[*i] * (sq / count.max(1) as f64).sqrt(),
+                )
+            })
+            .collect();
+        let std_error = (0..p).map(|c| cov[(c, c)].max(0.0).sqrt()).collect();
+        Ok((
+            cov,
+            EngineFloor {
+                replays: FLOOR_REPLAYS,
+                spread,
+                std_error,
+            },
+        ))
+    }
+
     /// Per sample after each segment's start, the predictions from the logged start
     /// states with the keys `values` (no fitted start states: what a user of the fit gets).
+    /// With `scored_from`, a segment's start is estimated from its samples before that one
+    /// only, and only the samples from it on are predicted (a replay that continues the
+    /// fitted part into the held-out one).
     fn predictions(
         &self,
         values: &[f64],
         segs: &[Segment],
+        scored_from: Option<usize>,
     ) -> Result<Vec<(usize, DVector<f64>)>, IdentifyError> {
         let exp = self.experiment(values)?;
         let parts = segs
             .par_iter()
             .map(|&seg| {
-                let x0 = self.estimated_start(&exp, seg)?;
+                let fitted = Segment {
+                    start: seg.start,
+                    end: scored_from.unwrap_or(seg.end).clamp(seg.start + 2, seg.end),
+                };
+                let x0 = self.estimated_start(&exp, fitted)?;
                 let pred = self.rollout(&exp, seg, &x0)?;
+                let first = scored_from.unwrap_or(0);
                 Ok(pred
                     .into_iter()
                     .enumerate()
                     .map(|(j, p)| (seg.start + 1 + j, p))
+                    .filter(|(k, _)| *k >= first)
                     .collect::<Vec<_>>())
             })
             .collect::<Result<Vec<_>, IdentifyError>>()?;
@@ -659,12 +809,12 @@ impl<R: Robot> rmpfit::MPFitter for Lm<'_, '_, R> {
 
 fn scores<R: Robot>(
     problem: &Problem<'_, R>,
-    segs: &[Segment],
+    held_out: &HeldOut,
     before: &[f64],
     after: &[f64],
 ) -> Result<(Vec<SignalScore>, Vec<Trace>), IdentifyError> {
-    let pb = problem.predictions(before, segs)?;
-    let pa = problem.predictions(after, segs)?;
+    let pb = problem.predictions(before, &held_out.segments, held_out.scored_from)?;
+    let pa = problem.predictions(after, &held_out.segments, held_out.scored_from)?;
     let log = problem.log;
     let mut out = Vec::new();
     let mut traces = Vec::new();
@@ -697,6 +847,170 @@ fn scores<R: Robot>(
         });
     }
     Ok((out, traces))
+}
+
+/// Grid points per key of [`grid_start`], by the number of keys (none beyond three).
+fn grid_points(keys: usize) -> usize {
+    match keys {
+        1 => 16,
+        2 => 8,
+        3 => 5,
+        _ => 0,
+    }
+}
+
+/// The keys' values, on a grid over their bounds (geometric where both are positive),
+/// whose replay of `segs` from the start states in `values` costs least (`values`' own keys
+/// where no grid point beats them), and the replays made.
+fn grid_start<R: Robot>(
+    problem: &Problem<'_, R>,
+    segs: &[Segment],
+    bounds: &[[f64; 2]],
+    values: &[f64],
+) -> Result<(Vec<f64>, usize), IdentifyError> {
+    let p = bounds.len();
+    let g = grid_points(p);
+    if g == 0 {
+        return Ok((values[..p].to_vec(), 0));
+    }
+    let axis = |[lo, hi]: [f64; 2], k: usize| {
+        let f = (k as f64 + 0.5) / g as f64;
+        if lo > 0.0 {
+            lo * (hi / lo).powf(f)
+        } else {
+            lo + (hi - lo) * f
+        }
+    };
+    let points: Vec<Vec<f64>> = (0..g.pow(p as u32))
+        .map(|mut c| {
+            let mut v = values.to_vec();
+            for (j, b) in bounds.iter().enumerate() {
+                v[j] = axis(*b, c % g);
+                c /= g;
+            }
+            v
+        })
+        .chain(std::iter::once(values.to_vec()))
+        .collect();
+    let costs = points
+        .par_iter()
+        .map(|v| {
+            let r = problem.residuals(v, segs)?;
+            Ok(r.iter().map(|e| e * e).sum::<f64>())
+        })
+        .collect::<Result<Vec<f64>, IdentifyError>>()?;
+    let best = costs
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(points.len() - 1, |(i, _)| i);
+    Ok((points[best][..p].to_vec(), points.len()))
+}
+
+/// Levenberg–Marquardt on the residuals of `segs` from `values` (updated in place), the
+/// keys within `bounds`: the iterations and residual evaluations it took.
+fn minimise<R: Robot>(
+    problem: &Problem<'_, R>,
+    segs: &[Segment],
+    bounds: &[[f64; 2]],
+    values: &mut [f64],
+    max_iterations: usize,
+    progress: &mut dyn FnMut(&str),
+) -> Result<(usize, usize), IdentifyError> {
+    let mut pars: Vec<rmpfit::MPPar> = bounds
+        .iter()
+        .map(|[lo, hi]| {
+            let mut par = rmpfit::MPPar::new();
+            par.limited_low = true;
+            par.limited_up = true;
+            par.limit_low = *lo;
+            par.limit_up = *hi;
+            par.side = rmpfit::MPSide::User;
+            par
+        })
+        .collect();
+    for _ in 0..segs.len() * problem.states() {
+        let mut par = rmpfit::MPPar::new();
+        par.side = rmpfit::MPSide::User;
+        pars.push(par);
+    }
+    let mut config = rmpfit::MPConfig::new();
+    config.max_iter = max_iterations;
+    config.ftol = 1e-8;
+    config.xtol = 1e-8;
+    let mut lm = Lm {
+        problem,
+        segs,
+        bounds: bounds.to_vec(),
+        pars,
+        points: problem.block_rows(segs).iter().sum(),
+        config,
+        evaluations: 0,
+        error: None,
+        progress,
+    };
+    let status = rmpfit::MPFitter::mpfit(&mut lm, values);
+    if let Some(e) = lm.error.take() {
+        return Err(e);
+    }
+    let status = status.map_err(|e| IdentifyError::Fit(e.to_string()))?;
+    Ok((status.n_iter, lm.evaluations))
+}
+
+/// The held-out part of a log as replays: its own segments (multiple shooting), or the
+/// whole log replayed from its start and scored from `scored_from` on.
+struct HeldOut {
+    segments: Vec<Segment>,
+    scored_from: Option<usize>,
+}
+
+/// The fitted and held-out segments of a log of `n` samples whose first `n_train` are
+/// fitted: segments of `seg_len` from `warm_up` on, or, for a plant that replays only from
+/// rest, one fitted segment from the log's start and its continuation held out.
+fn split(
+    start: ReplayStart,
+    n: usize,
+    n_train: usize,
+    warm_up: usize,
+    seg_len: usize,
+) -> (Vec<Segment>, HeldOut) {
+    match start {
+        ReplayStart::AnyLoggedState => (
+            segments(warm_up..n_train, seg_len),
+            HeldOut {
+                segments: segments(n_train..n, seg_len),
+                scored_from: None,
+            },
+        ),
+        ReplayStart::Rest { .. } => (
+            segments(0..n_train, n_train.max(2)),
+            HeldOut {
+                segments: if n_train < n {
+                    vec![Segment { start: 0, end: n }]
+                } else {
+                    Vec::new()
+                },
+                scored_from: Some(n_train),
+            },
+        ),
+    }
+}
+
+/// Refuses a log that does not start at rest for a plant that replays only from rest.
+fn check_start<R: Robot>(start: ReplayStart, log: &Log) -> Result<(), IdentifyError> {
+    if let ReplayStart::Rest { still_input, why } = start {
+        let value = log.u.first().map_or(0.0, |u| u[still_input]);
+        if value.abs() > 1e-9 {
+            return Err(IdentifyError::Log(LogError::NotAtRest {
+                path: log.source.clone(),
+                time: log.t.first().copied().unwrap_or(0.0),
+                column: R::INPUTS[still_input].name.to_string(),
+                value,
+                why: why.to_string(),
+            }));
+        }
+    }
+    Ok(())
 }
 
 /// Fits `settings.keys` of robot `R`'s scenario `base` to `log` (module docs); `progress`
@@ -805,8 +1119,9 @@ pub fn identify<R: Robot>(
                 .map(|(_, v)| v.clamp(*lo, *hi))
         })
         .collect();
-    let train = segments(warm_up..n_train, seg_len);
-    let test = segments(n_train..n, seg_len);
+    let start = exp.replay_start(settings.against);
+    check_start::<R>(start, log)?;
+    let (train, test) = split(start, n, n_train, warm_up, seg_len);
     let stride = if settings.stride > 0 {
         settings.stride
     } else {
@@ -836,30 +1151,10 @@ pub fn identify<R: Robot>(
         sigma: noise_levels(&log.slice(0..n_train.max(3).min(n))),
         steps: timing.physics_steps_per_control(),
         stride,
+        floor_steps: matches!(start, ReplayStart::Rest { .. }),
         _robot: std::marker::PhantomData,
     };
     let p = keys.len();
-    let mut pars: Vec<rmpfit::MPPar> = bounds
-        .iter()
-        .map(|[lo, hi]| {
-            let mut par = rmpfit::MPPar::new();
-            par.limited_low = true;
-            par.limited_up = true;
-            par.limit_low = *lo;
-            par.limit_up = *hi;
-            par.side = rmpfit::MPSide::User;
-            par
-        })
-        .collect();
-    for _ in 0..train.len() * log.measured.len() {
-        let mut par = rmpfit::MPPar::new();
-        par.side = rmpfit::MPSide::User;
-        pars.push(par);
-    }
-    let mut config = rmpfit::MPConfig::new();
-    config.max_iter = settings.max_iterations;
-    config.ftol = 1e-8;
-    config.xtol = 1e-8;
     let mut values: Vec<f64> = nominal
         .iter()
         .zip(&first_guess)
@@ -871,23 +1166,41 @@ pub fn identify<R: Robot>(
         .iter()
         .map(|e| e * e)
         .sum();
-    let mut lm = Lm {
-        problem: &problem,
-        segs: &train,
-        bounds: bounds.clone(),
-        pars,
-        points: m,
-        config,
-        evaluations: 0,
-        error: None,
-        progress,
-    };
-    let status = rmpfit::MPFitter::mpfit(&mut lm, &mut values);
-    if let Some(e) = lm.error.take() {
-        return Err(e);
+    // A plant replayed from rest is fitted over growing horizons (each twice the last, from
+    // one segment's length): a single long replay's cost has local minima where a wrong
+    // key has turned the path a lap away, and each shorter fit starts the next one near
+    // its optimum.
+    let mut horizons = Vec::new();
+    if let ReplayStart::Rest { .. } = start {
+        let mut h = seg_len;
+        while h < n_train {
+            horizons.push(vec![Segment { start: 0, end: h }]);
+            h *= 2;
+        }
     }
-    let status = status.map_err(|e| IdentifyError::Fit(e.to_string()))?;
-    let evaluations = lm.evaluations;
+    horizons.push(train.clone());
+    let mut evaluations = 0;
+    // The first horizon of a replay from rest is searched on a coarse grid of the keys
+    // first: its cost can have local minima even a second in (a sliding car's path is
+    // steep in its friction), and the grid's best point starts the fit in the right basin.
+    if let (ReplayStart::Rest { .. }, Some(first)) = (start, horizons.first()) {
+        let (best, tried) = grid_start(&problem, first, &bounds, &values)?;
+        values[..p].copy_from_slice(&best);
+        evaluations += tried;
+    }
+    let mut iterations = 0;
+    for segs in &horizons {
+        let (its, evals) = minimise(
+            &problem,
+            segs,
+            &bounds,
+            &mut values,
+            settings.max_iterations,
+            progress,
+        )?;
+        iterations = its;
+        evaluations += evals;
+    }
     // The statistics at the optimum, from a Jacobian of our own: the keys' covariance is
     // their block of s² (JᵀJ)⁻¹ over keys and start states together (the start states'
     // uncertainty included), and their information the inverse of that block.
@@ -901,7 +1214,15 @@ pub fn identify<R: Robot>(
         .clone()
         .pseudo_inverse(1e-13 * jtj.norm().max(1e-300))
         .map_err(|e| IdentifyError::Fit(e.to_string()))?;
-    let cov = full.view((0, 0), (p, p)).into_owned() * s2;
+    let mut cov = full.view((0, 0), (p, p)).into_owned() * s2;
+    let engine_floor = match start {
+        ReplayStart::Rest { .. } => {
+            let (floor_cov, floor) = problem.engine_floor(&values, &train, &j, &full, &r)?;
+            cov += floor_cov;
+            Some(floor)
+        }
+        ReplayStart::AnyLoggedState => None,
+    };
     let widths = DVector::from_iterator(p, bounds.iter().map(|[lo, hi]| hi - lo));
     let w = DMatrix::from_diagonal(&widths);
     // Information about the keys (start states eliminated), each scaled by its range. The
@@ -919,7 +1240,11 @@ pub fn identify<R: Robot>(
         .map(|e| e.max(0.0).sqrt())
         .collect();
     singular.sort_by(|a, b| b.total_cmp(a));
-    let t = stats::t_quantile(0.975, dof as f64);
+    // The floor's covariance is estimated from a few replays: its t quantile is theirs.
+    let t = match &engine_floor {
+        Some(f) => stats::t_quantile(0.975, dof.min(f.replays) as f64),
+        None => stats::t_quantile(0.975, dof as f64),
+    };
     let largest = (0..p)
         .map(|c| scaled_information[(c, c)].max(0.0).sqrt())
         .fold(0.0, f64::max);
@@ -970,7 +1295,7 @@ pub fn identify<R: Robot>(
                 .collect()
         })
         .collect();
-    let (holdout, traces) = if test.is_empty() {
+    let (holdout, traces) = if test.segments.is_empty() {
         (Vec::new(), Vec::new())
     } else {
         scores(&problem, &test, &nominal, &values[..p])?
@@ -991,12 +1316,13 @@ pub fn identify<R: Robot>(
             .map(|(st, s)| (st.name.to_string(), *s))
             .collect(),
         samples: [n_train, n - n_train],
-        segments: [train.len(), test.len()],
-        iterations: status.n_iter,
+        segments: [train.len(), test.segments.len()],
+        iterations,
         evaluations,
         cost: [cost_before, rss],
         holdout,
         traces,
+        engine_floor,
     })
 }
 

@@ -646,6 +646,7 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         cost: [f64::NAN, fit.s2 * fit.dof as f64],
         holdout: vec![holdout_score],
         traces: vec![trace],
+        engine_floor: None,
     };
     Ok(FlightFit {
         report,
