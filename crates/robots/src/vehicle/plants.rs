@@ -2,7 +2,7 @@
 //! steering and the drive that turn the commands into joint efforts.
 
 use super::scenario::VehicleScenario;
-use nalgebra::{DVector, Isometry3};
+use nalgebra::{DVector, Isometry3, Translation3, UnitQuaternion};
 use std::sync::Arc;
 use twinlab_lab::twin::Plant;
 use twinlab_sim::urdf_rs::JointType;
@@ -131,6 +131,19 @@ impl PhysicsVehicle {
         };
         plant.heading = plant.chassis_yaw();
         Ok(plant)
+    }
+
+    /// Moves the car, at rest and before its first step, so that its rear-axle centre is
+    /// at `(x, y)` with heading `heading` (rad): the same start as a run's, turned and
+    /// shifted on the flat ground.
+    pub fn place_at_rest(&mut self, x: f64, y: f64, heading: f64) {
+        let z = self.chassis_pose().translation.z;
+        let pose = Isometry3::from_parts(
+            Translation3::new(x, y, z),
+            UnitQuaternion::from_euler_angles(0.0, 0.0, heading),
+        );
+        self.world.set_root_state(&pose, [0.0; 3], [0.0; 3]);
+        self.heading = heading;
     }
 
     fn chassis_pose(&self) -> Isometry3<f64> {

@@ -31,6 +31,26 @@ impl Robot for VehicleExperiment {
     const FOLLOW: Option<&'static str> = Some("world/physics/chassis");
     const LINEARIZATION_SOURCES: &'static [LinearizationSource] =
         &[LinearizationSource::Analytic, LinearizationSource::Seed];
+    /// The tyres' friction and the chassis's mass: the physics' only (the kinematic model
+    /// has neither).
+    const FIT_KEYS: &'static [FitKey] = &[
+        FitKey {
+            key: "friction",
+            lower: 0.1,
+            upper: 3.0,
+            unit: "1",
+            explains: &["x", "y", "heading"],
+            in_models: false,
+        },
+        FitKey {
+            key: "physics.chassis_mass_scale",
+            lower: 0.2,
+            upper: 5.0,
+            unit: "1",
+            explains: &["x", "y", "heading"],
+            in_models: false,
+        },
+    ];
 
     /// Validates, loads the URDF and reads the geometry from it.
     fn build(scenario: VehicleScenario) -> RobotResult<Self> {
@@ -113,6 +133,42 @@ impl Robot for VehicleExperiment {
         twinlab_lab::named_fields!(self.steady_metrics(run) =>
             curvature_error, physics_curvature, model_curvature, physics_speed,
             predicted_lateral_acceleration, lateral_acceleration, max_path_error)
+    }
+    /// The Rapier car at rest on pose `x` (its start, settling onto its tyres as a run's
+    /// does; only from the log's start, [`Robot::replay_start`]).
+    fn replay_plant(
+        &self,
+        role: Role,
+        x: &DVector<f64>,
+        history: &[DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        match role {
+            Role::Physics => {
+                if !history.is_empty() {
+                    return Err(RobotError::Config(format!(
+                        "the vehicle's physics replays only from rest at the log's start, not after {} logged commands",
+                        history.len()
+                    )));
+                }
+                let mut car =
+                    PhysicsVehicle::new(self.urdf.clone(), &self.scenario, self.geometry)?;
+                car.place_at_rest(x[0], x[1], x[2]);
+                Ok(Some(Box::new(car)))
+            }
+            _ => Ok(None),
+        }
+    }
+    /// The car's physics from rest at the log's start only: its tyres' contact depths and
+    /// its wheels' spin are engine state no log holds, and a car placed on a logged pose
+    /// mid-run drifts from the logged one by a millimetre within a second.
+    fn replay_start(&self, role: Role) -> ReplayStart {
+        match role {
+            Role::Physics => ReplayStart::Rest {
+                still_input: 0,
+                why: "the vehicle's physics replays from rest at the log's start (its tyres' contact depths and wheel spin are in no log), so a vehicle log must start with the car standing, speed command 0",
+            },
+            _ => ReplayStart::AnyLoggedState,
+        }
     }
     fn assets(&self) -> Vec<std::path::PathBuf> {
         vec![self.scenario.urdf.clone()]
