@@ -1093,3 +1093,40 @@ fn a_ballbot_log_without_voltages_is_refused_for_the_model_with_drives() {
     let report = std::fs::read_to_string(dir.path().join("commanded/index.md")).unwrap();
     assert!(report.contains("does not excite it"), "{out}\n{report}");
 }
+
+#[test]
+fn a_vehicle_log_that_does_not_start_at_rest_is_refused_naming_the_input() {
+    // The car's physics replays only from rest at the log's start; a log cut from a run
+    // in motion has a speed command on its first row.
+    let dir = tempfile::tempdir().unwrap();
+    let header = "t [s],x [m],y [m],heading [rad],speed [m/s],steer [rad]";
+    let rows: Vec<String> = (0..600)
+        .map(|k| {
+            let t = k as f64 * 0.001;
+            format!("{t},{},0,0,1.5,0", 1.5 * t)
+        })
+        .collect();
+    let log = dir.path().join("moving.csv");
+    std::fs::write(&log, format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+    let out = dir.path().join("fit");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_twinlab"))
+        .args([
+            "identify", "vehicle", "--quiet", "--fit", "friction", "--log",
+        ])
+        .arg(&log)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("moving.csv") && err.contains("`speed` = 1.5") && err.contains("from rest"),
+        "{err}"
+    );
+    assert!(
+        !out.join("index.md").exists(),
+        "no report for a refused log"
+    );
+}

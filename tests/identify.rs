@@ -535,3 +535,51 @@ fn the_particle_fit_recovers_its_mass_and_the_slider_friction_it_did_not_have() 
         );
     }
 }
+
+#[test]
+fn the_vehicle_fit_recovers_friction_and_mass_from_a_skid_pad_log() {
+    // The skid pad: 3 m/s on the 0.4 rad lock asks for a lateral acceleration of
+    // 3² tan 0.4 / 0.4 m ≈ 9.5 m/s², beyond the grip of μ = 0.6 (5.9 m/s²), so the tyres
+    // slide and the friction sets the path; the ramp to speed, with the drive torque
+    // limited, sets the mass. The fit replays the car from rest at the log's start as one
+    // segment (its contact depths are engine state no log holds).
+    let dir = tempfile::tempdir().unwrap();
+    let pad = ["speed=3", "steer=0.4", "duration=4"];
+    let perturbed = [
+        &pad[..],
+        &["friction=0.6", "physics.chassis_mass_scale=1.5"],
+    ]
+    .concat();
+    let log = make_log(dir.path(), "vehicle", &perturbed, "p");
+    let v = robot("vehicle");
+    let base = scenario(v.as_ref(), &pad);
+    let keys = ["friction", "physics.chassis_mass_scale"];
+    let r = fit(v.as_ref(), &base, &log, &keys, 1e-3, 1, 0.3);
+    print(&r);
+    assert_eq!(
+        r.segments,
+        [1, 1],
+        "one replay from rest, its continuation held out"
+    );
+    for (p, truth) in r.parameters.iter().zip([0.6, 1.5]) {
+        assert!(p.identifiable, "{p:?}");
+        assert!(
+            p.interval[0] <= truth && truth <= p.interval[1],
+            "{}: {} ({:?}) against {truth}",
+            p.key,
+            p.fitted,
+            p.interval
+        );
+    }
+    // The floor was measured and is part of the intervals.
+    let floor = r
+        .engine_floor
+        .as_ref()
+        .expect("a replay from rest has a floor");
+    assert_eq!(floor.std_error.len(), 2);
+    assert!(floor.spread.iter().all(|(_, s)| s.is_finite() && *s >= 0.0));
+    // The calibrated car predicts the held-out continuation at least three times better.
+    for s in &r.holdout {
+        assert!(s.rmse_after <= s.rmse_before / 3.0, "{s:?}");
+    }
+}
