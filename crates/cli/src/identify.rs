@@ -172,6 +172,14 @@ pub fn markdown(report: &Report, log: &Path, command: &str) -> String {
             .spread
             .iter()
             .any(|(n, s)| report.noise.iter().any(|(m, level)| m == n && s > level));
+        // On a replay from rest the residuals are the noise plus the floor once the keys
+        // are right: a residual variance far above 1 means the fit stopped elsewhere.
+        if report.s2 > 4.0 {
+            md += &format!(
+                "\n**The fit does not reach the log's noise** (residual variance s² = {:.1} in units of the noise). The replay from rest ends far from the log with these keys: the fit has stopped in a local minimum, or this plant cannot follow this log. Its intervals describe that minimum, not the truth.\n",
+                report.s2
+            );
+        }
         if above {
             md += "\n**The floor is above the log's noise.** This replay hangs on contact events that rounding decides (a tyre gripping or slipping), and the intervals, which treat the floor as a small linear disturbance, may be too narrow. A log that keeps away from such events (for the vehicle, a skid pad beyond the grip limit) identifies better.\n";
         }
