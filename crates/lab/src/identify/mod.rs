@@ -207,6 +207,25 @@ const KEY_STEP: f64 = 1e-3;
 /// (a sliding car's friction needs no widening, a gripping one's does).
 const KEY_STEP_WIDEST: f64 = 0.1;
 
+/// The central-difference step a Jacobian took for one key.
+#[derive(Clone, Copy, Debug)]
+struct KeyStep {
+    /// The step (the key's unit).
+    step: f64,
+    /// The norm of the difference of the two replays (weighted residual units).
+    effect: f64,
+    /// The norm of one replay's departure from another that starts a thousandth of the
+    /// noise away (0 where replays carry no floor).
+    floor: f64,
+}
+
+impl KeyStep {
+    /// Whether the key's effect at this step stands above the engine floor.
+    fn above_floor(&self) -> bool {
+        self.effect >= 10.0 * self.floor
+    }
+}
+
 /// The Euclidean norm of `a − b`.
 fn norm_of_difference(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
@@ -453,6 +472,16 @@ impl<R: Robot> Problem<'_, R> {
         segs: &[Segment],
         bounds: &[[f64; 2]],
     ) -> Result<DMatrix<f64>, IdentifyError> {
+        Ok(self.jacobian_and_steps(values, segs, bounds)?.0)
+    }
+
+    /// The Jacobian ([`Problem::jacobian`]) and, per key, the step it took.
+    fn jacobian_and_steps(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+        bounds: &[[f64; 2]],
+    ) -> Result<(DMatrix<f64>, Vec<KeyStep>), IdentifyError> {
         let (p, n) = (self.globals(), self.states());
         let rows = self.block_rows(segs);
         let offsets: Vec<usize> = rows
@@ -473,7 +502,7 @@ impl<R: Robot> Problem<'_, R> {
         } else {
             0.0
         };
-        let globals: Vec<Result<Vec<f64>, IdentifyError>> = (0..p)
+        let globals: Vec<Result<(Vec<f64>, KeyStep), IdentifyError>> = (0..p)
             .into_par_iter()
             .map(|j| {
                 let [lo, hi] = bounds[j];
@@ -490,7 +519,15 @@ impl<R: Robot> Problem<'_, R> {
                     let effect = norm_of_difference(&ra, &rb);
                     if effect >= 10.0 * floor || h * 4.0 > KEY_STEP_WIDEST * (hi - lo) {
                         let span = a[j] - b[j];
-                        return Ok(ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect());
+                        let column = ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect();
+                        return Ok((
+                            column,
+                            KeyStep {
+                                step: h,
+                                effect,
+                                floor,
+                            },
+                        ));
                     }
                     h *= 4.0;
                 }
@@ -522,10 +559,13 @@ impl<R: Robot> Problem<'_, R> {
             })
             .collect();
         let mut j = DMatrix::zeros(m, p + segs.len() * n);
+        let mut steps = Vec::with_capacity(p);
         for (c, col) in globals.into_iter().enumerate() {
-            for (r, v) in col?.into_iter().enumerate() {
+            let (col, step) = col?;
+            for (r, v) in col.into_iter().enumerate() {
                 j[(r, c)] = v;
             }
+            steps.push(step);
         }
         for item in starts {
             let (s, i, col) = item?;
@@ -533,7 +573,7 @@ impl<R: Robot> Problem<'_, R> {
                 j[(offsets[s] + r, p + s * n + i)] = v;
             }
         }
-        Ok(j)
+        Ok((j, steps))
     }
 
     /// `values` with every start state moved by a thousandth of each state's noise, in the
@@ -859,9 +899,17 @@ fn grid_points(keys: usize) -> usize {
     }
 }
 
-/// The keys' values, on a grid over their bounds (geometric where both are positive),
-/// whose replay of `segs` from the start states in `values` costs least (`values`' own keys
-/// where no grid point beats them), and the replays made.
+/// Levels of [`grid_start`]'s search, each a grid of a quarter of the last one's span
+/// about its best point.
+const GRID_LEVELS: usize = 4;
+
+/// The keys' values whose replay of `segs` (from the start states in `values`) costs
+/// least on a coarse-to-fine grid search: a grid over the keys' bounds (geometric where
+/// both are positive), then [`GRID_LEVELS`]` − 1` grids, each a quarter of the span of
+/// the last about its best point. `values`' own keys are kept where no grid point beats
+/// them. Returns the keys and the replays made. A search of costs alone, not of slopes:
+/// it is not misled by a cost that is rough at the engine floor, and a narrow valley
+/// (a sliding car's friction) is found by the zoom.
 fn grid_start<R: Robot>(
     problem: &Problem<'_, R>,
     segs: &[Segment],
@@ -873,38 +921,52 @@ fn grid_start<R: Robot>(
     if g == 0 {
         return Ok((values[..p].to_vec(), 0));
     }
-    let axis = |[lo, hi]: [f64; 2], k: usize| {
-        let f = (k as f64 + 0.5) / g as f64;
+    // Each key's search runs on a coordinate u in [0, 1]: logarithmic where both bounds
+    // are positive, linear otherwise.
+    let to_value = |[lo, hi]: [f64; 2], u: f64| {
         if lo > 0.0 {
-            lo * (hi / lo).powf(f)
+            lo * (hi / lo).powf(u)
         } else {
-            lo + (hi - lo) * f
+            lo + (hi - lo) * u
         }
     };
-    let points: Vec<Vec<f64>> = (0..g.pow(p as u32))
-        .map(|mut c| {
-            let mut v = values.to_vec();
-            for (j, b) in bounds.iter().enumerate() {
-                v[j] = axis(*b, c % g);
-                c /= g;
+    let cost_of = |v: &[f64]| -> Result<f64, IdentifyError> {
+        Ok(problem.residuals(v, segs)?.iter().map(|e| e * e).sum())
+    };
+    let mut best_values = values.to_vec();
+    let mut best_cost = cost_of(values)?;
+    let mut replays = 1;
+    let mut centre = vec![0.5; p];
+    let mut span = 1.0;
+    for _ in 0..GRID_LEVELS {
+        let points: Vec<(Vec<f64>, Vec<f64>)> = (0..g.pow(p as u32))
+            .map(|mut c| {
+                let mut v = best_values.clone();
+                let mut u = vec![0.0; p];
+                for j in 0..p {
+                    let f = (c % g) as f64 / (g - 1) as f64 - 0.5;
+                    u[j] = (centre[j] + span * f).clamp(0.0, 1.0);
+                    v[j] = to_value(bounds[j], u[j]);
+                    c /= g;
+                }
+                (u, v)
+            })
+            .collect();
+        let costs = points
+            .par_iter()
+            .map(|(_, v)| cost_of(v))
+            .collect::<Result<Vec<f64>, IdentifyError>>()?;
+        replays += points.len();
+        if let Some((i, c)) = costs.iter().enumerate().min_by(|a, b| a.1.total_cmp(b.1)) {
+            centre = points[i].0.clone();
+            if *c < best_cost {
+                best_cost = *c;
+                best_values = points[i].1.clone();
             }
-            v
-        })
-        .chain(std::iter::once(values.to_vec()))
-        .collect();
-    let costs = points
-        .par_iter()
-        .map(|v| {
-            let r = problem.residuals(v, segs)?;
-            Ok(r.iter().map(|e| e * e).sum::<f64>())
-        })
-        .collect::<Result<Vec<f64>, IdentifyError>>()?;
-    let best = costs
-        .iter()
-        .enumerate()
-        .min_by(|a, b| a.1.total_cmp(b.1))
-        .map_or(points.len() - 1, |(i, _)| i);
-    Ok((points[best][..p].to_vec(), points.len()))
+        }
+        span /= 4.0;
+    }
+    Ok((best_values[..p].to_vec(), replays))
 }
 
 /// Levenberg–Marquardt on the residuals of `segs` from `values` (updated in place), the
@@ -1208,7 +1270,7 @@ pub fn identify<R: Robot>(
     let rss: f64 = r.iter().map(|e| e * e).sum();
     let dof = m - unknowns;
     let s2 = rss / dof as f64;
-    let j = problem.jacobian(&values, &train, &bounds)?;
+    let (j, steps) = problem.jacobian_and_steps(&values, &train, &bounds)?;
     let jtj = j.transpose() * &j;
     let full = jtj
         .clone()
@@ -1254,7 +1316,12 @@ pub fn identify<R: Robot>(
         let half = t * se;
         let width = widths[c];
         let column = scaled_information[(c, c)].max(0.0).sqrt();
-        let reason = if column <= 1e-6 * largest.max(1e-300) || column == 0.0 {
+        let reason = if !steps[c].above_floor() {
+            Some(format!(
+                "not identifiable from this log: at a step of ±{:.3e}, its effect on the replay ({:.3e}) does not stand above the engine floor ({:.3e}, a replay's departure from one that starts a thousandth of the noise away)",
+                steps[c].step, steps[c].effect, steps[c].floor
+            ))
+        } else if column <= 1e-6 * largest.max(1e-300) || column == 0.0 {
             Some(format!(
                 "not identifiable from this log: the log does not excite it (its information is {:.1e} of the largest key's)",
                 column / largest.max(1e-300)
