@@ -493,10 +493,16 @@ impl<R: Robot> Problem<'_, R> {
             })
             .collect();
         let m: usize = rows.iter().sum();
+        let exp = self.experiment(values)?;
+        let base_blocks = segs
+            .par_iter()
+            .enumerate()
+            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
+            .collect::<Result<Vec<_>, _>>()?;
         // Where replays carry an engine floor, the size of one replay's departure from
         // another that differs by far less than the sensors resolve.
         let floor = if self.floor_steps {
-            let r0 = self.residuals(values, segs)?;
+            let r0: Vec<f64> = base_blocks.concat();
             let moved = self.residuals(&self.moved_starts(values, segs, 0), segs)?;
             norm_of_difference(&moved, &r0)
         } else {
@@ -516,29 +522,20 @@ impl<R: Robot> Problem<'_, R> {
                     // A step whose effect the floor could fake is widened (at most to
                     // KEY_STEP_WIDEST of the range): the difference of two replays holds
                     // two floors, and at ten times their size the key's effect dominates.
-                    let effect = norm_of_difference(&ra, &rb);
-                    if effect >= 10.0 * floor || h * 4.0 > KEY_STEP_WIDEST * (hi - lo) {
+                    let step = KeyStep {
+                        step: h,
+                        effect: norm_of_difference(&ra, &rb),
+                        floor,
+                    };
+                    if step.above_floor() || h * 4.0 > KEY_STEP_WIDEST * (hi - lo) {
                         let span = a[j] - b[j];
                         let column = ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect();
-                        return Ok((
-                            column,
-                            KeyStep {
-                                step: h,
-                                effect,
-                                floor,
-                            },
-                        ));
+                        return Ok((column, step));
                     }
                     h *= 4.0;
                 }
             })
             .collect();
-        let exp = self.experiment(values)?;
-        let base_blocks = segs
-            .par_iter()
-            .enumerate()
-            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
-            .collect::<Result<Vec<_>, _>>()?;
         let starts: Vec<Result<StartColumn, IdentifyError>> = (0..segs.len() * n)
             .into_par_iter()
             .map(|c| {
