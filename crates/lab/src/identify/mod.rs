@@ -1228,37 +1228,71 @@ pub fn identify<R: Robot>(
     // A plant replayed from rest is fitted over growing horizons (each twice the last, from
     // one segment's length): a single long replay's cost has local minima where a wrong
     // key has turned the path a lap away, and each shorter fit starts the next one near
-    // its optimum.
-    let mut horizons = Vec::new();
-    if let ReplayStart::Rest { .. } = start {
-        let mut h = seg_len;
-        while h < n_train {
-            horizons.push(vec![Segment { start: 0, end: h }]);
-            h *= 2;
+    // its optimum. Its first horizon is searched on a grid of the keys first (its cost can
+    // have local minima even a second in: a sliding car's path is steep in its friction).
+    // A fit that ends far above the noise (s² > 4, a local minimum) is made again from a
+    // first horizon twice as long, up to twice, and the one of least cost is kept.
+    let attempts: Vec<Option<usize>> = match start {
+        ReplayStart::Rest { .. } => [seg_len, 2 * seg_len, 4 * seg_len]
+            .into_iter()
+            .filter(|h| *h < n_train)
+            .map(Some)
+            .collect(),
+        ReplayStart::AnyLoggedState => vec![None],
+    };
+    let mut evaluations = 0;
+    let mut iterations = 0;
+    let start_values = values.clone();
+    let mut best: Option<(f64, Vec<f64>, usize)> = None;
+    for &first in &attempts {
+        let mut v = start_values.clone();
+        let mut horizons = Vec::new();
+        if let Some(first) = first {
+            let (keys_best, tried) = grid_start(
+                &problem,
+                &[Segment {
+                    start: 0,
+                    end: first,
+                }],
+                &bounds,
+                &v,
+            )?;
+            v[..p].copy_from_slice(&keys_best);
+            evaluations += tried;
+            let mut h = first;
+            while h < n_train {
+                horizons.push(vec![Segment { start: 0, end: h }]);
+                h *= 2;
+            }
+        }
+        horizons.push(train.clone());
+        let mut its = 0;
+        for segs in &horizons {
+            let (i, evals) = minimise(
+                &problem,
+                segs,
+                &bounds,
+                &mut v,
+                settings.max_iterations,
+                progress,
+            )?;
+            its = i;
+            evaluations += evals;
+        }
+        let cost: f64 = problem.residuals(&v, &train)?.iter().map(|e| e * e).sum();
+        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
+            best = Some((cost, v, its));
+        }
+        if best
+            .as_ref()
+            .is_some_and(|(c, _, _)| c / (m - unknowns) as f64 <= 4.0)
+        {
+            break;
         }
     }
-    horizons.push(train.clone());
-    let mut evaluations = 0;
-    // The first horizon of a replay from rest is searched on a coarse grid of the keys
-    // first: its cost can have local minima even a second in (a sliding car's path is
-    // steep in its friction), and the grid's best point starts the fit in the right basin.
-    if let (ReplayStart::Rest { .. }, Some(first)) = (start, horizons.first()) {
-        let (best, tried) = grid_start(&problem, first, &bounds, &values)?;
-        values[..p].copy_from_slice(&best);
-        evaluations += tried;
-    }
-    let mut iterations = 0;
-    for segs in &horizons {
-        let (its, evals) = minimise(
-            &problem,
-            segs,
-            &bounds,
-            &mut values,
-            settings.max_iterations,
-            progress,
-        )?;
+    if let Some((_, v, its)) = best {
+        values = v;
         iterations = its;
-        evaluations += evals;
     }
     // The statistics at the optimum, from a Jacobian of our own: the keys' covariance is
     // their block of s² (JᵀJ)⁻¹ over keys and start states together (the start states'
