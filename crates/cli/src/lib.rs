@@ -10,15 +10,12 @@
 
 mod args;
 mod commands;
-mod identify;
-mod merge;
 mod output;
 pub mod svg;
-mod sweep;
 
-use args::named_robot;
-pub use args::{Cli, Command, ScenarioArgs};
+pub use args::ScenarioArgs;
 use clap::{CommandFactory, FromArgMatches};
+pub use commands::{Cli, Command};
 use std::process::ExitCode;
 pub use twinlab_lab::Registry;
 
@@ -67,14 +64,14 @@ pub fn main_with_registry(args: impl IntoIterator<Item = String>, registry: &Reg
             };
         }
     };
-    if let Some(name) = named_robot(&cli.command) {
-        if let Err(message) = registry.get(name) {
-            let e = grammar.error(clap::error::ErrorKind::InvalidValue, message);
+    if let Some(name) = cli.command.robot() {
+        if let Err(unknown) = registry.robot(name) {
+            let e = grammar.error(clap::error::ErrorKind::InvalidValue, unknown);
             let _ = e.print();
             return ExitCode::from(2);
         }
     }
-    let result = commands::dispatch(cli.command, registry);
+    let result = cli.command.run(registry);
     if twinlab_lab::twin::interrupt_requested() {
         if let Err(e) = &result {
             eprintln!("error: {e:#}");
@@ -99,7 +96,7 @@ pub fn main() -> ExitCode {
 }
 
 /// The `run` subcommand for one robot with the process's arguments after the program
-/// name, as the examples use it: `cargo run --release --example particle -- --set kd=8`.
+/// name, as the examples use it: `cargo run --release --example <robot> -- --set key=value`.
 pub fn example_main(robot: &str) -> ExitCode {
     let mut args: Vec<String> = vec!["twinlab".into(), "run".into(), robot.into()];
     args.extend(std::env::args().skip(1));

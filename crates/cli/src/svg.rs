@@ -64,9 +64,16 @@ fn fmt_tick(v: f64) -> String {
 fn header(out: &mut String, title: &str) {
     let _ = write!(
         out,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12"><rect width="100%" height="100%" fill="white"/><text x="{}" y="24" font-size="15" text-anchor="middle">{}</text>"#,
+        concat!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" "#,
+            r#"viewBox="0 0 {W} {H}" font-family="sans-serif" font-size="12">"#,
+            r#"<rect width="100%" height="100%" fill="white"/>"#,
+            r#"<text x="{}" y="24" font-size="15" text-anchor="middle">{}</text>"#,
+        ),
         LEFT + (W - LEFT - RIGHT) / 2.0,
-        esc(title)
+        esc(title),
+        W = W,
+        H = H,
     );
 }
 

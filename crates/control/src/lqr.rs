@@ -51,6 +51,18 @@ impl LqrDesign {
         })
     }
 
+    /// [`LqrDesign::discrete`] with diagonal weights: `Q = diag(q)`, `R = diag(r)`.
+    pub fn discrete_diagonal(
+        a: &DMatrix<f64>,
+        b: &DMatrix<f64>,
+        q: &[f64],
+        r: &[f64],
+        dt: f64,
+    ) -> Result<Self, RiccatiError> {
+        let diagonal = |w: &[f64]| DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(w));
+        Self::discrete(a, b, &diagonal(q), &diagonal(r), dt)
+    }
+
     /// Discrete-time LQR at period `dt` on the zero-order-hold discretisation of `(A, B)`.
     pub fn discrete(
         a: &DMatrix<f64>,

@@ -1,4 +1,5 @@
-//! A URDF's `<visual>` elements as the recorder's plain shapes.
+//! A URDF's `<visual>` elements as the recorder's plain shapes, and the link poses of a
+//! joint-space state.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use twinlab_record::{Geometry, Rgba, VisualShape};
@@ -63,4 +64,17 @@ pub fn visual_shapes(urdf: &UrdfModel) -> Vec<VisualShape> {
         }
     }
     out
+}
+
+/// The link poses of `urdf` with its root at `root` and joint `joints[i]` at state entry
+/// `i` (the others at 0): how a joint-space model's state is drawn.
+pub fn joint_poses(
+    urdf: std::sync::Arc<UrdfModel>,
+    root: Isometry3<f64>,
+    joints: &'static [&'static str],
+) -> crate::twin::PoseFn {
+    Box::new(move |x| {
+        let at = |joint: &str| joints.iter().position(|j| *j == joint).map(|i| x[i]);
+        twinlab_sim::kinematics::forward_kinematics(&urdf, root, at)
+    })
 }

@@ -1,7 +1,8 @@
-//! What a robot declares it can fit to a log ([`crate::Robot::FIT_KEYS`], used by
+//! What a robot declares it can fit to a log ([`crate::capabilities::Fitting::fit_keys`], used by
 //! [`crate::identify`]).
 
-/// A scenario key a robot can fit, declared once on the robot ([`crate::Robot::FIT_KEYS`]).
+/// A scenario key a robot can fit, declared once on the robot
+/// ([`crate::capabilities::Fitting::fit_keys`]).
 #[derive(Clone, Copy, Debug)]
 pub struct FitKey {
     /// The dotted scenario key (`physics.pole_mass_scale`).
@@ -18,7 +19,7 @@ pub struct FitKey {
     pub in_models: bool,
 }
 
-/// Where `identify` may start a replay of a robot's plant ([`crate::Robot::replay_start`]).
+/// Where `identify` may start a replay of a robot's plant ([`crate::capabilities::Fitting::replay_start`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ReplayStart {
     /// From any logged state: the log is cut into segments, each replayed from its own
@@ -35,4 +36,25 @@ pub enum ReplayStart {
         /// Why this plant needs it, for error messages and reports.
         why: &'static str,
     },
+}
+
+impl FitKey {
+    /// A dimensionless scale factor (unit `1`) on `[lower, upper]`, explaining `explains`,
+    /// read by the analytic models too when `in_models`.
+    pub const fn scale(
+        key: &'static str,
+        lower: f64,
+        upper: f64,
+        explains: &'static [&'static str],
+        in_models: bool,
+    ) -> Self {
+        Self {
+            key,
+            lower,
+            upper,
+            unit: "1",
+            explains,
+            in_models,
+        }
+    }
 }

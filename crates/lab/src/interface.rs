@@ -35,7 +35,7 @@ pub trait LabRobot: Send + Sync {
     /// Runs a scenario without recording and returns named figures of merit (for sweeps).
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
     /// Why a metric can be NaN at a point that did not fail, per metric name.
-    fn metric_notes(&self) -> &'static [(&'static str, &'static str)];
+    fn metric_notes(&self) -> Vec<(&'static str, &'static str)>;
     /// The linearisation sources this robot has (`linearize --source all` uses these).
     fn linearization_sources(&self) -> Vec<LinearizationSource>;
     /// The linearisations from `sources` at the scenario's operating point, in order, from
@@ -61,6 +61,9 @@ pub trait LabRobot: Send + Sync {
     fn validate(&self) -> Result<ReportSection, LabError>;
     /// The same with the report's random numbers drawn from `seed`.
     fn validate_seeded(&self, seed: u64) -> Result<ReportSection, LabError>;
+    /// The seeds the report draws from, by what they draw (`seed` in place of the fixed
+    /// ones where given); empty for a report without random numbers.
+    fn report_seeds(&self, seed: Option<u64>) -> Vec<(String, u64)>;
     /// The scenario's robot as a MuJoCo MJCF document.
     fn export_mjcf(&self, scenario: &toml::Value) -> Result<String, LabError>;
     /// The physics plant's controller (the one `run` drives it with) and its stage between
@@ -76,8 +79,6 @@ pub trait LabRobot: Send + Sync {
         scenario: &toml::Value,
         trajectory: crate::twin::Trajectory,
     ) -> Result<Vec<(String, f64)>, LabError>;
-    /// The scenario keys `identify` can fit.
-    fn fit_keys(&self) -> &'static [crate::identify::FitKey];
     /// Fits `settings.keys` of `scenario` to the log at `log` (white noise of `noise =
     /// (sigma, seed)` added to its measured states first, for synthetic logs): the report
     /// and the calibrated scenario (the identifiable keys set to their fitted values).
@@ -89,6 +90,22 @@ pub trait LabRobot: Send + Sync {
         noise: Option<(f64, u64)>,
         progress: &mut dyn FnMut(&str),
     ) -> Result<(crate::identify::Report, toml::Value), LabError>;
+    /// The name of the log format of the file at `log` where this robot has no fit of it
+    /// (a flight controller's log the robot offers no equation-error fit for); `None`
+    /// where `identify` reads it.
+    fn unfitted_format(
+        &self,
+        scenario: &toml::Value,
+        log: &Path,
+    ) -> Result<Option<&'static str>, LabError>;
+    /// The URDF written from the parameter file `params` (none: the robot's default one) in
+    /// `variant` (none: the default), with the file it is written to by default; `None` for
+    /// a robot whose URDF is not generated.
+    fn generate_urdf(
+        &self,
+        params: Option<&Path>,
+        variant: Option<&str>,
+    ) -> Option<Result<GeneratedUrdf, LabError>>;
     /// A benchmark of the closed loop with recording off, then (with `recorded_run`) the
     /// same run recorded, for what the recording costs per step.
     fn bench(&self, scenario: &toml::Value, recorded_run: bool) -> Result<BenchOutput, LabError>;
@@ -101,6 +118,27 @@ pub trait LabRobot: Send + Sync {
         plant: &str,
         action: &str,
     ) -> Result<Box<dyn Env + '_>, LabError>;
+}
+
+/// A URDF written by a robot's generator ([`LabRobot::generate_urdf`]).
+#[derive(Clone, Debug)]
+pub struct GeneratedUrdf {
+    /// The URDF text.
+    pub text: String,
+    /// The parameter file it was written from.
+    pub params: std::path::PathBuf,
+    /// Where it is written by default.
+    pub default_out: std::path::PathBuf,
+}
+
+/// A robot name the registry does not know.
+#[derive(Debug, thiserror::Error)]
+#[error("unknown robot `{name}`; known robots: {known}")]
+pub struct UnknownRobot {
+    /// The name asked for.
+    pub name: String,
+    /// The registry's robots, comma separated.
+    pub known: String,
 }
 
 /// The robots a lab knows, in the order help texts and `validate all` list them. The
@@ -142,15 +180,17 @@ impl Registry {
     }
     /// The robot called `name`, or an error listing the known ones.
     pub fn get(&self, name: &str) -> Result<&dyn LabRobot, String> {
+        self.robot(name).map_err(|e| e.to_string())
+    }
+    /// The robot called `name`, or the typed error listing the known ones.
+    pub fn robot(&self, name: &str) -> Result<&dyn LabRobot, UnknownRobot> {
         self.robots
             .iter()
             .find(|r| r.name() == name)
             .map(|r| r.as_ref())
-            .ok_or_else(|| {
-                format!(
-                    "unknown robot `{name}`; known robots: {}",
-                    self.names().join(", ")
-                )
+            .ok_or_else(|| UnknownRobot {
+                name: name.to_string(),
+                known: self.names().join(", "),
             })
     }
 }

@@ -1,6 +1,7 @@
 //! [`Lab`]: the one implementation of the lab commands, for any [`Robot`].
 
 use crate::bench::bench_twin;
+use crate::capabilities::{Capabilities, Studies};
 use crate::engine::{EngineDrive, EngineStart};
 use crate::env::{Env, RobotEnv};
 use crate::interface::LabRobot;
@@ -50,6 +51,8 @@ impl<R: Robot> Lab<R> {
     /// The summary JSON with the robot's signals, the run's telemetry and its provenance
     /// added.
     fn summary_json(&self, exp: &R, run: &Run, mut json: serde_json::Value) -> serde_json::Value {
+        let groups = exp.capabilities();
+        let notes = groups.studies.map_or(&[][..], |s| s.metric_notes());
         if let serde_json::Value::Object(map) = &mut json {
             map.entry("robot").or_insert_with(|| R::NAME.into());
             let telemetry: serde_json::Map<String, serde_json::Value> = run
@@ -73,7 +76,7 @@ impl<R: Robot> Lab<R> {
                 .flatten()
                 .filter(|(_, v)| v.is_null())
                 .filter_map(|(name, _)| {
-                    let note = R::METRIC_NOTES.iter().find(|(m, _)| m == name)?.1;
+                    let note = notes.iter().find(|(m, _)| m == name)?.1;
                     Some((name.clone(), serde_json::json!(note)))
                 })
                 .collect();
@@ -101,11 +104,11 @@ impl<R: Robot> Lab<R> {
                     }),
                 );
             }
-            let assets: Vec<AssetRef> = exp.assets().iter().map(|p| AssetRef::of(p)).collect();
+            let assets: Vec<AssetRef> =
+                assets_of(&groups).iter().map(|p| AssetRef::of(p)).collect();
             let mut provenance = crate::provenance::json();
             provenance["assets"] = serde_json::json!(assets);
-            provenance["seeds"] = exp
-                .seeds()
+            provenance["seeds"] = seeds_of(&groups)
                 .into_iter()
                 .map(|(what, seed)| (what, serde_json::json!(seed)))
                 .collect::<serde_json::Map<_, _>>()
@@ -115,16 +118,62 @@ impl<R: Robot> Lab<R> {
         json
     }
 
-    /// A report section, or the error of a robot without one.
-    fn section(
-        &self,
-        s: Result<Option<ReportSection>, crate::RobotError>,
-    ) -> Result<ReportSection, LabError> {
-        s.map_err(|e| self.err()(&e))?.ok_or_else(|| LabError {
+    /// The experiment of the default scenario, which answers what the robot has whatever
+    /// the scenario (its linearisation sources, its report).
+    fn default_experiment(&self) -> Result<R, LabError> {
+        R::build(R::Scenario::default()).map_err(|e| self.err()(&e))
+    }
+
+    /// The robot's report section with its random numbers drawn from `seed` (none: the
+    /// fixed ones), or the error of a robot without one.
+    fn section(&self, seed: Option<u64>) -> Result<ReportSection, LabError> {
+        let exp = self.default_experiment()?;
+        let none = || LabError {
             robot: R::NAME,
             message: "no validation report for this robot".into(),
+        };
+        let studies = exp.capabilities().studies.ok_or_else(none)?;
+        studies
+            .validate(seed)
+            .map_err(|e| self.err()(&e))?
+            .ok_or_else(none)
+    }
+
+    /// The export group of `exp`, or the error of a robot without one.
+    fn export_of<'a>(&self, exp: &'a R) -> Result<&'a dyn crate::capabilities::Export, LabError> {
+        exp.capabilities().export.ok_or_else(|| LabError {
+            robot: R::NAME,
+            message: "no MJCF export for this robot: it has no export group".into(),
         })
     }
+}
+
+/// The files a robot's experiment is built from ([`crate::capabilities::Provenance`]).
+fn assets_of(groups: &Capabilities<'_>) -> Vec<std::path::PathBuf> {
+    groups.provenance.map(|p| p.assets()).unwrap_or_default()
+}
+
+/// The seeds of a robot's experiment.
+fn seeds_of(groups: &Capabilities<'_>) -> Vec<(String, u64)> {
+    groups.provenance.map(|p| p.seeds()).unwrap_or_default()
+}
+
+/// What `bench` ran, by default: the robot's name and timing.
+fn bench_description<R: Robot>(exp: &R) -> String {
+    let own = exp
+        .capabilities()
+        .studies
+        .and_then(Studies::bench_description);
+    own.unwrap_or_else(|| {
+        let t = exp.timing();
+        format!(
+            "{}, physics every {} s ({} substeps), control every {} s, recording off",
+            R::NAME,
+            t.dt,
+            t.substeps,
+            t.control_period
+        )
+    })
 }
 
 /// Runs `run` with a recorder writing `rrd` (if given), finishing the recording even when
@@ -163,12 +212,11 @@ impl<R: Robot> LabRobot for Lab<R> {
         self.experiment(v).map(|_| ())
     }
     fn seeds(&self, v: &toml::Value) -> Result<Vec<(String, u64)>, LabError> {
-        Ok(self.experiment(v)?.seeds())
+        Ok(seeds_of(&self.experiment(v)?.capabilities()))
     }
     fn assets(&self, v: &toml::Value) -> Result<Vec<AssetRef>, LabError> {
-        Ok(self
-            .experiment(v)?
-            .assets()
+        let exp = self.experiment(v)?;
+        Ok(assets_of(&exp.capabilities())
             .iter()
             .map(|p| AssetRef::of(p))
             .collect())
@@ -193,7 +241,10 @@ impl<R: Robot> LabRobot for Lab<R> {
     }
     fn evaluate(&self, v: &toml::Value) -> Result<Vec<(String, f64)>, LabError> {
         let exp = self.experiment(v)?;
-        let own = exp.evaluate().map_err(|e| self.err()(&e))?;
+        let own = match exp.capabilities().studies {
+            Some(studies) => studies.evaluate().map_err(|e| self.err()(&e))?,
+            None => None,
+        };
         match own {
             Some(metrics) => Ok(metrics),
             None => {
@@ -208,42 +259,53 @@ impl<R: Robot> LabRobot for Lab<R> {
         sources: &[LinearizationSource],
     ) -> Result<Vec<LinearizationOutput>, LabError> {
         let exp = self.experiment(v)?;
+        let studies = exp.capabilities().studies;
         sources
             .iter()
             .map(|source| {
-                exp.linearize(*source)
-                    .map_err(|e| self.err()(&e))?
-                    .ok_or_else(|| LabError {
-                        robot: R::NAME,
-                        message: format!("no `{}` linearisation for this robot", source.name()),
-                    })
+                let lin = match studies {
+                    Some(s) => s.linearize(*source).map_err(|e| self.err()(&e))?,
+                    None => None,
+                };
+                lin.ok_or_else(|| LabError {
+                    robot: R::NAME,
+                    message: format!("no `{}` linearisation for this robot", source.name()),
+                })
             })
             .collect()
     }
-    fn metric_notes(&self) -> &'static [(&'static str, &'static str)] {
-        R::METRIC_NOTES
+    fn metric_notes(&self) -> Vec<(&'static str, &'static str)> {
+        let exp = self.default_experiment().ok();
+        let notes = exp.as_ref().and_then(|e| e.capabilities().studies);
+        notes.map(|s| s.metric_notes().to_vec()).unwrap_or_default()
     }
     fn linearization_sources(&self) -> Vec<LinearizationSource> {
-        R::LINEARIZATION_SOURCES.to_vec()
+        let exp = self.default_experiment().ok();
+        let studies = exp.as_ref().and_then(|e| e.capabilities().studies);
+        studies
+            .map(|s| s.linearization_sources().to_vec())
+            .unwrap_or_default()
     }
     fn validate(&self) -> Result<ReportSection, LabError> {
-        self.section(R::validate())
+        self.section(None)
     }
     fn validate_seeded(&self, seed: u64) -> Result<ReportSection, LabError> {
-        self.section(R::validate_seeded(seed))
+        self.section(Some(seed))
+    }
+    fn report_seeds(&self, seed: Option<u64>) -> Vec<(String, u64)> {
+        let exp = self.default_experiment().ok();
+        let studies = exp.as_ref().and_then(|e| e.capabilities().studies);
+        studies.map(|s| s.report_seeds(seed)).unwrap_or_default()
     }
     fn export_mjcf(&self, v: &toml::Value) -> Result<String, LabError> {
         let exp = self.experiment(v)?;
-        let description = exp.description().ok_or_else(|| LabError {
-            robot: R::NAME,
-            message: "no MJCF export for this robot".into(),
-        })?;
-        let mut options = description.mjcf.map_err(|e| self.err()(&e))?;
+        let export = self.export_of(&exp)?;
+        let mut options = export.mjcf_options().map_err(|e| self.err()(&e))?;
         // The step the engine integrates: the physics step over its substeps, from the one
         // source of timing (a robot's options do not set it).
         let t = exp.timing();
         options.timestep = t.dt / t.substeps as f64;
-        twinlab_sim::mjcf::to_mjcf(description.physics, &options).map_err(|e| self.err()(&e))
+        twinlab_sim::mjcf::to_mjcf(export.physics_urdf(), &options).map_err(|e| self.err()(&e))
     }
     fn engine_drive(
         &self,
@@ -255,10 +317,10 @@ impl<R: Robot> LabRobot for Lab<R> {
             message: "no engine stage: this robot's physics cannot be run on a second engine"
                 .into(),
         };
-        let stage = exp
-            .engine_stage()
-            .map_err(|e| self.err()(&e))?
-            .ok_or_else(no_stage)?;
+        let stage = match exp.capabilities().export {
+            Some(export) => export.engine_stage().map_err(|e| self.err()(&e))?,
+            None => return Err(no_stage()),
+        };
         let mut twin = exp.twin(false).map_err(|e| self.err()(&e))?;
         let physics = twin.members.swap_remove(0);
         let start = physics
@@ -323,9 +385,6 @@ impl<R: Robot> LabRobot for Lab<R> {
         };
         Ok(exp.metrics(&run))
     }
-    fn fit_keys(&self) -> &'static [crate::identify::FitKey] {
-        R::FIT_KEYS
-    }
     fn identify(
         &self,
         v: &toml::Value,
@@ -334,30 +393,38 @@ impl<R: Robot> LabRobot for Lab<R> {
         noise: Option<(f64, u64)>,
         progress: &mut dyn FnMut(&str),
     ) -> Result<(crate::identify::Report, toml::Value), LabError> {
-        use crate::identify::{identify, log::Log, with_values};
-        let replay_inputs = self.experiment(v)?.replay_inputs(settings.against);
-        let inputs = replay_inputs.as_ref().map_or(R::INPUTS, |r| r.signals);
-        let mut log = Log::read(log, R::NAME, R::STATES, inputs).map_err(|e| self.err()(&e))?;
-        if let Some(r) = &replay_inputs {
-            log = log.aligned(r);
-        }
-        if let Some((sigma, seed)) = noise {
-            if !(sigma.is_finite() && sigma >= 0.0) {
-                return Err(self.err()(&format!(
-                    "--add-noise {sigma}: expected a finite standard deviation ≥ 0"
-                )));
-            }
-            log = log.with_noise(sigma, seed);
-        }
-        let report = identify::<R>(v, &log, settings, progress).map_err(|e| self.err()(&e))?;
-        let (keys, values): (Vec<String>, Vec<f64>) = report
-            .parameters
-            .iter()
-            .filter(|p| p.identifiable)
-            .map(|p| (p.key.clone(), p.fitted))
-            .unzip();
-        let calibrated = with_values(v, &keys, &values).map_err(|e| self.err()(&e))?;
-        Ok((report, calibrated))
+        crate::identify::identify_file::<R>(v, log, settings, noise, progress)
+            .map_err(|e| self.err()(&e))
+    }
+    fn unfitted_format(
+        &self,
+        v: &toml::Value,
+        log: &Path,
+    ) -> Result<Option<&'static str>, LabError> {
+        let exp = self.experiment(v)?;
+        Ok(crate::identify::unfitted_format(&exp, log))
+    }
+    fn generate_urdf(
+        &self,
+        params: Option<&Path>,
+        variant: Option<&str>,
+    ) -> Option<Result<crate::interface::GeneratedUrdf, LabError>> {
+        let exp = match self.default_experiment() {
+            Ok(exp) => exp,
+            Err(e) => return Some(Err(e)),
+        };
+        let generator = exp.capabilities().generator?;
+        let params = params.map_or_else(|| generator.default_params(), Path::to_path_buf);
+        Some(
+            generator
+                .urdf(&params, variant)
+                .map(|text| crate::interface::GeneratedUrdf {
+                    text,
+                    default_out: generator.default_out(variant),
+                    params,
+                })
+                .map_err(|e| self.err()(&e)),
+        )
     }
     fn make_env(
         &self,
@@ -373,7 +440,7 @@ impl<R: Robot> LabRobot for Lab<R> {
         let limits = Saturation(nalgebra::DVector::from_vec(exp.input_limits()));
         bench_twin(
             R::NAME,
-            exp.bench_description(),
+            bench_description(&exp),
             twin,
             &exp.timing(),
             &limits,

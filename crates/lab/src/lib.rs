@@ -12,6 +12,7 @@
 
 pub mod actuator;
 pub mod bench;
+pub mod capabilities;
 pub mod drawing;
 pub mod engine;
 pub mod env;
@@ -38,13 +39,14 @@ pub mod sweep;
 pub mod timing;
 pub mod twin;
 
+pub use capabilities::Capabilities;
 pub use error::{RobotError, RobotResult};
-pub use interface::{LabRobot, Registry};
+pub use interface::{GeneratedUrdf, LabRobot, Registry, UnknownRobot};
 pub use lab::Lab;
 pub use outputs::{
     Column, Figure, LabError, LinearizationOutput, LinearizationSource, ReportSection,
 };
-pub use robot::{Description, Robot, Summary};
+pub use robot::{Robot, Summary};
 pub use run::{PlantRun, Run};
 pub use runner::Runs;
 pub use signal::{signals, Signal};

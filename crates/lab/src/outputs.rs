@@ -199,6 +199,42 @@ pub enum Figure {
     },
 }
 
+impl Figure {
+    /// Lines `y(x)`: `series` of `(label, y)` over `x`, on linear axes, without thresholds.
+    pub fn lines(
+        name: &str,
+        title: &str,
+        (x_label, x): (&str, Vec<f64>),
+        y_label: &str,
+        series: Vec<(String, Vec<f64>)>,
+    ) -> Self {
+        Figure::Lines {
+            name: name.into(),
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            x,
+            series,
+            log_y: false,
+            thresholds: Vec::new(),
+        }
+    }
+
+    /// The same figure on a logarithmic y axis.
+    pub fn log_y(mut self) -> Self {
+        let Figure::Lines { log_y, .. } = &mut self;
+        *log_y = true;
+        self
+    }
+
+    /// The same figure with a horizontal reference line at `y`.
+    pub fn threshold(mut self, label: &str, y: f64) -> Self {
+        let Figure::Lines { thresholds, .. } = &mut self;
+        thresholds.push((label.into(), y));
+        self
+    }
+}
+
 /// One robot's part of the validation report.
 pub struct ReportSection {
     /// Heading.

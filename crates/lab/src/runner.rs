@@ -92,17 +92,18 @@ fn collect(twin: Twin, logs: Vec<TelemetryLog>, timings: TwinTimings) -> Run {
 /// Runs every plant of `robot` (its whole twin) over its timing within its input limits,
 /// recording through the shared layout if a recorder is given: its set-up first, then every
 /// `record_period` the members' samples, telemetry and poses, and at the end what the
-/// robot draws of its own ([`Robot::draw`], also after a run that failed, so that the
+/// robot draws of its own ([`crate::capabilities::Drawing::draw`], also after a run that failed, so that the
 /// recording shows what was computed).
 pub fn run<R: Robot>(robot: &R, recorder: Option<&Recorder>) -> Result<Run, RobotError> {
     let mut twin = robot.twin(true)?;
     let timing = robot.timing();
+    let drawing = robot.capabilities().drawing;
     let layout = TwinRecording {
-        plots: plots(R::PLOTS, R::STATES, R::INPUTS),
-        views: R::VIEWS,
-        shapes: robot.description().map(|d| visual_shapes(d.drawn)),
+        plots: plots(drawing.map_or(&[], |d| d.plots()), R::STATES, R::INPUTS),
+        views: drawing.map_or(&[], |d| d.views()),
+        shapes: drawing.and_then(|d| d.urdf()).map(|u| visual_shapes(u)),
         labels: twin.members.iter().map(|m| m.label.clone()).collect(),
-        follow: R::FOLLOW,
+        follow: drawing.and_then(|d| d.follow()),
     };
     if let Some(rec) = recorder {
         layout.setup(rec)?;
@@ -128,8 +129,8 @@ pub fn run<R: Robot>(robot: &R, recorder: Option<&Recorder>) -> Result<Run, Robo
         logs,
         *result.as_ref().unwrap_or(&TwinTimings::default()),
     );
-    if let Some(rec) = recorder {
-        robot.draw(rec, &run)?;
+    if let (Some(rec), Some(drawing)) = (recorder, drawing) {
+        drawing.draw(rec, &run)?;
     }
     result?;
     Ok(run)

@@ -322,6 +322,47 @@ pub fn check_timing(
     )
 }
 
+/// A scenario struct in one declaration: each key with its doc, type and default. It
+/// derives what every scenario needs (serde with `deny_unknown_fields` and a default for
+/// every key, `Clone`, `Debug`) and writes its `Default` from the defaults given.
+///
+/// ```
+/// twinlab_lab::scenario! {
+///     /// A slider's scenario.
+///     pub struct Slider {
+///         /// Where it goes (m).
+///         pub target: f64 = 0.5,
+///         /// Its name.
+///         pub name: String = "slider".into(),
+///     }
+/// }
+/// let s: Slider = toml::from_str("target = 2.0").unwrap();
+/// assert_eq!((s.target, s.name.as_str()), (2.0, "slider"));
+/// assert!(toml::from_str::<Slider>("speed = 1").is_err(), "an unknown key is refused");
+/// ```
+#[macro_export]
+macro_rules! scenario {
+    (
+        $(#[$meta:meta])*
+        $vis:vis struct $name:ident {
+            $( $(#[$field_meta:meta])* $field_vis:vis $field:ident : $ty:ty = $default:expr ),* $(,)?
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+        #[serde(deny_unknown_fields, default)]
+        $vis struct $name {
+            $( $(#[$field_meta])* $field_vis $field: $ty, )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                Self { $( $field: $default, )* }
+            }
+        }
+    };
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

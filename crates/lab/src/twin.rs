@@ -516,6 +516,24 @@ impl Twin {
         Ok(Self::new(members, state_names, divergence_bound))
     }
 
+    /// A twin of the members `member` builds for `roles`, the physics first: all of them
+    /// with `models`, the first alone otherwise.
+    pub fn of_roles<E>(
+        roles: &[Role],
+        models: bool,
+        member: impl Fn(Role) -> Result<Member, E>,
+        state_names: &[&str],
+        divergence_bound: f64,
+    ) -> Result<Self, E> {
+        let roles = if models {
+            roles
+        } else {
+            &roles[..1.min(roles.len())]
+        };
+        let members = roles.iter().map(|r| member(*r)).collect::<Result<_, _>>()?;
+        Ok(Self::new(members, state_names, divergence_bound))
+    }
+
     /// Runs every member over `timing`: at each control tick (every
     /// `timing.physics_steps_per_control()` physics steps) each controller reads its plant's
     /// state, the input is saturated, applied, and the plants step, for `timing.duration`.

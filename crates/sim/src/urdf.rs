@@ -49,6 +49,19 @@ impl UrdfModel {
         Self::parse(&text, path)
     }
 
+    /// [`UrdfModel::load`], with `builtin:<name>` looked up first among `own`, a
+    /// downstream crate's own built-in URDFs `(name, text)` (its `include_str!`s).
+    pub fn load_among(path: impl AsRef<Path>, own: &[(&str, &str)]) -> Result<Self, SimError> {
+        let path = path.as_ref();
+        let name = path
+            .to_str()
+            .and_then(|p| p.strip_prefix(crate::assets::BUILTIN_PREFIX));
+        match name.and_then(|n| own.iter().find(|(o, _)| *o == n)) {
+            Some((_, text)) => Self::parse(text, path),
+            None => Self::load(path),
+        }
+    }
+
     /// Parses and validates URDF text; `path` is used in error messages only.
     pub fn parse(text: &str, path: impl Into<PathBuf>) -> Result<Self, SimError> {
         let path = path.into();

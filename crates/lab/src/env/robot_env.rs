@@ -1,5 +1,6 @@
 //! [`RobotEnv`]: the one [`Env`] implementation, over any [`Robot`].
 
+use super::rules::EpisodeRules;
 use super::spec::{check_action, Env, EnvError, EnvSpec, StepOutcome, PLANT_INPUT};
 use crate::outputs::{lab_err, typed, LabError};
 use crate::robot::Robot;
@@ -108,6 +109,19 @@ fn is_env_plant(role: Role) -> bool {
     !matches!(role, Role::Reference(_))
 }
 
+/// The rules of a robot without its own: `Q = I`, `R = 0` about the origin and no bounds
+/// beyond divergence.
+fn default_rules<R: Robot>() -> EpisodeRules {
+    let (n, m) = (R::STATES.len(), R::INPUTS.len());
+    EpisodeRules {
+        q: vec![1.0; n],
+        r: vec![0.0; m],
+        x_ref: vec![0.0; n],
+        u_ref: vec![0.0; m],
+        bounds: Vec::new(),
+    }
+}
+
 /// Builds the plant; `known_plants` is the robot's plant list when already known (a
 /// reset), which spares building the whole twin for the physics alone.
 fn build<R: Robot>(
@@ -146,21 +160,28 @@ fn build<R: Robot>(
         .find(|m| m.label == plant && is_env_plant(m.role))
         .ok_or_else(|| not_offered(R::NAME, "plant", plant, &plants))?;
     let timing = exp.timing();
-    let levels = R::ACTION_LEVELS;
+    let groups = exp.capabilities();
+    let environment = groups.environment;
+    let levels = environment.map_or(&[][..], |e| e.action_levels());
     let actions: Vec<String> = std::iter::once(PLANT_INPUT)
         .chain(levels.iter().map(|l| l.name))
         .map(String::from)
         .collect();
-    let mut rules = exp.episode_rules();
+    let mut rules = environment
+        .and_then(|e| e.episode_rules())
+        .unwrap_or_else(default_rules::<R>);
     let (plant_box, inputs, action_limits) = if action == PLANT_INPUT {
-        (member.plant, R::INPUTS.to_vec(), exp.action_limits())
+        let limits = environment.and_then(|e| e.action_limits());
+        let limits = limits.unwrap_or_else(|| exp.input_limits());
+        (member.plant, R::INPUTS.to_vec(), limits)
     } else {
         let unknown = || not_offered(R::NAME, "action", action, &actions);
         let level = levels
             .iter()
             .find(|l| l.name == action)
             .ok_or_else(unknown)?;
-        let inner = exp
+        let inner = environment
+            .ok_or_else(unknown)?
             .inner_loop(action, member.role, member.plant)
             .map_err(|e| err(&e))?
             .ok_or_else(unknown)?;
@@ -179,11 +200,11 @@ fn build<R: Robot>(
         action_limits,
         control_period: timing.control_dt(),
         max_steps: ((timing.duration / timing.control_period).round() as usize).max(1),
-        reset_ranges: R::RESET_RANGES.to_vec(),
+        reset_ranges: environment.map_or(&[][..], |e| e.reset_ranges()).to_vec(),
         rules,
     };
     Ok(Built {
-        urdf: exp.description().map(|d| d.drawn.clone()),
+        urdf: groups.drawing.and_then(|d| d.urdf()).cloned(),
         plant: plant_box,
         state_names,
         divergence_bound,

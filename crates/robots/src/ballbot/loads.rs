@@ -192,9 +192,7 @@ pub const LIFT_OFF_PLANTS: [(&str, WheelKind, f64); 4] = [
 /// tilt of [`LIFT_OFF_TILTS`], whether it recovered and what its wheels' loads did over the
 /// first second.
 pub fn lift_off_markdown(base: &BallbotScenario) -> Result<String, RobotError> {
-    let mut md = String::from(
-        "\nWhy the rollers recover less: the wheels' normal loads from the solver over the first second of a recovery from a lean towards +x (6 s, no path; the clamp holds the ball up into the wheels, `preload`). Each cell: recovered or fell; the smallest load of any wheel (N; < 0 is a pull, which only the ideal omniwheel's bilateral lock can give); the share of steps in which some wheel had no roller on the ball (rollers) or pulled (ideal).\n\n| tilt (rad) |",
-    );
+    let mut md = String::from(include_str!("templates/loads_lift_off_markdown.md"));
     for (name, _, _) in LIFT_OFF_PLANTS {
         md.push_str(&format!(" {name} |"));
     }

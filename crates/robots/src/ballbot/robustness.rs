@@ -55,9 +55,7 @@ pub fn body_study(base: &BallbotScenario) -> Result<Vec<BodyPoint>, RobotError> 
 /// The report's robustness section (Markdown) and its table.
 pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = body_study(base)?;
-    let mut md = format!(
-        "\n### Robustness: the nominal design on another body\n\nThe LQ gain and the planar model keep the URDF's body; the physics' body has its mass scaled (`physics.body_mass_scale`) and its centre of mass raised or lowered above the ball's centre (`physics.body_com_scale`, the inertia with the square), from a lean of {TILT} rad towards +x, no path, 8 s (`twinlab sweep ballbot --over \"physics.body_mass_scale=[0.5,0.75,1,1.5,2]\" --over \"physics.body_com_scale=[0.5,0.75,1,1.5,2]\" --set initial.lean_x={TILT} --set 'path=[]' --set push.time=-1 --set duration=8`). Each cell: recovered (✓, with the nominal model's largest lean error over the first 3 s relative to the tilt) or fell (✗).\n\n"
-    );
+    let mut md = format!(include_str!("templates/robustness_section.md"), TILT = TILT,);
     md.push_str(&GRID.table(&points, |p| match p.result {
         Some((true, e)) => format!(" ✓ {:.0}% |", 100.0 * e),
         Some((false, _)) | None => " ✗ |".to_string(),
@@ -79,9 +77,11 @@ pub fn robustness_section(base: &BallbotScenario) -> Result<(String, Vec<Column>
         .take_while(|&c| all_masses_at(c))
         .last();
     md.push_str(&format!(
-        "\nThe nominal design recovers {recovered} of the {} bodies from {TILT} rad. The body's mass hardly matters (the design commands the ball's acceleration through the wheels' speed loops), but the height of its centre of mass does: at every mass it recovers up to {} the URDF's height, with the nominal model's error growing on both sides of 1×.\n",
+        include_str!("templates/robustness_section_2.md"),
         points.len(),
-        highest.map_or("none of".to_string(), |c| format!("{c}×"))
+        highest.map_or("none of".to_string(), |c| format!("{c}×")),
+        recovered = recovered,
+        TILT = TILT,
     ));
     let table = Column::table(
         &points,

@@ -10,14 +10,34 @@ use twinlab_lab::{RobotError, Run, Summary};
 pub fn summary_markdown(exp: &BallbotExperiment, m: &BallbotMetrics) -> String {
     let k = &exp.lq.k;
     format!(
-        "# ballbot: {:?} design, {:?} reference, from lean ({}, {}) rad\n\nplanar parameters from the URDF: body {:.3} kg, ball {:.3} kg, L = {:.3} m\n\nLQ gain per plane [θ, θ̇, x, ẋ] (thesis sign of θ): [{:.3}, {:.3}, {:.3}, {:.3}]\n\n| quantity | value |\n|---|---|\n| settled (total tilt < 0.01 rad) at | {} |\n| largest tilt | {:.4} rad |\n| ball drift before the path | {:.4} m |\n| path RMS / largest error | {:.4} / {:.4} m |\n| after the push: largest tilt, excursion | {:.4} rad, {:.4} m |\n| final tilt, distance from reference | {:.4} rad, {:.4} m |\n| largest heading error | {:.4} rad |\n| largest motor voltage, time at the supply limit | {:.2} V, {:.2}% |\n| lean model ({:?}) − physics, first 3 s | {:.4} rad |\n",
-        exp.scenario.design, exp.scenario.mode, exp.scenario.initial.lean_x, exp.scenario.initial.lean_y,
-        exp.planar.body_mass, exp.planar.ball_mass, exp.planar.length,
-        k[(0, 0)], k[(0, 1)], k[(0, 2)], k[(0, 3)],
-        m.settle_time.map(|t| format!("{t:.2} s")).unwrap_or_else(|| "never".into()),
-        m.max_tilt, m.drift_before_path, m.path_rms_error, m.path_max_error,
-        m.push_max_tilt, m.push_excursion, m.final_tilt, m.final_error, m.max_heading_error,
-        m.max_voltage, 100.0 * m.saturated_fraction, exp.scenario.model, m.model_vs_physics_tilt,
+        include_str!("templates/summary_markdown.md"),
+        exp.scenario.design,
+        exp.scenario.mode,
+        exp.scenario.initial.lean_x,
+        exp.scenario.initial.lean_y,
+        exp.planar.body_mass,
+        exp.planar.ball_mass,
+        exp.planar.length,
+        k[(0, 0)],
+        k[(0, 1)],
+        k[(0, 2)],
+        k[(0, 3)],
+        m.settle_time
+            .map(|t| format!("{t:.2} s"))
+            .unwrap_or_else(|| "never".into()),
+        m.max_tilt,
+        m.drift_before_path,
+        m.path_rms_error,
+        m.path_max_error,
+        m.push_max_tilt,
+        m.push_excursion,
+        m.final_tilt,
+        m.final_error,
+        m.max_heading_error,
+        m.max_voltage,
+        100.0 * m.saturated_fraction,
+        exp.scenario.model,
+        m.model_vs_physics_tilt,
     )
 }
 

@@ -196,7 +196,10 @@ pub fn tilt_sweeps(
 /// The Markdown of one plant's sweeps: where each model passes 10%, the floor, the
 /// largest tilt recovered, and the errors per tilt.
 pub(crate) fn sweep_markdown(md: &mut String, plant: &str, sweeps: &[TiltSweep], tilts: &[f64]) {
-    md.push_str(&format!("\nWhere the decoupled planar models stop holding, physics with {plant} (closed loop, physics vs each planar model under its own controller; error = largest lean difference over the first 3 s / initial tilt; the model with drives runs the same speed PIDs and motors as the physics, the other makes the ball accelerate as commanded; floor = the same difference from upright: the rollers' jitter, and while driving also the models' error on the path's accelerations):\n\n| case | with drives: error > 10% from | commanded acceleration: error > 10% from | floor (rad) | largest tilt recovered (12 V supply) |\n|---|---|---|---|---|\n"));
+    md.push_str(&format!(
+        include_str!("templates/sweeps_sweep_markdown.md"),
+        plant = plant
+    ));
     let from = |t: Option<f64>| {
         t.map(|t| format!("{t:.2} rad"))
             .unwrap_or_else(|| format!("not within {:.2} rad", tilts.last().unwrap_or(&0.0)))

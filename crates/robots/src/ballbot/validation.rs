@@ -306,7 +306,7 @@ pub const KINEMATICS_COMMANDS: [[f64; 3]; 5] = [
 pub fn report() -> Result<ReportSection, RobotError> {
     let exp = BallbotExperiment::build(BallbotScenario::default())?;
     let kin = kinematics(&exp, &KINEMATICS_COMMANDS, 3.0)?;
-    let mut md = String::from("Omniwheel kinematics, body held upright, 3 s per command (means over the last 1.5 s; contacts: ball–roller points per step, mean penetration, mean contact zenith, slip along the rollers' locked direction):\n\n| command ω_b (rad/s) | measured | from wheel speeds (3.28) | kinematic error | tracking error | ripple | contacts | penetration (mm) | zenith (°) | slip |\n|---|---|---|---|---|---|---|---|---|---|\n");
+    let mut md = String::from(include_str!("templates/validation_report.md"));
     let f3 = |v: [f64; 3]| format!("({:.3}, {:.3}, {:.3})", v[0], v[1], v[2]);
     for r in &kin {
         md.push_str(&format!(
@@ -326,9 +326,14 @@ pub fn report() -> Result<ReportSection, RobotError> {
     let step = speed_step(&exp, 5.0, 1.0)?;
     let worst = largest(step.iter().map(|(_, a, b)| (a - b).abs()));
     md.push_str(&format!(
-        "\nSpeed loop (P {}, I {}, D {}, N {}) on a free wheel, step to 5 rad/s: physics vs the exact motor + PID response, largest difference {:.2e} rad/s over 1 s; speed at 1 s {:.3} (physics) / {:.3} (analytic).\n",
-        exp.params.speed_loop.p, exp.params.speed_loop.i, exp.params.speed_loop.d, exp.params.speed_loop.n,
-        worst, step.last().map(|s| s.1).unwrap_or(f64::NAN), step.last().map(|s| s.2).unwrap_or(f64::NAN)
+        include_str!("templates/validation_report_2.md"),
+        exp.params.speed_loop.p,
+        exp.params.speed_loop.i,
+        exp.params.speed_loop.d,
+        exp.params.speed_loop.n,
+        worst,
+        step.last().map(|s| s.1).unwrap_or(f64::NAN),
+        step.last().map(|s| s.2).unwrap_or(f64::NAN)
     ));
     let lin = physics_linearization(&exp, 0.02)?;
     let ideal = BallbotExperiment::build(BallbotScenario {
@@ -336,7 +341,7 @@ pub fn report() -> Result<ReportSection, RobotError> {
         ..exp.scenario.clone()
     })?;
     let ideal_lin = physics_linearization(&ideal, 0.02)?;
-    md.push_str("\nPhysics linearisation (identified from the Rapier plant, XZ plane, state [θ, θ̇, x, ẋ] in the thesis's sign, input τ on the ball), with jointed rollers and with ideal omniwheels (`wheels = \"ideal\"`):\n\n| entry | physics, rollers | physics, ideal omniwheels | planar model with inertia | thesis model (τ = F r_b) |\n|---|---|---|---|---|\n");
+    md.push_str(include_str!("templates/validation_report_3.md"));
     for (name, i, j, is_b) in [
         ("A[θ̈, θ]", 1, 0, false),
         ("A[ẍ, θ]", 3, 0, false),

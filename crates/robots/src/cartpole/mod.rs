@@ -13,7 +13,7 @@ mod robot;
 pub mod robustness;
 mod scenario;
 mod summary;
-mod sweep;
+mod sweeps;
 mod validation;
 
 pub use controller::CascadedPid;
@@ -25,7 +25,7 @@ pub use scenario::{
     RESET_RANGES,
 };
 pub use summary::{summarise, summary_markdown, PlantMetrics, Summary};
-pub use sweep::{
+pub use sweeps::{
     first_angle_exceeding, linearisation_sweep, physics_recovers, recoverable_angle, sweep_table,
     SweepRow, SweepSettings,
 };

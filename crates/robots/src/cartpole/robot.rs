@@ -5,7 +5,7 @@ use super::experiment::{design, CartPoleExperiment, MODEL, STATES};
 use super::params::{params_from_urdf, CART_JOINT, CART_LINK, POLE_LINK};
 use super::scenario::{CartPoleScenario, RESET_RANGES};
 use super::summary::{summarise, summary_markdown};
-use super::sweep::{evaluate, SweepSettings};
+use super::sweeps::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
 use nalgebra::DVector;
 use std::sync::Arc;
@@ -14,66 +14,51 @@ use twinlab_models::cartpole::CartPole;
 use twinlab_models::Linearization;
 use twinlab_sim::UrdfModel;
 
+/// The keys `identify` fits: the physics' pole and cart (the models read the first three),
+/// and the joints' damping, which only the physics has.
+const FIT_KEYS: [FitKey; 5] = [
+    FitKey::scale(
+        "physics.pole_mass_scale",
+        0.2,
+        5.0,
+        &["pole_angle", "cart_position"],
+        true,
+    ),
+    FitKey::scale("physics.pole_length_scale", 0.3, 3.0, &["pole_angle"], true),
+    FitKey::scale(
+        "physics.cart_mass_scale",
+        0.2,
+        5.0,
+        &["cart_position"],
+        true,
+    ),
+    FitKey {
+        key: "physics.cart_damping",
+        lower: 0.0,
+        upper: 20.0,
+        unit: "N·s/m",
+        explains: &["cart_velocity"],
+        in_models: false,
+    },
+    FitKey {
+        key: "physics.pole_damping",
+        lower: 0.0,
+        upper: 1.0,
+        unit: "N·m·s/rad",
+        explains: &["pole_rate"],
+        in_models: false,
+    },
+];
+
 /// Why a model's error is NaN at a point.
 const DIVERGED_BEFORE_HORIZON: &str = "NaN: the model diverged (a state beyond 10^4) before the end of the comparison window, so its prediction error has no finite value";
 
 impl Robot for CartPoleExperiment {
     type Scenario = CartPoleScenario;
-
     const NAME: &'static str = "cartpole";
     const DESCRIPTION: &'static str = "cart-pole (course notes «Dynamical systems in robotics», §5.2): LQR or cascaded PID on a Rapier multibody vs the nonlinear and linear models";
     const STATES: &'static [Signal] = &STATES;
     const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
-    const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
-    const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
-    const METRIC_NOTES: &'static [(&'static str, &'static str)] = &[
-        ("linear_error", DIVERGED_BEFORE_HORIZON),
-        ("model_error", DIVERGED_BEFORE_HORIZON),
-    ];
-
-    const FIT_KEYS: &'static [FitKey] = &[
-        FitKey {
-            key: "physics.pole_mass_scale",
-            lower: 0.2,
-            upper: 5.0,
-            unit: "1",
-            explains: &["pole_angle", "cart_position"],
-            in_models: true,
-        },
-        FitKey {
-            key: "physics.pole_length_scale",
-            lower: 0.3,
-            upper: 3.0,
-            unit: "1",
-            explains: &["pole_angle"],
-            in_models: true,
-        },
-        FitKey {
-            key: "physics.cart_mass_scale",
-            lower: 0.2,
-            upper: 5.0,
-            unit: "1",
-            explains: &["cart_position"],
-            in_models: true,
-        },
-        FitKey {
-            key: "physics.cart_damping",
-            lower: 0.0,
-            upper: 20.0,
-            unit: "N·s/m",
-            explains: &["cart_velocity"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.pole_damping",
-            lower: 0.0,
-            upper: 1.0,
-            unit: "N·m·s/rad",
-            explains: &["pole_rate"],
-            in_models: false,
-        },
-    ];
-
     /// Validates the scenario, loads the URDF, reads the model's parameters from it and
     /// designs the LQR on the upright linearisation.
     fn build(scenario: CartPoleScenario) -> RobotResult<Self> {
@@ -131,8 +116,35 @@ impl Robot for CartPoleExperiment {
     fn metrics(&self, _run: &Run) -> Vec<(String, f64)> {
         Vec::new()
     }
-    fn assets(&self) -> Vec<std::path::PathBuf> {
-        vec![self.scenario.urdf.clone()]
+    fn capabilities(&self) -> Capabilities<'_> {
+        Capabilities::default()
+            .provenance(&self.urdf)
+            .drawing(&self.urdf)
+            .studies(self)
+            .environment(self)
+            .fitting(self)
+            .export(self)
+    }
+}
+
+impl Studies for CartPoleExperiment {
+    fn linearization_sources(&self) -> &'static [LinearizationSource] {
+        &LinearizationSource::ALL
+    }
+    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
+        let lin = match source {
+            LinearizationSource::Analytic => Linearization {
+                a: self.linear.a.clone(),
+                b: self.linear.b.clone(),
+            },
+            LinearizationSource::Seed => seed_linearization(self),
+            LinearizationSource::Physics => physics_linearization(self)?,
+        };
+        let d = self.design_on(&lin)?;
+        Ok(Some(linearization::<Self>(source, &lin, Some(&d))))
+    }
+    fn validate(&self, _seed: Option<u64>) -> RobotResult<Option<ReportSection>> {
+        report().map(Some)
     }
     /// The sweep's metrics: each plant run on its own (a model diverging does not stop
     /// the physics), the models' errors over the first 3 s and the recovery verdicts.
@@ -145,11 +157,23 @@ impl Robot for CartPoleExperiment {
         };
         Ok(Some(evaluate(sc, &s)?.metrics()))
     }
+    fn metric_notes(&self) -> &'static [(&'static str, &'static str)] {
+        &[
+            ("linear_error", DIVERGED_BEFORE_HORIZON),
+            ("model_error", DIVERGED_BEFORE_HORIZON),
+        ]
+    }
+}
+
+impl Environment for CartPoleExperiment {
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &RESET_RANGES
+    }
     /// An environment's rules: the LQR's own weights about upright, and the episode ends
     /// when the pole passes horizontal or the cart reaches the rail's end.
-    fn episode_rules(&self) -> EpisodeRules {
+    fn episode_rules(&self) -> Option<EpisodeRules> {
         let lqr = &self.scenario.lqr;
-        EpisodeRules {
+        Some(EpisodeRules {
             q: lqr.q.to_vec(),
             r: vec![lqr.r],
             x_ref: vec![0.0; 4],
@@ -166,14 +190,13 @@ impl Robot for CartPoleExperiment {
                     reason: "the pole fell past horizontal",
                 },
             ],
-        }
+        })
     }
-    /// The joints' positions and velocities; the force straight to the export's motor.
-    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
-        Ok(Some(Box::new(twinlab_lab::engine::JointSpaceStage::new(
-            &[super::CART_JOINT, super::POLE_JOINT],
-            1,
-        ))))
+}
+
+impl Fitting for CartPoleExperiment {
+    fn fit_keys(&self) -> &'static [FitKey] {
+        &FIT_KEYS
     }
     /// The Rapier plant, or the nonlinear model on the physics' own body (so that the
     /// `physics.*` scales are the model's effective parameters), started from `x`.
@@ -198,23 +221,20 @@ impl Robot for CartPoleExperiment {
             _ => None,
         })
     }
-    fn description(&self) -> Option<Description<'_>> {
-        let mjcf = Ok(self.mjcf_options());
-        Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))
+}
+
+impl Export for CartPoleExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.physics_urdf
     }
-    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
-        let lin = match source {
-            LinearizationSource::Analytic => Linearization {
-                a: self.linear.a.clone(),
-                b: self.linear.b.clone(),
-            },
-            LinearizationSource::Seed => seed_linearization(self),
-            LinearizationSource::Physics => physics_linearization(self)?,
-        };
-        let d = self.design_on(&lin)?;
-        Ok(Some(linearization::<Self>(source, &lin, Some(&d))))
+    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
+        Ok(CartPoleExperiment::mjcf_options(self))
     }
-    fn validate() -> RobotResult<Option<ReportSection>> {
-        report().map(Some)
+    /// The joints' positions and velocities; the force straight to the export's motor.
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(twinlab_lab::engine::JointSpaceStage::new(
+            &[super::CART_JOINT, super::POLE_JOINT],
+            1,
+        )))
     }
 }

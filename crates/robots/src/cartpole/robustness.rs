@@ -4,7 +4,7 @@
 //! start. Each point also says how far the nominal model's prediction is off.
 
 use super::scenario::CartPoleScenario;
-use super::sweep::{evaluate, SweepSettings};
+use super::sweeps::{evaluate, SweepSettings};
 use twinlab_lab::outputs::Column;
 use twinlab_lab::study::Grid;
 use twinlab_lab::RobotError;
@@ -56,8 +56,9 @@ pub fn robustness(base: &CartPoleScenario) -> Result<Vec<RobustnessPoint>, Robot
 pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = robustness(base)?;
     let mut md = format!(
-        "\n### Robustness: the nominal design on another pole\n\nThe LQR and the nonlinear model keep the URDF's parameters; the physics' pole has its mass and its length (centre-of-mass distance, inertia with the square) scaled, from θ0 = {START_ANGLE} rad under the same ±{} N (`twinlab sweep cartpole --over \"physics.pole_mass_scale=[0.25,0.5,1,2,4,8]\" --over \"physics.pole_length_scale=[0.5,0.75,1,1.25,1.5,1.75,2]\" --set initial.theta={START_ANGLE}`). Each cell: recovered (✓, with the nominal model's prediction error max |Δθ| / θ0 over the first 3 s) or fell (✗).\n\n",
-        base.force_limit
+        include_str!("templates/robustness_section.md"),
+        base.force_limit,
+        START_ANGLE = START_ANGLE,
     );
     md.push_str(&GRID.table(&points, |p| {
         if p.recovered {
@@ -82,8 +83,11 @@ pub fn robustness_section(base: &CartPoleScenario) -> Result<(String, Vec<Column
         .fold(f64::NAN, f64::max);
     let within10 = points.iter().filter(|p| p.model_error <= 0.10).count();
     md.push_str(&format!(
-        "\nAt the URDF's pole mass the nominal LQR still recovers a pole up to {longest}× as long; at its length, a pole up to {heaviest}× as heavy. The nominal model predicts the physics within 10% at {within10} of the {} bodies: well inside the region where the design still works the model is already 10–30% off, so a model error is not yet a controller failure.\n",
-        points.len()
+        include_str!("templates/robustness_section_2.md"),
+        points.len(),
+        longest = longest,
+        heaviest = heaviest,
+        within10 = within10,
     ));
     let table = Column::table(
         &points,

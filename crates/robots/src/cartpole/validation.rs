@@ -4,7 +4,7 @@
 use super::experiment::CartPoleExperiment;
 use super::plants::physics_cartpole;
 use super::scenario::CartPoleScenario;
-use super::sweep::{
+use super::sweeps::{
     first_angle_exceeding, linearisation_sweep, recoverable_angle, sweep_table, SweepRow,
     SweepSettings,
 };
@@ -107,9 +107,9 @@ pub fn report() -> Result<ReportSection, RobotError> {
     let yn = |b: bool| if b { "yes" } else { "no" };
     let mut md = String::new();
     md.push_str(&format!(
-            "Operating point: upright, `x = 0`. Deviation: the initial pole angle θ0, swept 1°–50°. Metric: `max_t |θ_model(t) − θ_physics(t)| / θ0` over the first {} s, every plant under the same discrete LQR (Q = diag{:?}, R = {}, {} s period) and the same ±{} N force limit. A plant recovers when |θ| < 0.01 rad and |p| < 0.05 m at {} s without tipping past 90° or leaving the rail.\n\n",
-            s.horizon, sc.lqr.q, sc.lqr.r, sc.control_period, sc.force_limit, s.recovery_time
-        ));
+        include_str!("templates/validation_report.md"),
+        s.horizon, sc.lqr.q, sc.lqr.r, sc.control_period, sc.force_limit, s.recovery_time
+    ));
     md.push_str("| model | error > 5% from | > 10% from | > 25% from | LQR still stabilises the physics at the 10% angle |\n|---|---|---|---|---|\n");
     for (label, pick) in [
         ("linear (upright linearisation)", 0usize),
@@ -147,9 +147,10 @@ pub fn report() -> Result<ReportSection, RobotError> {
         ));
     md.push_str("Findings:\n\n");
     md.push_str(&format!(
-            "- The linear model's relative error grows as θ0^{slope:.2} between 10° and 25° (least-squares slope on log–log axes). The linearisation replaces sin θ by θ and cos θ by 1 and drops the centripetal term m ℓ θ̇² sin θ: terms of third order in the deviation, so the relative error is expected to grow about as θ0²; it steepens further as the force limit starts to bind. It passes 10% at {}. See `cartpole_error.svg`.\n",
-            deg(first_angle_exceeding(&sweep, 0.10))
-        ));
+        include_str!("templates/validation_report_2.md"),
+        deg(first_angle_exceeding(&sweep, 0.10)),
+        slope = slope,
+    ));
     let worst_model = largest(
         sweep
             .iter()
@@ -157,18 +158,21 @@ pub fn report() -> Result<ReportSection, RobotError> {
             .map(|r| r.model_error),
     );
     md.push_str(&format!(
-            "- Wherever the physics recovers, the nonlinear model stays within {:.2}% of it: the remaining gap is the engine's first-order integration (it halves with each doubling of substeps, see `tests/cartpole_dynamics.rs`), not a modelling assumption.\n",
-            100.0 * worst_model
-        ));
+        include_str!("templates/validation_report_3.md"),
+        100.0 * worst_model
+    ));
     md.push_str(&format!(
-            "- The recoverable region is bounded by the force limit, not by the linearisation: beyond {} the cart cannot be accelerated fast enough under ±{} N, and doubling the limit moves the edge to {}. The linear model, which knows nothing of the geometry's nonlinearity, claims recovery from angles the physics cannot recover from. See `cartpole_recovery.svg`.\n",
-            deg(rec_weak),
-            sc.force_limit,
-            deg(rec_strong)
-        ));
+        include_str!("templates/validation_report_4.md"),
+        deg(rec_weak),
+        sc.force_limit,
+        deg(rec_strong)
+    ));
     md.push_str(&format!(
-            "- Linearisations side by side at upright: the engine's own (finite differences of Rapier) differs from the analytic Jacobian by at most {da:.2e} in A and {db:.2e} in B — the O(dt) bias of one-step differences; the seed's corrected equation 5.8 linearised numerically differs by {dseed:.1e} (round-off), i.e. the corrected seed and the project's model are the same model.\n\n"
-        ));
+        include_str!("templates/validation_report_5.md"),
+        da = da,
+        db = db,
+        dseed = dseed,
+    ));
     md.push_str(&sweep_table(&sweep));
     let (robust_md, robust_table) = super::robustness::robustness_section(&sc)?;
     md.push_str(&robust_md);

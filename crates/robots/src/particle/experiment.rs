@@ -2,9 +2,8 @@
 //! input law and the closed forms.
 
 use super::scenario::{ParticleMode, ParticleScenario};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 use std::sync::Arc;
-use twinlab_control::{ConstantInput, Controller, StateFeedback};
 use twinlab_lab::joint_plant::JointSpacePlant;
 use twinlab_lab::metrics::max_abs_difference;
 use twinlab_lab::twin::Role;
@@ -49,23 +48,6 @@ impl ParticleExperiment {
             JointSpacePlant::new(self.physics_urdf.clone(), options, &[SLIDER], &[SLIDER], x0)?
                 .with_damping(&[self.scenario.physics.damping]),
         )
-    }
-
-    /// A fresh instance of the scenario's input law.
-    pub fn controller(&self) -> Box<dyn Controller> {
-        let s = &self.scenario;
-        match s.mode {
-            ParticleMode::ConstantForce => {
-                Box::new(ConstantInput(DVector::from_element(1, s.force)))
-            }
-            ParticleMode::None => Box::new(ConstantInput(DVector::zeros(1))),
-            ParticleMode::Pd => Box::new(StateFeedback {
-                k: DMatrix::from_row_slice(1, 2, &[s.kp, s.kd]),
-                x_ref: DVector::from_vec(vec![s.target, 0.0]),
-                u_ref: DVector::zeros(1),
-                label: "PD".into(),
-            }),
-        }
     }
 
     /// The scenario's initial state `[p0, v0]`.

@@ -2,6 +2,7 @@
 //! against the double integrator and its closed forms, under a constant force (5.3–5.4)
 //! or the PD move from 0 to 1 (5.5).
 
+mod controller;
 mod experiment;
 mod plants;
 mod robot;

@@ -15,35 +15,31 @@ use twinlab_models::particle::Particle;
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::UrdfModel;
 
+/// The slider's mass and its viscous friction, which only the physics has.
+const FIT_KEYS: [FitKey; 2] = [
+    FitKey::scale(
+        "physics.mass_scale",
+        0.05,
+        20.0,
+        &["position", "velocity"],
+        false,
+    ),
+    FitKey {
+        key: "physics.damping",
+        lower: 0.0,
+        upper: 100.0,
+        unit: "N·s/m",
+        explains: &["velocity"],
+        in_models: false,
+    },
+];
+
 impl Robot for ParticleExperiment {
     type Scenario = ParticleScenario;
-
     const NAME: &'static str = "particle";
     const DESCRIPTION: &'static str = "particle (course notes «Dynamical systems in robotics», §5.1): a mass on a frictionless Rapier prismatic joint vs the double integrator's closed forms";
     const STATES: &'static [Signal] = &STATES;
     const INPUTS: &'static [Signal] = &[Signal::new("force", "N")];
-    const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
-    const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
-
-    const FIT_KEYS: &'static [FitKey] = &[
-        FitKey {
-            key: "physics.mass_scale",
-            lower: 0.05,
-            upper: 20.0,
-            unit: "1",
-            explains: &["position", "velocity"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.damping",
-            lower: 0.0,
-            upper: 100.0,
-            unit: "N·s/m",
-            explains: &["velocity"],
-            in_models: false,
-        },
-    ];
-
     /// Validates, loads the URDF and reads the mass from it.
     fn build(scenario: ParticleScenario) -> RobotResult<Self> {
         scenario.validate()?;
@@ -120,46 +116,20 @@ impl Robot for ParticleExperiment {
     fn metrics(&self, run: &Run) -> Vec<(String, f64)> {
         metrics(self, run)
     }
-    fn assets(&self) -> Vec<std::path::PathBuf> {
-        vec![self.scenario.urdf.clone()]
+    fn capabilities(&self) -> Capabilities<'_> {
+        Capabilities::default()
+            .provenance(&self.urdf)
+            .drawing(&self.urdf)
+            .studies(self)
+            .environment(self)
+            .fitting(self)
+            .export(self)
     }
-    /// An environment's rules: hold the slider at `target` (weights 1 on position, 0.1 on
-    /// velocity, 0.01 on force); the episode ends at the rail's end.
-    fn episode_rules(&self) -> EpisodeRules {
-        EpisodeRules {
-            q: vec![1.0, 0.1],
-            r: vec![0.01],
-            x_ref: vec![self.scenario.target, 0.0],
-            u_ref: vec![0.0],
-            bounds: vec![Bound {
-                state: 0,
-                limit: self.rail_limit() - self.scenario.target.abs(),
-                reason: "the slider reached the rail's end",
-            }],
-        }
-    }
-    /// The Rapier slider from a logged state.
-    fn replay_plant(
-        &self,
-        role: twinlab_lab::twin::Role,
-        x: &DVector<f64>,
-        _history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        Ok(match role {
-            twinlab_lab::twin::Role::Physics => Some(Box::new(self.physics_plant(x)?)),
-            _ => None,
-        })
-    }
-    /// The joints' positions and velocities; the force straight to the export's motor.
-    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
-        Ok(Some(Box::new(twinlab_lab::engine::JointSpaceStage::new(
-            &[super::experiment::SLIDER],
-            1,
-        ))))
-    }
-    fn description(&self) -> Option<Description<'_>> {
-        let mjcf = Ok(self.mjcf_options());
-        Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))
+}
+
+impl Studies for ParticleExperiment {
+    fn linearization_sources(&self) -> &'static [LinearizationSource] {
+        &LinearizationSource::ALL
     }
     fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
         let s = &self.scenario;
@@ -188,7 +158,62 @@ impl Robot for ParticleExperiment {
         out.closed_loop_poles_are = Some("eigenvalues of A − BK".into());
         Ok(Some(out))
     }
-    fn validate() -> RobotResult<Option<ReportSection>> {
+    fn validate(&self, _seed: Option<u64>) -> RobotResult<Option<ReportSection>> {
         report().map(Some)
+    }
+}
+
+impl Environment for ParticleExperiment {
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &RESET_RANGES
+    }
+    /// An environment's rules: hold the slider at `target` (weights 1 on position, 0.1 on
+    /// velocity, 0.01 on force); the episode ends at the rail's end.
+    fn episode_rules(&self) -> Option<EpisodeRules> {
+        Some(EpisodeRules {
+            q: vec![1.0, 0.1],
+            r: vec![0.01],
+            x_ref: vec![self.scenario.target, 0.0],
+            u_ref: vec![0.0],
+            bounds: vec![Bound {
+                state: 0,
+                limit: self.rail_limit() - self.scenario.target.abs(),
+                reason: "the slider reached the rail's end",
+            }],
+        })
+    }
+}
+
+impl Fitting for ParticleExperiment {
+    fn fit_keys(&self) -> &'static [FitKey] {
+        &FIT_KEYS
+    }
+    /// The Rapier slider from a logged state.
+    fn replay_plant(
+        &self,
+        role: twinlab_lab::twin::Role,
+        x: &DVector<f64>,
+        _history: &[DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match role {
+            twinlab_lab::twin::Role::Physics => Some(Box::new(self.physics_plant(x)?)),
+            _ => None,
+        })
+    }
+}
+
+impl Export for ParticleExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.physics_urdf
+    }
+    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
+        Ok(ParticleExperiment::mjcf_options(self))
+    }
+    /// The joints' positions and velocities; the force straight to the export's motor.
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(twinlab_lab::engine::JointSpaceStage::new(
+            &[super::experiment::SLIDER],
+            1,
+        )))
     }
 }

@@ -63,7 +63,7 @@ pub fn mass_study(base: &ParticleScenario) -> Result<Vec<MassPoint>, RobotError>
 pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = mass_study(base)?;
     let mut md = format!(
-        "\n### Robustness: the nominal PD on another mass\n\nThe PD gains (kP = {}, kD = {}) and the model keep the URDF's mass; the physics' particle has it scaled (`physics.mass_scale`), the move 0 → {} m over {} s. The closed form of the true mass predicts the physics; the nominal model is what the design expected.\n\n| mass × | damping ratio | overshoot | physics vs closed form (true mass) | physics vs nominal model |\n|---|---|---|---|---|\n",
+        include_str!("templates/robustness_section.md"),
         base.kp, base.kd, base.target, base.duration
     );
     for p in &points {
@@ -78,7 +78,7 @@ pub fn robustness_section(base: &ParticleScenario) -> Result<(String, Vec<Column
     }
     let worst_cf = largest(points.iter().map(|p| p.closed_form_error));
     md.push_str(&format!(
-        "\nThe physics follows the closed form of its true mass within {:.2}% of the move at every mass, so the mass is applied as asked; the loop stays stable for any mass (a PD on a double integrator), but the design's prediction is off by the amounts in the last column — from an overdamped crawl to an underdamped overshoot as the damping ratio falls below 1.\n",
+        include_str!("templates/robustness_section_2.md"),
         100.0 * worst_cf
     ));
     let table = twinlab_lab::field_columns!(points =>

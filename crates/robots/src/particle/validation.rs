@@ -83,9 +83,7 @@ pub fn report() -> Result<ReportSection, RobotError> {
             )
         })
         .collect();
-    let mut md = String::from(
-            "Deviation: the size of the motion — the PD move's target (from 0) or the constant force over 3 s. Metric: `max_t |p_physics(t) − p_closed_form(t)|` divided by the size of the motion. The model is linear and exact, so there is no operating point to leave; the one thing it lacks is the end of the slider's rail.\n\n| size | PD move: error | constant force: error |\n|---|---|---|\n",
-        );
+    let mut md = String::from(include_str!("templates/validation_report.md"));
     for (i, a) in amplitudes.iter().enumerate() {
         md.push_str(&format!(
             "| {a} | {:.3}% | {:.3}% |\n",
@@ -94,10 +92,14 @@ pub fn report() -> Result<ReportSection, RobotError> {
         ));
     }
     md.push_str(&format!(
-            "\nFindings:\n\n- Wherever the motion stays on the rail the error is {:.2}% or below: it never reaches 5%, 10% or 25%. The double integrator is exact for a frictionless prismatic joint; what remains is the engine's first-order integration (½·a·h·t for a constant force) and the PD's 1 kHz zero-order hold, both independent of the size of the motion — the relative error is flat, as `particle_error.svg` shows.\n- The model stops holding only where the mass reaches the joint's limit, which the double integrator does not have: {}.\n- The PD controller (kP = 10, kD = 5) designed on the model stabilises the physics at every size; the closed loop is linear, so stability does not depend on the deviation.\n",
-            100.0 * worst,
-            if off_rail.is_empty() { "no motion of the sweep gets there".to_string() } else { off_rail.join("; ") }
-        ));
+        include_str!("templates/validation_report_2.md"),
+        100.0 * worst,
+        if off_rail.is_empty() {
+            "no motion of the sweep gets there".to_string()
+        } else {
+            off_rail.join("; ")
+        }
+    ));
     let (robust_md, robust_table) =
         super::robustness::robustness_section(&ParticleScenario::default())?;
     md.push_str(&robust_md);
@@ -147,14 +149,14 @@ pub fn summary(exp: &ParticleExperiment, run: &Run) -> Result<Summary, RobotErro
     let s = &exp.scenario;
     let (max_position_error, max_model_error) = position_errors(run);
     let markdown = format!(
-            "# particle: {:?}, m = {} kg (from {})\n\n| quantity | value |\n|---|---|\n| largest position error vs the closed form | {:.3e} m |\n| largest position error vs the RK4 model | {:.3e} m |\n| final position (physics) | {:.6} m |\n",
-            s.mode,
-            exp.model.mass,
-            s.urdf.display(),
-            max_position_error,
-            max_model_error,
-            run.physics().x.last().map(|x| x[0]).unwrap_or(f64::NAN)
-        );
+        include_str!("templates/validation_summary.md"),
+        s.mode,
+        exp.model.mass,
+        s.urdf.display(),
+        max_position_error,
+        max_model_error,
+        run.physics().x.last().map(|x| x[0]).unwrap_or(f64::NAN)
+    );
     let json = serde_json::json!({
         "robot": "particle",
         "scenario": serde_json::to_value(s)?,

@@ -1,8 +1,8 @@
 //! The RPG cascade as one controller: reference inputs (flatness) → position control →
 //! attitude control → body-rate LQR → iterative mixer with prioritised saturation.
 
-use super::config::BatterySection;
 use super::model::{hovering, QuadrotorModel};
+use super::params::BatterySection;
 use super::state::quat;
 use super::trajectory::{FlatPoint, Mission, Segment};
 use nalgebra::{DVector, Matrix3, Vector3};

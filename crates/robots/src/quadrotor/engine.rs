@@ -9,8 +9,8 @@
 //!   12, 13) and the part of the rotors' yaw torque `κ(f) f` (eqs. 1, 5) that the constant
 //!   gear leaves out, `± (κ(f) f − g f)`.
 
-use super::config::{composite_body, DragSection};
 use super::experiment::QuadrotorExperiment;
+use super::params::{composite_body, DragSection};
 use super::plants::{measured_state, powertrain, rotor_drag, BASE, SPIN};
 use super::powertrain::Powertrain;
 use nalgebra::{DVector, Vector3};

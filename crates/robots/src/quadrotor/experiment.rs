@@ -1,9 +1,9 @@
 //! One quadrotor experiment, prepared: the URDF and its sidecar loaded, the composite body,
 //! the mission; its plants and cascade, and the figures of a run.
 
-use super::config::QuadrotorConfig;
 use super::controller::{Cascade, CascadeGains};
 use super::model::{hovering, ModelQuadrotor, QuadrotorModel};
+use super::params::QuadrotorConfig;
 use super::plants::PhysicsQuadrotor;
 use super::scenario::{QuadController, QuadrotorScenario};
 use super::state::quat;
@@ -255,7 +255,7 @@ impl QuadrotorExperiment {
             x[6], x[7], x[8], x[9],
         ));
         let (_, com_body, _) =
-            super::config::composite_body(&self.physics_urdf, super::plants::BASE)?;
+            super::params::composite_body(&self.physics_urdf, super::plants::BASE)?;
         let base = Vector3::new(x[0], x[1], x[2]) - q * com_body;
         let pose = Isometry3::from_parts(Translation3::from(base), q);
         let mut plant = self.physics_at(pose, [x[3], x[4], x[5]], [x[10], x[11], x[12]])?;

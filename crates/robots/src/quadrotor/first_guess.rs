@@ -104,7 +104,7 @@ pub fn first_guess(
     {
         return Vec::new();
     }
-    let Ok((mass, _, _)) = super::config::composite_body(&exp.physics_urdf, super::plants::BASE)
+    let Ok((mass, _, _)) = super::params::composite_body(&exp.physics_urdf, super::plants::BASE)
     else {
         return Vec::new();
     };

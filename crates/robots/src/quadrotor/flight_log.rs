@@ -16,207 +16,22 @@
 //! Each linear fit reports its intervals `s² (XᵀX)⁻¹` with the t quantile, its correlation
 //! and the singular values of its range-scaled regressors; a coefficient whose regressor
 //! the flight barely moves (horizontal drag in a hover) is not identifiable from this log.
-//! Only the airborne samples count (`vehicle_land_detected.landed` false, every command
-//! above idle); the first `1 − holdout` of them are fitted and the rest scored.
-//!
-//! The parser is `px4-ulog`, the PX4 project's own (one dependency, `byteorder`): ULog
-//! topics come back as flattened fields (`control[0]`, `accelerometer_m_s2[2]`).
+//! Only the airborne samples count ([`super::flight_samples`]); the first `1 − holdout` of
+//! them are fitted and the rest scored. The log is read by the lab's ULog format.
 
-use nalgebra::{DMatrix, DVector, Quaternion, UnitQuaternion, Vector3};
-use px4_ulog::full_parser::{read_file, SomeVec};
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use twinlab_lab::identify::{stats, Parameter, Report, SignalScore, Trace};
+use super::experiment::QuadrotorExperiment;
+use super::flight_samples::{command_sums, samples, Samples, AIRBORNE_HEIGHT};
+use nalgebra::{DMatrix, DVector};
+use twinlab_lab::identify::covariance::{linear_fit, t_quantile, LinearFit};
+use twinlab_lab::identify::formats::{LogFit, LogFormat, Topics, Ulog};
+use twinlab_lab::identify::log::LogError;
+use twinlab_lab::identify::{
+    with_values, EquationErrorFit, IdentifyError, Method, Parameter, Report, Settings, SignalScore,
+    Trace,
+};
 
-/// Why a flight log cannot be fitted.
-#[derive(Debug, thiserror::Error)]
-pub enum FlightLogError {
-    /// Not a readable ULog.
-    #[error("{path}: not a readable ULog: {message}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// What the parser said.
-        message: String,
-    },
-    /// A topic or field is missing.
-    #[error("{path}: no topic `{topic}`{field} ({why})")]
-    Missing {
-        /// The file.
-        path: PathBuf,
-        /// The topic.
-        topic: String,
-        /// The field, as ` field `x``, or empty.
-        field: String,
-        /// What it is for.
-        why: String,
-    },
-    /// No airborne samples, or too few.
-    #[error("{path}: {message}")]
-    Flight {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
-}
-
-/// One topic's fields as f64 series, by flattened name.
-struct Topic {
-    fields: HashMap<String, Vec<f64>>,
-}
-
-fn as_f64(v: &SomeVec) -> Vec<f64> {
-    match v {
-        SomeVec::Int8(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::UInt8(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::Int16(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::UInt16(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::Int32(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::UInt32(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::Int64(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::UInt64(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::Float(x) => x.iter().map(|a| *a as f64).collect(),
-        SomeVec::Double(x) => x.clone(),
-        SomeVec::Bool(x) => x.iter().map(|a| f64::from(u8::from(*a))).collect(),
-        SomeVec::Char(x) => x.iter().map(|a| *a as u32 as f64).collect(),
-    }
-}
-
-struct FlightLog {
-    path: PathBuf,
-    topics: HashMap<String, Topic>,
-}
-
-impl FlightLog {
-    fn read(path: &Path) -> Result<Self, FlightLogError> {
-        let read = |message: String| FlightLogError::Read {
-            path: path.to_path_buf(),
-            message,
-        };
-        let text = path
-            .to_str()
-            .ok_or_else(|| read("the path is not UTF-8".into()))?;
-        let header = std::fs::read(path).map_err(|e| read(e.to_string()))?;
-        // "ULog" then 0x01 0x12 0x35: the file magic.
-        if header.len() < 16 || &header[..7] != b"ULog\x01\x12\x35" {
-            return Err(read(
-                "the file does not start with the ULog magic bytes".into(),
-            ));
-        }
-        // The parser panics on some malformed files; a bad log must be an error.
-        let parsed = std::panic::catch_unwind(|| read_file(text))
-            .map_err(|_| read("the parser failed on a malformed message".into()))?
-            .map_err(|e| read(e.to_string()))?;
-        let topics = parsed
-            .messages
-            .into_iter()
-            .filter_map(|(name, instances)| {
-                // The first instance of each topic (multi-id 0 where there are several).
-                let mut ids: Vec<_> = instances.into_iter().collect();
-                ids.sort_by_key(|(id, _)| format!("{id:?}"));
-                let (_, fields) = ids.into_iter().next()?;
-                let fields = fields.iter().map(|(k, v)| (k.clone(), as_f64(v))).collect();
-                Some((name, Topic { fields }))
-            })
-            .collect();
-        Ok(Self {
-            path: path.to_path_buf(),
-            topics,
-        })
-    }
-
-    fn field(&self, topic: &str, field: &str, why: &str) -> Result<&[f64], FlightLogError> {
-        let missing = |f: &str| FlightLogError::Missing {
-            path: self.path.clone(),
-            topic: topic.into(),
-            field: f.into(),
-            why: why.into(),
-        };
-        let t = self.topics.get(topic).ok_or_else(|| missing(""))?;
-        t.fields
-            .get(field)
-            .map(|v| v.as_slice())
-            .ok_or_else(|| missing(&format!(" field `{field}`")))
-    }
-
-    /// A topic's timestamps (s).
-    fn times(&self, topic: &str, why: &str) -> Result<Vec<f64>, FlightLogError> {
-        Ok(self
-            .field(topic, "timestamp", why)?
-            .iter()
-            .map(|t| t * 1e-6)
-            .collect())
-    }
-}
-
-/// How far above the ground (m) a sample must be to count as airborne: clear of the
-/// ground reaction a take-off and a landing add to the specific force.
-const AIRBORNE_HEIGHT: f64 = 0.3;
-
-/// Linear interpolation of `(t, v)` at `at` (held at the ends).
-fn interpolate(t: &[f64], v: &[f64], at: f64) -> f64 {
-    match t.partition_point(|x| *x < at) {
-        0 => v[0],
-        k if k >= t.len() => v[t.len() - 1],
-        k => {
-            let w = (at - t[k - 1]) / (t[k] - t[k - 1]);
-            v[k - 1] + w * (v[k] - v[k - 1])
-        }
-    }
-}
-
-/// The mean of `(t, v)` over `[a, b)` (the value at the midpoint when no sample falls in).
-fn mean_over(t: &[f64], v: &[f64], a: f64, b: f64) -> f64 {
-    let (i, j) = (t.partition_point(|x| *x < a), t.partition_point(|x| *x < b));
-    if j > i {
-        v[i..j].iter().sum::<f64>() / (j - i) as f64
-    } else {
-        interpolate(t, v, 0.5 * (a + b))
-    }
-}
-
-/// A linear least-squares fit with its statistics.
-struct LinearFit {
-    coefficients: DVector<f64>,
-    covariance: DMatrix<f64>,
-    dof: usize,
-    s2: f64,
-    singular: Vec<f64>,
-}
-
-fn least_squares(x: &DMatrix<f64>, y: &DVector<f64>, scales: &[f64]) -> Option<LinearFit> {
-    let (m, p) = x.shape();
-    if m <= p {
-        return None;
-    }
-    let svd = x.clone().svd(true, true);
-    let c = svd.solve(y, 1e-12).ok()?;
-    let r = y - x * &c;
-    let dof = m - p;
-    let s2 = r.norm_squared() / dof as f64;
-    let xtx = x.transpose() * x;
-    let tolerance = 1e-14 * xtx.norm().max(1e-300);
-    let covariance = xtx.pseudo_inverse(tolerance).ok()? * s2;
-    let scaled = DMatrix::from_fn(m, p, |i, j| x[(i, j)] * scales[j]);
-    let mut singular: Vec<f64> = scaled
-        .svd(false, false)
-        .singular_values
-        .iter()
-        .copied()
-        .collect();
-    singular.sort_by(|a, b| b.total_cmp(a));
-    Some(LinearFit {
-        coefficients: c,
-        covariance,
-        dof,
-        s2,
-        singular,
-    })
-}
-
-/// What the flight-log fit found, in the shape of an `identify` report, and the latency
-/// it writes into the twin's calibrated scenario.
+/// What the flight-log fit found, and the latency it writes into the twin's calibrated
+/// scenario.
 pub struct FlightFit {
     /// The report.
     pub report: Report,
@@ -226,133 +41,6 @@ pub struct FlightFit {
     pub rotors: usize,
     /// The hover command.
     pub hover_command: f64,
-}
-
-/// The samples the fit uses, on the motor topic's clock.
-struct Samples {
-    t: Vec<f64>,
-    /// Commands per rotor, per sample.
-    u_t: Vec<f64>,
-    u: Vec<Vec<f64>>,
-    /// Specific force, body frame (FRD), m/s², averaged over each sample's interval.
-    f: Vec<Vector3<f64>>,
-    /// Velocity in the body frame (FRD), m/s.
-    v: Vec<Vector3<f64>>,
-    airborne: Vec<bool>,
-}
-
-fn samples(log: &FlightLog) -> Result<(Samples, usize), FlightLogError> {
-    let why_u = "the motor commands, 0…1";
-    let mt = log.times("actuator_motors", why_u)?;
-    let mut rotors = Vec::new();
-    for i in 0..16 {
-        match log.field("actuator_motors", &format!("control[{i}]"), why_u) {
-            Ok(c) if c.iter().any(|v| v.is_finite()) => rotors.push(c.to_vec()),
-            _ => break,
-        }
-    }
-    if rotors.is_empty() {
-        return Err(FlightLogError::Missing {
-            path: log.path.clone(),
-            topic: "actuator_motors".into(),
-            field: " field `control[0]` with values".into(),
-            why: "the motor commands: a log without actuator outputs cannot be fitted".into(),
-        });
-    }
-    let why_a = "the specific force the thrust makes";
-    let at = log.times("sensor_combined", why_a)?;
-    let acc: Vec<&[f64]> = (0..3)
-        .map(|i| {
-            log.field(
-                "sensor_combined",
-                &format!("accelerometer_m_s2[{i}]"),
-                why_a,
-            )
-        })
-        .collect::<Result<_, _>>()?;
-    let why_q = "the attitude, to turn velocities into the body frame";
-    let qt = log.times("vehicle_attitude", why_q)?;
-    let q: Vec<&[f64]> = (0..4)
-        .map(|i| log.field("vehicle_attitude", &format!("q[{i}]"), why_q))
-        .collect::<Result<_, _>>()?;
-    let why_v = "the velocity the drag acts on";
-    let vt = log.times("vehicle_local_position", why_v)?;
-    let vel: Vec<&[f64]> = ["vx", "vy", "vz"]
-        .iter()
-        .map(|k| log.field("vehicle_local_position", k, why_v))
-        .collect::<Result<_, _>>()?;
-    let why_l = "which samples are airborne";
-    let lt = log.times("vehicle_land_detected", why_l)?;
-    let landed = log.field("vehicle_land_detected", "landed", why_l)?;
-    let z = log.field("vehicle_local_position", "z", "the height above the ground")?;
-    // The ground: the median height while the land detector says landed (NED: z down).
-    let mut ground: Vec<f64> = vt
-        .iter()
-        .zip(z)
-        .filter(|(t, _)| match lt.partition_point(|x| *x <= **t) {
-            0 => landed[0] > 0.5,
-            j => landed[j - 1] > 0.5,
-        })
-        .map(|(_, z)| *z)
-        .collect();
-    ground.sort_by(f64::total_cmp);
-    let ground = ground.get(ground.len() / 2).copied().unwrap_or(f64::NAN);
-    let mut s = Samples {
-        t: Vec::new(),
-        u_t: mt.clone(),
-        u: rotors.clone(),
-        f: Vec::new(),
-        v: Vec::new(),
-        airborne: Vec::new(),
-    };
-    for k in 1..mt.len() {
-        let (a, b) = (mt[k - 1], mt[k]);
-        let f = Vector3::new(
-            mean_over(&at, acc[0], a, b),
-            mean_over(&at, acc[1], a, b),
-            mean_over(&at, acc[2], a, b),
-        );
-        let tm = 0.5 * (a + b);
-        let quat = UnitQuaternion::from_quaternion(Quaternion::new(
-            interpolate(&qt, q[0], tm),
-            interpolate(&qt, q[1], tm),
-            interpolate(&qt, q[2], tm),
-            interpolate(&qt, q[3], tm),
-        ));
-        let v_ned = Vector3::new(
-            interpolate(&vt, vel[0], tm),
-            interpolate(&vt, vel[1], tm),
-            interpolate(&vt, vel[2], tm),
-        );
-        // PX4's attitude turns the body (FRD) frame into NED.
-        let v = quat.inverse() * v_ned;
-        let last_landed = match lt.partition_point(|x| *x <= tm) {
-            0 => landed[0],
-            j => landed[j - 1],
-        };
-        let idle = rotors.iter().any(|c| c[k - 1].is_nan() || c[k - 1] <= 0.05);
-        // Clear of the ground: 0.3 m above where it stood (no ground reaction in the
-        // specific force).
-        let height = interpolate(&vt, z, tm);
-        let clear = height.is_nan() || ground.is_nan() || height <= ground - AIRBORNE_HEIGHT;
-        s.t.push(tm);
-        s.f.push(f);
-        s.v.push(v);
-        s.airborne.push(last_landed < 0.5 && !idle && clear);
-    }
-    Ok((s, rotors.len()))
-}
-
-/// Σu² and Σu of the commands at time `t − tau`.
-fn command_sums(s: &Samples, t: f64, tau: f64) -> (f64, f64) {
-    let mut s2 = 0.0;
-    let mut s1 = 0.0;
-    for c in &s.u {
-        let u = interpolate(&s.u_t, c, t - tau);
-        s2 += u * u;
-        s1 += u;
-    }
-    (s2, s1)
 }
 
 /// The vertical fit at latency `tau`: with `curved`, `f = α Σu² + β Σu + d_z w`; without,
@@ -369,7 +57,7 @@ fn vertical_fit(s: &Samples, idx: &[usize], tau: f64, curved: bool) -> Option<Li
     let y = DVector::from_iterator(idx.len(), idx.iter().map(|&k| -s.f[k].z));
     let n = s.u.len() as f64;
     let scales: Vec<f64> = cols.iter().map(|c| [n, n, 1.0][*c]).collect();
-    let fit = least_squares(&x, &y, &scales)?;
+    let fit = linear_fit(&x, &y, &scales)?;
     if curved {
         return Some(fit);
     }
@@ -388,16 +76,12 @@ fn vertical_fit(s: &Samples, idx: &[usize], tau: f64, curved: bool) -> Option<Li
     })
 }
 
-/// Fits the flight log at `path` (module docs), holding out the last `holdout` of the
+/// Fits the flight log `log` (module docs), holding out the last `holdout` of the
 /// airborne samples.
-pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, FlightLogError> {
-    let log = FlightLog::read(path)?;
-    let (s, rotors) = samples(&log)?;
+pub fn identify(log: &Topics, holdout: f64, gravity: f64) -> Result<FlightFit, LogError> {
+    let (s, rotors) = samples(log)?;
     let airborne: Vec<usize> = (0..s.t.len()).filter(|&k| s.airborne[k]).collect();
-    let flight = |message: String| FlightLogError::Flight {
-        path: path.to_path_buf(),
-        message,
-    };
+    let flight = |message: String| log.unusable(message);
     if airborne.is_empty() {
         return Err(flight(
             format!("no airborne segment: no sample has `vehicle_land_detected` landed = false, every motor above idle and the vehicle {AIRBORNE_HEIGHT} m above the ground"),
@@ -451,7 +135,7 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         .unwrap_or(cross);
     let fit = vertical_fit(&s, fit_idx, tau, curved)
         .ok_or_else(|| flight("the vertical fit has no solution".into()))?;
-    let t95 = stats::t_quantile(0.975, fit.dof as f64);
+    let t95 = t_quantile(0.975, fit.dof as f64);
     let n = rotors as f64;
     // Which directions the flight excites: singular values of the regressors scaled to
     // a command and a speed of 1.
@@ -477,7 +161,10 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         let weak = fit.singular.get(c).is_some_and(|sv| *sv < 1e-3 * s_max);
         let reason = if c == 0 && !curved {
             Some(format!(
-                "not identifiable from this log: the mean command spans only {u_lo:.3}–{u_hi:.3}, so u² and u move together (correlation {collinearity:.3}); the linear curve's slope is fitted instead"
+                "not identifiable from this log: the mean command spans only {u_lo:.3}–{u_hi:.3}, {}",
+                format_args!(
+                    "so u² and u move together (correlation {collinearity:.3}); the linear curve's slope is fitted instead"
+                )
             ))
         } else if c < 2 && (weak || (t95 * se).is_nan() || t95 * se >= value.abs()) {
             Some(format!(
@@ -554,11 +241,11 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         let y = DVector::from_iterator(fit_idx.len(), fit_idx.iter().map(|&k| s.f[k][axis]));
         let speeds: Vec<f64> = fit_idx.iter().map(|&k| s.v[k][axis].abs()).collect();
         let top = speeds.iter().copied().fold(0.0, f64::max);
-        let lf = least_squares(&x, &y, &[1.0]);
+        let lf = linear_fit(&x, &y, &[1.0]);
         let (value, se, dof) = lf.as_ref().map_or((f64::NAN, f64::NAN, 1), |f| {
             (f.coefficients[0], f.covariance[(0, 0)].sqrt(), f.dof)
         });
-        let half = stats::t_quantile(0.975, dof as f64) * se;
+        let half = t_quantile(0.975, dof as f64) * se;
         let reason = (top < 1.0 || half.is_nan() || half >= value.abs()).then(|| {
             format!(
                 "not identifiable from this log: the body moved at most {top:.2} m/s along this axis, and the 95% interval ±{half:.3} 1/s is not narrower than the value"
@@ -638,15 +325,20 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         residuals: fit_idx.len(),
         dof: fit.dof,
         s2: fit.s2,
-        noise: Vec::new(),
         samples: [fit_idx.len(), test_idx.len()],
-        segments: [1, usize::from(!test_idx.is_empty())],
-        iterations: grid.len(),
-        evaluations: grid.len(),
-        cost: [f64::NAN, fit.s2 * fit.dof as f64],
+        method: Method::EquationError(EquationErrorFit {
+            description: format!(
+                include_str!("templates/flight_log_description.md"),
+                fitted = fit_idx.len(),
+                held = test_idx.len(),
+                grid = grid.len(),
+                dof = fit.dof,
+            ),
+            singular_values_of: "Singular values of the vertical fit's regressors, scaled to one unit of command per rotor and 1 m/s".into(),
+            held_out: "Held out (not fitted): the body-z specific force, a hover model (f = g) before and the fit after".into(),
+        }),
         holdout: vec![holdout_score],
         traces: vec![trace],
-        engine_floor: None,
     };
     Ok(FlightFit {
         report,
@@ -654,4 +346,43 @@ pub fn identify(path: &Path, holdout: f64, gravity: f64) -> Result<FlightFit, Fl
         rotors,
         hover_command: hover,
     })
+}
+
+/// The quadrotor's fit of a PX4 flight log: the rotor model's equation error (module docs),
+/// of which only the latency maps onto the twin (a flight log's rotor count, mass and
+/// thrust curve are its own vehicle's, not this one's).
+pub struct Px4FlightFit<'a> {
+    /// The experiment whose scenario is calibrated.
+    pub experiment: &'a QuadrotorExperiment,
+}
+
+impl LogFit for Px4FlightFit<'_> {
+    fn format(&self) -> &dyn LogFormat {
+        &Ulog
+    }
+    fn fit(
+        &self,
+        topics: &Topics,
+        scenario: &toml::Value,
+        settings: &Settings,
+    ) -> Result<(Report, toml::Value), IdentifyError> {
+        if !settings.keys.is_empty() {
+            return Err(IdentifyError::Settings(
+                "--fit: a PX4 flight log fits its own set (thrust curve over mass, hover command, drag per mass, latency); leave --fit out".into(),
+            ));
+        }
+        let gravity = self.experiment.scenario.gravity;
+        let fit = identify(topics, settings.holdout, gravity)?;
+        let latency_known = fit
+            .report
+            .parameters
+            .iter()
+            .any(|p| p.key == "latency" && p.identifiable);
+        let calibrated = if latency_known {
+            with_values(scenario, &["latency".to_string()], &[fit.latency])?
+        } else {
+            scenario.clone()
+        };
+        Ok((fit.report, calibrated))
+    }
 }

@@ -10,8 +10,8 @@
 //!   (188–194) composed with the allocation (1–2, κ(f)), reduced to Euler angles;
 //! - [`physics`]: central finite differences of the Rapier plant over one step.
 
-use super::config::{composite_body, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
+use super::params::{composite_body, QuadrotorConfig};
 use super::plants::{PhysicsQuadrotor, BASE};
 use super::state::quat;
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3, UnitQuaternion, Vector3};

@@ -6,16 +6,17 @@
 //! Validation against the analytic models (quaternion model, 12-state hover linearisation,
 //! the planar 2D drone of the course notes) lives in [`linear`] and `tests/quadrotor*.rs`.
 
-pub mod config;
 pub mod controller;
 pub mod delay;
 pub mod engine;
 pub mod experiment;
 pub mod first_guess;
 pub mod flight_log;
+pub mod flight_samples;
 pub mod linear;
 pub mod min_snap;
 pub mod model;
+pub mod params;
 pub mod plants;
 pub mod powertrain;
 pub mod rates;
@@ -27,8 +28,8 @@ pub mod state;
 pub mod trajectory;
 pub mod validation;
 
-pub use config::{composite_body, QuadrotorConfig};
 pub use controller::{Cascade, CascadeGains};
 pub use experiment::{QuadMetrics, QuadrotorExperiment};
+pub use params::{composite_body, QuadrotorConfig};
 pub use plants::PhysicsQuadrotor;
 pub use scenario::QuadrotorScenario;

@@ -112,7 +112,7 @@ pub fn hovering(
 pub trait QuadrotorModel: Sized {
     /// Gives the model the same battery as the physics. The voltage starts at full charge
     /// unless the initial state gave one.
-    fn with_battery(self, battery: super::config::BatterySection) -> Self;
+    fn with_battery(self, battery: super::params::BatterySection) -> Self;
     /// Delays every command by `latency` seconds (0 for none), as the physics does.
     fn with_latency(self, latency: f64) -> Self;
     /// The motor thrusts now (N).
@@ -122,7 +122,7 @@ pub trait QuadrotorModel: Sized {
 }
 
 impl QuadrotorModel for ModelQuadrotor {
-    fn with_battery(mut self, battery: super::config::BatterySection) -> Self {
+    fn with_battery(mut self, battery: super::params::BatterySection) -> Self {
         let drive = self.actuator_mut();
         let v = if drive.start_voltage <= 0.0 {
             battery.full_voltage

@@ -9,7 +9,7 @@
 //! measured battery voltage. Input: desired rotor
 //! thrusts `f_1…f_4` (N); the motors reach them with time constant α_mot.
 
-use super::config::QuadrotorConfig;
+use super::params::QuadrotorConfig;
 use nalgebra::{DVector, Isometry3, Vector3};
 use std::sync::Arc;
 use twinlab_control::rpg::rotor::RotorModel;
@@ -29,7 +29,7 @@ pub struct PhysicsQuadrotor {
     urdf: Arc<UrdfModel>,
     rotor_positions: [Vector3<f64>; 4],
     rotor: RotorModel,
-    drag: super::config::DragSection,
+    drag: super::params::DragSection,
     mass: f64,
     /// Centre of mass of the whole body (base and rotors) in the base frame.
     com_body: Vector3<f64>,
@@ -58,7 +58,7 @@ impl PhysicsQuadrotor {
             )?;
             *p = Vector3::from(j.origin.xyz.0);
         }
-        let (mass, com_body, _) = super::config::composite_body(&urdf, BASE)?;
+        let (mass, com_body, _) = super::params::composite_body(&urdf, BASE)?;
         let options = WorldOptions {
             dt,
             substeps: 1,
@@ -238,7 +238,7 @@ pub fn measured_state(
 /// (eqs. 10, 12), for attitude `rotation`, centre-of-mass velocity `v` and angular
 /// velocity `w` (world).
 pub fn rotor_drag(
-    drag: &super::config::DragSection,
+    drag: &super::params::DragSection,
     mass: f64,
     rotation: &nalgebra::UnitQuaternion<f64>,
     v: &Vector3<f64>,

@@ -2,8 +2,8 @@
 //! motor dynamics (eq. 6, exact per step), and the battery that scales what the motors
 //! produce and sags with the thrust drawn (the effect eq. 65 compensates).
 
-use super::config::BatterySection;
 use super::delay::CommandDelay;
+use super::params::BatterySection;
 
 /// Latency → motors → battery.
 #[derive(Clone, Debug)]

@@ -1,9 +1,9 @@
 //! The quadrotor as a [`Robot`].
 
-use super::config::{composite_body, QuadrotorConfig};
 use super::controller::hover;
 use super::experiment::QuadrotorExperiment;
 use super::linear::{HOVER_STATES, ROTOR_INPUTS};
+use super::params::{composite_body, QuadrotorConfig};
 use super::plants::BASE;
 use super::rates::RATE_LEVEL;
 use super::scenario::{MissionKind, QuadrotorScenario, RESET_RANGES};
@@ -13,17 +13,80 @@ use super::validation::report;
 use super::{linear, rates};
 use nalgebra::Vector3;
 use std::sync::Arc;
+use twinlab_lab::identify::formats::LogFit;
 use twinlab_lab::prelude::*;
 use twinlab_lab::recording::log_reference_path;
 use twinlab_models::quadrotor::QuadrotorBody;
 use twinlab_record::{RecordError, Recorder, Rgba};
 use twinlab_sim::UrdfModel;
 
+const PLOTS: &[PlotSpec] = &[
+    PlotSpec::state("x (m)", "plots/x", 0).with_reference("ref_x"),
+    PlotSpec::state("y (m)", "plots/y", 1).with_reference("ref_y"),
+    PlotSpec::state("z (m)", "plots/z", 2).with_reference("ref_z"),
+    PlotSpec::input("rotor 1 thrust (N)", "plots/thrust_1", 0),
+    PlotSpec::input("rotor 2 thrust (N)", "plots/thrust_2", 1),
+    PlotSpec::input("rotor 3 thrust (N)", "plots/thrust_3", 2),
+    PlotSpec::input("rotor 4 thrust (N)", "plots/thrust_4", 3),
+];
+
+const VIEWS: &[View] = &[
+    View {
+        title: "attitude: flown and desired (rad)",
+        path: "attitude",
+        signals: &["roll", "pitch", "yaw", "roll_des", "pitch_des", "yaw_des"],
+    },
+    View {
+        title: "position error (m)",
+        path: "error",
+        signals: &["position_error"],
+    },
+    View {
+        title: "saturation flags",
+        path: "saturation",
+        signals: &["yaw_saturated", "thrust_saturated", "clipped"],
+    },
+];
+
+/// What `identify` fits against the physics: thrust, rotor drag and its thrust term, motor
+/// lag, mass and inertia scales, and the command latency.
+const FIT_KEYS: [FitKey; 9] = [
+    FitKey::scale("physics.thrust_scale", 0.5, 1.5, &["vz", "pz"], false),
+    FitKey::scale("physics.drag_scale[0]", 0.0, 5.0, &["vx", "vy"], false),
+    FitKey::scale("physics.drag_scale[1]", 0.0, 5.0, &["vx", "vy"], false),
+    FitKey::scale("physics.drag_scale[2]", 0.0, 5.0, &["vz"], false),
+    FitKey::scale("physics.kh_scale", 0.0, 10.0, &["vz", "pz"], false),
+    FitKey::scale(
+        "physics.time_constant_scale",
+        0.2,
+        5.0,
+        &["wx", "wy", "vz"],
+        false,
+    ),
+    FitKey::scale("physics.mass_scale", 0.5, 2.0, &["vz", "vx", "vy"], false),
+    FitKey::scale(
+        "physics.inertia_scale",
+        0.25,
+        4.0,
+        &["wx", "wy", "wz"],
+        false,
+    ),
+    FitKey {
+        key: "latency",
+        lower: 0.0,
+        upper: 0.1,
+        unit: "s",
+        explains: &["wx", "wy", "vz"],
+        in_models: false,
+    },
+];
+
 impl Robot for QuadrotorExperiment {
     type Scenario = QuadrotorScenario;
-
     const NAME: &'static str = "quadrotor";
-    const DESCRIPTION: &'static str = "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag";
+    const DESCRIPTION: &'static str =
+        "quadrotor (Faessler and Fontana, «Theory and Math Behind RPG Quadrotor Control»): the \
+        RPG cascade on a Rapier rigid body with motor dynamics, κ(f) and rotor drag";
     const STATES: &'static [Signal] = &STATES;
     const INPUTS: &'static [Signal] = &[
         Signal::new("thrust_1", "N"),
@@ -31,113 +94,6 @@ impl Robot for QuadrotorExperiment {
         Signal::new("thrust_3", "N"),
         Signal::new("thrust_4", "N"),
     ];
-    const PLOTS: &'static [PlotSpec] = &[
-        PlotSpec::state("x (m)", "plots/x", 0).with_reference("ref_x"),
-        PlotSpec::state("y (m)", "plots/y", 1).with_reference("ref_y"),
-        PlotSpec::state("z (m)", "plots/z", 2).with_reference("ref_z"),
-        PlotSpec::input("rotor 1 thrust (N)", "plots/thrust_1", 0),
-        PlotSpec::input("rotor 2 thrust (N)", "plots/thrust_2", 1),
-        PlotSpec::input("rotor 3 thrust (N)", "plots/thrust_3", 2),
-        PlotSpec::input("rotor 4 thrust (N)", "plots/thrust_4", 3),
-    ];
-    const VIEWS: &'static [View] = &[
-        View {
-            title: "attitude: flown and desired (rad)",
-            path: "attitude",
-            signals: &["roll", "pitch", "yaw", "roll_des", "pitch_des", "yaw_des"],
-        },
-        View {
-            title: "position error (m)",
-            path: "error",
-            signals: &["position_error"],
-        },
-        View {
-            title: "saturation flags",
-            path: "saturation",
-            signals: &["yaw_saturated", "thrust_saturated", "clipped"],
-        },
-    ];
-    const FOLLOW: Option<&'static str> = Some("world/physics/base_link");
-    const RESET_RANGES: &'static [ResetRange] = &RESET_RANGES;
-    const ACTION_LEVELS: &'static [ActionLevel] = &[RATE_LEVEL];
-    const LINEARIZATION_SOURCES: &'static [LinearizationSource] = &LinearizationSource::ALL;
-
-    /// Validates and loads.
-    const FIT_KEYS: &'static [FitKey] = &[
-        FitKey {
-            key: "physics.thrust_scale",
-            lower: 0.5,
-            upper: 1.5,
-            unit: "1",
-            explains: &["vz", "pz"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.drag_scale[0]",
-            lower: 0.0,
-            upper: 5.0,
-            unit: "1",
-            explains: &["vx", "vy"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.drag_scale[1]",
-            lower: 0.0,
-            upper: 5.0,
-            unit: "1",
-            explains: &["vx", "vy"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.drag_scale[2]",
-            lower: 0.0,
-            upper: 5.0,
-            unit: "1",
-            explains: &["vz"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.kh_scale",
-            lower: 0.0,
-            upper: 10.0,
-            unit: "1",
-            explains: &["vz", "pz"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.time_constant_scale",
-            lower: 0.2,
-            upper: 5.0,
-            unit: "1",
-            explains: &["wx", "wy", "vz"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.mass_scale",
-            lower: 0.5,
-            upper: 2.0,
-            unit: "1",
-            explains: &["vz", "vx", "vy"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.inertia_scale",
-            lower: 0.25,
-            upper: 4.0,
-            unit: "1",
-            explains: &["wx", "wy", "wz"],
-            in_models: false,
-        },
-        FitKey {
-            key: "latency",
-            lower: 0.0,
-            upper: 0.1,
-            unit: "s",
-            explains: &["wx", "wy", "vz"],
-            in_models: false,
-        },
-    ];
-
     fn build(scenario: QuadrotorScenario) -> RobotResult<Self> {
         scenario.validate()?;
         let s = &scenario;
@@ -216,12 +172,28 @@ impl Robot for QuadrotorExperiment {
     fn summary(&self, run: &Run) -> RobotResult<Summary> {
         let m = self.flight_metrics(run)?;
         let markdown = format!(
-            "# quadrotor: {:?}, drag compensation {}\n\n| quantity | value |\n|---|---|\n| largest reference speed | {:.2} m/s |\n| RMS position error (physics) | {:.4} m |\n| largest position error | {:.4} m |\n| RMS model − physics position | {:.4} m |\n| ticks with yaw given up / thrust shifted / clipped | {} / {} / {} |\n\nreference feasibility (eqs. 67–84): speed ≤ {:.2} m/s, collective thrust {:.2}–{:.2} m/s², roll/pitch rate ≤ {:.2} rad/s: {}\n\nbody-rate LQR gain (from the CARE on eq. 60): {:?}\n",
-            self.scenario.mission, self.scenario.drag_compensation, m.max_reference_speed, m.rms_position_error, m.max_position_error, m.rms_model_vs_physics,
-            m.saturation_counts[0], m.saturation_counts[1], m.saturation_counts[2],
-            m.feasibility.max_speed, m.feasibility.thrust_range[0], m.feasibility.thrust_range[1], m.feasibility.max_roll_pitch_rate,
-            match m.feasibility.first_violation { None => "feasible".to_string(), Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})") },
-            m.body_rate_gain.iter().map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>()).collect::<Vec<_>>()
+            include_str!("templates/robot_summary.md"),
+            self.scenario.mission,
+            self.scenario.drag_compensation,
+            m.max_reference_speed,
+            m.rms_position_error,
+            m.max_position_error,
+            m.rms_model_vs_physics,
+            m.saturation_counts[0],
+            m.saturation_counts[1],
+            m.saturation_counts[2],
+            m.feasibility.max_speed,
+            m.feasibility.thrust_range[0],
+            m.feasibility.thrust_range[1],
+            m.feasibility.max_roll_pitch_rate,
+            match m.feasibility.first_violation {
+                None => "feasible".to_string(),
+                Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})"),
+            },
+            m.body_rate_gain
+                .iter()
+                .map(|r| r.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
         );
         let json = serde_json::json!({
             "robot": Self::NAME,
@@ -238,6 +210,18 @@ impl Robot for QuadrotorExperiment {
             Err(_) => Vec::new(),
         }
     }
+    fn capabilities(&self) -> Capabilities<'_> {
+        Capabilities::default()
+            .provenance(self)
+            .drawing(self)
+            .studies(self)
+            .environment(self)
+            .fitting(self)
+            .export(self)
+    }
+}
+
+impl Provenance for QuadrotorExperiment {
     fn assets(&self) -> Vec<std::path::PathBuf> {
         vec![self.scenario.urdf.clone(), self.scenario.config.clone()]
     }
@@ -249,43 +233,20 @@ impl Robot for QuadrotorExperiment {
             Vec::new()
         }
     }
-    fn inner_loop(
-        &self,
-        level: &str,
-        _role: Role,
-        plant: BoxedPlant,
-    ) -> RobotResult<Option<InnerLoop>> {
-        rates::inner_loop(self, level, plant)
+}
+
+impl Drawing for QuadrotorExperiment {
+    fn plots(&self) -> &'static [PlotSpec] {
+        PLOTS
     }
-    /// An environment's rules: hold the start of the mission level and still, at the hover
-    /// thrust `m g / 4` per rotor (weights 1 on position, 0.1 on velocity, 1 on the
-    /// quaternion's vector part, 0.01 on body rates, 0.01 per N² of thrust); the episode
-    /// ends 5 m away from that point along any axis.
-    fn episode_rules(&self) -> EpisodeRules {
-        let p = self.mission.sample(0.0).p;
-        let mut x_ref = vec![0.0; STATES.len()];
-        x_ref[..3].copy_from_slice(p.as_slice());
-        x_ref[6] = 1.0;
-        // x_ref[13], the battery voltage, carries no weight.
-        let q = [
-            1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 0.0, 1.0, 1.0, 1.0, 0.01, 0.01, 0.01, 0.0,
-        ];
-        let bound = |state, axis| Bound {
-            state,
-            limit: 5.0,
-            reason: match axis {
-                'x' => "flew 5 m away along x",
-                'y' => "flew 5 m away along y",
-                _ => "flew 5 m away along z",
-            },
-        };
-        EpisodeRules {
-            q: q.to_vec(),
-            r: vec![0.01; 4],
-            x_ref,
-            u_ref: vec![self.body.mass * self.scenario.gravity / 4.0; 4],
-            bounds: vec![bound(0, 'x'), bound(1, 'y'), bound(2, 'z')],
-        }
+    fn views(&self) -> &'static [View] {
+        VIEWS
+    }
+    fn follow(&self) -> Option<&'static str> {
+        Some("world/physics/base_link")
+    }
+    fn urdf(&self) -> Option<&Arc<UrdfModel>> {
+        Some(&self.urdf)
     }
     /// The mission's path, and the physics' flown path as a trail beside it.
     fn draw(&self, rec: &Recorder, run: &Run) -> Result<(), RecordError> {
@@ -303,41 +264,11 @@ impl Robot for QuadrotorExperiment {
             .collect();
         rec.static_path("world/flown_path", &trail, Rgba([0.2, 0.45, 0.9, 1.0]))
     }
-    /// The rotors' drive, rotor drag and the yaw torque beyond the export's gear
-    /// ([`super::engine`]).
-    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
-        Ok(Some(Box::new(super::engine::QuadrotorStage::new(self)?)))
-    }
-    /// The thrust scale and the drag scales by equation error on the specific force
-    /// ([`super::first_guess`]).
-    fn first_guess(
-        &self,
-        log: &twinlab_lab::identify::log::Log,
-        keys: &[&str],
-    ) -> Vec<(String, f64)> {
-        super::first_guess::first_guess(self, log, self.timing().physics_steps_per_control(), keys)
-    }
-    /// The latency and ten motor time constants: the drive's state from before has
-    /// decayed to e⁻¹⁰ of itself.
-    fn replay_warm_up(&self) -> f64 {
-        self.scenario.latency + 10.0 * self.physics_config().motor.time_constant
-    }
-    /// The Rapier plant from a logged state, its rotors' drive primed with the logged
-    /// commands before it.
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &nalgebra::DVector<f64>,
-        history: &[nalgebra::DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        Ok(match role {
-            Role::Physics => Some(Box::new(self.physics_from_state(x, history)?)),
-            _ => None,
-        })
-    }
-    fn description(&self) -> Option<Description<'_>> {
-        let mjcf = Ok(self.mjcf_options());
-        Some(Description::new(&self.urdf, &self.physics_urdf, mjcf))
+}
+
+impl Studies for QuadrotorExperiment {
+    fn linearization_sources(&self) -> &'static [LinearizationSource] {
+        &LinearizationSource::ALL
     }
     fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
         let mixer = self.mixer();
@@ -354,18 +285,124 @@ impl Robot for QuadrotorExperiment {
             None,
         )))
     }
-    fn validate() -> RobotResult<Option<ReportSection>> {
-        report(None).map(Some)
+    fn validate(&self, seed: Option<u64>) -> RobotResult<Option<ReportSection>> {
+        report(seed).map(Some)
     }
-    fn validate_seeded(seed: u64) -> RobotResult<Option<ReportSection>> {
-        report(Some(seed)).map(Some)
+    /// The sensor noise's (the scenario key `seed`) and the random initial states'.
+    fn report_seeds(&self, seed: Option<u64>) -> Vec<(String, u64)> {
+        let sensor = seed.unwrap_or(QuadrotorScenario::default().seed);
+        let states = seed.unwrap_or(super::validation::RECOVERY_SEED);
+        vec![
+            ("sensor noise (the scenario key `seed`)".into(), sensor),
+            ("ten random initial states".into(), states),
+        ]
     }
-    fn bench_description(&self) -> String {
+    fn bench_description(&self) -> Option<String> {
         let s = &self.scenario;
-        format!(
+        Some(format!(
             "quadrotor, physics {} Hz + RPG cascade {} Hz, recording off",
             (1.0 / s.dt).round(),
             (1.0 / s.control_period).round()
-        )
+        ))
+    }
+}
+
+impl Environment for QuadrotorExperiment {
+    fn reset_ranges(&self) -> &'static [ResetRange] {
+        &RESET_RANGES
+    }
+    fn action_levels(&self) -> &'static [ActionLevel] {
+        &[RATE_LEVEL]
+    }
+    fn inner_loop(
+        &self,
+        level: &str,
+        _role: Role,
+        plant: BoxedPlant,
+    ) -> RobotResult<Option<InnerLoop>> {
+        rates::inner_loop(self, level, plant)
+    }
+    /// An environment's rules: hold the start of the mission level and still, at the hover
+    /// thrust `m g / 4` per rotor (weights 1 on position, 0.1 on velocity, 1 on the
+    /// quaternion's vector part, 0.01 on body rates, 0.01 per N² of thrust); the episode
+    /// ends 5 m away from that point along any axis.
+    fn episode_rules(&self) -> Option<EpisodeRules> {
+        let p = self.mission.sample(0.0).p;
+        let mut x_ref = vec![0.0; STATES.len()];
+        x_ref[..3].copy_from_slice(p.as_slice());
+        x_ref[6] = 1.0;
+        // x_ref[13], the battery voltage, carries no weight.
+        let q = [
+            1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 0.0, 1.0, 1.0, 1.0, 0.01, 0.01, 0.01, 0.0,
+        ];
+        let bound = |state, axis| Bound {
+            state,
+            limit: 5.0,
+            reason: match axis {
+                'x' => "flew 5 m away along x",
+                'y' => "flew 5 m away along y",
+                _ => "flew 5 m away along z",
+            },
+        };
+        Some(EpisodeRules {
+            q: q.to_vec(),
+            r: vec![0.01; 4],
+            x_ref,
+            u_ref: vec![self.body.mass * self.scenario.gravity / 4.0; 4],
+            bounds: vec![bound(0, 'x'), bound(1, 'y'), bound(2, 'z')],
+        })
+    }
+}
+
+impl Fitting for QuadrotorExperiment {
+    /// A PX4 flight log, by the rotor model's equation error ([`super::flight_log`]).
+    fn log_fits(&self) -> Vec<Box<dyn LogFit + '_>> {
+        vec![Box::new(super::flight_log::Px4FlightFit {
+            experiment: self,
+        })]
+    }
+    fn fit_keys(&self) -> &'static [FitKey] {
+        &FIT_KEYS
+    }
+    /// The Rapier plant from a logged state, its rotors' drive primed with the logged
+    /// commands before it.
+    fn replay_plant(
+        &self,
+        role: Role,
+        x: &nalgebra::DVector<f64>,
+        history: &[nalgebra::DVector<f64>],
+    ) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match role {
+            Role::Physics => Some(Box::new(self.physics_from_state(x, history)?)),
+            _ => None,
+        })
+    }
+    /// The latency and ten motor time constants: the drive's state from before has
+    /// decayed to e⁻¹⁰ of itself.
+    fn replay_warm_up(&self) -> f64 {
+        self.scenario.latency + 10.0 * self.physics_config().motor.time_constant
+    }
+    /// The thrust scale and the drag scales by equation error on the specific force
+    /// ([`super::first_guess`]).
+    fn first_guess(
+        &self,
+        log: &twinlab_lab::identify::log::Log,
+        keys: &[&str],
+    ) -> Vec<(String, f64)> {
+        super::first_guess::first_guess(self, log, self.timing().physics_steps_per_control(), keys)
+    }
+}
+
+impl Export for QuadrotorExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.physics_urdf
+    }
+    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
+        Ok(QuadrotorExperiment::mjcf_options(self))
+    }
+    /// The rotors' drive, rotor drag and the yaw torque beyond the export's gear
+    /// ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(super::engine::QuadrotorStage::new(self)?))
     }
 }

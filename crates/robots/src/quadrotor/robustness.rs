@@ -54,9 +54,7 @@ pub fn airframe_study(base: &QuadrotorScenario) -> Result<Vec<AirframePoint>, Ro
 /// The report's robustness section (Markdown) and its table.
 pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Column>), RobotError> {
     let points = airframe_study(base)?;
-    let mut md = String::from(
-        "\n### Robustness: the nominal cascade on another airframe\n\nThe cascade (hover thrust, attitude and rate gains) and the model keep the URDF's airframe; the physics' base link has its mass and inertia scaled (`physics.mass_scale`, `physics.inertia_scale`; the rotors stay), on the default figure-eight (`twinlab sweep quadrotor --over \"physics.mass_scale=[0.7,0.85,1,1.15,1.3,1.5,2]\" --over \"physics.inertia_scale=[0.5,1,2,4]\"`). Each cell: RMS position error against the reference (cm), or lost (largest error over 1 m), or diverged.\n\n",
-    );
+    let mut md = String::from(include_str!("templates/robustness_section.md"));
     md.push_str(&GRID.table(&points, |p| match p.errors {
         Some((_, max)) if max > LOST => " lost |".to_string(),
         Some((rms, _)) => format!(" {:.1} |", 100.0 * rms),
@@ -75,7 +73,7 @@ pub fn robustness_section(base: &QuadrotorScenario) -> Result<(String, Vec<Colum
         }
     };
     md.push_str(&format!(
-        "\nAt the URDF's inertia the nominal cascade flies the eight with {} the mass, at its mass with {} the inertia. The thrust the cascade computes for the nominal mass is off by the mismatch, which its PD position loop (no integral action) turns into an error that grows with it, the same for lighter and heavier; more inertia than designed slows the attitude response until the position loop, tuned on the nominal, loses the eight.\n",
+        include_str!("templates/robustness_section_2.md"),
         flown_span(|p| p.inertia_scale, |p| p.mass_scale),
         flown_span(|p| p.mass_scale, |p| p.inertia_scale)
     ));

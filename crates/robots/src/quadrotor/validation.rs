@@ -7,9 +7,9 @@
 //! the physics from its start, `e_p = max‖p_model − p_phys‖ / max‖p_phys − p_phys(0)‖`, and
 //! the same for the Euler angles, `e_att`; the model "holds" while `max(e_p, e_att) ≤ 10%`.
 
-use super::config::{DragSection, QuadrotorConfig};
 use super::experiment::QuadrotorExperiment;
 use super::linear::{closed_form, hover_state, hover_thrust, physics_at};
+use super::params::{DragSection, QuadrotorConfig};
 use super::scenario::{MissionKind, QuadInitial, QuadrotorScenario};
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
@@ -360,9 +360,7 @@ pub fn random_initial_states(n: usize, seed: u64) -> Vec<QuadInitial> {
 
 /// The sweeps as a markdown table: where each linearisation passes 10%.
 fn sweep_markdown(sweeps: &[Sweep]) -> String {
-    let mut md = String::from(
-        "Where the linearisations stop holding (open loop at hover thrust, 1 s; error = largest model − physics distance over the largest physics displacement, positions and Euler angles; figures `quadrotor_sweep_*`):\n\n| sweep | error at the smallest value | 10% crossed at |\n|---|---|---|\n",
-    );
+    let mut md = String::from(include_str!("templates/validation_sweep_markdown.md"));
     for s in sweeps {
         let first = s.points.first().map(|p| p.error()).unwrap_or(f64::NAN);
         let crossing = s
@@ -449,18 +447,38 @@ pub fn report(seed: Option<u64>) -> Result<ReportSection, RobotError> {
     let wp_run = wp.run_metrics()?.1;
     let f = &wp_run.feasibility;
     md.push_str(&format!(
-            "\nMinimum-snap path through {} waypoints at {} m/s mean: largest speed {:.2} m/s, collective thrust {:.2}–{:.2} m/s² (limits {:.2}–{:.2}), roll/pitch rate up to {:.2} rad/s (eq. 84; limit {}), {}; RMS position error {:.3} m.\n\n",
-            wp.scenario.waypoints.len(), wp.scenario.waypoint_speed, f.max_speed, f.thrust_range[0], f.thrust_range[1],
-            wp.feasibility_limits().thrust[0], wp.feasibility_limits().thrust[1], f.max_roll_pitch_rate,
-            wp.scenario.max_roll_pitch_rate,
-            match f.first_violation { None => "feasible".to_string(), Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})") },
-            wp_run.rms_position_error
-        ));
+        include_str!("templates/validation_report.md"),
+        wp.scenario.waypoints.len(),
+        wp.scenario.waypoint_speed,
+        f.max_speed,
+        f.thrust_range[0],
+        f.thrust_range[1],
+        wp.feasibility_limits().thrust[0],
+        wp.feasibility_limits().thrust[1],
+        f.max_roll_pitch_rate,
+        wp.scenario.max_roll_pitch_rate,
+        match f.first_violation {
+            None => "feasible".to_string(),
+            Some((t, w)) => format!("infeasible from t = {t:.2} s ({w})"),
+        },
+        wp_run.rms_position_error
+    ));
     md.push_str(&format!(
-            "Figure-eight (largest reference speed {:.1} m/s, rotor drag D = diag{:?}): RMS position error {:.3} m with rotor-drag compensation, {:.3} m without.\n\n60 s hover with the battery sagging from 12.6 V to 11.1 V: altitude RMS error over the last 30 s {:.1e} m with battery compensation (eq. 65), {:.1e} m without.\n\nRecovery to hover from 10 seeded random states (tilt ≤ 60°, speed ≤ 3 m/s, rates ≤ 1 rad/s, seed {recovery_seed}): largest final position error after 8 s {:.2e} m.\n\nFindings:\n\n- Compensating rotor drag in the reference inputs and the thrust (eqs. 14–46, 49, 54) {} the tracking error on the fast figure-eight: the uncompensated cascade treats the drag −R D Rᵀ v as an unknown disturbance its PD feedback must reject.\n",
-            with.max_reference_speed, QuadrotorExperiment::build(base.clone())?.config.drag.d, with.rms_position_error, without.rms_position_error, bat_with, bat_without, worst,
-            if with.rms_position_error < without.rms_position_error { "reduces" } else { "does not reduce" }
-        ));
+        include_str!("templates/validation_report_2.md"),
+        with.max_reference_speed,
+        QuadrotorExperiment::build(base.clone())?.config.drag.d,
+        with.rms_position_error,
+        without.rms_position_error,
+        bat_with,
+        bat_without,
+        worst,
+        if with.rms_position_error < without.rms_position_error {
+            "reduces"
+        } else {
+            "does not reduce"
+        },
+        recovery_seed = recovery_seed,
+    ));
     let mut figures: Vec<Figure> = sweeps
         .iter()
         .enumerate()

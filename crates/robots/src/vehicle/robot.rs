@@ -14,44 +14,34 @@ use twinlab_models::vehicle::KinematicBicycle;
 use twinlab_sim::kinematics::forward_kinematics;
 use twinlab_sim::UrdfModel;
 
+/// The recording's plots: the pose and the two commands.
+const PLOTS: &[PlotSpec] = &[
+    PlotSpec::state("x (m)", "plots/x", 0),
+    PlotSpec::state("y (m)", "plots/y", 1),
+    PlotSpec::state("heading (rad)", "plots/heading", 2),
+    PlotSpec::input("speed command (m/s)", "plots/speed_command", 0),
+    PlotSpec::input("steering command (rad)", "plots/steer_command", 1),
+];
+
+/// The tyres' friction and the chassis's mass: the physics' only (the kinematic model has
+/// neither).
+const FIT_KEYS: [FitKey; 2] = [
+    FitKey::scale("friction", 0.1, 3.0, &["x", "y", "heading"], false),
+    FitKey::scale(
+        "physics.chassis_mass_scale",
+        0.2,
+        5.0,
+        &["x", "y", "heading"],
+        false,
+    ),
+];
+
 impl Robot for VehicleExperiment {
     type Scenario = VehicleScenario;
-
     const NAME: &'static str = "vehicle";
     const DESCRIPTION: &'static str = "vehicle (course notes «Dynamical systems in robotics», §5.3): a Rapier car with tyre friction vs the kinematic bicycle model";
     const STATES: &'static [Signal] = &STATES;
     const INPUTS: &'static [Signal] = &[Signal::new("speed", "m/s"), Signal::new("steer", "rad")];
-    const PLOTS: &'static [PlotSpec] = &[
-        PlotSpec::state("x (m)", "plots/x", 0),
-        PlotSpec::state("y (m)", "plots/y", 1),
-        PlotSpec::state("heading (rad)", "plots/heading", 2),
-        PlotSpec::input("speed command (m/s)", "plots/speed_command", 0),
-        PlotSpec::input("steering command (rad)", "plots/steer_command", 1),
-    ];
-    const FOLLOW: Option<&'static str> = Some("world/physics/chassis");
-    const LINEARIZATION_SOURCES: &'static [LinearizationSource] =
-        &[LinearizationSource::Analytic, LinearizationSource::Seed];
-    /// The tyres' friction and the chassis's mass: the physics' only (the kinematic model
-    /// has neither).
-    const FIT_KEYS: &'static [FitKey] = &[
-        FitKey {
-            key: "friction",
-            lower: 0.1,
-            upper: 3.0,
-            unit: "1",
-            explains: &["x", "y", "heading"],
-            in_models: false,
-        },
-        FitKey {
-            key: "physics.chassis_mass_scale",
-            lower: 0.2,
-            upper: 5.0,
-            unit: "1",
-            explains: &["x", "y", "heading"],
-            in_models: false,
-        },
-    ];
-
     /// Validates, loads the URDF and reads the geometry from it.
     fn build(scenario: VehicleScenario) -> RobotResult<Self> {
         scenario.validate()?;
@@ -115,10 +105,21 @@ impl Robot for VehicleExperiment {
         let m = self.steady_metrics(run);
         let s = &self.scenario;
         let markdown = format!(
-            "# vehicle: v = {} m/s, φ = {} rad, μ = {} (L = {} m from {})\n\n| quantity | physics | kinematic model |\n|---|---|---|\n| steady path curvature (1/m) | {:.4} | {:.4} |\n| steady speed (m/s) | {:.3} | {:.3} |\n| lateral acceleration (m/s²) | {:.3} | {:.3} |\n\ncurvature error {:.2}%, largest path distance between the two {:.3} m over {:.2} m driven.\n",
-            s.speed, s.steer, s.friction, self.geometry.wheelbase, s.urdf.display(),
-            m.physics_curvature, m.model_curvature, m.physics_speed, s.speed, m.lateral_acceleration, m.predicted_lateral_acceleration,
-            100.0 * m.curvature_error, m.max_path_error, m.distance
+            include_str!("templates/robot_summary.md"),
+            s.speed,
+            s.steer,
+            s.friction,
+            self.geometry.wheelbase,
+            s.urdf.display(),
+            m.physics_curvature,
+            m.model_curvature,
+            m.physics_speed,
+            s.speed,
+            m.lateral_acceleration,
+            m.predicted_lateral_acceleration,
+            100.0 * m.curvature_error,
+            m.max_path_error,
+            m.distance
         );
         let json = serde_json::json!({
             "robot": Self::NAME,
@@ -133,6 +134,58 @@ impl Robot for VehicleExperiment {
         twinlab_lab::named_fields!(self.steady_metrics(run) =>
             curvature_error, physics_curvature, model_curvature, physics_speed,
             predicted_lateral_acceleration, lateral_acceleration, max_path_error)
+    }
+    fn capabilities(&self) -> Capabilities<'_> {
+        Capabilities::default()
+            .provenance(self)
+            .drawing(self)
+            .studies(self)
+            .fitting(self)
+            .export(self)
+    }
+}
+
+impl Provenance for VehicleExperiment {
+    fn assets(&self) -> Vec<std::path::PathBuf> {
+        vec![self.scenario.urdf.clone()]
+    }
+}
+
+impl Drawing for VehicleExperiment {
+    fn plots(&self) -> &'static [PlotSpec] {
+        PLOTS
+    }
+    fn follow(&self) -> Option<&'static str> {
+        Some("world/physics/chassis")
+    }
+    fn urdf(&self) -> Option<&Arc<UrdfModel>> {
+        Some(&self.urdf)
+    }
+}
+
+impl Studies for VehicleExperiment {
+    fn linearization_sources(&self) -> &'static [LinearizationSource] {
+        &[LinearizationSource::Analytic, LinearizationSource::Seed]
+    }
+    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
+        // The pose has no equilibrium under motion: there is no physics source.
+        if source == LinearizationSource::Physics {
+            return Ok(None);
+        }
+        // Along the straight-line motion x = 0, u = (v, 0).
+        let x0 = DVector::zeros(3);
+        let u0 = DVector::from_vec(vec![self.scenario.speed, 0.0]);
+        let lin = finite_difference_jacobians(&self.model, &x0, &u0, 1e-6)?;
+        Ok(Some(linearization::<Self>(source, &lin, None)))
+    }
+    fn validate(&self, _seed: Option<u64>) -> RobotResult<Option<ReportSection>> {
+        report().map(Some)
+    }
+}
+
+impl Fitting for VehicleExperiment {
+    fn fit_keys(&self) -> &'static [FitKey] {
+        &FIT_KEYS
     }
     /// The Rapier car at rest on pose `x` (its start, settling onto its tyres as a run's
     /// does; only from the log's start, [`Robot::replay_start`]).
@@ -165,34 +218,24 @@ impl Robot for VehicleExperiment {
         match role {
             Role::Physics => ReplayStart::Rest {
                 still_input: 0,
-                why: "the vehicle's physics replays from rest at the log's start (its tyres' contact depths and wheel spin are in no log), so a vehicle log must start with the car standing, speed command 0",
+                why: "the vehicle's physics replays from rest at the log's start (its tyres' \
+                    contact depths and wheel spin are in no log), so a vehicle log must start \
+                    with the car standing, speed command 0",
             },
             _ => ReplayStart::AnyLoggedState,
         }
     }
-    fn assets(&self) -> Vec<std::path::PathBuf> {
-        vec![self.scenario.urdf.clone()]
+}
+
+impl Export for VehicleExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.urdf
+    }
+    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
+        VehicleExperiment::mjcf_options(self)
     }
     /// The steering servo and the rear drive ([`super::engine`]).
-    fn engine_stage(&self) -> RobotResult<Option<Box<dyn twinlab_lab::engine::EngineStage>>> {
-        Ok(Some(Box::new(super::engine::VehicleStage::new(self))))
-    }
-    fn description(&self) -> Option<Description<'_>> {
-        let mjcf = self.mjcf_options();
-        Some(Description::new(&self.urdf, &self.urdf, mjcf))
-    }
-    fn linearize(&self, source: LinearizationSource) -> RobotResult<Option<LinearizationOutput>> {
-        // The pose has no equilibrium under motion: there is no physics source.
-        if source == LinearizationSource::Physics {
-            return Ok(None);
-        }
-        // Along the straight-line motion x = 0, u = (v, 0).
-        let x0 = DVector::zeros(3);
-        let u0 = DVector::from_vec(vec![self.scenario.speed, 0.0]);
-        let lin = finite_difference_jacobians(&self.model, &x0, &u0, 1e-6)?;
-        Ok(Some(linearization::<Self>(source, &lin, None)))
-    }
-    fn validate() -> RobotResult<Option<ReportSection>> {
-        report().map(Some)
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(super::engine::VehicleStage::new(self)))
     }
 }

@@ -60,8 +60,10 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
     let points = car_study(base)?;
     let (v, phi) = TURN;
     let mut md = format!(
-        "\n### Robustness: what the kinematic model does not know\n\nThe same commands ({v} m/s, steering {phi} rad, ±{} N·m of drive) on cars whose chassis mass is scaled (`physics.chassis_mass_scale`) on floors of less grip (`friction`); the kinematic bicycle has neither, so its path is the same for all (`twinlab sweep vehicle --over \"physics.chassis_mass_scale=[0.5,1,2,4]\" --over \"friction=[0.2,0.4,0.6,0.9]\" --set speed={v} --set steer={phi}`). Each cell: the largest distance between the physics' and the model's paths (m), the physics' steady speed (m/s) and its curvature error.\n\n",
-        base.drive_torque_limit
+        include_str!("templates/robustness_section.md"),
+        base.drive_torque_limit,
+        v = v,
+        phi = phi,
     );
     md.push_str(&GRID.table(&points, |p| {
         format!(
@@ -80,9 +82,11 @@ pub fn robustness_section(base: &VehicleScenario) -> Result<(String, Vec<Column>
             .map(|p| p.curvature_error),
     );
     md.push_str(&format!(
-        "\nThe turn asks for {lateral:.1} m/s² of lateral acceleration, {:.2} g: on floors whose friction is below that the tyres slide and the drive wheels spin, the car neither reaches the commanded speed nor follows the model's circle, whatever its mass. At μ = {grip} the curvature holds within {:.0}% at every mass, and the mass shows in the path error alone (a heavier car runs up more slowly on the same drive torque).\n",
+        include_str!("templates/robustness_section_2.md"),
         lateral / 9.81,
-        100.0 * held
+        100.0 * held,
+        lateral = lateral,
+        grip = grip,
     ));
     let table = twinlab_lab::field_columns!(points =>
         chassis_mass_scale, friction, max_path_error, physics_speed, curvature_error);

@@ -52,9 +52,12 @@ pub fn report() -> Result<ReportSection, RobotError> {
     };
     let mu_g = base.friction * 9.81;
     let mut md = format!(
-            "Deviation: the lateral acceleration the kinematic model predicts, `a = v² tan φ / L`, over a grid of commanded speeds {SPEEDS:?} m/s × steering angles {STEERS:?} rad (μ = {}, so the friction limit is μg = {mu_g:.2} m/s²). Metric: steady-state path curvature of the Rapier car (heading change over arc length after the speed ramp) against the model's `tan φ / L`: `|κ_physics − κ_model| / κ_model`.\n\n| threshold | lowest lateral acceleration exceeding it | highest within it |\n|---|---|---|\n",
-            base.friction
-        );
+        include_str!("templates/validation_report.md"),
+        base.friction,
+        SPEEDS = SPEEDS,
+        STEERS = STEERS,
+        mu_g = mu_g,
+    );
     for t in [0.05, 0.10, 0.25] {
         md.push_str(&format!(
             "| {:.0}% | {} | {:.2} m/s² |\n",
@@ -128,9 +131,10 @@ pub fn report() -> Result<ReportSection, RobotError> {
             None => "the 10% line is not crossed at φ = 0.35 rad in this grid".into(),
         };
     md.push_str(&format!(
-            "\nFindings:\n\n- Below half the friction limit the kinematic model's curvature holds within {}. The error depends on the steering angle far more than on the speed (at φ = 0.35 rad it is the same from 0.5 to 3 m/s), so it is not a force effect; the engine's steering angles and wheel positions match the model's Ackermann geometry to 1e-4, so this residual is creep in Rapier's rigid Coulomb tyre contacts, which eq. 5.9's no-slip assumption leaves out.\n- The no-slip assumption fails at the friction limit: {crossing_text}. The friction the tyres need grows as v² tan φ / L; once it exceeds μ·N the car slides wide (understeer) and follows a circle of its own, which the kinematic model cannot represent. See `vehicle_error.svg`.\n- Past the limit the reached lateral acceleration stays near μg while the commanded one keeps growing, and the reached speed falls short of the command (tyre slip, drive torque limit); the kinematic model, which takes v as given, sees neither.\n",
-            per_steer.join(", ")
-        ));
+        include_str!("templates/validation_report_2.md"),
+        per_steer.join(", "),
+        crossing_text = crossing_text,
+    ));
     let mut series = Vec::new();
     for &steer in &STEERS {
         let pts: Vec<&(f64, f64, VehicleMetrics)> = grid.iter().filter(|g| g.1 == steer).collect();

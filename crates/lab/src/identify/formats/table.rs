@@ -1,0 +1,148 @@
+//! The two layouts of a table of the robot's own signals, shared by CSV and Parquet:
+//! twinlab's own `run` table (`t`, `physics.<signal>` columns) and a user's (`t [s]`, then
+//! the robot's signal names with their units).
+
+use super::format::Signals;
+use crate::identify::log::{Log, LogError};
+use nalgebra::DVector;
+use std::path::Path;
+
+/// A header cell as `(name, unit)`: `force [N]` → (`force`, `N`).
+pub fn split_unit(cell: &str) -> (String, Option<String>) {
+    let cell = cell.trim();
+    match (cell.find('['), cell.ends_with(']')) {
+        (Some(i), true) => (
+            cell[..i].trim().to_string(),
+            Some(cell[i + 1..cell.len() - 1].trim().to_string()),
+        ),
+        _ => (cell.to_string(), None),
+    }
+}
+
+/// Where the robot's signals lie in a table's columns.
+pub struct Layout {
+    own: bool,
+    time: usize,
+    states: Vec<Option<usize>>,
+    inputs: Vec<usize>,
+}
+
+impl Layout {
+    /// The layout of a table whose columns are `header` (name, unit), or the error naming
+    /// the missing column or the wrong unit.
+    pub fn of(
+        path: &Path,
+        signals: &Signals<'_>,
+        header: &[(String, Option<String>)],
+    ) -> Result<Self, LogError> {
+        let header_text = header
+            .iter()
+            .map(|(n, _)| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let own = header.iter().any(|(n, _)| n.starts_with("physics."));
+        let find = |name: &str| -> Option<usize> {
+            let want = if own {
+                format!("physics.{name}")
+            } else {
+                name.to_string()
+            };
+            header.iter().position(|(n, _)| *n == want)
+        };
+        let missing = |column: &str, why: &str| LogError::MissingColumn {
+            path: path.to_path_buf(),
+            column: column.to_string(),
+            why: why.to_string(),
+            header: header_text.clone(),
+        };
+        let check_unit = |i: usize, expected: &str| -> Result<(), LogError> {
+            match &header[i].1 {
+                Some(u) if u != expected => Err(LogError::Unit {
+                    path: path.to_path_buf(),
+                    column: header[i].0.clone(),
+                    found: u.clone(),
+                    expected: expected.into(),
+                    robot: signals.robot.into(),
+                }),
+                _ => Ok(()),
+            }
+        };
+        let time = header
+            .iter()
+            .position(|(n, _)| n == "t")
+            .ok_or_else(|| missing("t", "the sample time, s"))?;
+        check_unit(time, "s")?;
+        let mut state_cols = Vec::new();
+        for s in signals.states {
+            let i = find(s.name);
+            if let Some(i) = i {
+                check_unit(i, s.unit)?;
+            }
+            state_cols.push(i);
+        }
+        if state_cols.iter().all(Option::is_none) {
+            let first = signals.states.first().map(|s| s.name).unwrap_or_default();
+            return Err(missing(first, "no state of the robot is measured"));
+        }
+        let mut input_cols = Vec::new();
+        for s in signals.inputs {
+            let i =
+                find(s.name).ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
+            check_unit(i, s.unit)?;
+            input_cols.push(i);
+        }
+        Ok(Self {
+            own,
+            time,
+            states: state_cols,
+            inputs: input_cols,
+        })
+    }
+
+    /// An empty log of this layout, read from `path`.
+    pub fn empty_log(&self, path: &Path) -> Log {
+        Log {
+            source: path.to_path_buf(),
+            t: Vec::new(),
+            x: Vec::new(),
+            u: Vec::new(),
+            measured: self.states.iter().map(Option::is_some).collect(),
+            own_layout: self.own,
+        }
+    }
+
+    /// Appends row `row` (as errors number it), whose column `i` is `value(i)`, to `log`,
+    /// checking that its time increases.
+    pub fn push_row(
+        &self,
+        log: &mut Log,
+        row: usize,
+        value: impl Fn(usize) -> Result<f64, LogError>,
+    ) -> Result<(), LogError> {
+        let t = value(self.time)?;
+        if let Some(&before) = log.t.last() {
+            if t <= before {
+                return Err(LogError::Time {
+                    path: log.source.clone(),
+                    row,
+                    time: t,
+                    before,
+                });
+            }
+        }
+        let x = self
+            .states
+            .iter()
+            .map(|c| c.map_or(Ok(f64::NAN), &value))
+            .collect::<Result<Vec<_>, _>>()?;
+        let u = self
+            .inputs
+            .iter()
+            .map(|&c| value(c))
+            .collect::<Result<Vec<_>, _>>()?;
+        log.t.push(t);
+        log.x.push(DVector::from_vec(x));
+        log.u.push(DVector::from_vec(u));
+        Ok(())
+    }
+}
