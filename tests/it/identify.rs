@@ -363,27 +363,27 @@ fn the_cartpole_model_fit_gives_the_effective_parameters_of_the_simplification()
 }
 
 /// The ballbot's planar model (the commanded-acceleration pivot of length L, the LQ design's
-/// simplification) against the physics: a point mass on a pivot has no mass to fit, and its
-/// length comes out as the body's pendulum length. A rigid body of mass m and inertia I
-/// about its centre of mass, L above a pivot accelerated by a, leans by
+/// simplification) against the physics: a point mass on a pivot has one length to fit, and
+/// it comes out as the body's pendulum length. A rigid body of mass m and inertia I about
+/// its centre of mass, L above a pivot accelerated by a, leans by
 /// `θ̈ = m L (g sin θ + a cos θ) / (I + m L²)`; the point-mass pivot of length c·L (the
 /// `physics.body_com_scale` c) matches it for `c = 1 + I / (m L²)`, computed here from the
 /// URDF's composite inertia. The fitted c must come within 15% of it: the rest is what the
 /// physics adds beyond a rigid pivot (the drives' lag between the commanded and the actual
-/// ball acceleration, the wheels and rollers).
+/// ball acceleration, the wheels and rollers). The model reads the body's mass only through
+/// the same length (the composite centre of mass of the body, wheels and rollers), so a fit
+/// of the mass and the height together identifies neither, and says that they move together.
 #[test]
 fn the_ballbot_planar_model_fit_gives_the_body_pendulum_length() {
     let dir = tempfile::tempdir().unwrap();
-    let case = Case {
+    let com = Case {
         shared: &["duration=14"],
         fit_sets: &["model=\"commanded\""],
         against: Role::Model("model"),
-        ..Case::new(
-            "ballbot",
-            &["physics.body_mass_scale", "physics.body_com_scale"],
-        )
+        ..Case::new("ballbot", &["physics.body_com_scale"])
     };
-    let r = case.fit(&case.log(dir.path(), "b"), None);
+    let log = com.log(dir.path(), "b");
+    let r = com.fit(&log, None);
     print(&r);
     let urdf =
         twinlab::sim::UrdfModel::load(twinlab::sim::assets::builtin("ballbot.urdf")).unwrap();
@@ -392,16 +392,28 @@ fn the_ballbot_planar_model_fit_gives_the_body_pendulum_length() {
     let (m, l) = (planar.body_mass, planar.length);
     let pendulum = 1.0 + inertia[(1, 1)] / (m * l * l);
     println!("rigid-pivot prediction: body_com_scale = 1 + I/(m L²) = {pendulum:.4} (m {m:.3} kg, L {l:.4} m, I {:.4} kg·m²)", inertia[(1, 1)]);
-    let (mass, com) = (&r.parameters[0], &r.parameters[1]);
-    assert!(!mass.identifiable, "the pivot has no mass: {mass:?}");
-    let reason = mass.reason.as_deref().unwrap();
-    assert!(reason.contains("does not excite it"), "{mass:?}");
-    assert!(com.identifiable, "{com:?}");
+    let c = &r.parameters[0];
+    assert!(c.identifiable, "{c:?}");
     assert!(
-        (com.fitted / pendulum - 1.0).abs() < 0.15,
+        (c.fitted / pendulum - 1.0).abs() < 0.15,
         "{} against {pendulum}",
-        com.fitted
+        c.fitted
     );
+    let both = Case {
+        keys: &["physics.body_mass_scale", "physics.body_com_scale"],
+        ..com
+    };
+    let r = both.fit(&log, None);
+    print(&r);
+    for p in &r.parameters {
+        assert!(!p.identifiable, "{p:?}");
+        let reason = p.reason.as_deref().unwrap();
+        assert!(
+            reason.contains("the log fixes a combination of the two"),
+            "{p:?}"
+        );
+    }
+    assert!(r.correlation[0][1] < -0.999, "{:?}", r.correlation);
 }
 
 /// The ballbot's model with drives (the planar models with the ball's, body's and wheels'

@@ -42,7 +42,7 @@ pub fn main_with(args: impl IntoIterator<Item = String>) -> ExitCode {
 
 /// Runs the command line `args` (including the program name) over the robots of
 /// `registry`; errors are printed. A usage error (an unknown flag, subcommand or robot)
-/// exits with 2. Ctrl-C (SIGINT) or SIGTERM stops a running simulation at its next control
+/// exits with 2, a fit that did not converge (`identify`) with 3. Ctrl-C (SIGINT) or SIGTERM stops a running simulation at its next control
 /// tick: what was computed is written as usual (recording, summary, CSV, report), the
 /// command says it was interrupted and exits with code 130. A signal outside a simulation
 /// (while a file is still being opened) or a second signal ends the process at once (130).
@@ -83,6 +83,10 @@ pub fn main_with_registry(args: impl IntoIterator<Item = String>, registry: &Reg
     }
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<commands::NotConverged>().is_some() => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(commands::NotConverged::EXIT)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE

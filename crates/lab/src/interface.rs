@@ -30,8 +30,18 @@ pub trait LabRobot: Send + Sync {
         &self,
         scenario: &toml::Value,
     ) -> Result<Vec<twinlab_sim::assets::AssetRef>, LabError>;
-    /// Runs a scenario, recording to `rrd` if given.
-    fn run(&self, scenario: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError>;
+    /// Runs a scenario, recording to `rrd` if given; a run longer than
+    /// [`crate::history::DEFAULT_KEPT_TICKS`] control ticks thins its tables.
+    fn run(&self, scenario: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
+        self.run_keeping(scenario, rrd, crate::history::History::default())
+    }
+    /// [`LabRobot::run`], its tables keeping the ticks `history` says.
+    fn run_keeping(
+        &self,
+        scenario: &toml::Value,
+        rrd: Option<&Path>,
+        history: crate::history::History,
+    ) -> Result<RunOutput, LabError>;
     /// Runs a scenario without recording and returns named figures of merit (for sweeps).
     fn evaluate(&self, scenario: &toml::Value) -> Result<Vec<(String, f64)>, LabError>;
     /// Why a metric can be NaN at a point that did not fail, per metric name.

@@ -221,11 +221,16 @@ impl<R: Robot> LabRobot for Lab<R> {
             .map(|p| AssetRef::of(p))
             .collect())
     }
-    fn run(&self, v: &toml::Value, rrd: Option<&Path>) -> Result<RunOutput, LabError> {
+    fn run_keeping(
+        &self,
+        v: &toml::Value,
+        rrd: Option<&Path>,
+        history: crate::history::History,
+    ) -> Result<RunOutput, LabError> {
         let exp = self.experiment(v)?;
         let app_id = format!("twinlab_{}", R::NAME);
         let (run, summary) = record_run(R::NAME, &app_id, rrd, |rec| {
-            let run = crate::runner::run(&exp, rec).map_err(|e| e.to_string())?;
+            let run = crate::runner::run_keeping(&exp, rec, history).map_err(|e| e.to_string())?;
             let summary = exp.summary(&run).map_err(|e| e.to_string())?;
             if let Some(rec) = rec {
                 rec.markdown("summary", &summary.markdown)

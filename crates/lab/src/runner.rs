@@ -95,7 +95,18 @@ fn collect(twin: Twin, logs: Vec<TelemetryLog>, timings: TwinTimings) -> Run {
 /// robot draws of its own ([`crate::capabilities::Drawing::draw`], also after a run that failed, so that the
 /// recording shows what was computed).
 pub fn run<R: Robot>(robot: &R, recorder: Option<&Recorder>) -> Result<Run, RobotError> {
+    run_keeping(robot, recorder, crate::history::History::default())
+}
+
+/// [`run`], its members keeping the ticks `history` says (every tick with `History::Bounded
+/// { max: usize::MAX }`: a long run's tables whole, memory growing with the duration).
+pub fn run_keeping<R: Robot>(
+    robot: &R,
+    recorder: Option<&Recorder>,
+    history: crate::history::History,
+) -> Result<Run, RobotError> {
     let mut twin = robot.twin(true)?;
+    twin.history = history;
     let timing = robot.timing();
     let drawing = robot.capabilities().drawing;
     let layout = TwinRecording {

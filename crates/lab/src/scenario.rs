@@ -318,7 +318,9 @@ pub fn check_timing(
         whole_multiple(record_period, control_period),
         "record_period",
         record_period,
-        "a whole multiple of control_period",
+        &format!(
+            "a whole multiple of control_period = {control_period} s (a control period changed needs its record_period changed with it)"
+        ),
     )
 }
 

@@ -410,6 +410,7 @@ pub fn simulating() -> SimulationScope {
 /// (what was computed is written); a second signal, or one outside any simulation (e.g.
 /// while blocked opening a FIFO), ends the process at once with exit code 130.
 pub fn on_signal() {
+    INTERRUPTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     let second = INTERRUPT.swap(true, std::sync::atomic::Ordering::SeqCst);
     if second || SIMULATING.load(std::sync::atomic::Ordering::SeqCst) == 0 {
         std::process::exit(130);
@@ -420,8 +421,17 @@ pub fn on_signal() {
 /// the run returns what it has so far as a normal, shorter run, so recordings, CSV and
 /// reports are written as usual. Stays set until [`clear_interrupt`].
 pub fn request_interrupt() {
+    INTERRUPTS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst);
 }
+
+/// How many interruptions have been requested so far: a call that reads it before and after
+/// its job knows whether a signal (anyone's) may have cut the job short.
+pub fn interrupts() -> usize {
+    INTERRUPTS.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+static INTERRUPTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 /// Whether an interruption was requested.
 pub fn interrupt_requested() -> bool {

@@ -9,7 +9,7 @@ use crate::output::{say, write_atomically, write_figure};
 use anyhow::{bail, Context, Result};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use twinlab_lab::identify::Settings;
+use twinlab_lab::identify::{Report, Settings};
 use twinlab_lab::twin::Role;
 use twinlab_lab::{Figure, LabRobot, Registry};
 
@@ -56,6 +56,10 @@ pub struct IdentifyArgs {
     /// Levenberg–Marquardt iterations at most.
     #[arg(long, default_value_t = 50)]
     pub max_iterations: usize,
+    /// Keep the report of a fit that did not converge and exit with 0 (by default such a
+    /// fit identifies no key and the command exits with 3).
+    #[arg(long)]
+    pub accept_unconverged: bool,
     /// Output directory: index.md, calibrated.toml, identify.json, identify.svg.
     #[arg(long)]
     pub out: PathBuf,
@@ -108,24 +112,61 @@ impl IdentifyArgs {
             first_guess: !self.no_first_guess,
         };
         let noise = self.add_noise.map(|s| (s, self.seed));
-        identify(
-            robot, &sc, &self.log, &settings, noise, &self.out, self.quiet, self.json,
-        )
+        let output = Output {
+            dir: &self.out,
+            quiet: self.quiet,
+            json: self.json,
+        };
+        let report = identify(robot, &sc, &self.log, &settings, noise, &output)?;
+        match report.replay() {
+            Some(r) if !r.termination.converged() && !self.accept_unconverged => {
+                let ended = r.termination.describe(r.iterations);
+                Err(NotConverged(format!(
+                    "the fit {} (its report, which identifies no key, is {}); --max-iterations to let it go on, or --accept-unconverged to keep it as it is",
+                    ended.trim_start_matches("did not converge: "),
+                    self.out.join("index.md").display()
+                ))
+                .into())
+            }
+            _ => Ok(()),
+        }
     }
 }
 
-/// The fit of `log` by `robot`, written into its directory `out`.
-#[allow(clippy::too_many_arguments)]
+/// A fit that did not converge: its own exit status ([`NotConverged::EXIT`]).
+#[derive(Debug)]
+pub struct NotConverged(String);
+
+impl NotConverged {
+    /// The exit status of a fit that did not converge.
+    pub const EXIT: u8 = 3;
+}
+
+impl std::fmt::Display for NotConverged {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for NotConverged {}
+
+/// Where the fit's directory goes and what is printed.
+struct Output<'a> {
+    dir: &'a Path,
+    quiet: bool,
+    json: bool,
+}
+
+/// The fit of `log` by `robot`, written into its directory: its report.
 fn identify(
     robot: &dyn LabRobot,
     scenario: &toml::Value,
     log: &Path,
     settings: &Settings,
     noise: Option<(f64, u64)>,
-    out: &Path,
-    quiet: bool,
-    json: bool,
-) -> Result<()> {
+    output: &Output<'_>,
+) -> Result<Report> {
+    let (out, quiet, json) = (output.dir, output.quiet, output.json);
     std::fs::create_dir_all(out).with_context(|| format!("--out {}", out.display()))?;
     let index = out.join("index.md");
     if index.exists() {
@@ -198,9 +239,11 @@ fn identify(
     write_atomically(&index, &md)?;
     if json {
         say(&json_text);
+    } else if quiet {
+        say(&format!("wrote {}", index.display()));
     } else {
         say(&md);
         say(&format!("wrote {}", out.display()));
     }
-    Ok(())
+    Ok(report)
 }

@@ -10,6 +10,8 @@ mod run;
 mod sweep;
 mod validate;
 
+pub use identify::NotConverged;
+
 use anyhow::Result;
 use clap::{Parser, Subcommand};
 use twinlab_lab::Registry;

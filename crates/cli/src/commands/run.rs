@@ -32,6 +32,11 @@ pub struct RunArgs {
     /// Print every scenario key with its default and exit.
     #[arg(long)]
     pub list_keys: bool,
+    /// Keep every control tick in the tables (`--csv`, `--parquet`) however long the run:
+    /// past 131,072 ticks a run thins them to keep its memory flat, and this keeps them
+    /// whole (memory grows with the duration).
+    #[arg(long)]
+    pub whole: bool,
 }
 
 impl RunArgs {
@@ -67,7 +72,11 @@ impl RunArgs {
         // its first, if it comes during set-up) and everything below is written.
         let _scope = twinlab_lab::twin::simulating();
         eprintln!("run: {name}, recording into {}", out.display());
-        let result = robot.run(&sc, Some(&out))?;
+        let history = match self.whole {
+            true => twinlab_lab::history::History::Bounded { max: usize::MAX },
+            false => twinlab_lab::history::History::default(),
+        };
+        let result = robot.run_keeping(&sc, Some(&out), history)?;
         std::fs::write(&summary, serde_json::to_string_pretty(&result.json)?)
             .with_context(|| format!("writing {}", summary.display()))?;
         if let Some(csv) = &csv {

@@ -44,10 +44,15 @@ pub trait Fitting: Sync {
         0.0
     }
     /// First guesses, by equation error, for those of `keys` that enter the logged signals
-    /// linearly (a linear least-squares fit on the log itself, no replay): `(key, value)`
-    /// for each it can guess. `identify` starts the fit from them instead of the scenario's
-    /// values and reports them.
-    fn first_guess(&self, _log: &Log, _keys: &[&str]) -> Vec<(String, f64)> {
+    /// linearly (a linear least-squares fit on the log's samples `fitted`, no replay):
+    /// `(key, value)` for each it can guess. `identify` starts the fit from them instead of
+    /// the scenario's values and reports them.
+    fn first_guess(
+        &self,
+        _log: &Log,
+        _fitted: std::ops::Range<usize>,
+        _keys: &[&str],
+    ) -> Vec<(String, f64)> {
         Vec::new()
     }
     /// The fits the robot offers on logs that are not a replay of its own signals, one per

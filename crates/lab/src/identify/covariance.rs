@@ -1,7 +1,7 @@
 //! The statistics of a fit: the covariance of a least-squares problem at its optimum,
 //! `s² (JᵀJ)⁺`, for a linear fit ([`linear_fit`]: equation errors) and for the keys of a
-//! replay fit ([`key_statistics`], the start states eliminated), the verdict on each key
-//! ([`verdict`]), and Student's t quantile for the intervals.
+//! replay fit ([`key_statistics`], the start states eliminated), the degrees of freedom of
+//! a variance in shares ([`effective_dof`]), and Student's t quantile for the intervals.
 //!
 //! The quantiles are written here rather than taken from `statrs`, whose releases pin a
 //! different nalgebra than the workspace's (one version of each core crate): the normal
@@ -10,7 +10,6 @@
 //! exact to 1e-4 for ν ≥ 10; below that by bisection on the t CDF through the regularised
 //! incomplete beta function's continued fraction.
 
-use super::jacobian::KeyStep;
 use nalgebra::{DMatrix, DVector};
 
 /// The relative cut-off of the pseudo-inverses: a noise-free log's covariance can lie far
@@ -96,18 +95,17 @@ pub struct KeyStatistics {
     pub correlation: Vec<Vec<f64>>,
 }
 
-/// The statistics of the first `p = widths.len()` unknowns (the keys) from `(JᵀJ)⁺` over all
-/// of them (`inverse`), the residual variance `s2`, and a further covariance of the keys
-/// (`extra`: the engine floor's) added to theirs.
+/// The statistics of the keys from their block of `(JᵀJ)⁻¹` (`key_block`, the start states
+/// eliminated), the residual variance `s2`, and a further covariance of the keys (`extra`:
+/// the engine floor's) added to theirs; `widths` are the keys' ranges.
 pub fn key_statistics(
-    inverse: &DMatrix<f64>,
+    key_block: &DMatrix<f64>,
     s2: f64,
     extra: Option<&DMatrix<f64>>,
     widths: &[f64],
 ) -> Option<KeyStatistics> {
     let p = widths.len();
-    let key_block = inverse.view((0, 0), (p, p)).into_owned();
-    let mut covariance = &key_block * s2;
+    let mut covariance = key_block * s2;
     if let Some(extra) = extra {
         covariance += extra;
     }
@@ -115,7 +113,7 @@ pub fn key_statistics(
     // Information about the keys (start states eliminated), each scaled by its range. The
     // cut-off is relative: a noise-free log's covariance can lie far below any absolute one.
     let cut = RELATIVE_CUT * key_block.norm().max(1e-300);
-    let information = key_block.pseudo_inverse(cut).ok()?;
+    let information = key_block.clone().pseudo_inverse(cut).ok()?;
     let scaled = &w * &information * &w;
     let mut singular: Vec<f64> = scaled
         .clone()
@@ -139,58 +137,22 @@ pub fn key_statistics(
     })
 }
 
-/// What a key's fit says of it, for [`verdict`].
-#[derive(Clone, Copy, Debug)]
-pub struct KeyEvidence {
-    /// The finite-difference step its Jacobian column took.
-    pub step: KeyStep,
-    /// Its range-scaled information ([`KeyStatistics::information`]).
-    pub information: f64,
-    /// The largest key's.
-    pub largest: f64,
-    /// Its fitted value.
-    pub value: f64,
-    /// Its bounds.
-    pub bounds: [f64; 2],
-    /// Half its 95% interval.
-    pub half_interval: f64,
-}
-
-/// Why a key is not identifiable from the log, or none: its effect does not stand above the
-/// engine floor; the log does not excite it (its information below 1e-6 of the largest
-/// key's); the fit stops at a bound; or its interval is wider than half its range.
-pub fn verdict(e: &KeyEvidence) -> Option<String> {
-    let [lo, hi] = e.bounds;
-    let width = hi - lo;
-    if !e.step.above_floor() {
-        return Some(format!(
-            "not identifiable from this log: at a step of ±{:.3e}, its effect on the replay ({:.3e}) does not stand above the engine floor ({:.3e}, {})",
-            e.step.step, e.step.effect, e.step.floor,
-            "a replay's departure from one that starts a thousandth of the noise away"
-        ));
+/// The Welch–Satterthwaite degrees of freedom of a sum of variance estimates, each
+/// `(variance, its degrees of freedom)`: the t quantile of an interval whose variance has
+/// shares estimated from different numbers of values (the noise's from the residuals, the
+/// engine floor's from a few replays). A share of zero variance does not count.
+pub fn effective_dof(parts: &[(f64, f64)]) -> f64 {
+    let total: f64 = parts.iter().map(|(v, _)| v.max(0.0)).sum();
+    let spread: f64 = parts
+        .iter()
+        .filter(|(v, _)| *v > 0.0)
+        .map(|(v, dof)| v * v / dof)
+        .sum();
+    if spread > 0.0 {
+        total * total / spread
+    } else {
+        parts.iter().map(|(_, d)| *d).fold(f64::INFINITY, f64::min)
     }
-    if e.information <= 1e-6 * e.largest.max(1e-300) || e.information == 0.0 {
-        return Some(format!(
-            "not identifiable from this log: the log does not excite it (its information is {:.1e} of the largest key's)",
-            e.information / e.largest.max(1e-300)
-        ));
-    }
-    if let Some((bound, side)) = [(lo, "lower"), (hi, "upper")]
-        .into_iter()
-        .find(|(b, _)| (e.value - b).abs() <= 1e-6 * width)
-    {
-        return Some(format!(
-            "not identified: the fit stops at its {side} bound {bound}; {}",
-            "the log asks for a value outside the key's range, so this plant cannot match it through this key"
-        ));
-    }
-    let half = e.half_interval;
-    if half.is_nan() || half > 0.5 * width {
-        return Some(format!(
-            "not identifiable from this log: its 95% interval, ±{half:.3e}, is wider than half its range {lo}–{hi}"
-        ));
-    }
-    None
 }
 
 /// The standard normal quantile: `P(Z ≤ z) = p`.
@@ -418,7 +380,8 @@ mod tests {
         );
         let inverse = normal_inverse(&j).unwrap();
         let extra = DMatrix::from_diagonal_element(2, 2, 0.5);
-        let s = key_statistics(&inverse, 9.0, Some(&extra), &[1.0, 10.0]).unwrap();
+        let keys = inverse.view((0, 0), (2, 2)).into_owned();
+        let s = key_statistics(&keys, 9.0, Some(&extra), &[1.0, 10.0]).unwrap();
         assert!((s.covariance[(0, 0)] - (9.0 / 4.0 + 0.5)).abs() < 1e-12);
         assert!((s.covariance[(1, 1)] - (9.0 + 0.5)).abs() < 1e-12);
         assert!(s.correlation[0][1].abs() < 1e-12);
@@ -427,40 +390,13 @@ mod tests {
         assert!((s.singular[0] - 10.0).abs() < 1e-9 && (s.singular[1] - 2.0).abs() < 1e-9);
     }
 
+    /// One share alone keeps its own degrees of freedom; two equal shares of 10 and 1000
+    /// degrees give about twice the smaller (Welch–Satterthwaite: (2v)² / (v²/10 + v²/1000)).
     #[test]
-    fn each_verdict_names_its_reason() {
-        let step = KeyStep {
-            step: 1e-3,
-            effect: 1.0,
-            floor: 0.0,
-        };
-        let good = KeyEvidence {
-            step,
-            information: 1.0,
-            largest: 1.0,
-            value: 1.0,
-            bounds: [0.0, 4.0],
-            half_interval: 0.1,
-        };
-        assert_eq!(verdict(&good), None);
-        let floored = KeyEvidence {
-            step: KeyStep { floor: 0.2, ..step },
-            ..good
-        };
-        assert!(verdict(&floored).unwrap().contains("engine floor"));
-        let dark = KeyEvidence {
-            information: 1e-7,
-            ..good
-        };
-        assert!(verdict(&dark).unwrap().contains("does not excite it"));
-        let bound = KeyEvidence { value: 4.0, ..good };
-        assert!(verdict(&bound).unwrap().contains("upper bound 4"));
-        let wide = KeyEvidence {
-            half_interval: 2.5,
-            ..good
-        };
-        assert!(verdict(&wide)
-            .unwrap()
-            .contains("wider than half its range 0–4"));
+    fn the_effective_degrees_of_freedom_follow_the_larger_share() {
+        assert_eq!(effective_dof(&[(2.0, 30.0), (0.0, 12.0)]), 30.0);
+        let two = effective_dof(&[(1.0, 10.0), (1.0, 1000.0)]);
+        assert!((two - 4.0 / 0.101).abs() < 1e-9, "{two}");
+        assert!(effective_dof(&[(1e-9, 12.0), (1.0, 5000.0)]) > 4999.0);
     }
 }

@@ -1,101 +1,150 @@
-//! The engine floor of a plant replayed from rest: how far replays part that differ only
-//! by far less than the sensors resolve, and what that adds to each key's covariance.
+//! The engine floor: how far replays part that differ only by far less than the sensors
+//! resolve, and what that adds to each key's covariance. Measured for every plant at the
+//! optimum, in the same pass as the last Jacobian: a smooth plant's replays part by as
+//! little as they were moved, and its start states take that up, so its floor adds
+//! nothing; a contact-rich plant's path can hang on rounding (which contacts a step keeps).
 
+use super::jacobian::KeyStep;
+use super::normal::Normal;
 use super::problem::Problem;
 use super::report::EngineFloor;
 use super::segments::Segment;
 use super::settings::IdentifyError;
 use crate::robot::Robot;
 use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
 
-/// Replays of the engine floor.
-pub const FLOOR_REPLAYS: usize = 12;
+pub use super::problem::FLOOR_REPLAYS;
+
+/// What one segment's floor replays give: per replay `e`, `A_sᵀ d_s` and `B_sᵀ d_s` of its
+/// difference `d_s` from the fitted replay, and the sum of squares of `d_s` per measured
+/// state with the number of rows per state.
+struct SegmentFloor {
+    a_d: Vec<DVector<f64>>,
+    b_d: Vec<DVector<f64>>,
+    squares: Vec<f64>,
+    rows: usize,
+}
+
+/// The statistics pass at the optimum: the normal equations, each key's step, and the
+/// floor's covariance of the keys with what it says.
+pub struct AtOptimum {
+    /// The normal equations at the optimum.
+    pub normal: Normal,
+    /// The keys' finite-difference steps.
+    pub steps: Vec<KeyStep>,
+    /// The floor's share of the keys' covariance.
+    pub floor_covariance: DMatrix<f64>,
+    /// The floor, for the report.
+    pub floor: EngineFloor,
+}
 
 impl<R: Robot> Problem<'_, R> {
-    /// The engine floor at the optimum `values`: [`FLOOR_REPLAYS`] replays from start states
-    /// moved by a thousandth of each state's noise (far below what a log resolves), and
-    /// each one's difference `d` from the fitted replay `r0` carried to the keys as the
-    /// least-squares step `−(JᵀJ)⁺ Jᵀ d` would take them (`inverse` is `(JᵀJ)⁺`). Their
-    /// covariance, the mean of the steps' outer products, is the floor's share of the keys'
-    /// covariance: the log and a replay differ by one such difference, and the steps' mean
-    /// is zero by symmetry, so no degree of freedom is spent on it.
-    pub fn engine_floor(
+    /// The statistics pass at the optimum `values`, whose residuals are `base`: the last
+    /// Jacobian, and [`FLOOR_REPLAYS`] replays of every segment from start states moved by
+    /// a thousandth of each state's noise (far below what a log resolves), each one's
+    /// difference `d` from the fitted replay carried to the keys as the least-squares step
+    /// `−(JᵀJ)⁻¹ Jᵀ d` would take them. Their covariance, the mean of the steps' outer
+    /// products, is the floor's share of the keys' covariance: the log and a replay differ
+    /// by one such difference, and the steps' mean is zero by symmetry, so no degree of
+    /// freedom is spent on it.
+    pub fn at_optimum(
         &self,
         values: &[f64],
         segs: &[Segment],
-        j: &DMatrix<f64>,
-        inverse: &DMatrix<f64>,
-        r0: &[f64],
-    ) -> Result<(DMatrix<f64>, EngineFloor), IdentifyError> {
+        bounds: &[[f64; 2]],
+        base: &[Vec<f64>],
+    ) -> Result<AtOptimum, IdentifyError> {
         let (p, n) = (self.globals(), self.states());
+        let measured: Vec<usize> = (0..n).filter(|i| self.measured[*i]).collect();
         let moved: Vec<Vec<f64>> = (0..FLOOR_REPLAYS)
-            .into_par_iter()
-            .map(|e| self.residuals(&self.moved_starts(values, segs, e), segs))
-            .collect::<Result<Vec<_>, _>>()?;
-        let jt = j.transpose();
-        let mut cov = DMatrix::zeros(p, p);
-        let measured: Vec<usize> = (0..n).filter(|i| self.log.measured[*i]).collect();
-        let mut squares = vec![0.0; measured.len()];
-        let mut count = 0usize;
-        for r in &moved {
-            let d = DVector::from_iterator(r0.len(), r.iter().zip(r0).map(|(a, b)| a - b));
-            let step = -(inverse * (&jt * &d));
-            let keys = step.rows(0, p).into_owned();
-            cov += &keys * keys.transpose() / FLOOR_REPLAYS as f64;
-            // Rows are the measured states in turn (each segment's anchor row included).
-            for (row, v) in d.iter().enumerate() {
-                squares[row % measured.len()] += v * v;
-            }
-            count += d.len() / measured.len().max(1);
+            .map(|e| self.moved_starts(values, segs, e))
+            .collect();
+        let exp = self.experiment(values)?;
+        let (normal, steps, floors) =
+            self.normal_equations(values, segs, bounds, base, |s, jac| {
+                let mut floor = SegmentFloor {
+                    a_d: Vec::with_capacity(FLOOR_REPLAYS),
+                    b_d: Vec::with_capacity(FLOOR_REPLAYS),
+                    squares: vec![0.0; measured.len()],
+                    rows: 0,
+                };
+                for v in &moved {
+                    let r = self.block(&exp, segs[s], &self.x0(v, s), true)?;
+                    let d =
+                        DVector::from_iterator(r.len(), r.iter().zip(&base[s]).map(|(a, b)| a - b));
+                    floor.a_d.push(jac.a.transpose() * &d);
+                    floor.b_d.push(jac.b.transpose() * &d);
+                    // Rows are the measured states in turn (the anchor row included).
+                    for (row, x) in d.iter().enumerate() {
+                        floor.squares[row % measured.len().max(1)] += x * x;
+                    }
+                    floor.rows += d.len() / measured.len().max(1);
+                }
+                Ok(floor)
+            })?;
+        let mut floor_covariance = DMatrix::zeros(p, p);
+        for e in 0..FLOOR_REPLAYS {
+            let a_d = floors
+                .iter()
+                .fold(DVector::zeros(p), |sum, f| sum + &f.a_d[e]);
+            let b_d: Vec<DVector<f64>> = floors.iter().map(|f| f.b_d[e].clone()).collect();
+            let keys = normal.key_step_of(&a_d, &b_d);
+            floor_covariance += &keys * keys.transpose() / FLOOR_REPLAYS as f64;
         }
+        let rows: usize = floors.iter().map(|f| f.rows).sum();
         let spread = measured
             .iter()
-            .zip(&squares)
-            .map(|(i, sq)| {
-                (
-                    R::STATES[*i].name.to_string(),
-                    self.sigma[*i] * (sq / count.max(1) as f64).sqrt(),
-                )
+            .enumerate()
+            .map(|(k, i)| {
+                let squares: f64 = floors.iter().map(|f| f.squares[k]).sum();
+                let rms = (squares / rows.max(1) as f64).sqrt();
+                (R::STATES[*i].name.to_string(), self.sigma[*i] * rms)
             })
             .collect();
-        let std_error = (0..p).map(|c| cov[(c, c)].max(0.0).sqrt()).collect();
-        Ok((
-            cov,
-            EngineFloor {
+        let std_error = (0..p)
+            .map(|c| floor_covariance[(c, c)].max(0.0).sqrt())
+            .collect();
+        Ok(AtOptimum {
+            normal,
+            steps,
+            floor_covariance,
+            floor: EngineFloor {
                 replays: FLOOR_REPLAYS,
                 spread,
                 std_error,
             },
-        ))
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::segments::Segment;
+    use super::super::segments::{segments, Segment};
     use super::super::test_robot::{log_of, problem, scenario};
 
     /// The analytic replay is smooth in its start: replays a thousandth of the noise apart
-    /// stay a thousandth of the noise apart, and the floor adds next to nothing to the
-    /// mass's uncertainty (its standard error far below the noise's 1e-3-level share).
+    /// stay a thousandth of the noise apart, and the start states take the difference up, so
+    /// the floor adds next to nothing to the mass's uncertainty.
     #[test]
     fn a_smooth_replay_has_a_floor_of_a_thousandth_of_the_noise() {
         let log = log_of(2.0, 0.0, 1);
         let base = scenario();
         let p = problem(&base, &log, 1);
-        let segs = [Segment { start: 0, end: 100 }];
-        let mut values = vec![2.0];
-        values.extend(p.start_states(&segs));
-        let j = p.jacobian(&values, &segs, &[[0.1, 10.0]]).unwrap();
-        let jtj = j.transpose() * &j;
-        let inverse = jtj.clone().pseudo_inverse(1e-13 * jtj.norm()).unwrap();
-        let r0 = p.residuals(&values, &segs).unwrap();
-        let (cov, floor) = p.engine_floor(&values, &segs, &j, &inverse, &r0).unwrap();
-        assert_eq!(floor.replays, super::FLOOR_REPLAYS);
-        for (_, s) in &floor.spread {
-            assert!(*s > 0.0 && *s < 1e-5, "{s}");
+        for segs in [vec![Segment { start: 0, end: 100 }], segments(0..100, 25)] {
+            let mut values = vec![2.0];
+            values.extend(p.start_states(&segs));
+            let r0 = p.residuals(&values, &segs).unwrap();
+            let at = p.at_optimum(&values, &segs, &[[0.1, 10.0]], &r0).unwrap();
+            assert_eq!(at.floor.replays, super::FLOOR_REPLAYS);
+            for (_, s) in &at.floor.spread {
+                assert!(*s > 0.0 && *s < 1e-5, "{s}");
+            }
+            let noise = at.normal.key_covariance_per_unit_variance()[(0, 0)].sqrt();
+            let floor = at.floor_covariance[(0, 0)].sqrt();
+            assert!(
+                floor < 1e-3 * noise,
+                "floor {floor} against {noise} per unit of s²"
+            );
         }
-        assert!(cov[(0, 0)].sqrt() < 1e-5, "{}", cov[(0, 0)]);
     }
 }

@@ -2,13 +2,14 @@
 //! keys and with the fitted ones (RMSE and R² per signal), each segment from a start state
 //! estimated from its own samples.
 
-use super::optimizer::hand_over;
+use super::lm::BlockProblem;
+use super::normal::{BlockShare, Normal};
 use super::problem::Problem;
 use super::report::{SignalScore, Trace};
 use super::segments::{HeldOut, Segment};
 use super::settings::IdentifyError;
 use crate::robot::Robot;
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 impl<R: Robot> Problem<'_, R> {
@@ -54,68 +55,49 @@ impl<R: Robot> Problem<'_, R> {
             .iter()
             .map(|v| if v.is_finite() { *v } else { 0.0 })
             .collect();
-        let mut fit = StartFit {
+        let fit = StartFit {
             problem: self,
             exp,
             seg,
-            points: self.block_rows(&[seg])[0],
-            // Steps far above Rapier's f32 rounding: a tenth of each state's noise.
-            pars: logged
-                .iter()
-                .enumerate()
-                .map(|(i, x)| {
-                    let mut p = rmpfit::MPPar::new();
-                    let h = (0.1 * self.sigma[i]).max(1e-6 * (1.0 + x.abs()));
-                    p.step = if h.is_finite() {
-                        h
-                    } else {
-                        1e-6 * (1.0 + x.abs())
-                    };
-                    p.side = rmpfit::MPSide::Right;
-                    p
-                })
-                .collect(),
-            config: {
-                let mut c = rmpfit::MPConfig::new();
-                c.max_iter = 10;
-                c
-            },
-            error: None,
         };
-        let mut x = logged.clone();
-        let ok = rmpfit::MPFitter::mpfit(&mut fit, &mut x).is_ok();
-        if let Some(e) = fit.error {
-            return Err(e);
-        }
-        Ok(DVector::from_vec(if ok { x } else { logged }))
+        let found = super::lm::minimise(&fit, &logged, START_ITERATIONS)?;
+        Ok(DVector::from_vec(found.values))
     }
 }
+
+/// Levenberg–Marquardt iterations of a held-out segment's start.
+const START_ITERATIONS: usize = 10;
 
 /// One segment's start state as a least-squares problem of its own (keys held).
 struct StartFit<'a, 'b, R: Robot> {
     problem: &'a Problem<'b, R>,
     exp: &'a R,
     seg: Segment,
-    points: usize,
-    pars: Vec<rmpfit::MPPar>,
-    config: rmpfit::MPConfig,
-    error: Option<IdentifyError>,
 }
 
-impl<R: Robot> rmpfit::MPFitter for StartFit<'_, '_, R> {
-    fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
-        let x0 = DVector::from_column_slice(params);
-        let r = self.problem.block(self.exp, self.seg, &x0, true);
-        hand_over(r, deviates, &mut self.error).map(|_| ())
+impl<R: Robot> BlockProblem for StartFit<'_, '_, R> {
+    fn bounds(&self) -> &[[f64; 2]] {
+        &[]
     }
-    fn number_of_points(&self) -> usize {
-        self.points
+    fn dof(&self) -> usize {
+        let rows = self.problem.block_rows(&[self.seg])[0];
+        rows.saturating_sub(self.problem.states())
     }
-    fn config(&self) -> &rmpfit::MPConfig {
-        &self.config
+    fn residuals(&self, values: &[f64]) -> Result<Vec<Vec<f64>>, IdentifyError> {
+        let x0 = DVector::from_column_slice(values);
+        Ok(vec![self.problem.block(self.exp, self.seg, &x0, true)?])
     }
-    fn parameters(&self) -> &[rmpfit::MPPar] {
-        &self.pars
+    fn normal(&self, values: &[f64], residuals: &[Vec<f64>]) -> Result<Normal, IdentifyError> {
+        let x0 = DVector::from_column_slice(values);
+        let r = &residuals[0];
+        let b = (self.problem).start_jacobian(self.exp, self.seg, &x0, r)?;
+        let a = DMatrix::zeros(r.len(), 0);
+        let (share, u, g) = BlockShare::of(&a, &b, r);
+        Ok(Normal {
+            u,
+            g,
+            blocks: vec![share],
+        })
     }
 }
 
@@ -133,7 +115,7 @@ pub fn scores<R: Robot>(
     let mut out = Vec::new();
     let mut traces = Vec::new();
     for (i, s) in R::STATES.iter().enumerate() {
-        if !log.measured[i] {
+        if !problem.measured[i] {
             continue;
         }
         let logged: Vec<f64> = pb.iter().map(|(k, _)| log.x[*k][i]).collect();
@@ -166,8 +148,11 @@ pub fn scores<R: Robot>(
 #[cfg(test)]
 mod tests {
     use super::super::segments::segments;
+    use super::super::test_robot::{force, Mass, DT};
     use super::super::test_robot::{log_of, problem, scenario, SAMPLES};
+    use super::super::{identify, log::Log, Settings};
     use super::*;
+    use crate::prelude::Plant as _;
 
     /// The held-out samples are the ones scored: their times are those of the held-out
     /// segments' samples after each start, and the true mass predicts them to the noise
@@ -192,6 +177,63 @@ mod tests {
         for score in &s {
             assert!(score.rmse_after < score.rmse_before / 3.0, "{score:?}");
             assert!(score.rmse_after < 3e-3, "{score:?}");
+        }
+    }
+
+    /// A log whose last 30% comes from another physics (the mass goes from 2 to 4 kg where
+    /// the held-out part starts): the fit of its first 70% finds 2 kg, so the held-out part,
+    /// scored on its own samples, is predicted far worse than the noise, and worse than the
+    /// fitted part is matched. A score computed on the fitted samples would not see it.
+    #[test]
+    fn a_held_out_part_from_another_physics_scores_worse_than_the_fitted_part() {
+        let (n, switch) = (400, 280);
+        let mut plant = Mass { mass: 2.0 }.replay(&DVector::zeros(2));
+        let mut log = Log {
+            source: "switch.csv".into(),
+            t: Vec::new(),
+            x: Vec::new(),
+            u: Vec::new(),
+            measured: vec![true, true],
+            own_layout: false,
+        };
+        for k in 0..n {
+            if k == switch {
+                plant = Mass { mass: 4.0 }.replay(&plant.state());
+            }
+            let t = k as f64 * DT;
+            let u = DVector::from_element(1, force(t));
+            log.t.push(t);
+            log.x.push(plant.state());
+            log.u.push(u.clone());
+            plant.set_input(&u);
+            plant.step();
+        }
+        log.add_noise(1e-3, 5);
+        let settings = Settings {
+            keys: vec!["mass".into()],
+            segment: 1.0,
+            ..Default::default()
+        };
+        let base = super::super::test_robot::scenario();
+        let r = identify::<Mass>(&base, &log, &settings, &mut |_| {}).unwrap();
+        let mass = &r.parameters[0];
+        assert!((mass.fitted - 2.0).abs() < 0.05, "{mass:?}");
+        // The scored samples are the held-out ones: every one after the switch.
+        let scored = &r.traces[0].t;
+        assert!(scored.iter().all(|t| *t > log.t[switch]), "{scored:?}");
+        assert_eq!(
+            scored.len(),
+            118,
+            "120 held-out samples in segments of 100 and 20"
+        );
+        let fitted_rms = (r.replay().unwrap().cost[1] / r.residuals as f64).sqrt() * 1e-3;
+        for s in &r.holdout {
+            assert!(
+                s.rmse_after > 3.0 * fitted_rms,
+                "{s:?} against {fitted_rms}"
+            );
+            // A twin of the right physics scores the noise (σ = 1e-3) there.
+            assert!(s.rmse_after > 3e-3, "{s:?}");
         }
     }
 }

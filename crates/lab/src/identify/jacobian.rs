@@ -1,13 +1,15 @@
-//! The Jacobian of a [`Problem`]'s residuals by finite differences, every replay in
-//! parallel: central differences for the keys (each key's column replays every segment),
-//! forward ones for the start states (a start state's column replays only its own segment).
+//! The Jacobian of a [`Problem`]'s residuals by finite differences, segment by segment:
+//! central differences for the keys (every key's two perturbed experiments replay each
+//! segment), forward ones for a segment's start state (its own segment only). Each
+//! segment's block is folded into the normal equations ([`Normal`]) as soon as it is made,
+//! so that memory stays linear in the log; segments run in parallel.
 
-use super::floor::FLOOR_REPLAYS;
+use super::normal::{BlockShare, Normal};
 use super::problem::Problem;
 use super::segments::Segment;
 use super::settings::IdentifyError;
 use crate::robot::Robot;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 
 /// A key's central-difference step, as a share of its range.
@@ -18,12 +20,19 @@ const KEY_STEP: f64 = 1e-3;
 /// the floor (a sliding car's friction needs no widening, a gripping one's does).
 const KEY_STEP_WIDEST: f64 = 0.1;
 
+/// The smallest forward-difference step of a start state, relative to its size: the
+/// square root of f32's precision. The engine holds its state in f32, so a step near that
+/// precision is rounded when the plant is placed and its difference quotient is mostly
+/// rounding; at its square root the rounding and the curvature's error balance.
+const START_STEP_FLOOR: f64 = 3.5e-4;
+
 /// The central-difference step a Jacobian took for one key.
 #[derive(Clone, Copy, Debug)]
 pub struct KeyStep {
     /// The step (the key's unit).
     pub step: f64,
-    /// The norm of the difference of the two replays (weighted residual units).
+    /// The norm of the difference of the two replays (weighted residual units; NaN where
+    /// it was not measured, a step that is never widened).
     pub effect: f64,
     /// The norm of one replay's departure from another that starts a thousandth of the
     /// noise away (0 where replays carry no floor).
@@ -35,7 +44,7 @@ impl KeyStep {
     /// of two replays holds two floors, and at ten times their size the key's effect
     /// dominates.
     pub fn above_floor(&self) -> bool {
-        self.effect >= 10.0 * self.floor
+        self.floor == 0.0 || self.effect >= 10.0 * self.floor
     }
 }
 
@@ -48,139 +57,211 @@ pub fn norm_of_difference(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
-/// A start state's Jacobian column: `(segment, state component, its segment's rows)`.
-type StartColumn = (usize, usize, Vec<f64>);
+/// The Euclidean norm of the difference of two sets of segment residuals.
+fn blocks_difference(a: &[Vec<f64>], b: &[Vec<f64>]) -> f64 {
+    let squares = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| norm_of_difference(x, y).powi(2));
+    squares.sum::<f64>().sqrt()
+}
+
+/// The two experiments of one key's central difference, and the span between them.
+struct KeyPair<R> {
+    plus: R,
+    minus: R,
+    span: f64,
+}
+
+/// One segment's Jacobian `[A | B]` (keys' columns, then its start state's).
+pub struct SegmentJacobian {
+    /// The keys' columns.
+    pub a: DMatrix<f64>,
+    /// The start state's columns.
+    pub b: DMatrix<f64>,
+}
 
 impl<R: Robot> Problem<'_, R> {
-    /// The Jacobian of the residuals of `segs` at `values` (keys within `bounds`).
-    pub fn jacobian(
-        &self,
-        values: &[f64],
-        segs: &[Segment],
-        bounds: &[[f64; 2]],
-    ) -> Result<DMatrix<f64>, IdentifyError> {
-        Ok(self.jacobian_and_steps(values, segs, bounds)?.0)
+    /// The forward-difference step of start state component `i` at `x`: a tenth of its
+    /// noise, and at least [`START_STEP_FLOOR`] of its size.
+    fn start_step(&self, i: usize, x: f64) -> f64 {
+        let floor = START_STEP_FLOOR * (1.0 + x.abs());
+        let h = (0.1 * self.sigma[i]).max(floor);
+        if h.is_finite() {
+            h
+        } else {
+            floor
+        }
     }
 
-    /// The Jacobian ([`Problem::jacobian`]) and, per key, the step it took.
-    pub fn jacobian_and_steps(
+    /// The steps of every key at `values`: a thousandth of its range, widened for a plant
+    /// replayed from rest until its effect stands above the engine floor (`base` is the
+    /// residuals at `values`).
+    fn key_steps(
         &self,
         values: &[f64],
         segs: &[Segment],
         bounds: &[[f64; 2]],
-    ) -> Result<(DMatrix<f64>, Vec<KeyStep>), IdentifyError> {
-        let (p, n) = (self.globals(), self.states());
-        let rows = self.block_rows(segs);
-        let offsets: Vec<usize> = rows
-            .iter()
-            .scan(0, |acc, r| {
-                let o = *acc;
-                *acc += r;
-                Some(o)
-            })
-            .collect();
-        let m: usize = rows.iter().sum();
-        let exp = self.experiment(values)?;
-        let base_blocks = segs
-            .par_iter()
-            .enumerate()
-            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
-            .collect::<Result<Vec<_>, _>>()?;
+        base: &[Vec<f64>],
+    ) -> Result<Vec<KeyStep>, IdentifyError> {
         // Where replays carry an engine floor, the size of one replay's departure from
         // another that differs by far less than the sensors resolve.
         let floor = if self.floor_steps {
-            let r0: Vec<f64> = base_blocks.concat();
             let moved = self.residuals(&self.moved_starts(values, segs, 0), segs)?;
-            norm_of_difference(&moved, &r0)
+            blocks_difference(&moved, base)
         } else {
             0.0
         };
-        let globals: Vec<Result<(Vec<f64>, KeyStep), IdentifyError>> = (0..p)
+        (0..self.globals())
             .into_par_iter()
             .map(|j| {
                 let [lo, hi] = bounds[j];
                 let mut h = KEY_STEP * (hi - lo);
+                if !self.floor_steps {
+                    return Ok(KeyStep {
+                        step: h,
+                        effect: f64::NAN,
+                        floor,
+                    });
+                }
                 loop {
-                    let (mut a, mut b) = (values.to_vec(), values.to_vec());
-                    a[j] = (values[j] + h).min(hi);
-                    b[j] = (values[j] - h).max(lo);
-                    let ra = self.residuals(&a, segs)?;
-                    let rb = self.residuals(&b, segs)?;
-                    // A step whose effect the floor could fake is widened (at most to
-                    // KEY_STEP_WIDEST of the range).
+                    let (a, b) = self.key_pair_values(values, j, h, bounds[j]);
+                    let (ra, rb) = (self.residuals(&a, segs)?, self.residuals(&b, segs)?);
                     let step = KeyStep {
                         step: h,
-                        effect: norm_of_difference(&ra, &rb),
+                        effect: blocks_difference(&ra, &rb),
                         floor,
                     };
+                    // A step whose effect the floor could fake is widened (at most to
+                    // KEY_STEP_WIDEST of the range).
                     if step.above_floor() || h * 4.0 > KEY_STEP_WIDEST * (hi - lo) {
-                        let span = a[j] - b[j];
-                        let column = ra.iter().zip(&rb).map(|(x, y)| (x - y) / span).collect();
-                        return Ok((column, step));
+                        return Ok(step);
                     }
                     h *= 4.0;
                 }
             })
-            .collect();
-        let starts: Vec<Result<StartColumn, IdentifyError>> = (0..segs.len() * n)
-            .into_par_iter()
-            .map(|c| {
-                let (s, i) = (c / n, c % n);
-                let x0 = self.x0(values, s);
-                let h = (0.1 * self.sigma[i]).max(1e-6 * (1.0 + x0[i].abs()));
-                let h = if h.is_finite() {
-                    h
-                } else {
-                    1e-6 * (1.0 + x0[i].abs())
-                };
-                // One-sided: a start state's column costs one rollout of its segment.
-                let mut a = x0.clone();
-                a[i] += h;
-                let ra = self.block(&exp, segs[s], &a, true)?;
-                let r0 = &base_blocks[s];
-                Ok((s, i, ra.iter().zip(r0).map(|(x, y)| (x - y) / h).collect()))
-            })
-            .collect();
-        let mut j = DMatrix::zeros(m, p + segs.len() * n);
-        let mut steps = Vec::with_capacity(p);
-        for (c, col) in globals.into_iter().enumerate() {
-            let (col, step) = col?;
-            for (r, v) in col.into_iter().enumerate() {
-                j[(r, c)] = v;
-            }
-            steps.push(step);
-        }
-        for item in starts {
-            let (s, i, col) = item?;
-            for (r, v) in col.into_iter().enumerate() {
-                j[(offsets[s] + r, p + s * n + i)] = v;
-            }
-        }
-        Ok((j, steps))
+            .collect()
     }
 
-    /// `values` with every start state moved by a thousandth of each state's noise, in the
-    /// `e`-th fixed pattern of signs and sizes: a start no log could tell from the fitted
-    /// one.
-    pub fn moved_starts(&self, values: &[f64], segs: &[Segment], e: usize) -> Vec<f64> {
-        let (p, n) = (self.globals(), self.states());
-        let mut v = values.to_vec();
-        for s in 0..segs.len() {
-            for i in 0..n {
-                let sign = if ((e + 1) >> (i % 4)) & 1 == 1 {
-                    1.0
-                } else {
-                    -1.0
-                };
-                let size = if self.sigma[i].is_finite() {
-                    1e-3 * self.sigma[i]
-                } else {
-                    1e-9
-                };
-                v[p + s * n + i] += sign * size * (1.0 + e as f64 / FLOOR_REPLAYS as f64);
+    /// `values` with key `j` moved by `±h`, each within its bounds.
+    fn key_pair_values(
+        &self,
+        values: &[f64],
+        j: usize,
+        h: f64,
+        [lo, hi]: [f64; 2],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let (mut a, mut b) = (values.to_vec(), values.to_vec());
+        a[j] = (values[j] + h).min(hi);
+        b[j] = (values[j] - h).max(lo);
+        (a, b)
+    }
+
+    /// The experiments of every key's central difference at `values`.
+    fn key_pairs(
+        &self,
+        values: &[f64],
+        bounds: &[[f64; 2]],
+        steps: &[KeyStep],
+    ) -> Result<Vec<KeyPair<R>>, IdentifyError> {
+        (0..self.globals())
+            .into_par_iter()
+            .map(|j| {
+                let (a, b) = self.key_pair_values(values, j, steps[j].step, bounds[j]);
+                Ok(KeyPair {
+                    plus: self.experiment(&a)?,
+                    minus: self.experiment(&b)?,
+                    span: a[j] - b[j],
+                })
+            })
+            .collect()
+    }
+
+    /// The Jacobian of segment `s` (start `x0`), whose residuals are `base`: the keys'
+    /// columns from their experiment pairs, the start state's by forward differences on
+    /// `exp`.
+    fn segment_jacobian(
+        &self,
+        exp: &R,
+        pairs: &[KeyPair<R>],
+        seg: Segment,
+        x0: &DVector<f64>,
+        base: &[f64],
+    ) -> Result<SegmentJacobian, IdentifyError> {
+        let (p, n, m) = (self.globals(), self.states(), base.len());
+        let mut a = DMatrix::zeros(m, p);
+        for (j, pair) in pairs.iter().enumerate() {
+            let plus = self.block(&pair.plus, seg, x0, true)?;
+            let minus = self.block(&pair.minus, seg, x0, true)?;
+            for r in 0..m {
+                a[(r, j)] = (plus[r] - minus[r]) / pair.span;
             }
         }
-        v
+        let mut b = DMatrix::zeros(m, n);
+        for i in 0..n {
+            let h = self.start_step(i, x0[i]);
+            let mut moved = x0.clone();
+            moved[i] += h;
+            let r = self.block(exp, seg, &moved, true)?;
+            for row in 0..m {
+                b[(row, i)] = (r[row] - base[row]) / h;
+            }
+        }
+        Ok(SegmentJacobian { a, b })
+    }
+
+    /// The Jacobian of segment `seg`'s residuals (`base`, from start `x0`) in its start
+    /// state alone, the keys held at `exp`'s.
+    pub fn start_jacobian(
+        &self,
+        exp: &R,
+        seg: Segment,
+        x0: &DVector<f64>,
+        base: &[f64],
+    ) -> Result<DMatrix<f64>, IdentifyError> {
+        Ok(self.segment_jacobian(exp, &[], seg, x0, base)?.b)
+    }
+
+    /// The normal equations of the residuals of `segs` at `values` (keys within `bounds`),
+    /// whose residuals are `base`, and the step each key's column took. With `visit`, each
+    /// segment's Jacobian is handed over too, with the segment's index (the engine floor's
+    /// pass).
+    pub fn normal_equations<T: Send>(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+        bounds: &[[f64; 2]],
+        base: &[Vec<f64>],
+        visit: impl Fn(usize, &SegmentJacobian) -> Result<T, IdentifyError> + Sync,
+    ) -> Result<(Normal, Vec<KeyStep>, Vec<T>), IdentifyError> {
+        let p = self.globals();
+        let steps = self.key_steps(values, segs, bounds, base)?;
+        let pairs = self.key_pairs(values, bounds, &steps)?;
+        let exp = self.experiment(values)?;
+        type Part<T> = (BlockShare, DMatrix<f64>, DVector<f64>, T);
+        let parts: Vec<Part<T>> = segs
+            .par_iter()
+            .enumerate()
+            .map(|(s, &seg)| {
+                let x0 = self.x0(values, s);
+                let jac = self.segment_jacobian(&exp, &pairs, seg, &x0, &base[s])?;
+                let (share, u, g) = BlockShare::of(&jac.a, &jac.b, &base[s]);
+                Ok((share, u, g, visit(s, &jac)?))
+            })
+            .collect::<Result<_, IdentifyError>>()?;
+        let mut normal = Normal {
+            u: DMatrix::zeros(p, p),
+            g: DVector::zeros(p),
+            blocks: Vec::with_capacity(parts.len()),
+        };
+        let mut visited = Vec::with_capacity(parts.len());
+        for (share, u, g, t) in parts {
+            normal.u += u;
+            normal.g += g;
+            normal.blocks.push(share);
+            visited.push(t);
+        }
+        Ok((normal, steps, visited))
     }
 }
 
@@ -188,44 +269,69 @@ impl<R: Robot> Problem<'_, R> {
 mod tests {
     use super::super::segments::segments;
     use super::super::test_robot::{log_of, problem, scenario};
+    use super::*;
 
-    /// The key's column against a central difference taken by hand with a step ten times
-    /// smaller, and a start state's against its own forward difference: the Jacobian's
-    /// layout (keys first, then each segment's start state in its own rows only).
+    /// The normal equations against a Jacobian taken by hand: each key's column a central
+    /// difference with a step ten times smaller, each start state's a forward difference,
+    /// laid out whole; `U`, `W_s`, `V_s` and the gradient must be its blocks.
     #[test]
-    fn the_jacobian_columns_are_the_residuals_derivatives_in_their_own_rows() {
+    fn the_normal_equations_are_the_blocks_of_the_whole_jacobian() {
         let log = log_of(2.0, 1e-3, 1);
         let base = scenario();
         let p = problem(&base, &log, 1);
         let segs = segments(0..60, 20);
         let mut values = vec![1.8];
         values.extend(p.start_states(&segs));
-        let j = p.jacobian(&values, &segs, &[[0.1, 10.0]]).unwrap();
-        assert_eq!(
-            j.shape(),
-            (3 * 20 * 2, 1 + 3 * 2),
-            "3 segments of 20 rows of 2 states"
-        );
-        let h = 1e-3;
-        let (mut a, mut b) = (values.clone(), values.clone());
-        a[0] += h;
-        b[0] -= h;
-        let (ra, rb) = (
-            p.residuals(&a, &segs).unwrap(),
-            p.residuals(&b, &segs).unwrap(),
-        );
-        for r in 0..j.nrows() {
-            let by_hand = (ra[r] - rb[r]) / (2.0 * h);
-            assert!(
-                (j[(r, 0)] - by_hand).abs() <= 1e-3 * (1.0 + by_hand.abs()),
-                "row {r}"
-            );
+        let bounds = [[0.1, 10.0]];
+        let r0 = p.residuals(&values, &segs).unwrap();
+        let (normal, steps, _) = p
+            .normal_equations(&values, &segs, &bounds, &r0, |_, _| Ok(()))
+            .unwrap();
+        assert!(steps[0].above_floor());
+        // The whole Jacobian, column by column.
+        let flat = |r: &[Vec<f64>]| r.concat();
+        let m = flat(&r0).len();
+        let mut j = DMatrix::zeros(m, values.len());
+        for c in 0..values.len() {
+            let h = if c == 0 { 1e-3 } else { 1e-4 };
+            let mut v = values.clone();
+            v[c] += h;
+            let plus = flat(&p.residuals(&v, &segs).unwrap());
+            if c == 0 {
+                v[c] -= 2.0 * h;
+            } else {
+                v[c] -= h;
+            }
+            let other = flat(&p.residuals(&v, &segs).unwrap());
+            let span = if c == 0 { 2.0 * h } else { h };
+            for r in 0..m {
+                j[(r, c)] = (plus[r] - other[r]) / span;
+            }
         }
-        // Segment 1's start velocity (column 1 + 2 + 1) touches only segment 1's rows.
-        let rows = p.block_rows(&segs);
-        let column = j.column(4);
-        let outside = (0..rows[0]).chain(rows[0] + rows[1]..j.nrows());
-        assert!(outside.map(|r| column[r]).all(|v| v == 0.0));
-        assert!(column.iter().any(|v| *v != 0.0));
+        let jtj = j.transpose() * &j;
+        let g = j.transpose() * DVector::from_vec(flat(&r0));
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-3 * (1.0 + b.abs());
+        assert!(
+            close(normal.u[(0, 0)], jtj[(0, 0)]),
+            "{} {}",
+            normal.u[(0, 0)],
+            jtj[(0, 0)]
+        );
+        assert!(close(normal.g[0], g[0]));
+        for (s, b) in normal.blocks.iter().enumerate() {
+            for i in 0..2 {
+                assert!(close(b.w[(0, i)], jtj[(0, 1 + 2 * s + i)]), "W {s} {i}");
+                assert!(close(b.g[i], g[1 + 2 * s + i]), "g {s} {i}");
+                for k in 0..2 {
+                    let dense = jtj[(1 + 2 * s + i, 1 + 2 * s + k)];
+                    assert!(close(b.v[(i, k)], dense), "V {s} {i} {k}");
+                }
+            }
+            // A start state touches only its own segment: its cross terms with the other
+            // segments' start states are zero in the whole matrix.
+            for other in (0..3).filter(|o| *o != s) {
+                assert_eq!(jtj[(1 + 2 * s, 1 + 2 * other)], 0.0);
+            }
+        }
     }
 }

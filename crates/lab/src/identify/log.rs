@@ -145,6 +145,47 @@ pub enum LogError {
         /// What is missing from it.
         message: String,
     },
+    /// Two columns have the name of one signal.
+    #[error("{path}: columns {} are all `{column}`; a log has one column per signal", positions.iter().map(|p| p.to_string()).collect::<Vec<_>>().join(" and "))]
+    DuplicateColumn {
+        /// The file.
+        path: PathBuf,
+        /// The name.
+        column: String,
+        /// The columns' positions, 1-based.
+        positions: Vec<usize>,
+    },
+    /// The log does not fit in memory.
+    #[error("{path}: the log's {rows} rows (and more) do not fit in memory: {bytes} bytes more could not be allocated")]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+        /// The rows read so far.
+        rows: usize,
+        /// The allocation that failed.
+        bytes: usize,
+    },
+    /// twinlab's own log of a long run, whose tables keep one control tick in `stride`.
+    #[error(
+        "{path}: samples every {found} s (row {row}), {stride} times the control period \
+        {expected} s: the run that wrote this log was longer than {kept} control ticks, and its \
+        tables keep one tick in {stride} (its summary says `thinned`); write the log whole with \
+        `twinlab run … --whole` (or `twinlab.run(…, whole=True)`)"
+    )]
+    Thinned {
+        /// The file.
+        path: PathBuf,
+        /// A row whose step differs.
+        row: usize,
+        /// Its step (s).
+        found: f64,
+        /// The control period (s).
+        expected: f64,
+        /// Ticks per kept sample.
+        stride: usize,
+        /// The run's bound on kept ticks.
+        kept: usize,
+    },
     /// The samples are not at the control period.
     #[error("{path}: samples every {found} s (row {row}), the scenario's control period is {expected} s; set `control_period` to the log's")]
     Period {
@@ -182,47 +223,89 @@ impl Log {
         self.t.is_empty()
     }
 
-    /// Checks that the log samples at the control period `period` (within 1e-6 of it).
+    /// Checks that the log samples at the control period `period` (within 1e-6 of it). A
+    /// log of twinlab's own whose steps are a power of two of the period is a long run's
+    /// thinned table, and the error says so.
     pub fn check_period(&self, period: f64) -> Result<(), LogError> {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.max(1e-3);
         for k in 1..self.t.len() {
             let step = self.t[k] - self.t[k - 1];
-            if (step - period).abs() > 1e-6 * period.max(1e-3) {
-                return Err(LogError::Period {
+            if close(step, period) {
+                continue;
+            }
+            let stride = (step / period).round() as usize;
+            if self.own_layout
+                && stride >= 2
+                && stride.is_power_of_two()
+                && close(step, stride as f64 * period)
+            {
+                return Err(LogError::Thinned {
                     path: self.source.clone(),
                     row: k + 2,
                     found: step,
                     expected: period,
+                    stride,
+                    kept: crate::history::DEFAULT_KEPT_TICKS,
                 });
             }
+            return Err(LogError::Period {
+                path: self.source.clone(),
+                row: k + 2,
+                found: step,
+                expected: period,
+            });
         }
         Ok(())
     }
 
-    /// The log with white Gaussian noise of standard deviation `sigma` (in each signal's
-    /// unit) added to every measured state, drawn from `seed`: a synthetic log's sensors.
-    pub fn with_noise(&self, sigma: f64, seed: u64) -> Self {
+    /// Room for as many rows again as the log holds (at least 1024 more), or the error
+    /// naming the log's size: a log larger than memory is refused, never an abort. `row` is
+    /// the row being read.
+    pub fn reserve_rows(&mut self, row: usize) -> Result<(), LogError> {
+        let more = self.t.len().max(1024);
+        let too_large = |bytes: usize| LogError::TooLarge {
+            path: self.source.clone(),
+            rows: row,
+            bytes,
+        };
+        let vector = std::mem::size_of::<DVector<f64>>();
+        self.t.try_reserve(more).map_err(|_| too_large(8 * more))?;
+        self.x
+            .try_reserve(more)
+            .map_err(|_| too_large(vector * more))?;
+        self.u
+            .try_reserve(more)
+            .map_err(|_| too_large(vector * more))?;
+        Ok(())
+    }
+
+    /// Adds white Gaussian noise of standard deviation `sigma` (in each signal's unit) to
+    /// every measured state, drawn from `seed`: a synthetic log's sensors. A `sigma` that is
+    /// not a finite number ≥ 0 adds nothing.
+    pub fn add_noise(&mut self, sigma: f64, seed: u64) {
         use rand::SeedableRng;
         use rand_distr::{Distribution, Normal};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-        let normal = Normal::new(0.0, sigma.max(0.0)).expect("a finite, non-negative sigma");
-        let mut out = self.clone();
-        for x in &mut out.x {
-            for (v, m) in x.iter_mut().zip(&self.measured) {
+        let Ok(normal) = Normal::new(0.0, sigma) else {
+            return;
+        };
+        let measured = self.measured.clone();
+        for x in &mut self.x {
+            for (v, m) in x.iter_mut().zip(&measured) {
                 if *m {
                     *v += normal.sample(&mut rng);
                 }
             }
         }
-        out
     }
 
-    /// The log with only the states `kept` marks counted as measured.
-    pub fn keeping(&self, kept: &[bool]) -> Self {
-        let mut out = self.clone();
-        for (m, k) in out.measured.iter_mut().zip(kept) {
-            *m &= *k;
-        }
-        out
+    /// The states both measured and marked in `kept`.
+    pub fn measured_of(&self, kept: &[bool]) -> Vec<bool> {
+        self.measured
+            .iter()
+            .zip(kept)
+            .map(|(m, k)| *m && *k)
+            .collect()
     }
 
     /// The samples `range` of the log.

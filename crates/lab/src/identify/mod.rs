@@ -38,7 +38,9 @@ pub mod floor;
 pub mod formats;
 pub mod holdout;
 pub mod jacobian;
+pub mod lm;
 pub mod log;
+pub mod normal;
 pub mod optimizer;
 pub mod problem;
 pub mod report;
@@ -46,17 +48,19 @@ pub mod segments;
 pub mod settings;
 #[cfg(test)]
 mod test_robot;
+pub mod verdicts;
 
 use crate::capabilities::Fitting;
 use crate::robot::Robot;
-use covariance::{key_statistics, normal_inverse, t_quantile, verdict, KeyEvidence};
 use log::{Log, LogError};
 use problem::Problem;
 use segments::{check_start, split};
 
 pub use crate::fit_key::{FitKey, ReplayStart};
+pub use lm::{Criterion, Ended};
 pub use report::{
-    EngineFloor, EquationErrorFit, Method, Parameter, ReplayFit, Report, SignalScore, Trace,
+    EngineFloor, EquationErrorFit, Method, Parameter, ReplayFit, ReplayKind, Report, SignalScore,
+    Trace,
 };
 pub use settings::{with_values, IdentifyError, Settings};
 
@@ -71,7 +75,7 @@ pub fn fitting_of<R: Robot>(exp: &R) -> Result<&dyn Fitting, IdentifyError> {
 }
 
 /// Fits `settings.keys` of robot `R`'s scenario `base` to `log` (module docs); `progress`
-/// hears every residual evaluation.
+/// hears every accepted step.
 pub fn identify<R: Robot>(
     base: &toml::Value,
     log: &Log,
@@ -86,9 +90,8 @@ pub fn identify<R: Robot>(
     let replayed = fitting
         .replayed_states(settings.against)
         .unwrap_or_else(|| vec![true; R::STATES.len()]);
-    let kept = log.keeping(&replayed);
-    let log = &kept;
-    if !log.measured.iter().any(|m| *m) {
+    let measured_states = log.measured_of(&replayed);
+    if !measured_states.iter().any(|m| *m) {
         return Err(bad(format!(
             "{}: the log measures none of the states {}'s `{}` plant predicts",
             log.source.display(),
@@ -101,7 +104,17 @@ pub fn identify<R: Robot>(
     let seg_len = ((settings.segment / timing.control_dt()).round() as usize).max(2);
     let n = log.len();
     let n_train = ((n as f64) * (1.0 - settings.holdout)).round() as usize;
-    let measured = log.measured.iter().filter(|m| **m).count();
+    let measured = measured_states.iter().filter(|m| **m).count();
+    if n_train < 2 {
+        return Err(IdentifyError::Log(LogError::TooShort {
+            path: log.source.clone(),
+            rows: n,
+            why: format!(
+                "{n_train} of them in the fitted part (the first {:.0}%); a fit needs at least 2",
+                100.0 * (1.0 - settings.holdout)
+            ),
+        }));
+    }
     let warm_up_time = fitting.replay_warm_up();
     let warm_up = ((warm_up_time / timing.control_dt()).ceil() as usize).min(n);
     if warm_up >= n_train {
@@ -117,7 +130,7 @@ pub fn identify<R: Robot>(
     // Equation-error first guesses, from the fitted part of the log only.
     let key_names: Vec<&str> = keys.names.iter().map(String::as_str).collect();
     let guesses = if settings.first_guess {
-        fitting.first_guess(&log.slice(0..n_train), &key_names)
+        fitting.first_guess(log, 0..n_train, &key_names)
     } else {
         Vec::new()
     };
@@ -144,7 +157,7 @@ pub fn identify<R: Robot>(
         .iter()
         .map(|s| (1 + (s.end - s.start - 1) / stride) * measured)
         .sum();
-    let unknowns = keys.len() + train.len() * log.measured.len();
+    let unknowns = keys.len() + train.len() * measured_states.len();
     if m <= unknowns + 1 {
         return Err(IdentifyError::Log(LogError::TooShort {
             path: log.source.clone(),
@@ -156,18 +169,19 @@ pub fn identify<R: Robot>(
             ),
         }));
     }
+    let sigma = problem::noise_levels(log, &measured_states, 0..n_train.max(3).min(n));
     let problem = Problem::<R> {
         base,
         log,
+        measured: measured_states,
         keys: keys.names.clone(),
         role: settings.against,
-        sigma: problem::noise_levels(&log.slice(0..n_train.max(3).min(n))),
+        sigma,
         steps: timing.physics_steps_per_control(),
         stride,
         floor_steps: matches!(start, ReplayStart::Rest { .. }),
         robot: std::marker::PhantomData,
     };
-    let p = keys.len();
     let start_values: Vec<f64> = keys
         .nominal
         .iter()
@@ -188,73 +202,36 @@ pub fn identify<R: Robot>(
     };
     let found = optimizer::search(&problem, &plan, &start_values, progress)?;
     let values = found.values;
-    // The statistics at the optimum, from a Jacobian of our own: the keys' covariance is
-    // their block of s² (JᵀJ)⁻¹ over keys and start states together (the start states'
-    // uncertainty included), and their information the inverse of that block.
     let r = problem.residuals(&values, &train)?;
-    let rss: f64 = r.iter().map(|e| e * e).sum();
+    let rss = lm::cost_of(&r);
     let s2 = rss / dof as f64;
-    let (j, steps) = problem.jacobian_and_steps(&values, &train, &keys.bounds)?;
-    let unfit = || IdentifyError::Fit("the normal equations have no pseudo-inverse".into());
-    let full = normal_inverse(&j).ok_or_else(unfit)?;
-    let engine_floor = match start {
-        ReplayStart::Rest { .. } => Some(problem.engine_floor(&values, &train, &j, &full, &r)?),
-        ReplayStart::AnyLoggedState => None,
-    };
-    let widths = keys.widths();
-    let stats = key_statistics(&full, s2, engine_floor.as_ref().map(|f| &f.0), &widths)
-        .ok_or_else(unfit)?;
-    // The floor's covariance is estimated from a few replays: its t quantile is theirs.
-    let t = match &engine_floor {
-        Some((_, f)) => t_quantile(0.975, dof.min(f.replays) as f64),
-        None => t_quantile(0.975, dof as f64),
-    };
-    let largest = stats.information.iter().copied().fold(0.0, f64::max);
-    let parameters = (0..p)
-        .map(|c| {
-            let se = stats.covariance[(c, c)].max(0.0).sqrt();
-            let half = t * se;
-            let reason = verdict(&KeyEvidence {
-                step: steps[c],
-                information: stats.information[c],
-                largest,
-                value: values[c],
-                bounds: keys.bounds[c],
-                half_interval: half,
-            });
-            Parameter {
-                key: keys.names[c].clone(),
-                unit: keys.units[c].clone(),
-                nominal: keys.nominal[c],
-                first_guess: first_guess[c],
-                fitted: values[c],
-                std_error: se,
-                interval: [values[c] - half, values[c] + half],
-                bounds: keys.bounds[c],
-                identifiable: reason.is_none(),
-                reason,
-            }
-        })
-        .collect();
+    let at = problem.at_optimum(&values, &train, &keys.bounds, &r)?;
+    let parameters = verdicts::parameters(&keys, &first_guess, &values, &at, s2, dof, found.ended)
+        .ok_or_else(|| IdentifyError::Fit("the normal equations have no inverse".into()))?;
     let (holdout, traces) = if test.segments.is_empty() {
         (Vec::new(), Vec::new())
     } else {
-        holdout::scores(&problem, &test, &keys.nominal, &values[..p])?
+        holdout::scores(&problem, &test, &keys.nominal, &values[..keys.len()])?
     };
     Ok(Report {
         robot: R::NAME.into(),
         against: settings.against.label().into(),
-        parameters,
-        correlation: stats.correlation,
-        singular_values: stats.singular,
+        parameters: parameters.parameters,
+        correlation: parameters.correlation,
+        singular_values: parameters.singular,
         residuals: m,
         dof,
         s2,
         samples: [n_train, n - n_train],
         method: Method::Replay(ReplayFit {
             segments: [train.len(), test.segments.len()],
+            start: match start {
+                ReplayStart::Rest { .. } => ReplayKind::FromRest,
+                ReplayStart::AnyLoggedState => ReplayKind::MultipleShooting,
+            },
             iterations: found.iterations,
             evaluations: found.evaluations,
+            termination: found.ended,
             cost: [cost_before, rss],
             noise: R::STATES
                 .iter()
@@ -262,7 +239,7 @@ pub fn identify<R: Robot>(
                 .filter(|(_, s)| s.is_finite())
                 .map(|(st, s)| (st.name.to_string(), *s))
                 .collect(),
-            engine_floor: engine_floor.map(|(_, f)| f),
+            engine_floor: Some(at.floor),
         }),
         holdout,
         traces,
@@ -339,7 +316,7 @@ pub fn identify_file<R: Robot>(
                         "--add-noise {sigma}: expected a finite standard deviation ≥ 0"
                     )));
                 }
-                log = log.with_noise(sigma, seed);
+                log.add_noise(sigma, seed);
             }
             let report = identify::<R>(base, &log, settings, progress)?;
             let (keys, values): (Vec<String>, Vec<f64>) = report

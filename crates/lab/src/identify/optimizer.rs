@@ -1,8 +1,11 @@
 //! The search for the keys and start states that make a replay follow the log: box-bounded
-//! Levenberg–Marquardt (`rmpfit`, MINPACK's algorithm with MPFIT's parameter limits, our
-//! Jacobian supplied); for a plant replayed from rest first a coarse-to-fine grid on the
-//! keys, then horizons that double, and retries from longer first horizons.
+//! Levenberg–Marquardt in blocks ([`super::lm`]); for a plant replayed from rest first a
+//! coarse-to-fine grid on the keys, then horizons that double, and retries from longer first
+//! horizons.
 
+use super::jacobian::SegmentJacobian;
+use super::lm::{self, BlockProblem, Ended, Minimum};
+use super::normal::Normal;
 use super::problem::Problem;
 use super::segments::Segment;
 use super::settings::IdentifyError;
@@ -10,91 +13,48 @@ use crate::fit_key::ReplayStart;
 use crate::robot::Robot;
 use rayon::prelude::*;
 
-/// Residuals handed to the optimiser: copied into `deviates` (their sum of squares
-/// returned), or the error kept in `error` for the caller and the optimiser stopped.
-pub fn hand_over(
-    residuals: Result<Vec<f64>, IdentifyError>,
-    deviates: &mut [f64],
-    error: &mut Option<IdentifyError>,
-) -> rmpfit::MPResult<f64> {
-    match residuals {
-        Ok(r) if r.len() == deviates.len() => {
-            deviates.copy_from_slice(&r);
-            Ok(r.iter().map(|e| e * e).sum())
-        }
-        Ok(_) => Err(rmpfit::MPError::Eval),
-        Err(e) => {
-            *error = Some(e);
-            Err(rmpfit::MPError::Eval)
-        }
-    }
-}
-
-/// The optimiser's view of a [`Problem`].
-struct Lm<'a, 'b, R: Robot> {
+/// The replay of `segs` as the optimiser sees it.
+struct Fit<'a, 'b, R: Robot> {
     problem: &'a Problem<'b, R>,
     segs: &'a [Segment],
-    bounds: Vec<[f64; 2]>,
-    pars: Vec<rmpfit::MPPar>,
-    points: usize,
-    config: rmpfit::MPConfig,
-    evaluations: usize,
-    error: Option<IdentifyError>,
-    progress: &'a mut dyn FnMut(&str),
+    bounds: &'a [[f64; 2]],
+    progress: std::cell::RefCell<&'a mut dyn FnMut(&str)>,
 }
 
-impl<R: Robot> rmpfit::MPFitter for Lm<'_, '_, R> {
-    fn eval(&mut self, params: &[f64], deviates: &mut [f64]) -> rmpfit::MPResult<()> {
-        self.evaluations += 1;
-        let r = self.problem.residuals(params, self.segs);
-        let cost = hand_over(r, deviates, &mut self.error)?;
-        (self.progress)(&format!(
-            "identify: evaluation {}, cost {cost:.6e}, {}",
-            self.evaluations,
-            params
-                .iter()
-                .map(|p| format!("{p:.6}"))
-                .collect::<Vec<_>>()
-                .join(" ")
-        ));
-        Ok(())
+impl<R: Robot> BlockProblem for Fit<'_, '_, R> {
+    fn bounds(&self) -> &[[f64; 2]] {
+        self.bounds
     }
-    fn number_of_points(&self) -> usize {
-        self.points
+    fn dof(&self) -> usize {
+        let rows: usize = self.problem.block_rows(self.segs).iter().sum();
+        rows.saturating_sub(self.bounds.len() + self.segs.len() * self.problem.states())
     }
-    fn config(&self) -> &rmpfit::MPConfig {
-        &self.config
+    fn residuals(&self, values: &[f64]) -> Result<Vec<Vec<f64>>, IdentifyError> {
+        self.problem.residuals(values, self.segs)
     }
-    fn parameters(&self) -> &[rmpfit::MPPar] {
-        &self.pars
+    fn normal(&self, values: &[f64], residuals: &[Vec<f64>]) -> Result<Normal, IdentifyError> {
+        let no_visit = |_: usize, _: &SegmentJacobian| Ok(());
+        let (normal, _, _) =
+            (self.problem).normal_equations(values, self.segs, self.bounds, residuals, no_visit)?;
+        Ok(normal)
     }
-    fn jacobian(
-        &mut self,
-        params: &[f64],
-        deviates: &mut [f64],
-        derivs: &mut [Option<Vec<f64>>],
-    ) -> rmpfit::MPResult<()> {
-        self.eval(params, deviates)?;
-        let j = match self.problem.jacobian(params, self.segs, &self.bounds) {
-            Ok(j) => j,
-            Err(e) => {
-                self.error = Some(e);
-                return Err(rmpfit::MPError::Eval);
-            }
-        };
-        for (c, d) in derivs.iter_mut().enumerate() {
-            if let Some(col) = d {
-                for (i, v) in col.iter_mut().enumerate() {
-                    *v = j[(i, c)];
-                }
-            }
-        }
-        Ok(())
+    /// One line per accepted step: its cost and the keys (never the start states, whose
+    /// number grows with the log).
+    fn progress(&self, iteration: usize, cost: f64, values: &[f64]) {
+        let keys: Vec<String> = values[..self.bounds.len()]
+            .iter()
+            .map(|v| format!("{v:.6}"))
+            .collect();
+        let line = format!(
+            "identify: iteration {iteration}, cost {cost:.6e}, keys {}",
+            keys.join(" ")
+        );
+        (self.progress.borrow_mut())(&line);
     }
 }
 
 /// Levenberg–Marquardt on the residuals of `segs` from `values` (updated in place), the
-/// keys within `bounds`: the iterations and residual evaluations it took.
+/// keys within `bounds` ([`super::lm`]).
 pub fn minimise<R: Robot>(
     problem: &Problem<'_, R>,
     segs: &[Segment],
@@ -102,45 +62,16 @@ pub fn minimise<R: Robot>(
     values: &mut [f64],
     max_iterations: usize,
     progress: &mut dyn FnMut(&str),
-) -> Result<(usize, usize), IdentifyError> {
-    let mut pars: Vec<rmpfit::MPPar> = bounds
-        .iter()
-        .map(|[lo, hi]| {
-            let mut par = rmpfit::MPPar::new();
-            par.limited_low = true;
-            par.limited_up = true;
-            par.limit_low = *lo;
-            par.limit_up = *hi;
-            par.side = rmpfit::MPSide::User;
-            par
-        })
-        .collect();
-    for _ in 0..segs.len() * problem.states() {
-        let mut par = rmpfit::MPPar::new();
-        par.side = rmpfit::MPSide::User;
-        pars.push(par);
-    }
-    let mut config = rmpfit::MPConfig::new();
-    config.max_iter = max_iterations;
-    config.ftol = 1e-8;
-    config.xtol = 1e-8;
-    let mut lm = Lm {
+) -> Result<Minimum, IdentifyError> {
+    let fit = Fit {
         problem,
         segs,
-        bounds: bounds.to_vec(),
-        pars,
-        points: problem.block_rows(segs).iter().sum(),
-        config,
-        evaluations: 0,
-        error: None,
-        progress,
+        bounds,
+        progress: std::cell::RefCell::new(progress),
     };
-    let status = rmpfit::MPFitter::mpfit(&mut lm, values);
-    if let Some(e) = lm.error.take() {
-        return Err(e);
-    }
-    let status = status.map_err(|e| IdentifyError::Fit(e.to_string()))?;
-    Ok((status.n_iter, lm.evaluations))
+    let found = lm::minimise(&fit, values, max_iterations)?;
+    values.copy_from_slice(&found.values);
+    Ok(found)
 }
 
 /// Grid points per key of [`grid_start`], by the number of keys (none beyond three).
@@ -228,6 +159,8 @@ pub struct Search {
     pub iterations: usize,
     /// Residual evaluations and grid replays in all.
     pub evaluations: usize,
+    /// How the last horizon's Levenberg–Marquardt ended.
+    pub ended: Ended,
 }
 
 /// How to search: the fitted segments, the keys' bounds, and what decides the horizons.
@@ -271,7 +204,7 @@ pub fn search<R: Robot>(
         ReplayStart::AnyLoggedState => vec![None],
     };
     let mut evaluations = 0;
-    let mut best: Option<(f64, Vec<f64>, usize)> = None;
+    let mut best: Option<(f64, Vec<f64>, usize, Ended)> = None;
     for &first in &attempts {
         let mut v = start_values.to_vec();
         let mut horizons = Vec::new();
@@ -290,9 +223,9 @@ pub fn search<R: Robot>(
             }
         }
         horizons.push(plan.train.to_vec());
-        let mut its = 0;
+        let mut last = None;
         for segs in &horizons {
-            let (i, evals) = minimise(
+            let m = minimise(
                 problem,
                 segs,
                 plan.bounds,
@@ -300,28 +233,31 @@ pub fn search<R: Robot>(
                 plan.max_iterations,
                 progress,
             )?;
-            its = i;
-            evaluations += evals;
+            evaluations += m.evaluations;
+            last = Some(m);
         }
-        let cost = problem.cost(&v, plan.train)?;
-        if best.as_ref().is_none_or(|(c, _, _)| cost < *c) {
-            best = Some((cost, v, its));
+        let last = last.expect("the whole fitted part is the last horizon");
+        // The last horizon is the whole fitted part: its cost is the fit's.
+        let cost = last.cost;
+        if best.as_ref().is_none_or(|(c, ..)| cost < *c) {
+            best = Some((cost, v, last.iterations, last.ended));
         }
         if best
             .as_ref()
-            .is_some_and(|(c, _, _)| c / plan.dof as f64 <= 4.0)
+            .is_some_and(|(c, ..)| c / plan.dof as f64 <= 4.0)
         {
             break;
         }
     }
-    let (values, iterations) = match best {
-        Some((_, v, its)) => (v, its),
-        None => (start_values.to_vec(), 0),
+    let (values, iterations, ended) = match best {
+        Some((_, v, its, ended)) => (v, its, ended),
+        None => (start_values.to_vec(), 0, Ended::IterationLimit),
     };
     Ok(Search {
         values,
         iterations,
         evaluations,
+        ended,
     })
 }
 

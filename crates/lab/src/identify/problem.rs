@@ -14,31 +14,39 @@ use std::marker::PhantomData;
 /// Largest weighted residual a diverged replay contributes (keeps the optimiser finite).
 pub const RESIDUAL_CAP: f64 = 1e6;
 
-/// Per measured state, a noise level: the robust spread of the log's second differences,
-/// `1.4826 · median|Δ²x| / √6` (white noise of σ has second differences of variance 6σ²;
-/// a smooth signal adds little at a fast sample rate), at least 1e-9 of the signal's range.
-pub fn noise_levels(log: &Log) -> Vec<f64> {
-    let n = log.measured.len();
-    (0..n)
+/// Per state `measured`, a noise level over the samples `range` of the log: the robust
+/// spread of its second differences, `1.4826 · median|Δ²x| / √6` (white noise of σ has
+/// second differences of variance 6σ²; a smooth signal adds little at a fast sample rate),
+/// at least 1e-9 of the signal's range and 1e-9 of its unit (a signal logged constant, or a
+/// noise-free log, would otherwise weigh a rounding error as a miss of many noise units);
+/// NaN for a state not measured.
+pub fn noise_levels(log: &Log, measured: &[bool], range: std::ops::Range<usize>) -> Vec<f64> {
+    let x = &log.x[range];
+    (0..measured.len())
         .map(|i| {
-            if !log.measured[i] || log.len() < 3 {
+            if !measured[i] || x.len() < 3 {
                 return f64::NAN;
             }
-            let mut d: Vec<f64> = (2..log.len())
-                .map(|k| (log.x[k][i] - 2.0 * log.x[k - 1][i] + log.x[k - 2][i]).abs())
+            let mut d: Vec<f64> = (2..x.len())
+                .map(|k| (x[k][i] - 2.0 * x[k - 1][i] + x[k - 2][i]).abs())
                 .collect();
-            d.sort_by(f64::total_cmp);
-            let median = d[d.len() / 2];
-            let (lo, hi) = log
-                .x
+            let mid = d.len() / 2;
+            let median = *d.select_nth_unstable_by(mid, f64::total_cmp).1;
+            let (lo, hi) = x
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
                     (a.min(x[i]), b.max(x[i]))
                 });
-            (1.4826 * median / 6f64.sqrt()).max(1e-9 * (hi - lo).max(1e-12))
+            (1.4826 * median / 6f64.sqrt()).max(1e-9 * (hi - lo).max(1.0))
         })
         .collect()
 }
+
+/// Replays of the engine floor ([`super::floor`]).
+pub const FLOOR_REPLAYS: usize = 12;
+
+/// How many samples a replay steps between two looks at the interruption flag.
+const INTERRUPT_EVERY: usize = 64;
 
 /// The replay of one robot on one log. Its unknowns are the keys' values, then every
 /// fitted segment's start state (all the robot's states, in order): one vector `values`.
@@ -47,6 +55,8 @@ pub struct Problem<'a, R: Robot> {
     pub base: &'a toml::Value,
     /// The log.
     pub log: &'a Log,
+    /// Which of its states are compared with the replay (measured, and predicted by it).
+    pub measured: Vec<bool>,
     /// The keys fitted.
     pub keys: Vec<String>,
     /// The plant replayed.
@@ -72,7 +82,7 @@ impl<R: Robot> Problem<'_, R> {
 
     /// The number of state components.
     pub fn states(&self) -> usize {
-        self.log.measured.len()
+        self.measured.len()
     }
 
     /// The experiment with the keys set to `values`' first entries.
@@ -119,6 +129,10 @@ impl<R: Robot> Problem<'_, R> {
             .ok_or_else(no_replay)?;
         let mut out = Vec::with_capacity(seg.end - seg.start - 1);
         for k in seg.start..seg.end - 1 {
+            if (k - seg.start).is_multiple_of(INTERRUPT_EVERY) && crate::twin::interrupt_requested()
+            {
+                return Err(IdentifyError::Interrupted);
+            }
             plant.set_input(&log.u[k]);
             for _ in 0..self.steps {
                 plant.step();
@@ -148,7 +162,7 @@ impl<R: Robot> Problem<'_, R> {
         anchored: bool,
     ) -> Result<Vec<f64>, IdentifyError> {
         let mut r = Vec::new();
-        let measured = &self.log.measured;
+        let measured = &self.measured;
         if anchored {
             for (i, m) in measured.iter().enumerate() {
                 if *m {
@@ -176,32 +190,64 @@ impl<R: Robot> Problem<'_, R> {
         DVector::from_column_slice(&values[p + s * n..p + (s + 1) * n])
     }
 
-    /// Weighted residuals of the fitted segments (start states from `values`), in order.
-    pub fn residuals(&self, values: &[f64], segs: &[Segment]) -> Result<Vec<f64>, IdentifyError> {
+    /// Weighted residuals of each fitted segment (start states from `values`), in order.
+    pub fn residuals(
+        &self,
+        values: &[f64],
+        segs: &[Segment],
+    ) -> Result<Vec<Vec<f64>>, IdentifyError> {
         let exp = self.experiment(values)?;
-        let parts: Vec<Result<Vec<f64>, IdentifyError>> = segs
-            .par_iter()
+        self.residuals_of(&exp, values, segs)
+    }
+
+    /// [`Problem::residuals`] with the experiment `exp` (built from `values`' keys).
+    pub fn residuals_of(
+        &self,
+        exp: &R,
+        values: &[f64],
+        segs: &[Segment],
+    ) -> Result<Vec<Vec<f64>>, IdentifyError> {
+        segs.par_iter()
             .enumerate()
-            .map(|(s, &seg)| self.block(&exp, seg, &self.x0(values, s), true))
-            .collect();
-        let mut all = Vec::new();
-        for p in parts {
-            all.extend(p?);
-        }
-        Ok(all)
+            .map(|(s, &seg)| self.block(exp, seg, &self.x0(values, s), true))
+            .collect()
     }
 
     /// The sum of squares of [`Problem::residuals`].
     pub fn cost(&self, values: &[f64], segs: &[Segment]) -> Result<f64, IdentifyError> {
-        Ok(self.residuals(values, segs)?.iter().map(|e| e * e).sum())
+        Ok(super::lm::cost_of(&self.residuals(values, segs)?))
     }
 
     /// Rows of each fitted segment's block.
     pub fn block_rows(&self, segs: &[Segment]) -> Vec<usize> {
-        let measured = self.log.measured.iter().filter(|m| **m).count();
+        let measured = self.measured.iter().filter(|m| **m).count();
         segs.iter()
             .map(|s| (1 + (s.end - s.start - 1) / self.stride) * measured)
             .collect()
+    }
+
+    /// `values` with every start state moved by a thousandth of each state's noise, in the
+    /// `e`-th fixed pattern of signs and sizes: a start no log could tell from the fitted
+    /// one.
+    pub fn moved_starts(&self, values: &[f64], segs: &[Segment], e: usize) -> Vec<f64> {
+        let (p, n) = (self.globals(), self.states());
+        let mut v = values.to_vec();
+        for s in 0..segs.len() {
+            for i in 0..n {
+                let sign = if ((e + 1) >> (i % 4)) & 1 == 1 {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let size = if self.sigma[i].is_finite() {
+                    1e-3 * self.sigma[i]
+                } else {
+                    1e-9
+                };
+                v[p + s * n + i] += sign * size * (1.0 + e as f64 / FLOOR_REPLAYS as f64);
+            }
+        }
+        v
     }
 }
 
@@ -221,8 +267,12 @@ mod tests {
         let mut values = vec![2.0];
         values.extend(p.start_states(&segs));
         let at_truth = p.residuals(&values, &segs).unwrap();
-        assert_eq!(at_truth.len(), p.block_rows(&segs).iter().sum::<usize>());
-        assert!(at_truth.iter().all(|e| e.abs() < 1e-6), "{at_truth:?}");
+        let rows: Vec<usize> = at_truth.iter().map(Vec::len).collect();
+        assert_eq!(rows, p.block_rows(&segs));
+        assert!(
+            at_truth.iter().flatten().all(|e| e.abs() < 1e-6),
+            "{at_truth:?}"
+        );
         values[0] = 2.5;
         let wrong = p.cost(&values, &segs).unwrap();
         assert!(wrong > 1.0, "a 25% mass error costs {wrong}");
@@ -230,8 +280,9 @@ mod tests {
 
     #[test]
     fn noise_levels_read_white_noise_from_second_differences() {
-        let log = log_of(2.0, 0.0, 1).with_noise(1e-3, 9);
-        let sigma = noise_levels(&log);
+        let mut log = log_of(2.0, 0.0, 1);
+        log.add_noise(1e-3, 9);
+        let sigma = noise_levels(&log, &[true, true], 0..log.len());
         for s in sigma {
             assert!((s / 1e-3 - 1.0).abs() < 0.2, "{s}");
         }

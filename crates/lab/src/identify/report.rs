@@ -1,6 +1,7 @@
 //! What a fit found ([`Report`]), how it was made ([`Method`]), and the Markdown a person
 //! reads of it ([`Report::markdown`]).
 
+use super::lm::Ended;
 use std::path::Path;
 
 /// One fitted key.
@@ -77,20 +78,34 @@ pub struct EngineFloor {
     pub std_error: Vec<f64>,
 }
 
+/// Where a replay fit's replays start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplayKind {
+    /// Each segment from its own fitted start state.
+    MultipleShooting,
+    /// One replay from rest at the log's start.
+    FromRest,
+}
+
 /// A replay fit: a plant of the twin replayed on the log's inputs.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct ReplayFit {
     /// Segments fitted and held out.
     pub segments: [usize; 2],
+    /// Where the replays start.
+    pub start: ReplayKind,
     /// Optimiser iterations (of the last horizon).
     pub iterations: usize,
+    /// How the optimiser ended.
+    pub termination: Ended,
     /// Residual evaluations (each a replay of every fitted segment).
     pub evaluations: usize,
     /// Weighted cost before and after.
     pub cost: [f64; 2],
     /// Noise level used for each measured state (its unit).
     pub noise: Vec<(String, f64)>,
-    /// The engine's reproducibility floor, for a plant replayed from rest (none otherwise).
+    /// The engine's reproducibility floor.
     pub engine_floor: Option<EngineFloor>,
 }
 
@@ -146,6 +161,10 @@ pub struct Report {
     pub traces: Vec<Trace>,
 }
 
+/// The residual variance (in units of the noise) above which a report says that the fit
+/// does not reach the log's noise: for a correct fit s² is near 1.
+pub const FAR_FROM_NOISE: f64 = 4.0;
+
 fn number(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.5}")
@@ -176,6 +195,16 @@ impl Report {
                 robot = self.robot,
                 against = self.against,
                 command = command,
+                warning = match r.termination.converged() {
+                    true => String::new(),
+                    false => format!(
+                        include_str!("templates/not_converged.md"),
+                        ended = r
+                            .termination
+                            .describe(r.iterations)
+                            .trim_start_matches("did not converge: ")
+                    ),
+                },
                 log = log.display(),
                 fitted = self.samples[0],
                 fitted_segments = r.segments[0],
@@ -183,10 +212,10 @@ impl Report {
                 held_segments = r.segments[1],
                 residuals = self.residuals,
                 dof = self.dof,
-                iterations = r.iterations,
                 evaluations = r.evaluations,
                 cost_before = r.cost[0],
                 cost_after = r.cost[1],
+                ended = r.termination.describe(r.iterations),
             ),
             Method::EquationError(e) => format!(
                 include_str!("templates/equation_error_header.md"),
@@ -302,33 +331,49 @@ impl Report {
             md += &joined(&r.noise, |(n, s)| format!("{n} {s:.3e}"));
             md += ".\n";
         }
-        let Some(floor) = &r.engine_floor else {
-            return md;
-        };
-        let std_errors = self
-            .parameters
-            .iter()
-            .zip(&floor.std_error)
-            .map(|(p, s)| format!("`{}` {s:.3e}", p.key))
-            .collect::<Vec<_>>()
-            .join(", ");
-        md += &format!(
-            include_str!("templates/engine_floor.md"),
-            replays = floor.replays,
-            spread = joined(&floor.spread, |(n, s)| format!("{n} {s:.3e}")),
-            std_errors = std_errors,
-        );
-        let above = floor
-            .spread
-            .iter()
-            .any(|(n, s)| r.noise.iter().any(|(m, level)| m == n && s > level));
-        // On a replay from rest the residuals are the noise plus the floor once the keys
-        // are right: a residual variance far above 1 means the fit stopped elsewhere.
-        if self.s2 > 4.0 {
-            md += &format!(include_str!("templates/far_from_noise.md"), s2 = self.s2);
+        if let Some(floor) = &r.engine_floor {
+            let std_errors = self
+                .parameters
+                .iter()
+                .zip(&floor.std_error)
+                .map(|(p, s)| format!("`{}` {s:.3e}", p.key))
+                .collect::<Vec<_>>()
+                .join(", ");
+            md += &format!(
+                include_str!("templates/engine_floor.md"),
+                how = match r.start {
+                    ReplayKind::FromRest =>
+                        "this plant is replayed from rest at the log's start, as one segment",
+                    ReplayKind::MultipleShooting =>
+                        "each segment is replayed from its fitted start",
+                },
+                replays = floor.replays,
+                spread = joined(&floor.spread, |(n, s)| format!("{n} {s:.3e}")),
+                std_errors = std_errors,
+            );
+            let above = floor
+                .spread
+                .iter()
+                .any(|(n, s)| r.noise.iter().any(|(m, level)| m == n && s > level));
+            if above {
+                md += include_str!("templates/floor_above_noise.md");
+            }
         }
-        if above {
-            md += include_str!("templates/floor_above_noise.md");
+        // Once the keys are right the residuals are the noise (and the floor): a residual
+        // variance far above 1 means the fit stopped elsewhere, or the plant cannot follow.
+        if self.s2 > FAR_FROM_NOISE {
+            let why = match r.start {
+                ReplayKind::FromRest => "The replay from rest ends far from the log with these keys: the fit has stopped in a local minimum, or this plant cannot follow this log.",
+                ReplayKind::MultipleShooting => "The replays end far from the log with these keys: the fit has stopped in a \
+                    local minimum, this plant cannot follow this log, or the log's noise \
+                    (estimated from its second differences) is below what the replay \
+                    reproduces, as a noise-free log's is.",
+            };
+            md += &format!(
+                include_str!("templates/far_from_noise.md"),
+                s2 = self.s2,
+                why = why
+            );
         }
         md
     }

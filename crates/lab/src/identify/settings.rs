@@ -56,6 +56,9 @@ pub enum IdentifyError {
     /// The optimiser failed.
     #[error("the fit failed: {0}")]
     Fit(String),
+    /// A signal stopped the fit (Ctrl-C).
+    #[error("interrupted: a signal stopped the fit between two replays")]
+    Interrupted,
 }
 
 /// The keys asked, each with what the robot declares of it and where the fit starts.

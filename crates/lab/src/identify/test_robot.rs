@@ -80,6 +80,11 @@ impl Robot for Mass {
 }
 
 impl Mass {
+    /// The mass's plant from state `x`.
+    pub fn replay(&self, x: &DVector<f64>) -> BoxedPlant {
+        self.plant(x).expect("a mass within its bounds")
+    }
+
     fn plant(&self, x: &DVector<f64>) -> RobotResult<BoxedPlant> {
         let model = Particle::new(self.mass)?;
         Ok(Box::new(ModelPlant::new(
@@ -132,10 +137,9 @@ pub fn log_of(mass: f64, sigma: f64, seed: u64) -> Log {
         plant.step();
     }
     if sigma > 0.0 {
-        log.with_noise(sigma, seed)
-    } else {
-        log
+        log.add_noise(sigma, seed);
     }
+    log
 }
 
 /// The default scenario as a tree.
@@ -149,6 +153,7 @@ pub fn problem<'a>(base: &'a toml::Value, log: &'a Log, stride: usize) -> Proble
     Problem {
         base,
         log,
+        measured: vec![true, true],
         keys: vec!["mass".into()],
         role: Role::Physics,
         sigma: vec![1e-3, 1e-3],

@@ -208,17 +208,33 @@ pub fn identify(log: &Topics, holdout: f64, gravity: f64) -> Result<FlightFit, L
         .map(|&k| command_sums(&s, s.t[k], tau).1 / n)
         .sum::<f64>()
         / fit_idx.len() as f64;
+    // Its standard error by the delta method: from `F(h) = n (α h² + β h) − g = 0`,
+    // dh/dα = −h² / F'(h) and dh/dβ = −h / F'(h) with F'(h) = n (2 α h + β) (α's share only
+    // where the curve's two terms were fitted apart).
+    let slope = n * (2.0 * a * hover + b);
+    let gradient = [-n * hover * hover / slope, -n * hover / slope];
+    let terms: &[usize] = if curved { &[0, 1] } else { &[1] };
+    let variance: f64 = terms
+        .iter()
+        .flat_map(|&i| terms.iter().map(move |&j| (i, j)))
+        .map(|(i, j)| gradient[i] * gradient[j] * fit.covariance[(i, j)])
+        .sum();
+    let hover_se = variance.max(0.0).sqrt();
+    let hover_half = t95 * hover_se;
+    let hover_reason = (!(hover.is_finite() && hover_half < hover.abs() && hover_half < 0.5)).then(|| {
+        format!("not identifiable from this log: its 95% interval ±{hover_half:.3} is not narrower than the value")
+    });
     parameters.push(Parameter {
         key: "hover_command".into(),
         unit: "0…1".into(),
         nominal: airborne_hover,
         first_guess: None,
         fitted: hover,
-        std_error: f64::NAN,
-        interval: [f64::NAN; 2],
+        std_error: hover_se,
+        interval: [hover - hover_half, hover + hover_half],
         bounds: [0.0, 1.0],
-        identifiable: hover.is_finite(),
-        reason: None,
+        identifiable: hover_reason.is_none(),
+        reason: hover_reason,
     });
     parameters.push(Parameter {
         key: "latency".into(),

@@ -387,9 +387,11 @@ impl Fitting for QuadrotorExperiment {
     fn first_guess(
         &self,
         log: &twinlab_lab::identify::log::Log,
+        fitted: std::ops::Range<usize>,
         keys: &[&str],
     ) -> Vec<(String, f64)> {
-        super::first_guess::first_guess(self, log, self.timing().physics_steps_per_control(), keys)
+        let steps = self.timing().physics_steps_per_control();
+        super::first_guess::first_guess(self, &log.slice(fitted), steps, keys)
     }
 }
 

@@ -39,7 +39,13 @@ impl LogFormat for Csv {
         let mut log = layout.empty_log(path);
         for (k, record) in reader.records().enumerate() {
             let row = k + 2;
-            let record = record.map_err(|e| read(format!("row {row}: {e}")))?;
+            let record = record.map_err(|e| match e.kind() {
+                ::csv::ErrorKind::UnequalLengths { len, .. } => read(format!(
+                    "row {row} has {len} cells, the header has {}",
+                    header.len()
+                )),
+                _ => read(format!("row {row}: {e}")),
+            })?;
             let value = |i: usize| -> Result<f64, LogError> {
                 let text = record.get(i).unwrap_or("");
                 text.parse::<f64>()

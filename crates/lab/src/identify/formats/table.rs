@@ -35,19 +35,31 @@ impl Layout {
         signals: &Signals<'_>,
         header: &[(String, Option<String>)],
     ) -> Result<Self, LogError> {
-        let header_text = header
-            .iter()
-            .map(|(n, _)| format!("`{n}`"))
-            .collect::<Vec<_>>()
-            .join(", ");
+        let header_text = match header.is_empty() || header.iter().all(|(n, _)| n.is_empty()) {
+            true => "no columns (the file is empty)".to_string(),
+            false => header
+                .iter()
+                .map(|(n, _)| format!("`{n}`"))
+                .collect::<Vec<_>>()
+                .join(", "),
+        };
         let own = header.iter().any(|(n, _)| n.starts_with("physics."));
-        let find = |name: &str| -> Option<usize> {
+        let find = |name: &str| -> Result<Option<usize>, LogError> {
             let want = if own {
                 format!("physics.{name}")
             } else {
                 name.to_string()
             };
-            header.iter().position(|(n, _)| *n == want)
+            let at: Vec<usize> = (0..header.len()).filter(|i| header[*i].0 == want).collect();
+            match at[..] {
+                [] => Ok(None),
+                [one] => Ok(Some(one)),
+                _ => Err(LogError::DuplicateColumn {
+                    path: path.to_path_buf(),
+                    column: want,
+                    positions: at.iter().map(|i| i + 1).collect(),
+                }),
+            }
         };
         let missing = |column: &str, why: &str| LogError::MissingColumn {
             path: path.to_path_buf(),
@@ -71,10 +83,18 @@ impl Layout {
             .iter()
             .position(|(n, _)| n == "t")
             .ok_or_else(|| missing("t", "the sample time, s"))?;
+        let times: Vec<usize> = (0..header.len()).filter(|i| header[*i].0 == "t").collect();
+        if times.len() > 1 {
+            return Err(LogError::DuplicateColumn {
+                path: path.to_path_buf(),
+                column: "t".into(),
+                positions: times.iter().map(|i| i + 1).collect(),
+            });
+        }
         check_unit(time, "s")?;
         let mut state_cols = Vec::new();
         for s in signals.states {
-            let i = find(s.name);
+            let i = find(s.name)?;
             if let Some(i) = i {
                 check_unit(i, s.unit)?;
             }
@@ -86,8 +106,8 @@ impl Layout {
         }
         let mut input_cols = Vec::new();
         for s in signals.inputs {
-            let i =
-                find(s.name).ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
+            let i = find(s.name)?;
+            let i = i.ok_or_else(|| missing(s.name, &format!("the input, {}", s.unit)))?;
             check_unit(i, s.unit)?;
             input_cols.push(i);
         }
@@ -140,6 +160,9 @@ impl Layout {
             .iter()
             .map(|&c| value(c))
             .collect::<Result<Vec<_>, _>>()?;
+        if log.t.len() == log.t.capacity() {
+            log.reserve_rows(row)?;
+        }
         log.t.push(t);
         log.x.push(DVector::from_vec(x));
         log.u.push(DVector::from_vec(u));
