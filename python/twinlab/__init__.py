@@ -14,11 +14,11 @@ installed (``pip install "twinlab[gymnasium]"``).
 
 from . import _twinlab
 from ._controller import Controller, controller
-from .lab import Run, default_scenario, identify, linearize, robots, run, scenario, validate
+from .lab import FitNotConverged, Run, default_scenario, identify, linearize, robots, run, scenario, validate
 
 __version__ = _twinlab.__version__
 
-__all__ = ["make", "VectorEnv", "TwinlabEnv", "run", "linearize", "validate", "robots", "default_scenario", "scenario", "Run", "controller", "Controller", "identify"]
+__all__ = ["make", "VectorEnv", "TwinlabEnv", "run", "linearize", "validate", "robots", "default_scenario", "scenario", "Run", "controller", "Controller", "identify", "FitNotConverged"]
 
 
 def make(robot, plant="physics", action="plant", **scenario):

@@ -322,7 +322,10 @@ def main(argv=None):
         robots = (a.robot,)
     else:
         p.error(f"robot: unknown robot `{a.robot}`; known robots: {', '.join(ROBOTS)}, all")
-    os.makedirs(a.out, exist_ok=True)
+    try:
+        os.makedirs(a.out, exist_ok=True)
+    except OSError as e:
+        p.exit(2, f"crosscheck: error: --out {a.out}: {e.strerror or e}\n")
     all_rows, failures = [], []
     for robot in robots:
         rows, fails = crosscheck(robot, a.out, a.quick)

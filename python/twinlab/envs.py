@@ -97,6 +97,8 @@ class TwinlabEnv(gym.Env):
         seed = _check_seed(seed)
         super().reset(seed=seed)
         random = self.random_reset
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options: expected a dict such as {{'random': True}} or None, got {options!r}")
         if options:
             unknown = set(options) - {"random"}
             if unknown:

@@ -54,16 +54,19 @@ class Run:
         return f"Run({', '.join(self.plants)}; {len(self.time)} samples)"
 
 
-def run(robot, rrd=None, scenario=None, **keys):
-    """Runs a scenario, every plant under its controller (recording to ``rrd`` if given).
+def run(robot, rrd=None, scenario=None, whole=False, **keys):
+    """Runs a scenario, every plant under its controller (recording to ``rrd`` if given;
+    its directory must exist).
 
-    Returns a :class:`Run`; with pandas installed, ``run(...).to_dataframe()``. Ctrl-C stops
-    the simulation at its next control tick and raises ``KeyboardInterrupt``.
+    Returns a :class:`Run`; with pandas installed, ``run(...).to_dataframe()``. A run longer
+    than 131,072 control ticks thins its columns to keep its memory flat (its summary says
+    ``thinned``); ``whole=True`` keeps every tick. Ctrl-C stops the simulation at its next
+    control tick and raises ``KeyboardInterrupt``, in every call it stops.
     """
     if rrd is not None and not isinstance(rrd, (str, os.PathLike)):
         raise TypeError(f"rrd: expected a file path (str or os.PathLike), got {rrd!r}")
     columns, summary, markdown = _twinlab.run(
-        robot, overrides_json(scenario, keys), None if rrd is None else os.fspath(rrd)
+        robot, overrides_json(scenario, keys), None if rrd is None else os.fspath(rrd), bool(whole)
     )
     return Run(columns, json.loads(summary), markdown)
 
@@ -107,21 +110,41 @@ def validate(robot, seed=None):
     return {"title": title, "markdown": markdown, "tables": tables}
 
 
-def identify(robot, log, fit, against="physics", holdout=0.3, segment=1.0, add_noise=None, seed=0, scenario=None, **keys):
-    """Fits scenario keys ``fit`` of ``robot`` to the CSV log ``log`` (see ``twinlab
+def _seed(seed, name="seed"):
+    """``seed`` as a seed of the Rust side (0 to 2⁶⁴ − 1), or a ``ValueError`` naming it."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= int(seed) < 2**64:
+        raise ValueError(f"{name}: expected a whole number from 0 to 2^64 - 1, got {seed!r}")
+    return int(seed)
+
+
+def _count(name, n):
+    """``n`` as a count (0 to 2³² − 1), or a ``ValueError`` naming ``name``."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 0 <= int(n) < 2**32:
+        raise ValueError(f"{name}: expected a whole number from 0, got {n!r}")
+    return int(n)
+
+
+def identify(robot, log, fit, against="physics", holdout=0.3, segment=1.0, add_noise=None, seed=0,
+             max_iterations=50, accept_unconverged=False, scenario=None, **keys):
+    """Fits scenario keys ``fit`` of ``robot`` to the log ``log`` (see ``twinlab
     identify``): the plant ``against`` (``"physics"`` or ``"model"``) replayed on the log's
     inputs in segments of ``segment`` s, the last ``holdout`` of the log scored and not
     fitted; ``add_noise`` adds white noise of that standard deviation (seeded by ``seed``)
-    to the logged states first.
+    to the logged states first; at most ``max_iterations`` Levenberg–Marquardt iterations.
+    A fit that does not converge identifies no key and raises ``FitNotConverged`` (its
+    report in ``.report``) unless ``accept_unconverged``.
 
     Returns a dict: ``parameters`` (per key: ``nominal``, ``fitted``, ``interval``,
     ``std_error``, ``identifiable``, ``reason``), ``correlation``, ``singular_values``,
-    ``holdout`` (per signal: RMSE and R² before and after), ``calibrated`` (the scenario,
-    as a nested dict, with the identifiable keys set) and the rest of the report. A
-    ``ValueError`` names a bad key, bound, log column or row.
+    ``holdout`` (per signal: RMSE and R² before and after), ``termination`` (how the fit
+    ended: ``{"ended": "converged", "on": "cost"}``, ``{"ended": "iteration_limit"}``, …),
+    ``calibrated`` (the scenario, as a nested dict, with the identifiable keys set) and the
+    rest of the report. A ``ValueError`` names a bad key, bound, log column or row.
     """
     if isinstance(fit, str):
         fit = [fit]
+    if fit is None or not all(isinstance(k, str) for k in (fit if isinstance(fit, (list, tuple)) else [None])):
+        raise ValueError(f"fit: expected a scenario key or a list of keys, got {fit!r}")
     if not isinstance(log, (str, os.PathLike)):
         raise TypeError(f"log: expected a file path (str or os.PathLike), got {log!r}")
     report, calibrated, calibrated_toml = _twinlab.identify(
@@ -133,9 +156,27 @@ def identify(robot, log, fit, against="physics", holdout=0.3, segment=1.0, add_n
         float(holdout),
         float(segment),
         None if add_noise is None else float(add_noise),
-        int(seed),
+        _seed(seed),
+        _count("max_iterations", max_iterations),
     )
     out = json.loads(report)
     out["calibrated"] = json.loads(calibrated)
     out["calibrated_toml"] = calibrated_toml
+    ended = out.get("termination", {}).get("ended", "converged")
+    if ended != "converged" and not accept_unconverged:
+        raise FitNotConverged(out)
     return out
+
+
+class FitNotConverged(RuntimeError):
+    """A fit that did not converge (it stopped at ``max_iterations``, or no step lowered its
+    cost): it identifies no key. ``.report`` holds its report; ``accept_unconverged=True``
+    returns it instead."""
+
+    def __init__(self, report):
+        self.report = report
+        ended = report.get("termination", {}).get("ended", "?").replace("_", " ")
+        super().__init__(
+            f"identify {report.get('robot', '')}: the fit did not converge ({ended} after "
+            f"{report.get('iterations', '?')} iterations), so it identifies no key; "
+            "raise max_iterations, or pass accept_unconverged=True to keep its report")

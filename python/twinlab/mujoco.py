@@ -49,7 +49,14 @@ class MujocoPlant:
             self.model = mj.MjModel.from_xml_string(xml)
         except ValueError as e:
             raise ValueError(f"{ctrl.robot}: MuJoCo refuses the export: {e}") from None
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"mujoco_options: expected a dict of MuJoCo <option> attributes, got {options!r}")
+        # The export's step is the physics step over its substeps; a timestep of one's own
+        # must divide the physics step, so that the engine still covers it exactly.
+        self._per_step = ctrl.substeps
         for name, value in (options or {}).items():
+            if name == "timestep":
+                self._per_step = self._steps_per_physics_step(value)
             self._set_option(name, value)
         self.data = mj.MjData(self.model)
         self._body = [self._id(mj.mjtObj.mjOBJ_BODY, name, "link") for name in native.links]
@@ -59,6 +66,21 @@ class MujocoPlant:
         self._links = np.zeros((len(self._body), 16))
         self._velocity = np.zeros(6)
         self._set_start(*native.start())
+
+    def _steps_per_physics_step(self, timestep):
+        """MuJoCo steps per physics step of ``timestep``, or a ``ValueError`` naming the
+        option and its range."""
+        dt = self.controller.dt
+        what = f"mujoco option `timestep` = {timestep!r}: expected a step that divides the physics step {dt:g} s (0 < timestep <= {dt:g}, a whole number of them per physics step)"
+        if isinstance(timestep, bool) or not isinstance(timestep, (int, float, np.floating)):
+            raise ValueError(what)
+        timestep = float(timestep)
+        if not (np.isfinite(timestep) and 0 < timestep <= dt * (1 + 1e-9)):
+            raise ValueError(what)
+        n = round(dt / timestep)
+        if abs(n * timestep - dt) > 1e-9 * dt:
+            raise ValueError(what)
+        return n
 
     def _set_option(self, name, value):
         """Sets MuJoCo's ``<option>`` attribute ``name`` (``cone="elliptic"``,
@@ -142,7 +164,7 @@ class MujocoPlant:
                 d.xfrc_applied[b, 0:3] = force
                 d.xfrc_applied[b, 3:6] = torque
         mj.mj_step2(m, d)
-        for _ in range(self.controller.substeps - 1):
+        for _ in range(self._per_step - 1):
             mj.mj_step(m, d)
 
 
@@ -200,6 +222,13 @@ def metrics(robot, result, scenario=None, **keys):
     ctrl_states = [n for n, _ in native.states]
     ctrl_inputs = [n for n, _ in native.inputs]
     prefix = "mujoco" if f"mujoco.{ctrl_states[0]}" in result.columns else "physics"
+    missing = [n for n in ctrl_states + ctrl_inputs if f"{prefix}.{n}" not in result.columns]
+    if missing:
+        other = getattr(result, "summary", {}).get("robot")
+        raise ValueError(
+            f"metrics: the run has no column `{prefix}.{missing[0]}` of {robot}'s signals"
+            + (f"; it is a run of {other}" if other and other != robot else "")
+        )
     X = np.column_stack([result.columns[f"{prefix}.{n}"] for n in ctrl_states])
     U = np.column_stack([result.columns[f"{prefix}.{n}"] for n in ctrl_inputs])
     pairs = _twinlab.metrics(robot, overrides_json(scenario, keys), list(map(float, result.time)), X, U)

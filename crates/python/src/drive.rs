@@ -222,6 +222,15 @@ impl NativeDrive {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let mut drive = self.drive.lock().map_err(poisoned)?;
         let x = vector("state", &state, self.states)?;
+        // A NaN would pass the saturation and stay in the controller's memory (an
+        // integrator, a filter), poisoning every later input until a reset.
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let name = drive.states.get(i).map_or("?", |s| s.name);
+            return Err(PyValueError::new_err(format!(
+                "state[{i}] (`{name}`) = {}: expected a finite number",
+                x[i]
+            )));
+        }
         let u = no_panic(|| {
             let d = &mut *drive;
             let mut u = d.controller.control(t, &x);

@@ -78,7 +78,8 @@ fn action_from_any(py: Python<'_>, action: &Bound<'_, PyAny>, inputs: usize) -> 
     // run and write to the array; no Rust borrow of it is alive meanwhile.
     match unsafe { array.as_slice() } {
         Ok(s) => Ok(s.to_vec()),
-        Err(_) => Ok(array.to_vec()?),
+        // A strided view (`a[::2]`, a column of a 2-D array): read element by element.
+        Err(_) => Ok(array.readonly().as_array().iter().copied().collect()),
     }
 }
 

@@ -1,7 +1,7 @@
 //! What keeps Rust failures on the Rust side: panics become `RuntimeError`, long jobs
 //! answer Ctrl-C with `KeyboardInterrupt`.
 
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::time::Duration;
@@ -25,11 +25,15 @@ const SIGNAL_POLL: Duration = Duration::from_millis(20);
 
 /// Runs `job` on its own thread without the GIL, looking for signals meanwhile. On Ctrl-C
 /// the running simulation is asked to stop at its next control tick (the same mechanism as
-/// the command line's), the job is waited for, and the `KeyboardInterrupt` is raised.
+/// the command line's), the job is waited for, and the `KeyboardInterrupt` is raised. The
+/// stop reaches every running job (the mechanism is the process's): a job on another thread
+/// that an interruption may have cut short raises `KeyboardInterrupt` too, never returning
+/// part of a result as if it were whole.
 pub fn interruptible<T: Send + 'static>(
     py: Python<'_>,
     job: impl FnOnce() -> PyResult<T> + Send + 'static,
 ) -> PyResult<T> {
+    let before = twinlab_lab::twin::interrupts();
     let (tx, rx) = std::sync::mpsc::channel();
     let worker = std::thread::spawn(move || {
         let _ = tx.send(no_panic(job));
@@ -47,6 +51,11 @@ pub fn interruptible<T: Send + 'static>(
         match received {
             Ok(result) => {
                 let _ = worker.join();
+                if twinlab_lab::twin::interrupts() != before {
+                    return Err(PyKeyboardInterrupt::new_err(
+                        "a Ctrl-C (in this thread or another) stopped the simulation this call was running",
+                    ));
+                }
                 return result;
             }
             Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {

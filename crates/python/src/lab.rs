@@ -37,17 +37,32 @@ pub fn check_scenario(robot_name: &str, overrides: &str) -> PyResult<String> {
 /// Runs a scenario (recording to `rrd` if given): `(columns, summary JSON, summary
 /// Markdown)`, the columns a dict of numpy arrays named `<plant>.<signal>` after the time `t`.
 #[pyfunction]
-#[pyo3(signature = (robot_name, overrides, rrd=None))]
+#[pyo3(signature = (robot_name, overrides, rrd=None, whole=false))]
 pub fn run<'py>(
     py: Python<'py>,
     robot_name: &str,
     overrides: &str,
     rrd: Option<std::path::PathBuf>,
+    whole: bool,
 ) -> PyResult<(Bound<'py, PyDict>, String, String)> {
     let lab = robot(robot_name)?;
     let tree = no_panic(|| scenario(lab, overrides))?;
+    if let Some(dir) = rrd.as_deref().and_then(|p| p.parent()) {
+        if !dir.as_os_str().is_empty() && !dir.is_dir() {
+            return Err(PyValueError::new_err(format!(
+                "rrd: {}: the directory {} does not exist",
+                rrd.as_deref().unwrap_or(dir).display(),
+                dir.display()
+            )));
+        }
+    }
+    let history = match whole {
+        true => twinlab_lab::history::History::Bounded { max: usize::MAX },
+        false => twinlab_lab::history::History::default(),
+    };
     let out = interruptible(py, move || {
-        lab.run(&tree, rrd.as_deref()).map_err(value_error)
+        lab.run_keeping(&tree, rrd.as_deref(), history)
+            .map_err(value_error)
     })?;
     let columns = PyDict::new(py);
     for c in out.series {
@@ -156,7 +171,7 @@ pub fn metrics(
 /// Fits `keys` of the scenario to the log at `log`: `(report JSON, calibrated scenario as
 /// JSON, the same as TOML)`; `ValueError` naming a bad key, bound, column or row.
 #[pyfunction]
-#[pyo3(signature = (robot_name, overrides, log, keys, against, holdout, segment, noise=None, seed=0))]
+#[pyo3(signature = (robot_name, overrides, log, keys, against, holdout, segment, noise=None, seed=0, max_iterations=50))]
 #[allow(clippy::too_many_arguments)]
 pub fn identify(
     py: Python<'_>,
@@ -169,6 +184,7 @@ pub fn identify(
     segment: f64,
     noise: Option<f64>,
     seed: u64,
+    max_iterations: usize,
 ) -> PyResult<(String, String, String)> {
     let lab = robot(robot_name)?;
     let tree = no_panic(|| scenario(lab, overrides))?;
@@ -186,6 +202,7 @@ pub fn identify(
         against,
         holdout,
         segment,
+        max_iterations,
         ..Default::default()
     };
     let (report, calibrated) = interruptible(py, move || {
