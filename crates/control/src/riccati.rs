@@ -8,6 +8,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
+/// The matrices of these equations.
+type Matrix = DMatrix<f64>;
+
 /// Why a Riccati equation could not be solved.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum RiccatiError {
@@ -56,12 +59,7 @@ pub enum RiccatiError {
     Singular(&'static str),
 }
 
-fn check_shapes(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<(), RiccatiError> {
+fn check_shapes(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<(), RiccatiError> {
     let (n, m) = (a.nrows(), b.ncols());
     let shape = |name, mat: &DMatrix<f64>, rows, cols| {
         if mat.nrows() != rows || mat.ncols() != cols {
@@ -110,8 +108,15 @@ fn check_shapes(
     Ok(())
 }
 
-fn inverse(m: DMatrix<f64>, what: &'static str) -> Result<DMatrix<f64>, RiccatiError> {
+fn inverse(m: Matrix, what: &'static str) -> Result<Matrix, RiccatiError> {
     m.try_inverse().ok_or(RiccatiError::Singular(what))
+}
+
+/// `m⁻¹`, or zeros where `m` is singular (a residual of a solution that cannot exist).
+fn inverse_or_zero(m: &Matrix) -> Matrix {
+    m.clone()
+        .try_inverse()
+        .unwrap_or_else(|| Matrix::zeros(m.nrows(), m.ncols()))
 }
 
 /// Solves the Lyapunov equation `Fᵀ X + X F + W = 0` through its Kronecker form
@@ -131,18 +136,8 @@ pub fn lyapunov(f: &DMatrix<f64>, w: &DMatrix<f64>) -> Result<DMatrix<f64>, Ricc
 }
 
 /// Residual `AᵀP + PA − PBR⁻¹BᵀP + Q` of the CARE.
-pub fn care_residual(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-) -> DMatrix<f64> {
-    let rinv = r
-        .clone()
-        .try_inverse()
-        .unwrap_or_else(|| DMatrix::zeros(r.nrows(), r.ncols()));
-    a.transpose() * p + p * a - p * b * rinv * b.transpose() * p + q
+pub fn care_residual(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix, p: &Matrix) -> Matrix {
+    a.transpose() * p + p * a - p * b * inverse_or_zero(r) * b.transpose() * p + q
 }
 
 /// The DARE's solution by the textbook value iteration, `P ← Q + AᵀPA − AᵀPB (R +
@@ -150,12 +145,12 @@ pub fn care_residual(
 /// |z_max|² per step) and independent of [`dare`]'s doubling, the reference the tests hold
 /// `dare` to. `None` if `R + BᵀPB` becomes singular.
 pub fn dare_by_value_iteration(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
+    a: &Matrix,
+    b: &Matrix,
+    q: &Matrix,
+    r: &Matrix,
     iterations: usize,
-) -> Option<(DMatrix<f64>, DMatrix<f64>)> {
+) -> Option<(Matrix, Matrix)> {
     let mut p = q.clone();
     let mut k = DMatrix::zeros(b.ncols(), a.nrows());
     for _ in 0..iterations {
@@ -168,28 +163,13 @@ pub fn dare_by_value_iteration(
 }
 
 /// Residual `AᵀPA − P − AᵀPB(R + BᵀPB)⁻¹BᵀPA + Q` of the DARE.
-pub fn dare_residual(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-) -> DMatrix<f64> {
-    let s = r + b.transpose() * p * b;
-    let sinv = s
-        .clone()
-        .try_inverse()
-        .unwrap_or_else(|| DMatrix::zeros(s.nrows(), s.ncols()));
+pub fn dare_residual(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix, p: &Matrix) -> Matrix {
+    let sinv = inverse_or_zero(&(r + b.transpose() * p * b));
     a.transpose() * p * a - p - a.transpose() * p * b * sinv * b.transpose() * p * a + q
 }
 
 /// The stabilising solution `P` of the continuous algebraic Riccati equation.
-pub fn care(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, RiccatiError> {
+pub fn care(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<Matrix, RiccatiError> {
     check_shapes(a, b, q, r)?;
     let n = a.nrows();
     let g = b * inverse(r.clone(), "R")? * b.transpose();
@@ -264,12 +244,7 @@ pub fn care(
 }
 
 /// The stabilising solution `P` of the discrete algebraic Riccati equation.
-pub fn dare(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, RiccatiError> {
+pub fn dare(a: &Matrix, b: &Matrix, q: &Matrix, r: &Matrix) -> Result<Matrix, RiccatiError> {
     check_shapes(a, b, q, r)?;
     let n = a.nrows();
     let eye = DMatrix::<f64>::identity(n, n);
@@ -306,12 +281,7 @@ pub fn dare(
 }
 
 /// `K = (R + BᵀPB)⁻¹ BᵀPA`, the discrete LQR gain for a DARE solution `P`.
-pub fn dlqr_gain(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-) -> Result<DMatrix<f64>, RiccatiError> {
+pub fn dlqr_gain(a: &Matrix, b: &Matrix, r: &Matrix, p: &Matrix) -> Result<Matrix, RiccatiError> {
     let s = r + b.transpose() * p * b;
     Ok(inverse(s, "R + BᵀPB")? * b.transpose() * p * a)
 }

@@ -1,9 +1,10 @@
 //! What an implementation of [`Robot`] names, in one line: `use twinlab_lab::prelude::*;`.
 
 pub use crate::capabilities::{
-    Capabilities, Drawing, Environment, Export, Fitting, Provenance, Studies, UrdfGenerator,
+    Capabilities, Drawing, Environment, Export, Fitting, Provenance, ReplayAt, Studies,
+    UrdfGenerator,
 };
-pub use crate::env::{ActionLevel, Bound, EpisodeRules, InnerLoop, ResetRange};
+pub use crate::env::{ActionLevel, Bound, EpisodeRules, InnerLoop, LevelPlant, ResetRange};
 pub use crate::error::{RobotError, RobotResult};
 pub use crate::fit_key::{FitKey, ReplayStart};
 pub use crate::outputs::{LinearizationOutput, LinearizationSource, ReportSection};

@@ -255,6 +255,26 @@ pub fn check_positive(key: &str, value: f64, hi: f64, unit: &str) -> Result<(), 
     )
 }
 
+/// [`check`] that `value` is finite and within `range`, which `expected` describes.
+pub fn check_in(
+    key: &str,
+    value: f64,
+    range: std::ops::RangeInclusive<f64>,
+    expected: &str,
+) -> Result<(), ScenarioError> {
+    check(
+        value.is_finite() && range.contains(&value),
+        key,
+        value,
+        expected,
+    )
+}
+
+/// [`check_in`] for a scale factor: finite, from `lo` to `hi` ("a factor from 0.1 to 10").
+pub fn check_factor(key: &str, value: f64, lo: f64, hi: f64) -> Result<(), ScenarioError> {
+    check_in(key, value, lo..=hi, &format!("a factor from {lo} to {hi}"))
+}
+
 /// [`check`] that `value` is finite (any sign).
 pub fn check_finite(key: &str, value: f64) -> Result<(), ScenarioError> {
     check(value.is_finite(), key, value, "a finite number")

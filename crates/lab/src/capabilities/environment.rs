@@ -1,8 +1,7 @@
 //! [`Environment`]: what an environment offers beyond the plant's own input.
 
-use crate::env::{ActionLevel, EpisodeRules, InnerLoop, ResetRange};
+use crate::env::{ActionLevel, EpisodeRules, InnerLoop, LevelPlant, ResetRange};
 use crate::error::RobotResult;
-use crate::twin::{BoxedPlant, Role};
 
 /// A robot's environments: random resets, action levels, limits, reward and termination.
 pub trait Environment: Sync {
@@ -23,15 +22,10 @@ pub trait Environment: Sync {
     fn action_limits(&self) -> Option<Vec<f64>> {
         None
     }
-    /// `plant` (this experiment's plant of role `role`) driven through the inner loops of
-    /// action level `level`, one of [`Environment::action_levels`]; `None` where the robot
-    /// has no such level.
-    fn inner_loop(
-        &self,
-        _level: &str,
-        _role: Role,
-        _plant: BoxedPlant,
-    ) -> RobotResult<Option<InnerLoop>> {
+    /// `of`'s plant (this experiment's plant of its role) driven through the inner loops
+    /// of action level `level`, one of [`Environment::action_levels`]; `None` where the
+    /// robot has no such level.
+    fn inner_loop(&self, _level: &str, _of: LevelPlant) -> RobotResult<Option<InnerLoop>> {
         Ok(None)
     }
     /// The reward and termination rules (none: `Q = I`, `R = 0` about the origin, and no

@@ -7,21 +7,27 @@ use crate::identify::log::{Log, ReplayInputs};
 use crate::twin::{BoxedPlant, Role};
 use nalgebra::DVector;
 
+/// Where a replay starts: the plant's role, its state, and the inputs held before it.
+#[derive(Clone, Copy, Debug)]
+pub struct ReplayAt<'a> {
+    /// The plant replayed (physics or a model).
+    pub role: Role,
+    /// Its start state, in the robot's state order.
+    pub x: &'a DVector<f64>,
+    /// The inputs held before the start, oldest first, one per control period (motors with
+    /// lag or latency need them; empty at a log's start).
+    pub history: &'a [DVector<f64>],
+}
+
 /// A robot's fits: its fittable keys and its replay of a log, and the fits it offers on
 /// logs of other formats (a flight controller's).
 pub trait Fitting: Sync {
     /// The scenario keys `identify` can fit, each with its bounds.
     fn fit_keys(&self) -> &'static [FitKey];
-    /// The plant of role `role` (physics or a model) started from state `x`, its actuators
-    /// primed with the inputs `history` held before (oldest first, one per control period;
-    /// motors with lag or latency need them): what `identify` replays a log's segments on.
-    /// `None` where the robot has no such replay.
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &DVector<f64>,
-        history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>>;
+    /// The plant of role `at.role` (physics or a model) started from state `at.x`, its
+    /// actuators primed with the inputs `at.history` ([`ReplayAt`]): what `identify`
+    /// replays a log's segments on. `None` where the robot has no such replay.
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>>;
     /// The inputs the `role` plant's replay is driven by, where they are not the robot's
     /// inputs (`None`): `identify` reads these columns from the log instead.
     fn replay_inputs(&self, _role: Role) -> Option<ReplayInputs> {

@@ -39,7 +39,7 @@ mod studies;
 pub use drawing::Drawing;
 pub use environment::Environment;
 pub use export::Export;
-pub use fitting::Fitting;
+pub use fitting::{Fitting, ReplayAt};
 pub use generator::UrdfGenerator;
 pub use provenance::Provenance;
 pub use studies::Studies;

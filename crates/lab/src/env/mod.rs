@@ -15,7 +15,8 @@ pub use recording::EnvRecorder;
 pub use robot_env::RobotEnv;
 pub use rules::{Bound, EpisodeRules, ResetRange};
 pub use spec::{
-    check_action, ActionLevel, Env, EnvError, EnvSpec, InnerLoop, StepOutcome, PLANT_INPUT,
+    check_action, ActionLevel, Env, EnvError, EnvSpec, InnerLoop, LevelPlant, StepOutcome,
+    PLANT_INPUT,
 };
 /// Why a recording failed.
 pub use twinlab_record::RecordError as RecordingError;

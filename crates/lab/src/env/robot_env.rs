@@ -1,7 +1,7 @@
 //! [`RobotEnv`]: the one [`Env`] implementation, over any [`Robot`].
 
 use super::rules::EpisodeRules;
-use super::spec::{check_action, Env, EnvError, EnvSpec, StepOutcome, PLANT_INPUT};
+use super::spec::{check_action, Env, EnvError, EnvSpec, LevelPlant, StepOutcome, PLANT_INPUT};
 use crate::outputs::{lab_err, typed, LabError};
 use crate::robot::Robot;
 use crate::scenario::set_value;
@@ -182,7 +182,13 @@ fn build<R: Robot>(
             .ok_or_else(unknown)?;
         let inner = environment
             .ok_or_else(unknown)?
-            .inner_loop(action, member.role, member.plant)
+            .inner_loop(
+                action,
+                LevelPlant {
+                    role: member.role,
+                    plant: member.plant,
+                },
+            )
             .map_err(|e| err(&e))?
             .ok_or_else(unknown)?;
         rules.r = inner.r;

@@ -21,6 +21,14 @@ pub struct ActionLevel {
     pub describe: &'static str,
 }
 
+/// The plant an action level is asked to wrap: the experiment's plant of role `role`.
+pub struct LevelPlant {
+    /// Its role in the twin.
+    pub role: crate::twin::Role,
+    /// The plant.
+    pub plant: Box<dyn crate::twin::Plant>,
+}
+
 /// A plant wrapped in an action level's inner loops, with that level's limits and reward
 /// weights on its inputs.
 pub struct InnerLoop {

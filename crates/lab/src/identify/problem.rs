@@ -5,6 +5,7 @@
 use super::log::Log;
 use super::segments::Segment;
 use super::settings::{with_values, IdentifyError};
+use crate::capabilities::ReplayAt;
 use crate::robot::Robot;
 use crate::twin::Role;
 use nalgebra::DVector;
@@ -125,7 +126,11 @@ impl<R: Robot> Problem<'_, R> {
         };
         let fitting = exp.capabilities().fitting.ok_or_else(no_replay)?;
         let mut plant = fitting
-            .replay_plant(self.role, x0, history)?
+            .replay_plant(ReplayAt {
+                role: self.role,
+                x: x0,
+                history,
+            })?
             .ok_or_else(no_replay)?;
         let mut out = Vec::with_capacity(seg.end - seg.start - 1);
         for k in seg.start..seg.end - 1 {
@@ -260,9 +265,8 @@ mod tests {
     /// engine's rounding; a wrong mass shows in every sample after each segment's start.
     #[test]
     fn residuals_vanish_at_the_truth_and_grow_with_the_error() {
-        let log = log_of(2.0, 0.0, 1);
-        let base = super::super::test_robot::scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 0.0, 1), 1);
+        let log = p.log;
         let segs = super::super::segments::segments(0..log.len(), 20);
         let mut values = vec![2.0];
         values.extend(p.start_states(&segs));

@@ -28,17 +28,21 @@
 
 use super::experiment::BallbotExperiment;
 use super::generator::{wheel_joint, WheelKind, BALL};
-use twinlab_lab::RobotError;
+use twinlab_lab::prelude::{Export, RobotError, RobotResult};
 use twinlab_sim::mjcf::{MjcfActuator, MjcfContactClass, MjcfFloor, MjcfFloorPair, MjcfOptions};
+use twinlab_sim::UrdfModel;
 
 /// Contact bits: rollers (1) meet the ball and the floor; the ball (2) meets the rollers;
 /// the floor (4) meets the rollers, and the ball through the torsional pair.
 const ROLLER_BITS: (u32, u32) = (1, 2 | 4);
 const FLOOR_BITS: (u32, u32) = (4, 1);
 
-impl BallbotExperiment {
+impl Export for BallbotExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.physics_urdf
+    }
     /// The MuJoCo export's options (module docs).
-    pub fn mjcf_options(&self) -> Result<MjcfOptions, RobotError> {
+    fn mjcf_options(&self) -> RobotResult<MjcfOptions> {
         let s = &self.scenario;
         if s.wheels == WheelKind::Ideal {
             return Err(RobotError::Config(
@@ -94,5 +98,9 @@ impl BallbotExperiment {
             armature: vec![("roller_".into(), s.roller_armature)],
             ..Default::default()
         })
+    }
+    /// The motor drivers (speed PIDs and DC motors) and the push ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(super::engine::BallbotStage::new(self)?))
     }
 }

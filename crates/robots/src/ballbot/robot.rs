@@ -302,13 +302,8 @@ impl Environment for BallbotExperiment {
         let g = self.scenario.gravity;
         Some(vec![wheel, wheel, wheel, g, g])
     }
-    fn inner_loop(
-        &self,
-        level: &str,
-        role: Role,
-        _plant: BoxedPlant,
-    ) -> RobotResult<Option<InnerLoop>> {
-        voltages::inner_loop(self, level, role)
+    fn inner_loop(&self, level: &str, of: LevelPlant) -> RobotResult<Option<InnerLoop>> {
+        voltages::inner_loop(self, level, of.role)
     }
     /// An environment's rules: upright and still at the origin, with the LQ's own weights
     /// `q` in each plane (actions are wheel-speed references, not the LQ's input, so they
@@ -340,14 +335,9 @@ impl Fitting for BallbotExperiment {
     /// The planar model in the logged state on the physics' body and motors (their
     /// `physics.*` scales): the commanded model driven by the logged accelerations, or the
     /// model with drives by the logged motor voltages.
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &DVector<f64>,
-        _history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        match role {
-            Role::Model(_) => Ok(Some(Box::new(self.replay_model(x)?))),
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        match at.role {
+            Role::Model(_) => Ok(Some(Box::new(self.replay_model(at.x)?))),
             _ => Ok(None),
         }
     }
@@ -363,18 +353,5 @@ impl Fitting for BallbotExperiment {
     fn replayed_states(&self, role: Role) -> Option<Vec<bool>> {
         let states = (0..STATES.len()).map(|i| role == Role::Physics || i < 8);
         Some(states.collect())
-    }
-}
-
-impl Export for BallbotExperiment {
-    fn physics_urdf(&self) -> &UrdfModel {
-        &self.physics_urdf
-    }
-    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
-        BallbotExperiment::mjcf_options(self)
-    }
-    /// The motor drivers (speed PIDs and DC motors) and the push ([`super::engine`]).
-    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
-        Ok(Box::new(super::engine::BallbotStage::new(self)?))
     }
 }

@@ -2,7 +2,6 @@
 //! it, the LQR designed; its plants, controllers and twin.
 
 use super::controller::CascadedPid;
-use super::params::CART_JOINT;
 use super::plants::{model_link_poses, physics_cartpole, PhysicsCartPole};
 use super::scenario::{CartPoleScenario, ControllerKind};
 use nalgebra::{DMatrix, DVector, Isometry3, Translation3};
@@ -95,19 +94,6 @@ impl CartPoleExperiment {
             substeps: self.scenario.substeps,
             gravity: [0.0, 0.0, -self.scenario.gravity],
             fixed_root: true,
-            ..Default::default()
-        }
-    }
-
-    /// What the MJCF export adds to the URDF: the rail welded to the world, the force
-    /// on the cart's slider within the force limit, the scenario's substep and gravity.
-    pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
-        twinlab_sim::mjcf::MjcfOptions {
-            gravity: [0.0, 0.0, -self.scenario.gravity],
-            actuators: vec![twinlab_sim::mjcf::MjcfActuator::JointMotor {
-                joint: CART_JOINT.into(),
-                limit: self.scenario.force_limit,
-            }],
             ..Default::default()
         }
     }

@@ -7,6 +7,7 @@
 mod controller;
 pub mod excitation;
 mod experiment;
+mod export;
 mod params;
 mod plants;
 mod robot;

@@ -7,7 +7,6 @@ use super::scenario::{CartPoleScenario, RESET_RANGES};
 use super::summary::{summarise, summary_markdown};
 use super::sweeps::{evaluate, SweepSettings};
 use super::validation::{physics_linearization, report, seed_linearization};
-use nalgebra::DVector;
 use std::sync::Arc;
 use twinlab_lab::prelude::*;
 use twinlab_models::cartpole::CartPole;
@@ -200,19 +199,14 @@ impl Fitting for CartPoleExperiment {
     }
     /// The Rapier plant, or the nonlinear model on the physics' own body (so that the
     /// `physics.*` scales are the model's effective parameters), started from `x`.
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &DVector<f64>,
-        _history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        Ok(match role {
-            Role::Physics => Some(Box::new(self.physics_plant_at(x)?)),
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match at.role {
+            Role::Physics => Some(Box::new(self.physics_plant_at(at.x)?)),
             Role::Model(_) => {
                 let params = params_from_urdf(&self.physics_urdf, self.scenario.gravity)?;
                 let plant = twinlab_lab::twin::ModelPlant::new(
                     CartPole::new(params)?,
-                    x.clone(),
+                    at.x.clone(),
                     self.scenario.dt,
                     Box::new(|_| Vec::new()),
                 );
@@ -220,21 +214,5 @@ impl Fitting for CartPoleExperiment {
             }
             _ => None,
         })
-    }
-}
-
-impl Export for CartPoleExperiment {
-    fn physics_urdf(&self) -> &UrdfModel {
-        &self.physics_urdf
-    }
-    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
-        Ok(CartPoleExperiment::mjcf_options(self))
-    }
-    /// The joints' positions and velocities; the force straight to the export's motor.
-    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
-        Ok(Box::new(twinlab_lab::engine::JointSpaceStage::new(
-            &[super::CART_JOINT, super::POLE_JOINT],
-            1,
-        )))
     }
 }

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_control::PidGains;
 use twinlab_lab::env::ResetRange;
-use twinlab_lab::scenario::{check, check_finite, ScenarioError};
+use twinlab_lab::scenario::{check, check_factor, check_finite, check_in, ScenarioError};
 
 /// Which controller balances the pole.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -282,29 +282,19 @@ impl CartPoleScenario {
             ("physics.pole_mass_scale", p.pole_mass_scale),
             ("physics.pole_length_scale", p.pole_length_scale),
         ] {
-            check(
-                fin(v) && (0.1..=10.0).contains(&v),
-                key,
-                v,
-                "a factor from 0.1 to 10",
-            )?;
+            check_factor(key, v, 0.1, 10.0)?;
         }
         for (key, v) in [
             ("physics.cart_damping", p.cart_damping),
             ("physics.pole_damping", p.pole_damping),
         ] {
-            check(
-                fin(v) && (0.0..=100.0).contains(&v),
-                key,
-                v,
-                "0 to 100 (viscous friction)",
-            )?;
+            check_in(key, v, 0.0..=100.0, "0 to 100 (viscous friction)")?;
         }
         let e = &self.excitation;
-        check(
-            fin(e.amplitude) && (0.0..=1e3).contains(&e.amplitude),
+        check_in(
             "excitation.amplitude",
             e.amplitude,
+            0.0..=1e3,
             "0 to 1000 N",
         )?;
         check(

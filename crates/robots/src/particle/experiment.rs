@@ -55,19 +55,6 @@ impl ParticleExperiment {
         DVector::from_vec(vec![self.scenario.p0, self.scenario.v0])
     }
 
-    /// What the MJCF export adds to the URDF: the force on the slider within the force
-    /// limit, the scenario's substep.
-    pub fn mjcf_options(&self) -> twinlab_sim::mjcf::MjcfOptions {
-        let s = &self.scenario;
-        twinlab_sim::mjcf::MjcfOptions {
-            actuators: vec![twinlab_sim::mjcf::MjcfActuator::JointMotor {
-                joint: SLIDER.into(),
-                limit: s.force_limit,
-            }],
-            ..Default::default()
-        }
-    }
-
     /// The slider's travel from its origin to the rail's end (m): the smaller magnitude of
     /// the URDF joint's limits, infinite without limits.
     pub fn rail_limit(&self) -> f64 {

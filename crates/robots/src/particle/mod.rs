@@ -4,6 +4,7 @@
 
 mod controller;
 mod experiment;
+mod export;
 mod plants;
 mod robot;
 pub mod robustness;

@@ -189,31 +189,10 @@ impl Fitting for ParticleExperiment {
         &FIT_KEYS
     }
     /// The Rapier slider from a logged state.
-    fn replay_plant(
-        &self,
-        role: twinlab_lab::twin::Role,
-        x: &DVector<f64>,
-        _history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        Ok(match role {
-            twinlab_lab::twin::Role::Physics => Some(Box::new(self.physics_plant(x)?)),
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match at.role {
+            twinlab_lab::twin::Role::Physics => Some(Box::new(self.physics_plant(at.x)?)),
             _ => None,
         })
-    }
-}
-
-impl Export for ParticleExperiment {
-    fn physics_urdf(&self) -> &UrdfModel {
-        &self.physics_urdf
-    }
-    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
-        Ok(ParticleExperiment::mjcf_options(self))
-    }
-    /// The joints' positions and velocities; the force straight to the export's motor.
-    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
-        Ok(Box::new(twinlab_lab::engine::JointSpaceStage::new(
-            &[super::experiment::SLIDER],
-            1,
-        )))
     }
 }

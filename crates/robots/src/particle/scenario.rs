@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_lab::env::ResetRange;
-use twinlab_lab::scenario::{check, check_finite, ScenarioError};
+use twinlab_lab::scenario::{check, check_factor, check_finite, check_in, ScenarioError};
 
 /// Constant force or PD move.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -105,19 +105,9 @@ impl ParticleScenario {
         let fin = |v: f64| v.is_finite();
         twinlab_lab::scenario_timing!(self).check()?;
         let m = self.physics.mass_scale;
-        check(
-            fin(m) && (0.01..=100.0).contains(&m),
-            "physics.mass_scale",
-            m,
-            "a factor from 0.01 to 100",
-        )?;
+        check_factor("physics.mass_scale", m, 0.01, 100.0)?;
         let c = self.physics.damping;
-        check(
-            fin(c) && (0.0..=1e3).contains(&c),
-            "physics.damping",
-            c,
-            "0 to 1000 N·s/m",
-        )?;
+        check_in("physics.damping", c, 0.0..=1e3, "0 to 1000 N·s/m")?;
         for (k, v) in [
             ("force", self.force),
             ("target", self.target),

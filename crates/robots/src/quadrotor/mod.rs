@@ -10,6 +10,7 @@ pub mod controller;
 pub mod delay;
 pub mod engine;
 pub mod experiment;
+mod export;
 pub mod first_guess;
 pub mod flight_log;
 pub mod flight_samples;

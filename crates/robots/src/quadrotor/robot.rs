@@ -314,13 +314,8 @@ impl Environment for QuadrotorExperiment {
     fn action_levels(&self) -> &'static [ActionLevel] {
         &[RATE_LEVEL]
     }
-    fn inner_loop(
-        &self,
-        level: &str,
-        _role: Role,
-        plant: BoxedPlant,
-    ) -> RobotResult<Option<InnerLoop>> {
-        rates::inner_loop(self, level, plant)
+    fn inner_loop(&self, level: &str, of: LevelPlant) -> RobotResult<Option<InnerLoop>> {
+        rates::inner_loop(self, level, of.plant)
     }
     /// An environment's rules: hold the start of the mission level and still, at the hover
     /// thrust `m g / 4` per rotor (weights 1 on position, 0.1 on velocity, 1 on the
@@ -366,14 +361,9 @@ impl Fitting for QuadrotorExperiment {
     }
     /// The Rapier plant from a logged state, its rotors' drive primed with the logged
     /// commands before it.
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &nalgebra::DVector<f64>,
-        history: &[nalgebra::DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        Ok(match role {
-            Role::Physics => Some(Box::new(self.physics_from_state(x, history)?)),
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        Ok(match at.role {
+            Role::Physics => Some(Box::new(self.physics_from_state(at.x, at.history)?)),
             _ => None,
         })
     }
@@ -392,19 +382,5 @@ impl Fitting for QuadrotorExperiment {
     ) -> Vec<(String, f64)> {
         let steps = self.timing().physics_steps_per_control();
         super::first_guess::first_guess(self, &log.slice(fitted), steps, keys)
-    }
-}
-
-impl Export for QuadrotorExperiment {
-    fn physics_urdf(&self) -> &UrdfModel {
-        &self.physics_urdf
-    }
-    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
-        Ok(QuadrotorExperiment::mjcf_options(self))
-    }
-    /// The rotors' drive, rotor drag and the yaw torque beyond the export's gear
-    /// ([`super::engine`]).
-    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
-        Ok(Box::new(super::engine::QuadrotorStage::new(self)?))
     }
 }

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 use twinlab_lab::env::ResetRange;
-use twinlab_lab::scenario::{check, ScenarioError};
+use twinlab_lab::scenario::{check, check_factor, check_in, ScenarioError};
 use twinlab_lab::Timing;
 
 /// Which reference the cascade flies.
@@ -215,10 +215,10 @@ impl QuadrotorScenario {
             s.height,
             "|height| <= 100 m",
         )?;
-        check(
-            fin(s.gravity) && (0.0..=100.0).contains(&s.gravity),
+        check_in(
             "gravity",
             s.gravity,
+            0.0..=100.0,
             "0 <= gravity <= 100 m/s^2",
         )?;
         for (key, v) in [("eight_a", s.eight_a), ("eight_b", s.eight_b)] {
@@ -229,12 +229,7 @@ impl QuadrotorScenario {
                 "a half-axis |value| <= 100 m",
             )?;
         }
-        check(
-            fin(s.latency) && (0.0..=1.0).contains(&s.latency),
-            "latency",
-            s.latency,
-            "0 <= latency <= 1 s",
-        )?;
+        check_in("latency", s.latency, 0.0..=1.0, "0 <= latency <= 1 s")?;
         check(
             fin(s.ghost_offset) && s.ghost_offset.abs() <= 100.0,
             "ghost_offset",
@@ -254,12 +249,7 @@ impl QuadrotorScenario {
             ("physics.thrust_scale", ph.thrust_scale),
             ("physics.time_constant_scale", ph.time_constant_scale),
         ] {
-            check(
-                fin(v) && (0.1..=10.0).contains(&v),
-                key,
-                v,
-                "a factor from 0.1 to 10",
-            )?;
+            check_factor(key, v, 0.1, 10.0)?;
         }
         for (i, v) in ph.drag_scale.iter().enumerate() {
             check(
@@ -269,12 +259,7 @@ impl QuadrotorScenario {
                 "a factor from 0 to 10",
             )?;
         }
-        check(
-            fin(ph.kh_scale) && (0.0..=10.0).contains(&ph.kh_scale),
-            "physics.kh_scale",
-            ph.kh_scale,
-            "a factor from 0 to 10",
-        )?;
+        check_factor("physics.kh_scale", ph.kh_scale, 0.0, 10.0)?;
         check(
             fin(s.eight_laps) && s.eight_laps >= 1.0 && s.eight_laps <= 100.0,
             "eight_laps",

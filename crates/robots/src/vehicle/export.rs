@@ -5,12 +5,16 @@
 
 use super::experiment::VehicleExperiment;
 use super::plants::{REAR_WHEELS, STEER};
-use twinlab_lab::RobotError;
+use twinlab_lab::prelude::{Export, RobotResult};
 use twinlab_sim::mjcf::{MjcfActuator, MjcfFloor, MjcfOptions};
+use twinlab_sim::UrdfModel;
 
-impl VehicleExperiment {
+impl Export for VehicleExperiment {
+    fn physics_urdf(&self) -> &UrdfModel {
+        &self.urdf
+    }
     /// The MuJoCo export's options (module docs).
-    pub fn mjcf_options(&self) -> Result<MjcfOptions, RobotError> {
+    fn mjcf_options(&self) -> RobotResult<MjcfOptions> {
         let s = &self.scenario;
         let motor = |joint: &str, limit: f64| MjcfActuator::JointMotor {
             joint: joint.into(),
@@ -31,5 +35,9 @@ impl VehicleExperiment {
             floor: Some(MjcfFloor::default()),
             ..Default::default()
         })
+    }
+    /// The steering servo and the rear drive ([`super::engine`]).
+    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
+        Ok(Box::new(super::engine::VehicleStage::new(self)))
     }
 }

@@ -189,23 +189,18 @@ impl Fitting for VehicleExperiment {
     }
     /// The Rapier car at rest on pose `x` (its start, settling onto its tyres as a run's
     /// does; only from the log's start, [`Robot::replay_start`]).
-    fn replay_plant(
-        &self,
-        role: Role,
-        x: &DVector<f64>,
-        history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        match role {
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        match at.role {
             Role::Physics => {
-                if !history.is_empty() {
+                if !at.history.is_empty() {
                     return Err(RobotError::Config(format!(
                         "the vehicle's physics replays only from rest at the log's start, not after {} logged commands",
-                        history.len()
+                        at.history.len()
                     )));
                 }
                 let mut car =
                     PhysicsVehicle::new(self.urdf.clone(), &self.scenario, self.geometry)?;
-                car.place_at_rest(x[0], x[1], x[2]);
+                car.place_at_rest(at.x[0], at.x[1], at.x[2]);
                 Ok(Some(Box::new(car)))
             }
             _ => Ok(None),
@@ -224,18 +219,5 @@ impl Fitting for VehicleExperiment {
             },
             _ => ReplayStart::AnyLoggedState,
         }
-    }
-}
-
-impl Export for VehicleExperiment {
-    fn physics_urdf(&self) -> &UrdfModel {
-        &self.urdf
-    }
-    fn mjcf_options(&self) -> RobotResult<twinlab_sim::mjcf::MjcfOptions> {
-        VehicleExperiment::mjcf_options(self)
-    }
-    /// The steering servo and the rear drive ([`super::engine`]).
-    fn engine_stage(&self) -> RobotResult<Box<dyn twinlab_lab::engine::EngineStage>> {
-        Ok(Box::new(super::engine::VehicleStage::new(self)))
     }
 }

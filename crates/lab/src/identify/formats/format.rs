@@ -34,8 +34,10 @@ pub trait LogFormat: Send + Sync {
     /// Whether the file at `path`, whose first bytes are `head`, is of this format.
     fn claims(&self, path: &Path, head: &[u8]) -> bool;
     /// Whether its logs hold the robot's own signals ([`LogContents::Signals`]), replayed
-    /// against a plant, rather than topics for an equation-error fit.
-    fn replays(&self) -> bool;
+    /// against a plant (the default), rather than topics for an equation-error fit.
+    fn replays(&self) -> bool {
+        true
+    }
     /// Reads the file: the robot's signals or the log's topics.
     fn read(&self, path: &Path, signals: &Signals<'_>) -> Result<LogContents, LogError>;
 }

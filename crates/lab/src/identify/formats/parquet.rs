@@ -20,17 +20,11 @@ impl LogFormat for Parquet {
     fn claims(&self, _path: &Path, head: &[u8]) -> bool {
         head.starts_with(b"PAR1")
     }
-    fn replays(&self) -> bool {
-        true
-    }
     fn read(&self, path: &Path, signals: &Signals<'_>) -> Result<LogContents, LogError> {
         use arrow::array::{Array, Float64Array};
         use arrow::datatypes::DataType;
         use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-        let read = |message: String| LogError::Read {
-            path: path.to_path_buf(),
-            message,
-        };
+        let read = LogError::reading(path);
         let file = std::fs::File::open(path).map_err(|e| read(e.to_string()))?;
         let builder =
             ParquetRecordBatchReaderBuilder::try_new(file).map_err(|e| read(e.to_string()))?;

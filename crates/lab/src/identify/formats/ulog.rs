@@ -45,10 +45,8 @@ impl LogFormat for Ulog {
         false
     }
     fn read(&self, path: &Path, _signals: &Signals<'_>) -> Result<LogContents, LogError> {
-        let read = |message: String| LogError::Read {
-            path: path.to_path_buf(),
-            message: format!("not a readable ULog: {message}"),
-        };
+        let unreadable = LogError::reading(path);
+        let read = |message: String| unreadable(format!("not a readable ULog: {message}"));
         let text = path
             .to_str()
             .ok_or_else(|| read("the path is not UTF-8".into()))?;
