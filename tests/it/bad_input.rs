@@ -193,6 +193,18 @@ fn bad_scenario_values_are_rejected_with_the_key_and_range() {
             "{assignment}: `{msg}`"
         );
     }
+    // A control period changed alone leaves the record period a fraction of it: the message
+    // names both keys and says which to change.
+    let sc = apply_override(&base, "control_period=0.02").unwrap();
+    let msg = CartPoleExperiment::build(sc).err().unwrap().to_string();
+    assert!(
+        msg.contains("`record_period` = 0.01") && msg.contains("control_period = 0.02"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("needs its record_period changed with it"),
+        "{msg}"
+    );
     // A huge value is echoed in scientific notation, not as its 301 digits.
     let sc = apply_override(&base, "initial.theta=1e300").unwrap();
     let msg = CartPoleExperiment::build(sc).err().unwrap().to_string();
@@ -866,6 +878,22 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
             .join("\n")
     );
     let short = lines[..4].join("\n");
+    let ragged: Vec<String> = (lines.iter().enumerate())
+        .map(|(k, l)| match k {
+            100 => l.split(',').take(5).collect::<Vec<_>>().join(","),
+            _ => l.to_string(),
+        })
+        .collect();
+    let duplicated = lines[0].replace("linear.force", "physics.force");
+    let duplicated = [duplicated.as_str()]
+        .into_iter()
+        .chain(lines[1..].iter().copied());
+    let duplicated: Vec<&str> = duplicated.collect();
+    // Every other row: how a run past the bound on kept ticks writes its tables.
+    let thinned: Vec<&str> = (lines.iter().enumerate())
+        .filter(|(k, _)| *k == 0 || k % 2 == 1)
+        .map(|(_, l)| *l)
+        .collect();
     let write = |name: &str, body: String| {
         let p = dir.path().join(name);
         std::fs::write(&p, body + "\n").unwrap();
@@ -973,6 +1001,48 @@ fn identify_refuses_bad_logs_naming_file_and_column_or_row() {
             vec![
                 "short.csv: 3 samples".into(),
                 "more residuals than unknowns".into(),
+            ],
+        ),
+        (
+            write("empty.csv", String::new()),
+            keys,
+            vec![
+                "empty.csv: no column `t`".into(),
+                "(the file is empty)".into(),
+            ],
+        ),
+        (
+            write("header_only.csv", lines[0].to_string()),
+            keys,
+            vec![
+                "header_only.csv: 0 samples".into(),
+                "a fit needs at least 2".into(),
+            ],
+        ),
+        (
+            write("ragged.csv", ragged.join("\n")),
+            keys,
+            vec![format!(
+                "ragged.csv: row 101 has 5 cells, the header has {}",
+                header.len()
+            )],
+        ),
+        (
+            write("duplicated.csv", duplicated.join("\n")),
+            keys,
+            vec![format!(
+                "duplicated.csv: columns {} and {} are all `physics.force`",
+                force + 1,
+                header.iter().position(|c| *c == "linear.force").unwrap() + 1
+            )],
+        ),
+        (
+            write("thinned.csv", thinned.join("\n")),
+            keys,
+            vec![
+                "thinned.csv: samples every 0.02 s (row 3), 2 times the control period".into(),
+                "thinned".into(),
+                "--whole".into(),
             ],
         ),
         (

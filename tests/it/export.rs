@@ -463,7 +463,7 @@ fn integrated_step<R: twinlab::lab::Robot>() -> f64 {
 }
 
 #[test]
-fn every_export_steps_at_the_step_the_engine_integrates() {
+fn every_export_steps_at_the_step_the_engine_integrates_on_rapiers_friction_cone() {
     use twinlab::robots::{ballbot, cartpole, particle, quadrotor, vehicle};
     for (robot, engine_step) in [
         (
@@ -489,6 +489,9 @@ fn every_export_steps_at_the_step_the_engine_integrates() {
             .expect("an <option> element");
         let timestep: f64 = option.attribute("timestep").unwrap().parse().unwrap();
         println!("{robot}: export timestep {timestep}, engine step {engine_step}");
+        // Rapier caps a contact's tangential impulse at μ times its normal one, a friction
+        // circle: MuJoCo's elliptic cone, not its default pyramid (μN/√2 on the diagonals).
+        assert_eq!(option.attribute("cone"), Some("elliptic"), "{robot}");
         // The engine keeps dt in f32: equal to its rounding (6e-8 relative).
         assert!(
             (timestep - engine_step).abs() <= 1e-7 * engine_step,

@@ -64,12 +64,32 @@ fn a_real_hexarotor_flight_gives_its_thrust_slope_and_hover_command_and_flags_th
     assert_eq!(p("thrust_curve.quadratic_over_mass")["identifiable"], false);
     let slope = p("thrust_curve.linear_over_mass");
     assert_eq!(slope["identifiable"], true);
-    let hover = p("hover_command")["fitted"].as_f64().unwrap();
-    let flown = p("hover_command")["nominal"].as_f64().unwrap();
-    assert!(
-        (hover - flown).abs() < 0.1,
-        "hover {hover} vs flown {flown}"
+    let hover = p("hover_command");
+    let (fitted, flown) = (
+        hover["fitted"].as_f64().unwrap(),
+        hover["nominal"].as_f64().unwrap(),
     );
+    assert!(
+        (fitted - flown).abs() < 0.1,
+        "hover {fitted} vs flown {flown}"
+    );
+    // Its interval is the slope's, carried through g / (6 slope) (the delta method).
+    let within = |p: &serde_json::Value, v: f64| {
+        let i = &p["interval"];
+        i[0].as_f64().unwrap() <= v && v <= i[1].as_f64().unwrap()
+    };
+    assert_eq!(hover["identifiable"], true);
+    assert!(
+        within(&hover, fitted) && hover["std_error"].as_f64().unwrap() > 0.0,
+        "{hover}"
+    );
+    // What today's fit of this log says, pinned: 33 airborne samples (0.3 m clear of the
+    // ground; counting the take-off's ground contact too gives 48), a slope of 2.818 within
+    // its interval (the contact's samples move it to 2.960, outside), and a latency the log
+    // cannot pin down (at the end of its grid).
+    assert_eq!(report["samples"], serde_json::json!([23, 10]));
+    assert!(within(&slope, 2.818), "{slope}");
+    assert_eq!(p("latency")["identifiable"], false);
     // It never flies sideways faster than 0.2 m/s: horizontal drag is not in this log.
     for axis in ["drag.x_per_mass", "drag.y_per_mass"] {
         assert_eq!(p(axis)["identifiable"], false, "{axis}");

@@ -52,3 +52,26 @@ fn a_run_past_the_bound_keeps_every_second_tick_as_an_unthinned_run_computed_it(
         }
     }
 }
+
+/// `twinlab run --whole` keeps every tick past the bound: its CSV has all 140,001 rows,
+/// where the same run without it has every second one.
+#[test]
+fn a_whole_run_past_the_bound_writes_every_tick() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = |whole: bool| {
+        let csv = dir.path().join(format!("whole_{whole}.csv"));
+        let mut cmd = crate::common::twinlab(["run", "particle", "--duration", "140", "--csv"])
+            .arg(&csv)
+            .arg("--out")
+            .arg(dir.path().join("run.rrd"));
+        if whole {
+            cmd = cmd.arg("--whole");
+        }
+        cmd.ok();
+        crate::common::csv_column(&csv, "t")
+    };
+    let whole = rows(true);
+    assert_eq!(whole.len(), 140_001);
+    assert!(whole.windows(2).all(|w| (w[1] - w[0] - 1e-3).abs() < 1e-9));
+    assert_eq!(rows(false).len(), 70_001);
+}

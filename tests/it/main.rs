@@ -16,6 +16,7 @@ mod determinism;
 mod engine_stage;
 mod env;
 mod export;
+mod fit_termination;
 mod identify;
 mod identify_ulog;
 mod import_graph;

@@ -16,6 +16,8 @@ pub enum History {
         /// The most samples held at once.
         max: usize,
     },
+    /// Every tick, however long the run (memory grows with its duration).
+    Whole,
 }
 
 /// The bound a run keeps by default: 131,072 control ticks (2¹⁷), 22 min of a cart-pole
@@ -106,6 +108,7 @@ impl Thinning {
     pub fn admit(&mut self, step: usize, last: bool) -> Keep {
         let max = match self.history {
             History::Latest => return Keep::ReplaceAll,
+            History::Whole => return Keep::Push,
             // Even, so that the tick that finds the store full is on the coarser grid too.
             History::Bounded { max } => max.max(2).next_multiple_of(2),
         };
@@ -182,6 +185,19 @@ mod tests {
             thinning.admit(step, step == 9).apply(&mut series, step);
         }
         assert_eq!(series, [9]);
+    }
+
+    #[test]
+    fn the_whole_history_keeps_every_tick_past_any_bound() {
+        let mut thinning = Thinning::new(History::Whole);
+        let mut series = Vec::new();
+        let ticks = 3 * DEFAULT_KEPT_TICKS;
+        for step in 0..=ticks {
+            thinning.admit(step, step == ticks).apply(&mut series, step);
+        }
+        assert_eq!(series.len(), ticks + 1);
+        assert!(series.iter().enumerate().all(|(k, s)| k == *s));
+        assert_eq!(thinning.stride(), 1);
     }
 
     #[test]

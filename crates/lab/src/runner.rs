@@ -98,8 +98,8 @@ pub fn run<R: Robot>(robot: &R, recorder: Option<&Recorder>) -> Result<Run, Robo
     run_keeping(robot, recorder, crate::history::History::default())
 }
 
-/// [`run`], its members keeping the ticks `history` says (every tick with `History::Bounded
-/// { max: usize::MAX }`: a long run's tables whole, memory growing with the duration).
+/// [`run`], its members keeping the ticks `history` says (every tick with `History::Whole`:
+/// a long run's tables whole, memory growing with the duration).
 pub fn run_keeping<R: Robot>(
     robot: &R,
     recorder: Option<&Recorder>,

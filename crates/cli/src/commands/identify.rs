@@ -122,8 +122,7 @@ impl IdentifyArgs {
             Some(r) if !r.termination.converged() && !self.accept_unconverged => {
                 let ended = r.termination.describe(r.iterations);
                 Err(NotConverged(format!(
-                    "the fit {} (its report, which identifies no key, is {}); --max-iterations to let it go on, or --accept-unconverged to keep it as it is",
-                    ended.trim_start_matches("did not converge: "),
+                    "the fit {ended} (its report, which identifies no key, is {}); --max-iterations to let it go on, or --accept-unconverged to keep it as it is",
                     self.out.join("index.md").display()
                 ))
                 .into())

@@ -73,7 +73,7 @@ impl RunArgs {
         let _scope = twinlab_lab::twin::simulating();
         eprintln!("run: {name}, recording into {}", out.display());
         let history = match self.whole {
-            true => twinlab_lab::history::History::Bounded { max: usize::MAX },
+            true => twinlab_lab::history::History::Whole,
             false => twinlab_lab::history::History::default(),
         };
         let result = robot.run_keeping(&sc, Some(&out), history)?;

@@ -120,16 +120,14 @@ impl<R: Robot> Problem<'_, R> {
 #[cfg(test)]
 mod tests {
     use super::super::segments::{segments, Segment};
-    use super::super::test_robot::{log_of, problem, scenario};
+    use super::super::test_robot::{log_of, problem};
 
     /// The analytic replay is smooth in its start: replays a thousandth of the noise apart
     /// stay a thousandth of the noise apart, and the start states take the difference up, so
     /// the floor adds next to nothing to the mass's uncertainty.
     #[test]
     fn a_smooth_replay_has_a_floor_of_a_thousandth_of_the_noise() {
-        let log = log_of(2.0, 0.0, 1);
-        let base = scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 0.0, 1), 1);
         for segs in [vec![Segment { start: 0, end: 100 }], segments(0..100, 25)] {
             let mut values = vec![2.0];
             values.extend(p.start_states(&segs));

@@ -148,20 +148,17 @@ pub fn scores<R: Robot>(
 #[cfg(test)]
 mod tests {
     use super::super::segments::segments;
-    use super::super::test_robot::{force, Mass, DT};
-    use super::super::test_robot::{log_of, problem, scenario, SAMPLES};
-    use super::super::{identify, log::Log, Settings};
+    use super::super::test_robot::{log_of, log_switching, problem, Mass, SAMPLES};
+    use super::super::{identify, Settings};
     use super::*;
-    use crate::prelude::Plant as _;
 
     /// The held-out samples are the ones scored: their times are those of the held-out
     /// segments' samples after each start, and the true mass predicts them to the noise
     /// while a wrong one does not.
     #[test]
     fn the_scored_samples_are_the_held_out_ones_and_the_truth_scores_best() {
-        let log = log_of(2.0, 1e-3, 1);
-        let base = scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 1e-3, 1), 1);
+        let log = p.log;
         let held = HeldOut {
             segments: segments(100..SAMPLES, 50),
             scored_from: None,
@@ -187,28 +184,7 @@ mod tests {
     #[test]
     fn a_held_out_part_from_another_physics_scores_worse_than_the_fitted_part() {
         let (n, switch) = (400, 280);
-        let mut plant = Mass { mass: 2.0 }.replay(&DVector::zeros(2));
-        let mut log = Log {
-            source: "switch.csv".into(),
-            t: Vec::new(),
-            x: Vec::new(),
-            u: Vec::new(),
-            measured: vec![true, true],
-            own_layout: false,
-        };
-        for k in 0..n {
-            if k == switch {
-                plant = Mass { mass: 4.0 }.replay(&plant.state());
-            }
-            let t = k as f64 * DT;
-            let u = DVector::from_element(1, force(t));
-            log.t.push(t);
-            log.x.push(plant.state());
-            log.u.push(u.clone());
-            plant.set_input(&u);
-            plant.step();
-        }
-        log.add_noise(1e-3, 5);
+        let log = log_switching(2.0, (switch, 4.0), n, 1e-3, 5);
         let settings = Settings {
             keys: vec!["mass".into()],
             segment: 1.0,

@@ -268,7 +268,7 @@ impl<R: Robot> Problem<'_, R> {
 #[cfg(test)]
 mod tests {
     use super::super::segments::segments;
-    use super::super::test_robot::{log_of, problem, scenario};
+    use super::super::test_robot::{log_of, problem};
     use super::*;
 
     /// The normal equations against a Jacobian taken by hand: each key's column a central
@@ -276,9 +276,7 @@ mod tests {
     /// laid out whole; `U`, `W_s`, `V_s` and the gradient must be its blocks.
     #[test]
     fn the_normal_equations_are_the_blocks_of_the_whole_jacobian() {
-        let log = log_of(2.0, 1e-3, 1);
-        let base = scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 1e-3, 1), 1);
         let segs = segments(0..60, 20);
         let mut values = vec![1.8];
         values.extend(p.start_states(&segs));

@@ -95,22 +95,26 @@ impl Ended {
 
     /// One line for people.
     pub fn describe(&self, iterations: usize) -> String {
+        let n = match iterations {
+            1 => "1 iteration".to_string(),
+            n => format!("{n} iterations"),
+        };
         match self {
             Ended::Converged(Criterion::Cost) => format!(
-                "converged in {iterations} iterations: the cost changed by less than {CHI2_TOL} of the residual variance"
+                "converged in {n}: the cost changed by less than {CHI2_TOL} of the residual variance"
             ),
-            Ended::Converged(Criterion::Step) => format!(
-                "converged in {iterations} iterations: the step fell below {XTOL:e} of the unknowns"
-            ),
-            Ended::Converged(Criterion::Gradient) => format!(
-                "converged in {iterations} iterations: the gradient vanished (cosine below {GTOL:e})"
-            ),
-            Ended::IterationLimit => {
-                format!("did not converge: it stopped at the iteration limit, {iterations} iterations")
+            Ended::Converged(Criterion::Step) => {
+                format!("converged in {n}: the step fell below {XTOL:e} of the unknowns")
             }
-            Ended::NoProgress => format!(
-                "did not converge: after {iterations} iterations no step lowered the cost any more"
-            ),
+            Ended::Converged(Criterion::Gradient) => {
+                format!("converged in {n}: the gradient vanished (cosine below {GTOL:e})")
+            }
+            Ended::IterationLimit => {
+                format!("did not converge: it stopped at the iteration limit, after {n}")
+            }
+            Ended::NoProgress => {
+                format!("did not converge: after {n} no step lowered the cost any more")
+            }
         }
     }
 }

@@ -6,7 +6,7 @@
 //! (1-based: in a CSV the header is row 1, in Parquet the first record is).
 
 use nalgebra::DVector;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// A log: times, the inputs applied (held from each sample to the next) and the measured
 /// states (NaN where a state was not measured).
@@ -168,8 +168,8 @@ pub enum LogError {
     /// twinlab's own log of a long run, whose tables keep one control tick in `stride`.
     #[error(
         "{path}: samples every {found} s (row {row}), {stride} times the control period \
-        {expected} s: the run that wrote this log was longer than {kept} control ticks, and its \
-        tables keep one tick in {stride} (its summary says `thinned`); write the log whole with \
+        {expected} s, as the tables of a run longer than {kept} control ticks are thinned (one \
+        tick in {stride} kept; its summary says `thinned`); write the log whole with \
         `twinlab run … --whole` (or `twinlab.run(…, whole=True)`)"
     )]
     Thinned {
@@ -198,6 +198,16 @@ pub enum LogError {
         /// The control period (s).
         expected: f64,
     },
+}
+
+impl LogError {
+    /// The error of a file at `path` that cannot be read, for each `message`.
+    pub fn reading(path: &Path) -> impl Fn(String) -> LogError + '_ {
+        move |message| LogError::Read {
+            path: path.to_path_buf(),
+            message,
+        }
+    }
 }
 
 impl Log {

@@ -264,16 +264,15 @@ pub fn search<R: Robot>(
 #[cfg(test)]
 mod tests {
     use super::super::segments::segments;
-    use super::super::test_robot::{log_of, problem, scenario};
+    use super::super::test_robot::{log_of, problem};
     use super::*;
 
     /// From a mass 2.5 times too small, Levenberg–Marquardt finds the log's 2 kg within the
     /// noise's reach (1 mm on 200 samples: the mass's standard error is about 1e-3).
     #[test]
     fn levenberg_marquardt_finds_the_mass_of_a_noisy_log() {
-        let log = log_of(2.0, 1e-3, 1);
-        let base = scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 1e-3, 1), 1);
+        let log = p.log;
         let train = segments(0..log.len(), 50);
         let mut values = vec![0.8];
         values.extend(p.start_states(&train));
@@ -295,9 +294,7 @@ mod tests {
     /// level's centre, and keeps the start where no point beats it.
     #[test]
     fn the_grid_search_zooms_in_on_the_least_cost() {
-        let log = log_of(2.0, 0.0, 1);
-        let base = scenario();
-        let p = problem(&base, &log, 1);
+        let p = problem(log_of(2.0, 0.0, 1), 1);
         let segs = [Segment { start: 0, end: 100 }];
         let mut values = vec![5.0];
         values.extend(p.start_states(&segs));

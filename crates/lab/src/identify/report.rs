@@ -293,7 +293,12 @@ impl Report {
         md += &"---|".repeat(correlated);
         md += "\n";
         for (p, row) in self.parameters.iter().zip(&self.correlation) {
-            let cells = row.iter().map(|c| format!("{c:.3}")).collect::<Vec<_>>();
+            // A key with no estimate (not fitted) has no correlation: a dash, not NaN.
+            let cell = |c: &f64| match c.is_finite() {
+                true => format!("{c:.3}"),
+                false => "—".to_string(),
+            };
+            let cells = row.iter().map(cell).collect::<Vec<_>>();
             md += &format!("| `{}` | {} |\n", p.key, cells.join(" | "));
         }
         md
@@ -376,5 +381,45 @@ impl Report {
             );
         }
         md
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::test_robot::{log_of, scenario, Mass};
+    use super::super::{identify, Settings};
+    use super::*;
+
+    fn fit(max_iterations: usize) -> Report {
+        let log = log_of(2.0, 1e-3, 3);
+        let settings = Settings {
+            keys: vec!["mass".into()],
+            max_iterations,
+            ..Default::default()
+        };
+        identify::<Mass>(&scenario(), &log, &settings, &mut |_| {}).unwrap()
+    }
+
+    /// A converged fit's report says how it ended in its header and its JSON; one cut at
+    /// the iteration limit says so in its first lines, and its key's reason says why it is
+    /// not identified.
+    #[test]
+    fn the_report_says_how_the_fit_ended_and_warns_at_the_top_when_it_did_not_converge() {
+        let done = fit(50);
+        let md = done.markdown(Path::new("mass.csv"), "twinlab identify mass");
+        assert!(md.contains("the fit converged in"), "{md}");
+        assert!(!md.contains("did not converge"), "{md}");
+        let json = serde_json::to_value(&done).unwrap();
+        assert_eq!(json["termination"]["ended"], "converged", "{json}");
+        let cut = fit(0);
+        let md = cut.markdown(Path::new("mass.csv"), "twinlab identify mass");
+        let top = md.lines().take(6).collect::<Vec<_>>().join("\n");
+        assert!(top.contains("**The fit did not converge**"), "{md}");
+        assert!(
+            md.contains("not identified: the fit stopped at the iteration limit"),
+            "{md}"
+        );
+        let json = serde_json::to_value(&cut).unwrap();
+        assert_eq!(json["termination"]["ended"], "iteration_limit", "{json}");
     }
 }

@@ -4,7 +4,7 @@
 
 use super::log::Log;
 use super::problem::Problem;
-use crate::capabilities::{Capabilities, Fitting};
+use crate::capabilities::{Capabilities, Fitting, ReplayAt};
 use crate::prelude::*;
 use crate::twin::{Member, ModelPlant};
 use nalgebra::{DMatrix, DVector};
@@ -100,13 +100,8 @@ impl Fitting for Mass {
     fn fit_keys(&self) -> &'static [FitKey] {
         &KEYS
     }
-    fn replay_plant(
-        &self,
-        _role: Role,
-        x: &DVector<f64>,
-        _history: &[DVector<f64>],
-    ) -> RobotResult<Option<BoxedPlant>> {
-        self.plant(x).map(Some)
+    fn replay_plant(&self, at: ReplayAt<'_>) -> RobotResult<Option<BoxedPlant>> {
+        self.plant(at.x).map(Some)
     }
 }
 
@@ -118,7 +113,20 @@ pub fn force(t: f64) -> f64 {
 /// A log of the mass `mass` from rest under [`force`], with white noise of `sigma` on both
 /// states drawn from `seed`.
 pub fn log_of(mass: f64, sigma: f64, seed: u64) -> Log {
-    let mut plant = Mass { mass }.plant(&DVector::zeros(2)).unwrap();
+    log_switching(mass, (SAMPLES, mass), SAMPLES, sigma, seed)
+}
+
+/// A log of `samples` samples of the mass `before` from rest under [`force`], which becomes
+/// the mass `after.1` (its state kept) from sample `after.0` on; white noise of `sigma` on
+/// both states drawn from `seed`.
+pub fn log_switching(
+    before: f64,
+    after: (usize, f64),
+    samples: usize,
+    sigma: f64,
+    seed: u64,
+) -> Log {
+    let mut plant = Mass { mass: before }.replay(&DVector::zeros(2));
     let mut log = Log {
         source: "mass.csv".into(),
         t: Vec::new(),
@@ -127,7 +135,10 @@ pub fn log_of(mass: f64, sigma: f64, seed: u64) -> Log {
         measured: vec![true, true],
         own_layout: false,
     };
-    for k in 0..SAMPLES {
+    for k in 0..samples {
+        if k == after.0 {
+            plant = Mass { mass: after.1 }.replay(&plant.state());
+        }
         let t = k as f64 * DT;
         let u = DVector::from_element(1, force(t));
         log.t.push(t);
@@ -147,12 +158,14 @@ pub fn scenario() -> toml::Value {
     toml::Value::try_from(Mass::default()).unwrap()
 }
 
-/// The problem of fitting the mass to `log`, residuals at every `stride`-th sample, with
-/// noise levels of 1e-3 (the log's own, for a noise-free one, would be the integrator's).
-pub fn problem<'a>(base: &'a toml::Value, log: &'a Log, stride: usize) -> Problem<'a, Mass> {
+/// The problem of fitting the mass to `log` from the default scenario, residuals at every
+/// `stride`-th sample, with noise levels of 1e-3 (the log's own, for a noise-free one, would
+/// be the integrator's). The log and the scenario are leaked, so that the problem outlives
+/// the test's borrows: a few kilobytes per test.
+pub fn problem(log: Log, stride: usize) -> Problem<'static, Mass> {
     Problem {
-        base,
-        log,
+        base: Box::leak(Box::new(scenario())),
+        log: Box::leak(Box::new(log)),
         measured: vec![true, true],
         keys: vec!["mass".into()],
         role: Role::Physics,

@@ -174,7 +174,7 @@ mod tests {
     use super::super::optimizer::{search, Plan};
     use super::super::segments::segments;
     use super::super::settings::Keys;
-    use super::super::test_robot::{log_of, problem, scenario, SAMPLES};
+    use super::super::test_robot::{log_of, problem, SAMPLES};
     use super::*;
     use crate::fit_key::ReplayStart;
 
@@ -185,7 +185,6 @@ mod tests {
     /// about two thirds.
     #[test]
     fn intervals_widen_with_the_residual_variance_when_the_noise_is_twice_the_weights() {
-        let base = scenario();
         let keys = Keys {
             names: vec!["mass".into()],
             bounds: vec![[0.1, 10.0]],
@@ -196,8 +195,7 @@ mod tests {
         let mut covered = 0;
         let mut variances = Vec::new();
         for seed in 1..=40 {
-            let log = log_of(2.0, 2e-3, seed);
-            let p = problem(&base, &log, 1);
+            let p = problem(log_of(2.0, 2e-3, seed), 1);
             let dof = p.block_rows(&train).iter().sum::<usize>() - 1 - 2 * train.len();
             let plan = Plan {
                 train: &train,

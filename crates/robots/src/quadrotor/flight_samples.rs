@@ -141,3 +141,100 @@ pub fn command_sums(s: &Samples, t: f64, tau: f64) -> (f64, f64) {
     }
     (s2, s1)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+    use twinlab_lab::identify::formats::topics::Topic;
+
+    /// A take-off as a PX4 log's topics at 100 Hz: on the ground (landed, 0 m) until 1 s,
+    /// motors idle until 0.5 s then at 0.5, the land detector clearing at 1 s, and the body
+    /// climbing at 0.5 m/s from 1 s (NED: `z` falls), hovering level.
+    fn take_off() -> Topics {
+        let t: Vec<f64> = (0..300).map(|k| k as f64 * 0.01).collect();
+        let us: Vec<f64> = t.iter().map(|t| t * 1e6).collect();
+        let series = |f: &dyn Fn(f64) -> f64| t.iter().map(|t| f(*t)).collect::<Vec<_>>();
+        let topic = |fields: Vec<(&str, Vec<f64>)>| {
+            let mut map: HashMap<String, Vec<f64>> = fields
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect();
+            map.insert("timestamp".into(), us.clone());
+            Topic { fields: map }
+        };
+        let motor = |t: f64| if t < 0.5 { 0.0 } else { 0.5 };
+        let climb = |t: f64| -0.5 * (t - 1.0).max(0.0);
+        let motors = (0..4).map(|i| (format!("control[{i}]"), series(&motor)));
+        let motors: Vec<(String, Vec<f64>)> = motors.collect();
+        let topics = HashMap::from([
+            (
+                "actuator_motors".to_string(),
+                topic(
+                    motors
+                        .iter()
+                        .map(|(k, v)| (k.as_str(), v.clone()))
+                        .collect(),
+                ),
+            ),
+            (
+                "sensor_combined".to_string(),
+                topic(vec![
+                    ("accelerometer_m_s2[0]", series(&|_| 0.0)),
+                    ("accelerometer_m_s2[1]", series(&|_| 0.0)),
+                    ("accelerometer_m_s2[2]", series(&|_| -9.81)),
+                ]),
+            ),
+            (
+                "vehicle_attitude".to_string(),
+                topic(vec![
+                    ("q[0]", series(&|_| 1.0)),
+                    ("q[1]", series(&|_| 0.0)),
+                    ("q[2]", series(&|_| 0.0)),
+                    ("q[3]", series(&|_| 0.0)),
+                ]),
+            ),
+            (
+                "vehicle_local_position".to_string(),
+                topic(vec![
+                    ("vx", series(&|_| 0.0)),
+                    ("vy", series(&|_| 0.0)),
+                    ("vz", series(&|t| if t < 1.0 { 0.0 } else { -0.5 })),
+                    ("z", series(&climb)),
+                ]),
+            ),
+            (
+                "vehicle_land_detected".to_string(),
+                topic(vec![("landed", series(&|t| f64::from(t < 1.0)))]),
+            ),
+        ]);
+        Topics {
+            source: "take_off.ulg".into(),
+            format: "ULog",
+            clock: ("timestamp", 1e-6),
+            topics,
+        }
+    }
+
+    /// Airborne starts where the body is 0.3 m clear of the ground, 0.6 s into the climb
+    /// (1.6 s), not where the land detector clears (1 s) nor where the motors spin up
+    /// (0.5 s): the samples in between carry the ground's reaction. The body frame turns
+    /// the climb into −0.5 m/s along body z (FRD, level).
+    #[test]
+    fn a_take_off_is_airborne_from_where_the_body_clears_the_ground() {
+        let (s, rotors) = samples(&take_off()).unwrap();
+        assert_eq!(rotors, 4);
+        assert_eq!(s.t.len(), 299, "one sample between two motor messages");
+        let first = s.airborne.iter().position(|a| *a).unwrap();
+        // 0.3 m at 0.5 m/s from 1 s; the samples sit mid-way between motor messages.
+        assert!(
+            (s.t[first] - 1.6).abs() <= 0.01,
+            "first airborne at {}",
+            s.t[first]
+        );
+        assert!(s.airborne[first..].iter().all(|a| *a));
+        assert_eq!(s.airborne.iter().filter(|a| **a).count(), 299 - first);
+        assert!((s.v[first].z + 0.5).abs() < 1e-12, "{:?}", s.v[first]);
+        assert!((s.f[first].z + 9.81).abs() < 1e-12, "{:?}", s.f[first]);
+    }
+}

@@ -169,3 +169,94 @@ impl Layout {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::Signal;
+
+    const STATES: [Signal; 2] = [Signal::new("position", "m"), Signal::new("velocity", "m/s")];
+    const INPUTS: [Signal; 1] = [Signal::new("force", "N")];
+
+    fn signals() -> Signals<'static> {
+        Signals {
+            robot: "mass",
+            states: &STATES,
+            inputs: &INPUTS,
+        }
+    }
+
+    fn header(cells: &[&str]) -> Vec<(String, Option<String>)> {
+        cells.iter().map(|c| split_unit(c)).collect()
+    }
+
+    #[test]
+    fn a_header_cell_splits_into_name_and_unit() {
+        assert_eq!(
+            split_unit(" force [N] "),
+            ("force".into(), Some("N".into()))
+        );
+        assert_eq!(split_unit("physics.force"), ("physics.force".into(), None));
+        assert_eq!(split_unit("a [b"), ("a [b".into(), None));
+    }
+
+    /// A user's layout, in any column order, with an unmeasured state: the columns are
+    /// found by name, the state left out is marked unmeasured, and rows land in order.
+    #[test]
+    fn a_users_table_is_read_by_name_with_a_state_left_out() {
+        let path = Path::new("user.csv");
+        let h = header(&["force [N]", "t [s]", "position [m]"]);
+        let layout = Layout::of(path, &signals(), &h).unwrap();
+        let mut log = layout.empty_log(path);
+        assert_eq!(log.measured, [true, false]);
+        assert!(!log.own_layout);
+        let rows = [[1.5, 0.0, 0.25], [2.5, 0.01, 0.5]];
+        for (k, r) in rows.iter().enumerate() {
+            layout.push_row(&mut log, k + 2, |i| Ok(r[i])).unwrap();
+        }
+        assert_eq!(log.t, [0.0, 0.01]);
+        assert_eq!(log.u[1][0], 2.5);
+        assert_eq!(log.x[1][0], 0.5);
+        assert!(log.x[1][1].is_nan());
+        let back = layout.push_row(&mut log, 4, |i| Ok([0.0, 0.005, 0.0][i]));
+        assert!(
+            matches!(back, Err(LogError::Time { row: 4, .. })),
+            "{back:?}"
+        );
+    }
+
+    /// twinlab's own layout reads the `physics.` columns and ignores the rest; a wrong
+    /// unit, a missing input and a signal twice are each refused, naming the column.
+    #[test]
+    fn twinlabs_own_layout_and_each_refusal() {
+        let path = Path::new("run.csv");
+        let own = header(&[
+            "t",
+            "model.position",
+            "physics.position",
+            "physics.velocity",
+            "physics.force",
+        ]);
+        let layout = Layout::of(path, &signals(), &own).unwrap();
+        assert!(layout.empty_log(path).own_layout);
+        assert_eq!(layout.states, [Some(2), Some(3)]);
+        let unit = Layout::of(
+            path,
+            &signals(),
+            &header(&["t [s]", "position [cm]", "force [N]"]),
+        );
+        assert!(matches!(&unit, Err(LogError::Unit { found, .. }) if found == "cm"));
+        let no_input = Layout::of(path, &signals(), &header(&["t [s]", "position [m]"]));
+        assert!(
+            matches!(&no_input, Err(LogError::MissingColumn { column, .. }) if column == "force")
+        );
+        let twice = Layout::of(
+            path,
+            &signals(),
+            &header(&["t", "position", "force", "position"]),
+        );
+        assert!(
+            matches!(&twice, Err(LogError::DuplicateColumn { positions, .. }) if positions == &[2, 4])
+        );
+    }
+}
