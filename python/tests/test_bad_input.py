@@ -1,16 +1,13 @@
 """Bad input raises ValueError naming what was wrong; nothing crashes Python."""
 
 import os
-import signal
-import subprocess
-import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 
 import twinlab
+from conftest import interrupted
 
 ENV_CASES = [
     # (what, call, exception, words in the message)
@@ -117,14 +114,8 @@ def test_ctrl_c_during_a_long_run_raises_keyboard_interrupt():
             sys.exit(3)
         """
     )
-    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(1.5)
-    sent = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
-    waited = time.monotonic() - sent
-    assert p.returncode == 3 and "KeyboardInterrupt" in out, (p.returncode, out)
+    code, out, waited = interrupted(script, after=1.5, timeout=60)
+    assert code == 3 and "KeyboardInterrupt" in out, (code, out)
     assert waited < 10, f"took {waited:.1f} s to stop"
 
 

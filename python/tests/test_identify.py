@@ -1,7 +1,6 @@
 """twinlab.identify from Python: the same fit as `twinlab identify`, and bad input as
 ValueError naming the key, bound or log column."""
 
-import subprocess
 
 import numpy as np
 import pytest

@@ -65,6 +65,18 @@ def test_quadrotor_figure_eight_on_mujoco_is_within_20_percent_of_rapier():
     assert abs(mujoco - rapier) <= crosscheck.QUADROTOR_RMS_RATIO * rapier
 
 
+def test_the_vehicle_slip_limit_agrees_on_mujocos_elliptic_cone_and_not_on_its_pyramid():
+    # A tyre at its friction limit: Rapier caps the tangential impulse at μ times the
+    # normal one (a friction circle), as MuJoCo's elliptic cone, which the export asks for,
+    # does; the pyramid holds only μN/√2 on its diagonals, and the limit falls ~10%.
+    rapier, _ = crosscheck.vehicle_slip_limit("rapier")
+    elliptic, _ = crosscheck.vehicle_slip_limit("mujoco")
+    pyramid, _ = crosscheck.vehicle_slip_limit("mujoco", mujoco_options={"cone": "pyramidal"})
+    print(f"slip limit: Rapier {rapier:.3f}, MuJoCo elliptic {elliptic:.3f}, pyramidal {pyramid:.3f} m/s")
+    assert abs(elliptic - rapier) <= crosscheck.VEHICLE_SLIP_RATIO * rapier
+    assert abs(pyramid - rapier) > crosscheck.VEHICLE_SLIP_RATIO * rapier
+
+
 def test_controller_from_python_is_the_run_controller():
     # Feeding the controller the Rapier run's own states reproduces the run's inputs: the
     # controller is the one `run` drives the physics with (its saturation included).

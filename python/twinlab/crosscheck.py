@@ -9,11 +9,12 @@ largest gap between the analytic model and the Rapier physics, then the headline
 each engine gives it. It writes ``DIR/<robot>.csv`` (the default run on both engines and
 the model), ``DIR/<robot>.svg`` (the robot's key signal on both engines and the model) and
 ``DIR/crosscheck.csv`` (every headline figure). ``--quick`` runs the CI-sized subset: the
-cart-pole and the quadrotor, and the cart-pole's recoverable angle on a 2° grid.
+cart-pole, the quadrotor and the vehicle, and the cart-pole's recoverable angle on a 2° grid.
 
 It exits with status 1 when a bound of the cross-check fails: the cart-pole's angle gap from
-0.2 rad above 1e-3 rad, or the quadrotor's RMS position error on MuJoCo more than 20% away
-from Rapier's.
+0.2 rad above 1e-3 rad, the quadrotor's RMS position error on MuJoCo more than 20% away
+from Rapier's, or the vehicle's slip limit (a contact at its friction limit) on MuJoCo more
+than 5% away from Rapier's.
 """
 
 import argparse
@@ -42,6 +43,10 @@ KEY_SIGNAL = {
 # Bounds that fail the cross-check (exit status 1).
 CARTPOLE_ANGLE_GAP = 1e-3  # rad, closed loop from 0.2 rad (first-order integration error ~4e-7)
 QUADROTOR_RMS_RATIO = 0.20  # MuJoCo's RMS position error within 20% of Rapier's
+# The vehicle's slip limit on MuJoCo within 5% of Rapier's: both engines hold a tyre's
+# friction to a circle (measured 1.5% apart), where MuJoCo's pyramidal cone, which holds
+# only μN/√2 on its diagonals, puts the limit 10% lower.
+VEHICLE_SLIP_RATIO = 0.05
 
 
 class Engines:
@@ -133,18 +138,18 @@ def ballbot_recovers(engine, tilt, mujoco_options=None, **keys):
     return bool(np.max(lean) < 1.0 and lean[-1] < 0.02)
 
 
-def vehicle_slip_limit(engine, phi=0.35):
+def vehicle_slip_limit(engine, phi=0.35, mujoco_options=None):
     """Where the kinematic model's curvature error passes 10% at steering ``phi``: the speed
     (m/s) by bisection between the grid's last passing and first failing speed (``twinlab
     validate vehicle``'s grid and six halvings), and the lateral acceleration it asks there
-    over μg."""
+    over μg. ``mujoco_options`` set MuJoCo's ``<option>`` attributes (``{"cone": "pyramidal"}``)."""
 
     def error(speed):
         keys = {"speed": speed, "steer": phi}
         if engine == "rapier":
             m = tmj.metrics("vehicle", lab.run("vehicle", **keys), **keys)
         else:
-            m = tmj.metrics("vehicle", tmj.run("vehicle", **keys), **keys)
+            m = tmj.metrics("vehicle", tmj.run("vehicle", mujoco_options=mujoco_options, **keys), **keys)
         return m["curvature_error"], m["predicted_lateral_acceleration"]
 
     speeds = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0]
@@ -307,6 +312,10 @@ def crosscheck(robot, out, quick=False):
         a, b = rows[0][3], rows[0][4]
         if not abs(b - a) <= QUADROTOR_RMS_RATIO * a:
             failures.append(f"quadrotor: RMS position error {b:.4f} m on MuJoCo against {a:.4f} m on Rapier, beyond ±{QUADROTOR_RMS_RATIO:.0%}")
+    if robot == "vehicle":
+        a, b = rows[0][3], rows[0][4]
+        if not abs(b - a) <= VEHICLE_SLIP_RATIO * a:
+            failures.append(f"vehicle: slip limit {b:.3f} m/s on MuJoCo against {a:.3f} m/s on Rapier, beyond ±{VEHICLE_SLIP_RATIO:.0%}")
     return rows, failures
 
 
@@ -314,10 +323,10 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m twinlab.crosscheck", description=__doc__.splitlines()[0])
     p.add_argument("robot", help=f"one of {', '.join(ROBOTS)}, or all")
     p.add_argument("--out", default="crosscheck", help="output directory (default: crosscheck)")
-    p.add_argument("--quick", action="store_true", help="the CI-sized subset: cart-pole and quadrotor, coarse studies")
+    p.add_argument("--quick", action="store_true", help="the CI-sized subset: cart-pole, quadrotor and vehicle, coarse studies")
     a = p.parse_args(argv)
     if a.robot == "all":
-        robots = ("cartpole", "quadrotor") if a.quick else ROBOTS
+        robots = ("cartpole", "quadrotor", "vehicle") if a.quick else ROBOTS
     elif a.robot in ROBOTS:
         robots = (a.robot,)
     else:

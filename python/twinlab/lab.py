@@ -175,8 +175,13 @@ class FitNotConverged(RuntimeError):
 
     def __init__(self, report):
         self.report = report
-        ended = report.get("termination", {}).get("ended", "?").replace("_", " ")
+        ended = report.get("termination", {}).get("ended", "?")
+        why = {
+            "iteration_limit": "it stopped at the iteration limit",
+            "no_progress": "no step lowered the cost any more",
+        }.get(ended, ended.replace("_", " "))
+        n = report.get("iterations", "?")
         super().__init__(
-            f"identify {report.get('robot', '')}: the fit did not converge ({ended} after "
-            f"{report.get('iterations', '?')} iterations), so it identifies no key; "
-            "raise max_iterations, or pass accept_unconverged=True to keep its report")
+            f"identify {report.get('robot', '')}: the fit did not converge: {why}, after {n} "
+            f"iteration{'' if n == 1 else 's'}; it identifies no key; raise max_iterations, "
+            "or pass accept_unconverged=True to keep its report")
