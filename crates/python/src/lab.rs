@@ -57,7 +57,7 @@ pub fn run<'py>(
         }
     }
     let history = match whole {
-        true => twinlab_lab::history::History::Bounded { max: usize::MAX },
+        true => twinlab_lab::history::History::Whole,
         false => twinlab_lab::history::History::default(),
     };
     let out = interruptible(py, move || {
