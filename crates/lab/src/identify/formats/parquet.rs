@@ -77,3 +77,58 @@ impl LogFormat for Parquet {
         Ok(LogContents::Signals(log))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signal::Signal;
+    use arrow::array::{ArrayRef, Float32Array, Float64Array};
+    use arrow::datatypes::{DataType, Field, Schema};
+    use std::sync::Arc;
+
+    const STATES: [Signal; 1] = [Signal::new("position", "m")];
+    const INPUTS: [Signal; 1] = [Signal::new("force", "N")];
+
+    /// A user's table: units in the fields' metadata or in brackets, a column of f32 read
+    /// as f64, and a null cell refused naming its row and column.
+    #[test]
+    fn a_users_table_reads_units_from_metadata_and_refuses_a_null() {
+        let dir = tempfile::tempdir().unwrap();
+        let unit = |u: &str| std::collections::HashMap::from([("unit".to_string(), u.to_string())]);
+        let schema = Arc::new(Schema::new(vec![
+            Field::new("t", DataType::Float64, true).with_metadata(unit("s")),
+            Field::new("position [m]", DataType::Float32, true),
+            Field::new("force", DataType::Float64, true).with_metadata(unit("N")),
+        ]));
+        let write = |name: &str, force: Vec<Option<f64>>| {
+            let columns: Vec<ArrayRef> = vec![
+                Arc::new(Float64Array::from(vec![0.0, 0.01])),
+                Arc::new(Float32Array::from(vec![0.5, 0.75])),
+                Arc::new(Float64Array::from(force)),
+            ];
+            let batch = arrow::record_batch::RecordBatch::try_new(schema.clone(), columns).unwrap();
+            let path = dir.path().join(name);
+            let file = std::fs::File::create(&path).unwrap();
+            let mut w = parquet::arrow::ArrowWriter::try_new(file, schema.clone(), None).unwrap();
+            w.write(&batch).unwrap();
+            w.close().unwrap();
+            path
+        };
+        let signals = Signals {
+            robot: "mass",
+            states: &STATES,
+            inputs: &INPUTS,
+        };
+        let good = write("good.parquet", vec![Some(1.0), Some(2.0)]);
+        let Ok(LogContents::Signals(log)) = Parquet.read(&good, &signals) else {
+            panic!("not read");
+        };
+        assert_eq!((log.t[1], log.x[1][0], log.u[1][0]), (0.01, 0.75, 2.0));
+        let null = write("null.parquet", vec![Some(1.0), None]);
+        let err = Parquet.read(&null, &signals).err().unwrap();
+        assert!(
+            matches!(&err, LogError::Value { row: 2, column, value, .. } if column == "force" && value == "null"),
+            "{err:?}"
+        );
+    }
+}

@@ -80,3 +80,45 @@ impl LogFormat for Ulog {
         }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A file named `.ulg` that is not a ULog is an error naming it; one with the magic and
+    /// nothing after it reads as a log without topics, whose first use names the file and
+    /// the missing topic. Neither panics.
+    #[test]
+    fn a_file_that_is_not_a_ulog_is_refused_naming_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let signals = Signals {
+            robot: "quadrotor",
+            states: &[],
+            inputs: &[],
+        };
+        let text = dir.path().join("notes.ulg");
+        std::fs::write(&text, b"not a flight log").unwrap();
+        let err = Ulog.read(&text, &signals).err().unwrap().to_string();
+        assert!(
+            err.contains("notes.ulg") && err.contains("not a readable ULog"),
+            "{err}"
+        );
+        let empty = dir.path().join("empty.ulg");
+        std::fs::write(&empty, MAGIC).unwrap();
+        match Ulog.read(&empty, &signals) {
+            Ok(LogContents::Topics(t)) => {
+                let err = t
+                    .field("actuator_motors", "control[0]", "the commands")
+                    .unwrap_err();
+                let err = err.to_string();
+                assert!(
+                    err.contains("empty.ulg") && err.contains("actuator_motors"),
+                    "{err}"
+                );
+            }
+            Ok(LogContents::Signals(_)) => panic!("a ULog read as signals"),
+            Err(e) => assert!(e.to_string().contains("empty.ulg"), "{e}"),
+        }
+        assert!(Ulog.claims(&text, b"") && !Ulog.replays());
+    }
+}
